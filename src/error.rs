@@ -1,0 +1,124 @@
+//! Crate-level error type.
+//!
+//! Errors are for bad input and broken invariants; physics outcomes (a singular pose, a
+//! non-converged solve, a lifted wheel) are statuses inside results, never `Err`.
+//!
+//! Every input error names the file, the location inside it (a JSON pointer such as
+//! `/vsa/springs`, a `.tir` line, or a command-line flag) and what was expected and found, on
+//! one line. The binary maps every `Error` to exit code 2.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Result alias used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// One problem with user input: where it is and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputError {
+    /// The file (or `<command line>`, `<inline>`) the problem is in.
+    pub file: String,
+    /// Where inside the file: a JSON pointer, `line N`, or a key name. May be empty.
+    pub location: String,
+    /// What was expected and what was found, as one sentence.
+    pub message: String,
+}
+
+impl InputError {
+    /// A new input error.
+    pub fn new(
+        file: impl Into<String>,
+        location: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Self {
+            file: file.into(),
+            location: location.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.location.is_empty() {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file, self.location, self.message)
+        }
+    }
+}
+
+/// The crate's error.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// One invalid input.
+    #[error("{0}")]
+    Input(InputError),
+    /// Several invalid inputs found by one validation pass (all are listed, one per line).
+    #[error("{}", join_lines(.0))]
+    Inputs(Vec<InputError>),
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A command-line usage problem that clap cannot catch (e.g. conflicting values).
+    #[error("{0}")]
+    Usage(String),
+}
+
+fn join_lines(errors: &[InputError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+impl From<InputError> for Error {
+    fn from(e: InputError) -> Self {
+        Error::Input(e)
+    }
+}
+
+impl Error {
+    /// An input error in one call.
+    pub fn input(
+        file: impl Into<String>,
+        location: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Input(InputError::new(file, location, message))
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl AsRef<Path>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.as_ref().to_path_buf(),
+            source,
+        }
+    }
+
+    /// Several input errors; a single one stays a plain [`Error::Input`].
+    pub fn from_list(mut errors: Vec<InputError>) -> Self {
+        if errors.len() == 1 {
+            Error::Input(errors.remove(0))
+        } else {
+            Error::Inputs(errors)
+        }
+    }
+
+    /// The input errors carried by this error (empty for I/O and usage errors).
+    pub fn input_errors(&self) -> Vec<InputError> {
+        match self {
+            Error::Input(e) => vec![e.clone()],
+            Error::Inputs(list) => list.clone(),
+            _ => Vec::new(),
+        }
+    }
+}

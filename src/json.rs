@@ -1,0 +1,108 @@
+//! Reading JSON input files with errors that name the file and the JSON path.
+//!
+//! serde's own messages for `deny_unknown_fields` or a wrong type carry a line and column but
+//! not the path; `serde_path_to_error` adds the path (`/vsa/springs`), so the user sees both.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+use crate::error::{Error, InputError, Result};
+
+/// Read a file to a string, naming the file on failure.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+}
+
+/// Parse JSON text into an untyped document (syntax errors name line and column).
+pub fn parse_value(text: &str, file: &str) -> Result<Value> {
+    serde_json::from_str(text).map_err(|e| {
+        Error::input(
+            file,
+            format!("line {}, column {}", e.line(), e.column()),
+            format!("invalid JSON: {e}"),
+        )
+    })
+}
+
+/// Read a JSON file into an untyped document.
+pub fn read_value(path: &Path) -> Result<Value> {
+    let text = read_text(path)?;
+    parse_value(&text, &path.display().to_string())
+}
+
+/// Deserialize a typed structure from an untyped document; the error names the JSON pointer
+/// of the offending entry, what was expected and what was found.
+pub fn from_value<T: DeserializeOwned>(value: &Value, file: &str) -> Result<T, InputError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let pointer = pointer_of(e.path());
+        InputError::new(file, pointer, strip_position(&e.inner().to_string()))
+    })
+}
+
+/// Render a serde path (`vsa.springs`, `couplings[2].at`) as a JSON pointer.
+fn pointer_of(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        match segment {
+            Segment::Seq { index } => out.push_str(&format!("/{index}")),
+            Segment::Map { key } => out.push_str(&format!("/{}", escape_pointer(key))),
+            Segment::Enum { variant } => out.push_str(&format!("/{}", escape_pointer(variant))),
+            Segment::Unknown => out.push_str("/?"),
+        }
+    }
+    if out.is_empty() { "/".to_string() } else { out }
+}
+
+/// Escape one JSON-pointer token (RFC 6901).
+pub fn escape_pointer(token: &str) -> String {
+    token.replace('~', "~0").replace('/', "~1")
+}
+
+/// serde_json appends " at line L column C" (meaningless for a `Value` source); drop it.
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Inner {
+        rate: f64,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Outer {
+        items: Vec<Inner>,
+    }
+
+    #[test]
+    fn errors_carry_the_json_pointer() {
+        let value: Value = serde_json::json!({"items": [{"rate": 1.0}, {"rate": "x"}]});
+        let err = from_value::<Outer>(&value, "f.json").unwrap_err();
+        assert_eq!(err.location, "/items/1/rate");
+        assert!(err.message.contains("expected f64"), "{}", err.message);
+
+        let value: Value = serde_json::json!({"items": [], "extra": 1});
+        let err = from_value::<Outer>(&value, "f.json").unwrap_err();
+        assert!(err.message.contains("unknown field `extra`"), "{}", err.message);
+    }
+
+    #[test]
+    fn syntax_errors_name_line_and_column() {
+        let err = parse_value("{\n  \"a\": ,\n}", "g.json").unwrap_err();
+        assert!(err.to_string().starts_with("g.json: line 2, column"), "{err}");
+    }
+}

@@ -1,0 +1,23 @@
+//! # pushrod
+//!
+//! Roll-plane simulation and design studies of a push-rod double-wishbone front suspension
+//! with a variable stiffness actuator (VSA), after Bernardi, Simas and Vieira (COBEM 2023).
+//!
+//! ## Conventions
+//! - SI units inside the code (m, kg, s, N, rad); other units only in file keys that say so
+//!   (`speed_kph`, `steer_deg`), converted once at the input boundary.
+//! - Vehicle frame ISO 8855: x forward, y left, z up. The roll plane is (y, z); rotations are
+//!   about +x. Positive roll lifts the left side. The double lane change turns left first.
+//! - Screws are written at the origin: twist `[ω; v]`, wrench `[M; F]` (moment first).
+//! - Magic Formula files use ISO slip; the vehicle's slip angle is positive toward the turn.
+//!
+//! ## Architecture
+//! See the README's *Architecture* section for one paragraph per module.
+
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod error;
+pub mod json;
+
+pub use error::{Error, InputError, Result};
