@@ -97,12 +97,114 @@ mod tests {
 
         let value: Value = serde_json::json!({"items": [], "extra": 1});
         let err = from_value::<Outer>(&value, "f.json").unwrap_err();
-        assert!(err.message.contains("unknown field `extra`"), "{}", err.message);
+        assert!(
+            err.message.contains("unknown field `extra`"),
+            "{}",
+            err.message
+        );
     }
 
     #[test]
     fn syntax_errors_name_line_and_column() {
         let err = parse_value("{\n  \"a\": ,\n}", "g.json").unwrap_err();
-        assert!(err.to_string().starts_with("g.json: line 2, column"), "{err}");
+        assert!(
+            err.to_string().starts_with("g.json: line 2, column"),
+            "{err}"
+        );
+    }
+}
+
+/// Replace the value at `pointer` (RFC 6901) in `document` by `value`.
+///
+/// The pointer must address an existing entry: patches change a document, they never add
+/// keys (a typo in a pointer must fail, not silently create a field that nothing reads).
+/// Returns a sentence saying what is wrong otherwise.
+pub fn set_pointer(
+    document: &mut Value,
+    pointer: &str,
+    value: Value,
+) -> std::result::Result<(), String> {
+    if !pointer.starts_with('/') {
+        return Err(format!(
+            "expected a JSON pointer starting with '/', found '{pointer}'"
+        ));
+    }
+    match document.pointer_mut(pointer) {
+        Some(slot) => {
+            *slot = value;
+            Ok(())
+        }
+        None => Err(format!(
+            "JSON pointer '{pointer}' does not address an entry of the document"
+        )),
+    }
+}
+
+/// Replace the number at `pointer` by `value`; the entry must exist and be a number.
+pub fn set_number(
+    document: &mut Value,
+    pointer: &str,
+    value: f64,
+) -> std::result::Result<(), String> {
+    match document.pointer(pointer) {
+        Some(Value::Number(_)) => {}
+        Some(other) => {
+            return Err(format!(
+                "JSON pointer '{pointer}' addresses a {}, expected a number",
+                kind_of(other)
+            ));
+        }
+        None => {
+            return set_pointer(document, pointer, Value::Null);
+        }
+    }
+    let number = serde_json::Number::from_f64(value)
+        .ok_or_else(|| format!("value for '{pointer}' must be finite, found {value}"))?;
+    set_pointer(document, pointer, Value::Number(number))
+}
+
+/// A JSON value's kind in words, for messages.
+pub fn kind_of(value: &Value) -> &'static str {
+    match value {
+        Value::Null => "null",
+        Value::Bool(_) => "boolean",
+        Value::Number(_) => "number",
+        Value::String(_) => "string",
+        Value::Array(_) => "array",
+        Value::Object(_) => "object",
+    }
+}
+
+#[cfg(test)]
+mod patch_tests {
+    use super::*;
+
+    #[test]
+    fn patches_existing_numbers_only() {
+        let mut doc = serde_json::json!({"spring": {"rate_n_per_m": 40000}, "hp": {"a": [0.1, 0.2]}, "s": "x"});
+        set_number(&mut doc, "/spring/rate_n_per_m", 5.0).unwrap();
+        set_number(&mut doc, "/hp/a/1", 0.3).unwrap();
+        assert_eq!(doc["spring"]["rate_n_per_m"], 5.0);
+        assert_eq!(doc["hp"]["a"][1], 0.3);
+        assert!(
+            set_number(&mut doc, "/spring/rate", 1.0)
+                .unwrap_err()
+                .contains("does not address")
+        );
+        assert!(
+            set_number(&mut doc, "/s", 1.0)
+                .unwrap_err()
+                .contains("addresses a string")
+        );
+        assert!(
+            set_number(&mut doc, "spring", 1.0)
+                .unwrap_err()
+                .contains("starting with '/'")
+        );
+        assert!(
+            set_number(&mut doc, "/hp/a/0", f64::NAN)
+                .unwrap_err()
+                .contains("finite")
+        );
     }
 }
