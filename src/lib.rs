@@ -19,5 +19,6 @@
 pub mod cli;
 pub mod error;
 pub mod json;
+pub mod rng;
 
 pub use error::{Error, InputError, Result};
