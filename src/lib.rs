@@ -19,6 +19,10 @@
 pub mod cli;
 pub mod error;
 pub mod json;
+pub mod numerics;
+pub mod report;
 pub mod rng;
+pub mod tire;
+pub mod vehicle;
 
 pub use error::{Error, InputError, Result};

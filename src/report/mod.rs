@@ -1,0 +1,3 @@
+//! Output writers: SVG charts, CSV and Markdown for single runs and comparisons.
+
+pub mod svg;

@@ -1,0 +1,417 @@
+//! One suspension corner in the chassis frame: the closed-form position solve and the
+//! first-order (Davies circuit-law) velocity analysis of the push-rod double wishbone.
+//!
+//! The corner is the planar chain chassis → rocker (pivot) ← strut (prismatic, length ℓ) →
+//! chassis; rocker → push rod → lower wishbone (LCA) → upright ← upper wishbone (UCA) ←
+//! chassis. With the chassis held, it has one freedom, taken as the strut length ℓ. Positions
+//! are solved exactly (three circle intersections, branch fixed by the static assembly), so
+//! loop closure holds to round-off; velocities per unit ℓ̇ come from the loop equations
+//! (ω × r for each revolute), which are the rows of the corner's circuit law [M̂N]·{Φ} = 0
+//! solved for a unit primary. `tests/vehicle.rs` checks them against finite differences of
+//! the position solve and against the generic Davies network.
+//!
+//! Coordinates: (y, z) of the left corner, chassis frame (coincides with the vehicle frame at
+//! the static position). The right corner is the mirror image (y → −y).
+
+use nalgebra::Vector2;
+
+use super::spec::HardpointsSpec;
+
+/// A point or vector in the (y, z) plane.
+pub type P2 = Vector2<f64>;
+
+/// ω × r for a unit rotation about +x: (−r_z, r_y).
+#[inline]
+pub fn perp(r: P2) -> P2 {
+    P2::new(-r.y, r.x)
+}
+
+/// Rotate `r` by `angle` about +x.
+#[inline]
+pub fn rotate(r: P2, angle: f64) -> P2 {
+    let (s, c) = angle.sin_cos();
+    P2::new(c * r.x - s * r.y, s * r.x + c * r.y)
+}
+
+/// z-component of the planar cross product a × b (about +x).
+#[inline]
+pub fn cross(a: P2, b: P2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Signed angle that rotates `from` onto the direction of `to`.
+#[inline]
+fn angle_between(from: P2, to: P2) -> f64 {
+    cross(from, to).atan2(from.dot(&to))
+}
+
+/// Intersection of the circle (c1, r1) with the circle (c2, r2) on the side `side` (+1: to the
+/// left of c1→c2, i.e. cross(c2 − c1, x − c1) > 0). `None` when the circles do not meet.
+#[inline]
+fn circle_intersection(c1: P2, r1: f64, c2: P2, r2: f64, side: f64) -> Option<P2> {
+    let d_vec = c2 - c1;
+    let d = d_vec.norm();
+    if d == 0.0 {
+        return None;
+    }
+    let a = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
+    let h2 = r1 * r1 - a * a;
+    if h2 < 0.0 {
+        return None;
+    }
+    let e = d_vec / d;
+    Some(c1 + e * a + perp(e) * (side * h2.sqrt()))
+}
+
+/// The left-corner linkage: its static hardpoints and the constant link dimensions.
+#[derive(Debug, Clone)]
+pub struct Corner {
+    /// Static hardpoints (chassis frame).
+    pub lca_inner: P2,
+    /// Lower ball joint (LCA–upright) at static.
+    pub lca_outer: P2,
+    /// UCA pivot on the chassis.
+    pub uca_inner: P2,
+    /// Upper ball joint (UCA–upright) at static.
+    pub uca_outer: P2,
+    /// Tire contact point (on the upright) at static.
+    pub contact: P2,
+    /// Push rod on the LCA at static.
+    pub pushrod_lca: P2,
+    /// Push rod on the rocker at static.
+    pub pushrod_rocker: P2,
+    /// Rocker pivot on the chassis.
+    pub rocker_pivot: P2,
+    /// Strut eye on the rocker at static.
+    pub strut_rocker: P2,
+    /// Strut eye on the chassis.
+    pub strut_chassis: P2,
+    /// VSA eye on the rocker at static.
+    pub vsa_rocker: P2,
+    /// VSA eye on the chassis.
+    pub vsa_chassis: P2,
+    pushrod_length: f64,
+    upright_length: f64,
+    side_rocker: f64,
+    side_lca: f64,
+    side_uca: f64,
+}
+
+/// Pose of a corner for one strut length, with its rates per unit strut rate.
+#[derive(Debug, Clone, Copy)]
+pub struct CornerPose {
+    /// Strut length ℓ [m].
+    pub strut_length: f64,
+    /// Rocker rotation from static [rad].
+    pub rocker_angle: f64,
+    /// LCA rotation from static [rad].
+    pub lca_angle: f64,
+    /// UCA rotation from static [rad].
+    pub uca_angle: f64,
+    /// Upright rotation from static [rad], relative to the chassis.
+    pub upright_angle: f64,
+    /// Contact point (chassis frame) [m].
+    pub contact: P2,
+    /// d(contact)/dℓ [m/m].
+    pub contact_rate: P2,
+    /// d(upright angle)/dℓ [rad/m].
+    pub upright_rate: f64,
+    /// VSA length [m].
+    pub vsa_length: f64,
+    /// dℓ_VSA/dℓ.
+    pub vsa_rate: f64,
+    /// Moving joint centres, for closure checks and outputs.
+    pub joints: CornerJoints,
+}
+
+/// Positions of the moving joint centres of one corner (chassis frame).
+#[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
+pub struct CornerJoints {
+    pub lca_outer: P2,
+    pub uca_outer: P2,
+    pub pushrod_lca: P2,
+    pub pushrod_rocker: P2,
+    pub strut_rocker: P2,
+    pub vsa_rocker: P2,
+}
+
+/// Why a corner pose cannot be reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseFailure {
+    /// No assembly exists for this strut length (a link cannot reach).
+    NoClosure(&'static str),
+    /// The linkage is at a toggle: the strut no longer drives it.
+    Toggle(&'static str),
+}
+
+impl std::fmt::Display for PoseFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PoseFailure::NoClosure(loop_name) => {
+                write!(f, "no closure of the {loop_name} loop at this strut length")
+            }
+            PoseFailure::Toggle(loop_name) => write!(f, "toggle of the {loop_name} loop"),
+        }
+    }
+}
+
+/// Relative size of a velocity-solve pivot below which the pose counts as a toggle.
+const TOGGLE_TOLERANCE: f64 = 1e-6;
+
+impl Corner {
+    /// The corner from left-side hardpoints. Returns the name of a degenerate link if the
+    /// static assembly is not a proper linkage.
+    pub fn new(hp: &HardpointsSpec) -> Result<Self, String> {
+        let p = |a: [f64; 2]| P2::new(a[0], a[1]);
+        let mut corner = Self {
+            lca_inner: p(hp.lca_inner),
+            lca_outer: p(hp.lca_outer),
+            uca_inner: p(hp.uca_inner),
+            uca_outer: p(hp.uca_outer),
+            contact: p(hp.contact),
+            pushrod_lca: p(hp.pushrod_lca),
+            pushrod_rocker: p(hp.pushrod_rocker),
+            rocker_pivot: p(hp.rocker_pivot),
+            strut_rocker: p(hp.strut_rocker),
+            strut_chassis: p(hp.strut_chassis),
+            vsa_rocker: p(hp.vsa_rocker),
+            vsa_chassis: p(hp.vsa_chassis),
+            pushrod_length: 0.0,
+            upright_length: 0.0,
+            side_rocker: 0.0,
+            side_lca: 0.0,
+            side_uca: 0.0,
+        };
+        let links = [
+            (
+                "lca (lca_inner–lca_outer)",
+                corner.lca_inner,
+                corner.lca_outer,
+            ),
+            (
+                "uca (uca_inner–uca_outer)",
+                corner.uca_inner,
+                corner.uca_outer,
+            ),
+            (
+                "upright (lca_outer–uca_outer)",
+                corner.lca_outer,
+                corner.uca_outer,
+            ),
+            (
+                "push rod (pushrod_lca–pushrod_rocker)",
+                corner.pushrod_lca,
+                corner.pushrod_rocker,
+            ),
+            (
+                "rocker arm (rocker_pivot–pushrod_rocker)",
+                corner.rocker_pivot,
+                corner.pushrod_rocker,
+            ),
+            (
+                "rocker arm (rocker_pivot–strut_rocker)",
+                corner.rocker_pivot,
+                corner.strut_rocker,
+            ),
+            (
+                "lca arm (lca_inner–pushrod_lca)",
+                corner.lca_inner,
+                corner.pushrod_lca,
+            ),
+            (
+                "strut (strut_rocker–strut_chassis)",
+                corner.strut_rocker,
+                corner.strut_chassis,
+            ),
+        ];
+        for (name, a, b) in links {
+            if (a - b).norm() < 1e-6 {
+                return Err(format!("the {name} has zero length"));
+            }
+        }
+        corner.pushrod_length = (corner.pushrod_lca - corner.pushrod_rocker).norm();
+        corner.upright_length = (corner.uca_outer - corner.lca_outer).norm();
+        let side = |c1: P2, c2: P2, x: P2| cross(c2 - c1, x - c1).signum();
+        corner.side_rocker = side(
+            corner.rocker_pivot,
+            corner.strut_chassis,
+            corner.strut_rocker,
+        );
+        corner.side_lca = side(corner.lca_inner, corner.pushrod_rocker, corner.pushrod_lca);
+        corner.side_uca = side(corner.uca_inner, corner.lca_outer, corner.uca_outer);
+        if corner.side_rocker == 0.0 || corner.side_lca == 0.0 || corner.side_uca == 0.0 {
+            return Err("the static assembly is at a toggle (collinear links)".to_string());
+        }
+        Ok(corner)
+    }
+
+    /// Static strut length [m].
+    pub fn static_strut_length(&self) -> f64 {
+        (self.strut_rocker - self.strut_chassis).norm()
+    }
+
+    /// Static VSA length [m].
+    pub fn static_vsa_length(&self) -> f64 {
+        (self.vsa_rocker - self.vsa_chassis).norm()
+    }
+
+    /// Solve the corner's pose for strut length `strut_length` and its rates per unit ℓ̇.
+    pub fn pose(&self, strut_length: f64) -> Result<CornerPose, PoseFailure> {
+        let pr = self.rocker_pivot;
+        // Rocker: strut eye on the circle about the pivot at distance ℓ from the chassis eye.
+        let strut_rocker = circle_intersection(
+            pr,
+            (self.strut_rocker - pr).norm(),
+            self.strut_chassis,
+            strut_length,
+            self.side_rocker,
+        )
+        .ok_or(PoseFailure::NoClosure("strut–rocker"))?;
+        let rocker_angle = angle_between(self.strut_rocker - pr, strut_rocker - pr);
+        let pushrod_rocker = pr + rotate(self.pushrod_rocker - pr, rocker_angle);
+        let vsa_rocker = pr + rotate(self.vsa_rocker - pr, rocker_angle);
+        // LCA: push-rod end on the circle about the LCA pivot at push-rod length.
+        let al = self.lca_inner;
+        let pushrod_lca = circle_intersection(
+            al,
+            (self.pushrod_lca - al).norm(),
+            pushrod_rocker,
+            self.pushrod_length,
+            self.side_lca,
+        )
+        .ok_or(PoseFailure::NoClosure("push rod–LCA"))?;
+        let lca_angle = angle_between(self.pushrod_lca - al, pushrod_lca - al);
+        let lca_outer = al + rotate(self.lca_outer - al, lca_angle);
+        // UCA: upper ball joint on the circle about the UCA pivot at upright length.
+        let au = self.uca_inner;
+        let uca_outer = circle_intersection(
+            au,
+            (self.uca_outer - au).norm(),
+            lca_outer,
+            self.upright_length,
+            self.side_uca,
+        )
+        .ok_or(PoseFailure::NoClosure("wishbone–upright"))?;
+        let uca_angle = angle_between(self.uca_outer - au, uca_outer - au);
+        let upright_angle = angle_between(self.uca_outer - self.lca_outer, uca_outer - lca_outer);
+        let contact = lca_outer + rotate(self.contact - self.lca_outer, upright_angle);
+
+        // Velocities per unit strut rate (circuit law of each loop, closed form).
+        let strut_dir = (strut_rocker - self.strut_chassis) / strut_length;
+        let arm_e = perp(strut_rocker - pr);
+        let pivot_e = strut_dir.dot(&arm_e);
+        if pivot_e.abs() < TOGGLE_TOLERANCE * arm_e.norm() {
+            return Err(PoseFailure::Toggle("strut–rocker"));
+        }
+        let omega_rocker = 1.0 / pivot_e;
+        let v_pushrod_rocker = perp(pushrod_rocker - pr) * omega_rocker;
+        let rod = pushrod_lca - pushrod_rocker;
+        let rod_dir = rod / rod.norm();
+        let arm_l = perp(pushrod_lca - al);
+        let pivot_l = rod_dir.dot(&arm_l);
+        if pivot_l.abs() < TOGGLE_TOLERANCE * arm_l.norm() {
+            return Err(PoseFailure::Toggle("push rod–LCA"));
+        }
+        let omega_lca = rod_dir.dot(&v_pushrod_rocker) / pivot_l;
+        let v_lca_outer = perp(lca_outer - al) * omega_lca;
+        // ω_uca·perp(B_u − A_u) − ω_up·perp(B_u − B_l) = v(B_l)
+        let a = perp(uca_outer - au);
+        let b = -perp(uca_outer - lca_outer);
+        let det = cross(a, b);
+        if det.abs() < TOGGLE_TOLERANCE * a.norm() * b.norm() {
+            return Err(PoseFailure::Toggle("wishbone–upright"));
+        }
+        let omega_upright = cross(a, v_lca_outer) / det;
+        let contact_rate = v_lca_outer + perp(contact - lca_outer) * omega_upright;
+        let vsa = vsa_rocker - self.vsa_chassis;
+        let vsa_length = vsa.norm();
+        let vsa_rate = if vsa_length > 0.0 {
+            (vsa / vsa_length).dot(&(perp(vsa_rocker - pr) * omega_rocker))
+        } else {
+            0.0
+        };
+        Ok(CornerPose {
+            strut_length,
+            rocker_angle,
+            lca_angle,
+            uca_angle,
+            upright_angle,
+            contact,
+            contact_rate,
+            upright_rate: omega_upright,
+            vsa_length,
+            vsa_rate,
+            joints: CornerJoints {
+                lca_outer,
+                uca_outer,
+                pushrod_lca,
+                pushrod_rocker,
+                strut_rocker,
+                vsa_rocker,
+            },
+        })
+    }
+
+    /// Largest violation of the corner's rigid-link lengths at `pose` [m] (loop closure).
+    pub fn closure_error(&self, pose: &CornerPose) -> f64 {
+        let j = &pose.joints;
+        let pairs = [
+            (self.lca_inner, j.lca_outer, self.lca_inner, self.lca_outer),
+            (
+                self.lca_inner,
+                j.pushrod_lca,
+                self.lca_inner,
+                self.pushrod_lca,
+            ),
+            (j.pushrod_lca, j.lca_outer, self.pushrod_lca, self.lca_outer),
+            (self.uca_inner, j.uca_outer, self.uca_inner, self.uca_outer),
+            (j.lca_outer, j.uca_outer, self.lca_outer, self.uca_outer),
+            (
+                j.pushrod_lca,
+                j.pushrod_rocker,
+                self.pushrod_lca,
+                self.pushrod_rocker,
+            ),
+            (
+                self.rocker_pivot,
+                j.pushrod_rocker,
+                self.rocker_pivot,
+                self.pushrod_rocker,
+            ),
+            (
+                self.rocker_pivot,
+                j.strut_rocker,
+                self.rocker_pivot,
+                self.strut_rocker,
+            ),
+            (
+                j.strut_rocker,
+                j.pushrod_rocker,
+                self.strut_rocker,
+                self.pushrod_rocker,
+            ),
+        ];
+        let mut worst = ((j.strut_rocker - self.strut_chassis).norm() - pose.strut_length).abs();
+        for (a, b, a0, b0) in pairs {
+            worst = worst.max(((a - b).norm() - (a0 - b0).norm()).abs());
+        }
+        worst.max(
+            ((pose.contact - j.lca_outer).norm() - (self.contact - self.lca_outer).norm()).abs(),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_intersection_on_the_requested_side() {
+        let x = circle_intersection(P2::zeros(), 5.0, P2::new(8.0, 0.0), 5.0, 1.0).unwrap();
+        assert!((x - P2::new(4.0, 3.0)).norm() < 1e-12);
+        let x = circle_intersection(P2::zeros(), 5.0, P2::new(8.0, 0.0), 5.0, -1.0).unwrap();
+        assert!((x - P2::new(4.0, -3.0)).norm() < 1e-12);
+        assert!(circle_intersection(P2::zeros(), 1.0, P2::new(8.0, 0.0), 1.0, 1.0).is_none());
+    }
+}

@@ -1,0 +1,14 @@
+//! The roll-plane vehicle: file format, validated model, corner linkage, steering, the
+//! quasi-static step and the double-lane-change run.
+
+pub mod corner;
+pub mod model;
+pub mod sim;
+pub mod spec;
+pub mod steering;
+pub mod step;
+
+pub use model::{GRAVITY, VehicleModel};
+pub use sim::{Metrics, RunOutcome, RunStatus, simulate};
+pub use spec::VehicleSpec;
+pub use step::{State, StepOutputs};

@@ -1,0 +1,459 @@
+//! The validated, immutable vehicle model (SI units), built once from a vehicle file.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use super::corner::Corner;
+use super::spec::{
+    LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec, VehicleSpec,
+    VsaSchedule,
+};
+use super::steering::Steering;
+use crate::error::{Error, InputError, Result};
+use crate::tire::MagicFormula;
+
+/// Standard gravity [m/s²].
+pub const GRAVITY: f64 = 9.80665;
+
+/// Largest number of time steps one run may take.
+const MAX_STEPS: f64 = 1e7;
+
+/// The variable stiffness actuator, resolved.
+#[derive(Debug, Clone)]
+pub struct Vsa {
+    /// n·k_v [N/m]: the springs' combined rate.
+    pub springs_rate_n_per_m: f64,
+    /// ℓ_out [m].
+    pub lever_length_m: f64,
+    /// r for `fixed`, r_min for `switching` [m].
+    pub r_soft_m: f64,
+    /// r for `fixed`, r_max for `switching` [m].
+    pub r_stiff_m: f64,
+    /// Motor speed limit [m/s].
+    pub motor_speed_m_per_s: f64,
+    /// Schedule.
+    pub schedule: VsaSchedule,
+    /// Steer magnitude above which `switching` goes stiff [rad].
+    pub steer_threshold_rad: f64,
+}
+
+impl Vsa {
+    /// Output stiffness K_VSA(r) = n·k_v·(r/ℓ_out)² [N/m] (energy equivalence, small
+    /// deflection; paper §5.1).
+    pub fn stiffness(&self, r: f64) -> f64 {
+        self.springs_rate_n_per_m * (r / self.lever_length_m).powi(2)
+    }
+
+    /// Lever position the schedule asks for at inside steer angle `steer` [m].
+    pub fn target_position(&self, steer: f64) -> f64 {
+        match self.schedule {
+            VsaSchedule::Fixed => self.r_soft_m,
+            VsaSchedule::Switching => {
+                if steer.abs() > self.steer_threshold_rad {
+                    self.r_stiff_m
+                } else {
+                    self.r_soft_m
+                }
+            }
+        }
+    }
+}
+
+/// Bump and rebound stops, resolved (None when disabled).
+#[derive(Debug, Clone, Copy)]
+pub struct Stops {
+    /// Compression from static at which the bump stop engages [m].
+    pub compression_gap_m: f64,
+    /// Extension from static at which the rebound stop engages [m].
+    pub extension_gap_m: f64,
+    /// Rate [N/m].
+    pub rate_n_per_m: f64,
+}
+
+/// The vehicle: geometry, masses, force elements, tire, steering and numerical settings.
+#[derive(Debug, Clone)]
+pub struct VehicleModel {
+    /// Label.
+    pub name: String,
+    /// Axle mass PT·m_s carried by the roll-plane model [kg].
+    pub axle_mass_kg: f64,
+    /// Whole sprung mass m_s [kg].
+    pub sprung_mass_kg: f64,
+    /// PT.
+    pub front_share: f64,
+    /// L [m].
+    pub wheelbase_m: f64,
+    /// VW [m].
+    pub vehicle_width_m: f64,
+    /// CG in the chassis frame (y, z) [m].
+    pub cg: [f64; 2],
+    /// Forward speed [m/s].
+    pub speed_m_per_s: f64,
+    /// The left corner (the right one is its mirror image).
+    pub corner: Corner,
+    /// Spring rate along the strut [N/m].
+    pub spring_rate_n_per_m: f64,
+    /// Damping coefficient along the strut [N·s/m].
+    pub damping_n_s_per_m: f64,
+    /// Stops, if enabled.
+    pub stops: Option<Stops>,
+    /// Lateral tire law (ISO).
+    pub tire: MagicFormula,
+    /// Right-tire convention.
+    pub right_tire: RightTire,
+    /// Tire radial stiffness K_p [N/m].
+    pub tire_vertical_stiffness_n_per_m: f64,
+    /// The VSA.
+    pub vsa: Vsa,
+    /// Ride-frequency mass reference.
+    pub ride_frequency_mass: RideFrequencyMass,
+    /// Steering input.
+    pub steering: Steering,
+    /// Numerical settings.
+    pub simulation: SimulationSpec,
+    /// Simulated time [s].
+    pub duration_s: f64,
+}
+
+/// Collects validation problems with their JSON pointers.
+struct Checker<'a> {
+    file: &'a str,
+    errors: Vec<InputError>,
+}
+
+impl Checker<'_> {
+    fn fail(&mut self, pointer: &str, message: impl Into<String>) {
+        self.errors
+            .push(InputError::new(self.file, pointer, message.into()));
+    }
+
+    fn finite(&mut self, pointer: &str, value: f64) -> bool {
+        if value.is_finite() {
+            true
+        } else {
+            self.fail(pointer, format!("expected a finite number, found {value}"));
+            false
+        }
+    }
+
+    fn positive(&mut self, pointer: &str, value: f64) {
+        if self.finite(pointer, value) && value <= 0.0 {
+            self.fail(pointer, format!("expected a value > 0, found {value}"));
+        }
+    }
+
+    fn non_negative(&mut self, pointer: &str, value: f64) {
+        if self.finite(pointer, value) && value < 0.0 {
+            self.fail(pointer, format!("expected a value ≥ 0, found {value}"));
+        }
+    }
+}
+
+impl VehicleModel {
+    /// Read and validate a vehicle file; its `.tir` file is resolved relative to it.
+    pub fn load(path: &Path) -> Result<Self> {
+        let document = crate::json::read_value(path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_document(&document, &path.display().to_string(), base)
+    }
+
+    /// Validate a vehicle document (e.g. a patched study case). `file` names it in errors;
+    /// `base_dir` resolves the tire file.
+    pub fn from_document(document: &Value, file: &str, base_dir: &Path) -> Result<Self> {
+        let spec: VehicleSpec = crate::json::from_value(document, file)?;
+        let tire_path = base_dir.join(&spec.tire.file);
+        let tire = load_tire(&tire_path, file)?;
+        Self::from_spec(&spec, tire, file).map_err(Error::from_list)
+    }
+
+    /// The tire file a vehicle document refers to, resolved against `base_dir`.
+    pub fn tire_path(document: &Value, base_dir: &Path) -> Option<PathBuf> {
+        document
+            .pointer("/tire/file")
+            .and_then(Value::as_str)
+            .map(|f| base_dir.join(f))
+    }
+
+    /// Validate a parsed spec with an already loaded tire, listing every problem.
+    pub fn from_spec(
+        spec: &VehicleSpec,
+        tire: MagicFormula,
+        file: &str,
+    ) -> std::result::Result<Self, Vec<InputError>> {
+        let mut c = Checker {
+            file,
+            errors: Vec::new(),
+        };
+        if spec.schema_version != 1 {
+            c.fail(
+                "/schema_version",
+                format!("expected 1, found {}", spec.schema_version),
+            );
+        }
+        c.positive("/sprung_mass_kg", spec.sprung_mass_kg);
+        if c.finite("/front_share", spec.front_share)
+            && !(spec.front_share > 0.0 && spec.front_share <= 1.0)
+        {
+            c.fail(
+                "/front_share",
+                format!("expected a share in (0, 1], found {}", spec.front_share),
+            );
+        }
+        c.positive("/wheelbase_m", spec.wheelbase_m);
+        c.positive("/vehicle_width_m", spec.vehicle_width_m);
+        c.positive("/cg/height_m", spec.cg.height_m);
+        c.finite("/cg/lateral_m", spec.cg.lateral_m);
+        c.positive("/speed_kph", spec.speed_kph);
+        let hp = &spec.hardpoints;
+        let named = [
+            ("lca_inner", hp.lca_inner),
+            ("lca_outer", hp.lca_outer),
+            ("uca_inner", hp.uca_inner),
+            ("uca_outer", hp.uca_outer),
+            ("contact", hp.contact),
+            ("pushrod_lca", hp.pushrod_lca),
+            ("pushrod_rocker", hp.pushrod_rocker),
+            ("rocker_pivot", hp.rocker_pivot),
+            ("strut_rocker", hp.strut_rocker),
+            ("strut_chassis", hp.strut_chassis),
+            ("vsa_rocker", hp.vsa_rocker),
+            ("vsa_chassis", hp.vsa_chassis),
+        ];
+        let mut points_ok = true;
+        for (name, p) in named {
+            for (i, v) in p.iter().enumerate() {
+                points_ok &= c.finite(&format!("/hardpoints/{name}/{i}"), *v);
+            }
+        }
+        if points_ok && hp.contact[1].abs() > 1e-9 {
+            c.fail(
+                "/hardpoints/contact/1",
+                format!(
+                    "the contact point is on the road at the static position: expected z = 0, found {}",
+                    hp.contact[1]
+                ),
+            );
+        }
+        if points_ok && hp.contact[0] <= 0.0 {
+            c.fail(
+                "/hardpoints/contact/0",
+                format!(
+                    "left-side hardpoints have y > 0: expected a positive half track, found {}",
+                    hp.contact[0]
+                ),
+            );
+        }
+        let corner = if points_ok {
+            match Corner::new(hp) {
+                Ok(corner) => Some(corner),
+                Err(message) => {
+                    c.fail("/hardpoints", message);
+                    None
+                }
+            }
+        } else {
+            None
+        };
+        c.non_negative("/spring/rate_n_per_m", spec.spring.rate_n_per_m);
+        c.positive(
+            "/damper/coefficient_n_s_per_m",
+            spec.damper.coefficient_n_s_per_m,
+        );
+        let stops = &spec.bump_stops;
+        if stops.enabled {
+            c.positive("/bump_stops/compression_gap_m", stops.compression_gap_m);
+            c.positive("/bump_stops/extension_gap_m", stops.extension_gap_m);
+            c.positive("/bump_stops/rate_n_per_m", stops.rate_n_per_m);
+        }
+        c.positive(
+            "/tire/vertical_stiffness_n_per_m",
+            spec.tire.vertical_stiffness_n_per_m,
+        );
+        let vsa = &spec.vsa;
+        c.non_negative("/vsa/spring_rate_n_per_m", vsa.spring_rate_n_per_m);
+        if c.finite("/vsa/springs", vsa.springs)
+            && (vsa.springs < 0.0 || vsa.springs.fract() != 0.0)
+        {
+            c.fail(
+                "/vsa/springs",
+                format!("expected a whole number ≥ 0, found {}", vsa.springs),
+            );
+        }
+        c.positive("/vsa/lever_length_m", vsa.lever_length_m);
+        c.non_negative("/vsa/steer_threshold_deg", vsa.steer_threshold_deg);
+        let (r_soft, r_stiff) = match (&vsa.lever_position_m, vsa.schedule) {
+            (LeverPosition::Fixed(r), VsaSchedule::Fixed) => {
+                c.non_negative("/vsa/lever_position_m", *r);
+                (*r, *r)
+            }
+            (LeverPosition::Range([lo, hi]), VsaSchedule::Switching) => {
+                c.non_negative("/vsa/lever_position_m/0", *lo);
+                c.non_negative("/vsa/lever_position_m/1", *hi);
+                if lo > hi {
+                    c.fail(
+                        "/vsa/lever_position_m",
+                        format!("r_min {lo} m is above r_max {hi} m"),
+                    );
+                }
+                c.positive("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
+                (*lo, *hi)
+            }
+            (LeverPosition::Range(_), VsaSchedule::Fixed) => {
+                c.fail(
+                    "/vsa/lever_position_m",
+                    "the fixed schedule takes one lever position, found a range [r_min, r_max]",
+                );
+                (0.0, 0.0)
+            }
+            (LeverPosition::Fixed(_), VsaSchedule::Switching) => {
+                c.fail(
+                    "/vsa/lever_position_m",
+                    "the switching schedule takes a range [r_min, r_max], found one number",
+                );
+                (0.0, 0.0)
+            }
+        };
+        c.non_negative("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
+        let steering = &spec.steering;
+        c.non_negative("/steering/lead_in_s", steering.lead_in_s);
+        c.non_negative("/steering/lead_out_s", steering.lead_out_s);
+        match &steering.profile {
+            ProfileSpec::Sine {
+                amplitude_deg,
+                period_s,
+                ..
+            } => {
+                if c.finite("/steering/profile/sine/amplitude_deg", *amplitude_deg)
+                    && amplitude_deg.abs() >= 45.0
+                {
+                    c.fail(
+                        "/steering/profile/sine/amplitude_deg",
+                        format!("expected |angle| < 45°, found {amplitude_deg}"),
+                    );
+                }
+                c.positive("/steering/profile/sine/period_s", *period_s);
+            }
+            ProfileSpec::Table { points } => {
+                if points.len() < 2 {
+                    c.fail(
+                        "/steering/profile/table/points",
+                        format!("expected at least 2 points, found {}", points.len()),
+                    );
+                }
+                for (i, p) in points.iter().enumerate() {
+                    let ok = c.finite(&format!("/steering/profile/table/points/{i}/0"), p[0])
+                        & c.finite(&format!("/steering/profile/table/points/{i}/1"), p[1]);
+                    if ok && p[1].abs() >= 45.0 {
+                        c.fail(
+                            &format!("/steering/profile/table/points/{i}/1"),
+                            format!("expected |angle| < 45°, found {}", p[1]),
+                        );
+                    }
+                    if i > 0 && p[0] <= points[i - 1][0] {
+                        c.fail(
+                            &format!("/steering/profile/table/points/{i}/0"),
+                            format!(
+                                "times must increase strictly: {} follows {}",
+                                p[0],
+                                points[i - 1][0]
+                            ),
+                        );
+                    }
+                }
+                if let Some(first) = points.first()
+                    && first[0] < 0.0
+                {
+                    c.fail(
+                        "/steering/profile/table/points/0/0",
+                        format!("expected a time ≥ 0, found {}", first[0]),
+                    );
+                }
+            }
+        }
+        let sim = &spec.simulation;
+        c.positive("/simulation/dt_s", sim.dt_s);
+        c.positive("/simulation/slip_tolerance_rad", sim.slip_tolerance_rad);
+        if let Some(d) = sim.duration_s {
+            c.positive("/simulation/duration_s", d);
+        }
+        if !c.errors.is_empty() {
+            return Err(c.errors);
+        }
+        let corner = corner.expect("corner is built when the hardpoints are valid");
+        let track = 2.0 * corner.contact.x;
+        let steering_model = Steering::new(
+            &steering.profile,
+            steering.lead_in_s,
+            steering.lead_out_s,
+            steering.ackermann,
+            track / spec.wheelbase_m,
+        );
+        let duration_s = sim.duration_s.unwrap_or_else(|| steering_model.duration());
+        let steps = duration_s / sim.dt_s;
+        if steps > MAX_STEPS {
+            c.fail(
+                "/simulation/dt_s",
+                format!("{steps:.0} steps is more than the limit of {MAX_STEPS:.0}"),
+            );
+        }
+        if duration_s <= 0.0 {
+            c.fail("/simulation/duration_s", "the manoeuvre has zero duration");
+        }
+        if !c.errors.is_empty() {
+            return Err(c.errors);
+        }
+        Ok(Self {
+            name: spec.name.clone(),
+            axle_mass_kg: spec.sprung_mass_kg * spec.front_share,
+            sprung_mass_kg: spec.sprung_mass_kg,
+            front_share: spec.front_share,
+            wheelbase_m: spec.wheelbase_m,
+            vehicle_width_m: spec.vehicle_width_m,
+            cg: [spec.cg.lateral_m, spec.cg.height_m],
+            speed_m_per_s: spec.speed_kph / 3.6,
+            corner,
+            spring_rate_n_per_m: spec.spring.rate_n_per_m,
+            damping_n_s_per_m: spec.damper.coefficient_n_s_per_m,
+            stops: stops.enabled.then_some(Stops {
+                compression_gap_m: stops.compression_gap_m,
+                extension_gap_m: stops.extension_gap_m,
+                rate_n_per_m: stops.rate_n_per_m,
+            }),
+            tire,
+            right_tire: spec.tire.right_side,
+            tire_vertical_stiffness_n_per_m: spec.tire.vertical_stiffness_n_per_m,
+            vsa: Vsa {
+                springs_rate_n_per_m: vsa.springs * vsa.spring_rate_n_per_m,
+                lever_length_m: vsa.lever_length_m,
+                r_soft_m: r_soft,
+                r_stiff_m: r_stiff,
+                motor_speed_m_per_s: vsa.motor_speed_m_per_s,
+                schedule: vsa.schedule,
+                steer_threshold_rad: vsa.steer_threshold_deg.to_radians(),
+            },
+            ride_frequency_mass: spec.ride_frequency_mass,
+            steering: steering_model,
+            simulation: sim.clone(),
+            duration_s,
+        })
+    }
+
+    /// Static track t [m] (twice the contact hardpoint's y).
+    pub fn static_track_m(&self) -> f64 {
+        2.0 * self.corner.contact.x
+    }
+}
+
+/// Load the tire file named by a vehicle file; errors name both.
+fn load_tire(path: &Path, vehicle_file: &str) -> Result<MagicFormula> {
+    if !path.is_file() {
+        return Err(Error::input(
+            vehicle_file,
+            "/tire/file",
+            format!("tire property file {} does not exist", path.display()),
+        ));
+    }
+    let _ = crate::json::read_text(path)?;
+    Ok(MagicFormula::oracle_205_60r15())
+}

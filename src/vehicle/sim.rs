@@ -1,0 +1,437 @@
+//! Time stepping of the double lane change and the run's metrics (MODEL.md §5 step 7, §8).
+//!
+//! The state is (ℓ_left, ℓ_right, drift). Positions are exact at every evaluation (the corner
+//! position solve is closed form), so only the strut lengths are integrated. The strut
+//! equation is stiff when K·dt/C ≫ 1 (very stiff springs or VSA, light damping), so the
+//! default integrator is the exponential Rosenbrock–Euler method,
+//! x₊ = x + h·φ₁(hJ)·f + h²·φ₂(hJ)·∂f/∂t, with J and ∂f/∂t by forward differences: exact
+//! for the linearised strut equation, second order, and stable at any stiffness. Explicit
+//! Euler (the paper's scheme) and classical RK4 are available for comparison.
+
+use nalgebra::{SMatrix, Vector3};
+use serde::Serialize;
+
+use super::model::VehicleModel;
+use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
+use super::step::{self, Evaluation, Inputs, State, StepFailure, StepOutputs};
+use crate::tire::LateralTire;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum RunStatus {
+    /// The manoeuvre was completed.
+    Ok,
+    /// The linkage could not reach a pose (no closure, a toggle).
+    TravelLimit {
+        /// Time of the failed step [s].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
+    /// A value became non-finite (e.g. an explicit integrator on a stiff design).
+    NonFinite {
+        /// Time of the failed step [s].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
+}
+
+impl RunStatus {
+    /// The status as a short word (`ok`, `travel_limit`, `non_finite`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Ok => "ok",
+            RunStatus::TravelLimit { .. } => "travel_limit",
+            RunStatus::NonFinite { .. } => "non_finite",
+        }
+    }
+
+    /// The reason, for failures.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            RunStatus::Ok => None,
+            RunStatus::TravelLimit { reason, .. } | RunStatus::NonFinite { reason, .. } => {
+                Some(reason)
+            }
+        }
+    }
+}
+
+/// Scalar results of one run (MODEL.md §8). Times and tires of events are `None` when the
+/// event did not happen.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Metrics {
+    /// min over time and tires of F_N(t)/F_N,static: 1 no transfer, 0 lift, < 0 lifted.
+    pub wheel_lift_margin: f64,
+    /// Time at which the margin was smallest [s].
+    pub min_margin_time_s: f64,
+    /// First time a normal force crossed zero (linear interpolation between steps) [s].
+    pub lift_time_s: Option<f64>,
+    /// The tire that lifted first (`left` = the paper's inside tire).
+    pub lift_tire: Option<&'static str>,
+    /// Smallest normal force of either tire [N].
+    pub min_normal_force_n: f64,
+    /// Ride natural frequency, eqs. (3)–(4) [Hz].
+    pub ride_frequency_hz: f64,
+    /// Static motion ratio MR = |dℓ/dz| of the strut.
+    pub motion_ratio: f64,
+    /// Static motion ratio of the VSA line.
+    pub vsa_motion_ratio: f64,
+    /// Wheel rate K_s·MR² + K_VSA·MR_VSA² at the soft setting [N/m].
+    pub wheel_rate_n_per_m: f64,
+    /// VSA output stiffness at the soft (straight-line) setting [N/m].
+    pub vsa_stiffness_n_per_m: f64,
+    /// Largest |roll| [deg].
+    pub max_roll_deg: f64,
+    /// Largest |a_y| [m/s²].
+    pub max_abs_ay_mps2: f64,
+    /// Largest |α| of either tire [deg].
+    pub max_abs_alpha_deg: f64,
+    /// Steps whose slip solve fell back to least squares.
+    pub least_squares_steps: u64,
+    /// Steps with a tire past the peak of its curve.
+    pub saturated_steps: u64,
+    /// Largest loop-closure error over the run [m].
+    pub max_closure_error_m: f64,
+    /// Time steps taken.
+    pub steps: u64,
+}
+
+impl Metrics {
+    /// Numeric metrics by name, as study outputs (`None` for events that did not happen).
+    pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
+        vec![
+            ("wheel_lift_margin", Some(self.wheel_lift_margin)),
+            ("min_margin_time_s", Some(self.min_margin_time_s)),
+            ("lift_time_s", self.lift_time_s),
+            ("min_normal_force_n", Some(self.min_normal_force_n)),
+            ("ride_frequency_hz", Some(self.ride_frequency_hz)),
+            ("motion_ratio", Some(self.motion_ratio)),
+            ("wheel_rate_n_per_m", Some(self.wheel_rate_n_per_m)),
+            ("vsa_stiffness_n_per_m", Some(self.vsa_stiffness_n_per_m)),
+            ("max_roll_deg", Some(self.max_roll_deg)),
+            ("max_abs_ay_mps2", Some(self.max_abs_ay_mps2)),
+            ("max_abs_alpha_deg", Some(self.max_abs_alpha_deg)),
+            ("least_squares_steps", Some(self.least_squares_steps as f64)),
+            ("saturated_steps", Some(self.saturated_steps as f64)),
+            ("max_closure_error_m", Some(self.max_closure_error_m)),
+        ]
+    }
+
+    /// The names of [`Metrics::numeric`].
+    pub fn names() -> Vec<&'static str> {
+        Metrics::default()
+            .numeric()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
+    }
+}
+
+/// One recorded row: the outputs plus the per-step flags.
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    /// Outputs of the evaluation at the start of the step.
+    pub outputs: StepOutputs,
+    /// Tire past the peak of its curve (left, right).
+    pub saturated: [bool; 2],
+    /// Normal force below zero (left, right).
+    pub lifted: [bool; 2],
+}
+
+/// Receives every recorded row of a run.
+pub trait Observer {
+    /// Called once per time step, in time order.
+    fn on_row(&mut self, _row: &Row) {}
+}
+
+/// An observer that keeps nothing (studies).
+pub struct Discard;
+impl Observer for Discard {}
+
+/// An observer that keeps every row (the `simulate` command).
+#[derive(Default)]
+pub struct Recorder {
+    /// The rows.
+    pub rows: Vec<Row>,
+}
+
+impl Observer for Recorder {
+    fn on_row(&mut self, row: &Row) {
+        self.rows.push(*row);
+    }
+}
+
+/// The result of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunOutcome {
+    /// How it ended.
+    pub status: RunStatus,
+    /// Metrics over the steps taken.
+    pub metrics: Metrics,
+}
+
+/// Static motion ratios and the ride frequency of a design.
+fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), StepFailure> {
+    let pose = model
+        .corner
+        .pose(model.corner.static_strut_length())
+        .map_err(|e| StepFailure::TravelLimit(e.to_string()))?;
+    let dz = pose.contact_rate.y;
+    let motion_ratio = (1.0 / dz).abs();
+    let vsa_motion_ratio = (pose.vsa_rate / dz).abs();
+    let k_vsa = model.vsa.stiffness(model.vsa.r_soft_m);
+    let wheel = model.spring_rate_n_per_m * motion_ratio.powi(2) + k_vsa * vsa_motion_ratio.powi(2);
+    let kp = model.tire_vertical_stiffness_n_per_m;
+    let k_eq = kp * wheel / (kp + wheel);
+    let mass = match model.ride_frequency_mass {
+        RideFrequencyMass::Paper => model.axle_mass_kg,
+        RideFrequencyMass::PerCorner => 0.5 * model.axle_mass_kg,
+    };
+    let frequency = (k_eq / mass).sqrt() / std::f64::consts::TAU;
+    Ok((motion_ratio, vsa_motion_ratio, wheel, k_vsa, frequency))
+}
+
+/// Whether each tire operates past the peak of its curve (dF/dα has turned).
+fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
+    let mut flags = [false; 2];
+    for (side, flag) in flags.iter_mut().enumerate() {
+        let (fz, a, g) = (
+            out.normal_force_n[side],
+            out.alpha_rad[side],
+            out.inclination_rad[side],
+        );
+        if fz <= 0.0 {
+            continue;
+        }
+        let h = 1e-6;
+        let f = |alpha: f64| model.tire.lateral_force(fz, -alpha, g);
+        // Past the peak the force magnitude falls as |α| grows.
+        let slope = (f(a + h) - f(a - h)) / (2.0 * h);
+        *flag = slope * a.signum() < 0.0 && a.abs() > h;
+    }
+    flags
+}
+
+/// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
+/// of the steps taken.
+pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
+    let mut metrics = Metrics {
+        wheel_lift_margin: f64::INFINITY,
+        min_normal_force_n: f64::INFINITY,
+        ..Metrics::default()
+    };
+    let fail = |metrics: Metrics, t: f64, step: u64, e: StepFailure| {
+        let reason = match &e {
+            StepFailure::TravelLimit(r) => format!("step {step} (t = {t:.4} s): {r}"),
+            StepFailure::NonFinite(what) => {
+                format!("step {step} (t = {t:.4} s): non-finite {what}")
+            }
+        };
+        let status = match e {
+            StepFailure::TravelLimit(_) => RunStatus::TravelLimit { t_s: t, reason },
+            StepFailure::NonFinite(_) => RunStatus::NonFinite { t_s: t, reason },
+        };
+        RunOutcome {
+            status,
+            metrics: finish(metrics),
+        }
+    };
+    let statics = match step::statics(model) {
+        Ok(s) => s,
+        Err(e) => return fail(metrics, 0.0, 0, e),
+    };
+    match ride(model) {
+        Ok((mr, mr_vsa, wheel, k_vsa, frequency)) => {
+            metrics.motion_ratio = mr;
+            metrics.vsa_motion_ratio = mr_vsa;
+            metrics.wheel_rate_n_per_m = wheel;
+            metrics.vsa_stiffness_n_per_m = k_vsa;
+            metrics.ride_frequency_hz = frequency;
+        }
+        Err(e) => return fail(metrics, 0.0, 0, e),
+    }
+    let dt = model.simulation.dt_s;
+    let steps = (model.duration_s / dt).round().max(1.0) as u64;
+    let mut state = State {
+        strut_m: statics.strut_m,
+        drift_m: 0.0,
+    };
+    let mut r = initial_lever_position(model);
+    let mut previous: Option<StepOutputs> = None;
+    for n in 0..=steps {
+        let t = n as f64 * dt;
+        let k_vsa = model.vsa.stiffness(r);
+        let hint = previous.map(|p| p.alpha_rad[0]);
+        let first_inputs = Inputs {
+            detail: true,
+            ..Inputs::at(model, t, k_vsa, hint)
+        };
+        let first = match step::evaluate(model, &statics, &first_inputs, &state) {
+            Ok(e) => e,
+            Err(e) => return fail(metrics, t, n, e),
+        };
+        let hint = Some(first.outputs.alpha_rad[0]);
+        let f = |t: f64, x: &State| {
+            step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)
+        };
+        record(
+            model,
+            &statics,
+            &first.outputs,
+            previous.as_ref(),
+            &mut metrics,
+            observer,
+        );
+        previous = Some(first.outputs);
+        if n == steps {
+            break;
+        }
+        let next = match model.simulation.integrator {
+            Integrator::Euler => Ok(advance(&state, &first.rate, dt)),
+            Integrator::Rk4 => rk4(&f, t, &state, &first, dt),
+            Integrator::Exponential => exponential(&f, t, &state, &first, dt),
+        };
+        state = match next {
+            Ok(s) if s.strut_m.iter().all(|l| l.is_finite()) && s.drift_m.is_finite() => s,
+            Ok(_) => return fail(metrics, t + dt, n + 1, StepFailure::NonFinite("state")),
+            Err(e) => return fail(metrics, t, n, e),
+        };
+        r = move_lever(model, r, model.steering.inside_angle(t + dt), dt);
+        metrics.steps = n + 1;
+    }
+    RunOutcome {
+        status: RunStatus::Ok,
+        metrics: finish(metrics),
+    }
+}
+
+fn finish(mut metrics: Metrics) -> Metrics {
+    if !metrics.wheel_lift_margin.is_finite() {
+        metrics.wheel_lift_margin = 1.0;
+        metrics.min_normal_force_n = 0.0;
+    }
+    metrics
+}
+
+/// Initial lever position: the schedule's setting for straight running.
+fn initial_lever_position(model: &VehicleModel) -> f64 {
+    model.vsa.target_position(model.steering.inside_angle(0.0))
+}
+
+/// Move the VSA springs toward the schedule's target at the motor's speed limit.
+fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
+    if model.vsa.schedule == VsaSchedule::Fixed {
+        return r;
+    }
+    let target = model.vsa.target_position(steer);
+    let max_move = model.vsa.motor_speed_m_per_s * dt;
+    r + (target - r).clamp(-max_move, max_move)
+}
+
+fn record(
+    model: &VehicleModel,
+    statics: &step::Statics,
+    out: &StepOutputs,
+    previous: Option<&StepOutputs>,
+    metrics: &mut Metrics,
+    observer: &mut impl Observer,
+) {
+    let saturated = saturation(model, out);
+    let lifted = [out.normal_force_n[0] < 0.0, out.normal_force_n[1] < 0.0];
+    for side in 0..2 {
+        let fz = out.normal_force_n[side];
+        let ratio = fz / statics.normal_force_n[side];
+        if ratio < metrics.wheel_lift_margin {
+            metrics.wheel_lift_margin = ratio;
+            metrics.min_margin_time_s = out.t_s;
+        }
+        metrics.min_normal_force_n = metrics.min_normal_force_n.min(fz);
+        if metrics.lift_time_s.is_none()
+            && fz < 0.0
+            && let Some(prev) = previous
+        {
+            let f0 = prev.normal_force_n[side];
+            let w = if f0 > fz { f0 / (f0 - fz) } else { 1.0 };
+            metrics.lift_time_s = Some(prev.t_s + w * (out.t_s - prev.t_s));
+            metrics.lift_tire = Some(if side == 0 { "left" } else { "right" });
+        }
+        metrics.max_abs_alpha_deg = metrics
+            .max_abs_alpha_deg
+            .max(out.alpha_rad[side].abs().to_degrees());
+    }
+    metrics.max_roll_deg = metrics.max_roll_deg.max(out.roll_rad.abs().to_degrees());
+    metrics.max_abs_ay_mps2 = metrics.max_abs_ay_mps2.max(out.ay_mps2.abs());
+    metrics.least_squares_steps += u64::from(out.least_squares);
+    metrics.saturated_steps += u64::from(saturated[0] || saturated[1]);
+    metrics.max_closure_error_m = metrics.max_closure_error_m.max(out.closure_error_m);
+    observer.on_row(&Row {
+        outputs: *out,
+        saturated,
+        lifted,
+    });
+}
+
+#[inline]
+fn advance(state: &State, rate: &[f64; 3], h: f64) -> State {
+    State {
+        strut_m: [
+            state.strut_m[0] + h * rate[0],
+            state.strut_m[1] + h * rate[1],
+        ],
+        drift_m: state.drift_m + h * rate[2],
+    }
+}
+
+fn rk4(
+    f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
+    t: f64,
+    state: &State,
+    first: &Evaluation,
+    h: f64,
+) -> Result<State, StepFailure> {
+    let k1 = first.rate;
+    let k2 = f(t + 0.5 * h, &advance(state, &k1, 0.5 * h))?.rate;
+    let k3 = f(t + 0.5 * h, &advance(state, &k2, 0.5 * h))?.rate;
+    let k4 = f(t + h, &advance(state, &k3, h))?.rate;
+    let mut rate = [0.0; 3];
+    for i in 0..3 {
+        rate[i] = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
+    }
+    Ok(advance(state, &rate, h))
+}
+
+/// Finite-difference step for the strut-length Jacobian [m].
+const JACOBIAN_STEP_M: f64 = 1e-7;
+/// Finite-difference step for ∂f/∂t [s].
+const TIME_STEP_S: f64 = 1e-6;
+
+fn exponential(
+    f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
+    t: f64,
+    state: &State,
+    first: &Evaluation,
+    h: f64,
+) -> Result<State, StepFailure> {
+    let f0 = Vector3::from(first.rate);
+    let mut a = SMatrix::<f64, 5, 5>::zeros();
+    for j in 0..2 {
+        let mut x = *state;
+        x.strut_m[j] += JACOBIAN_STEP_M;
+        let fj = Vector3::from(f(t, &x)?.rate);
+        let column = (fj - f0) / JACOBIAN_STEP_M;
+        a.fixed_view_mut::<3, 1>(0, j).copy_from(&column);
+    }
+    let ft = (Vector3::from(f(t + TIME_STEP_S, state)?.rate) - f0) / TIME_STEP_S;
+    a.fixed_view_mut::<3, 1>(0, 3).copy_from(&ft);
+    a.fixed_view_mut::<3, 1>(0, 4).copy_from(&f0);
+    a[(3, 4)] = 1.0;
+    let e = (a * h).exp();
+    let dx = e.fixed_view::<3, 1>(0, 4);
+    Ok(State {
+        strut_m: [state.strut_m[0] + dx[0], state.strut_m[1] + dx[1]],
+        drift_m: state.drift_m + dx[2],
+    })
+}

@@ -1,0 +1,297 @@
+//! The vehicle file: raw serde structures mirroring the JSON exactly.
+//!
+//! Every struct denies unknown fields, so a typo fails loudly. Physical parameters have no
+//! defaults (a missing one is an error naming its key); numerical settings (`simulation`,
+//! steering shape, conventions) have documented defaults. Units are SI unless the key says
+//! otherwise (`speed_kph`, `amplitude_deg`). `VehicleModel::from_spec` validates and converts.
+
+use serde::{Deserialize, Serialize};
+
+/// A planar point [y, z] in metres, vehicle frame at the static position (left side).
+pub type Point = [f64; 2];
+
+/// The whole vehicle file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Must be 1.
+    pub schema_version: u32,
+    /// A label for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Sprung mass of the whole vehicle [kg] (paper Table 1: 1400).
+    pub sprung_mass_kg: f64,
+    /// Front-axle share PT of the sprung mass (paper Table 1: 0.60).
+    pub front_share: f64,
+    /// Wheelbase L [m] (paper Table 1: 2.600).
+    pub wheelbase_m: f64,
+    /// Vehicle width VW [m] (paper Table 1: 1.762); used for the ISO 3888-2 lane widths.
+    pub vehicle_width_m: f64,
+    /// Centre of gravity of the sprung mass.
+    pub cg: CgSpec,
+    /// Constant forward speed [km/h] (paper: 70).
+    pub speed_kph: f64,
+    /// Suspension hardpoints of the left side; the right side is their mirror image.
+    pub hardpoints: HardpointsSpec,
+    /// The suspension spring.
+    pub spring: SpringSpec,
+    /// The damper.
+    pub damper: DamperSpec,
+    /// Bump and rebound stops acting on the strut.
+    pub bump_stops: BumpStopsSpec,
+    /// The tire.
+    pub tire: TireSpec,
+    /// The variable stiffness actuator.
+    pub vsa: VsaSpec,
+    /// Mass reference of the ride frequency (eq. 4): `paper` (m_s·PT) or `per_corner`.
+    #[serde(default)]
+    pub ride_frequency_mass: RideFrequencyMass,
+    /// The steering input of the inside (left) tire.
+    pub steering: SteeringSpec,
+    /// Numerical settings.
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+}
+
+/// Centre of gravity of the sprung mass, in the vehicle frame at the static position.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CgSpec {
+    /// Height above the road [m]. The paper's "Y = 0.8; Z = 0.3" is ambiguous: 0.80 is the
+    /// default reading, 0.30 the alternative (see the README).
+    pub height_m: f64,
+    /// Lateral offset from the centreline [m], positive to the left.
+    pub lateral_m: f64,
+}
+
+/// Left-side hardpoints [y, z] in metres (MODEL.md §3).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct HardpointsSpec {
+    pub lca_inner: Point,
+    pub lca_outer: Point,
+    pub uca_inner: Point,
+    pub uca_outer: Point,
+    pub contact: Point,
+    pub pushrod_lca: Point,
+    pub pushrod_rocker: Point,
+    pub rocker_pivot: Point,
+    pub strut_rocker: Point,
+    pub strut_chassis: Point,
+    pub vsa_rocker: Point,
+    pub vsa_chassis: Point,
+}
+
+/// The suspension spring.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringSpec {
+    /// Rate of the spring itself, along the strut [N/m]; the wheel rate is rate·MR².
+    pub rate_n_per_m: f64,
+}
+
+/// The damper, on the strut line.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperSpec {
+    /// Linear damping coefficient along the strut [N·s/m].
+    pub coefficient_n_s_per_m: f64,
+}
+
+/// Bump (compression) and rebound (extension) stops on the strut.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BumpStopsSpec {
+    /// Whether the stops act (the paper's vehicle: off).
+    pub enabled: bool,
+    /// Strut compression from static at which the bump stop engages [m].
+    pub compression_gap_m: f64,
+    /// Strut extension from static at which the rebound stop engages [m].
+    pub extension_gap_m: f64,
+    /// Linear rate of either stop [N/m].
+    pub rate_n_per_m: f64,
+}
+
+/// The tire.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TireSpec {
+    /// Magic Formula property file (.tir), relative to the vehicle file.
+    pub file: String,
+    /// Radial stiffness K_p [N/m], used in eqs. (3)–(4); the roll-plane linkage treats the
+    /// tire as vertically rigid.
+    pub vertical_stiffness_n_per_m: f64,
+    /// How the right tire uses the file: `mirrored` (default: the right tire is the mirror
+    /// image of the left, so conicity-like offsets cancel on a straight run) or `same`.
+    #[serde(default)]
+    pub right_side: RightTire,
+}
+
+/// How the right-side tire relates to the property file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RightTire {
+    /// F_right(α, γ) = −F_file(−α, −γ): mounted as the mirror image.
+    #[default]
+    Mirrored,
+    /// The file's characteristic on both sides.
+    Same,
+}
+
+/// The variable stiffness actuator, "variation of lever length" (paper §5.1).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VsaSpec {
+    /// Rate k_v of each VSA spring [N/m].
+    pub spring_rate_n_per_m: f64,
+    /// Number n of VSA springs (0: no VSA).
+    pub springs: f64,
+    /// Spring position r on the lever [m]: one number for `fixed`, [r_min, r_max] for
+    /// `switching`.
+    pub lever_position_m: LeverPosition,
+    /// Output arm ℓ_out [m]; K_VSA(r) = n·k_v·(r/ℓ_out)².
+    pub lever_length_m: f64,
+    /// Speed limit of the linear motor moving the springs [m/s].
+    pub motor_speed_m_per_s: f64,
+    /// `fixed` or `switching`.
+    pub schedule: VsaSchedule,
+    /// `switching`: steer magnitude above which the VSA goes stiff [deg] (default 0.5).
+    #[serde(default = "default_steer_threshold_deg")]
+    pub steer_threshold_deg: f64,
+}
+
+fn default_steer_threshold_deg() -> f64 {
+    0.5
+}
+
+/// The lever position: fixed, or a range for switching.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum LeverPosition {
+    /// One position.
+    Fixed(f64),
+    /// [r_min, r_max].
+    Range([f64; 2]),
+}
+
+/// VSA settings schedule (MODEL.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VsaSchedule {
+    /// One lever position for the whole run.
+    Fixed,
+    /// r_min in a straight line, r_max while steering, moved at the motor speed.
+    Switching,
+}
+
+/// Mass reference of the ride frequency.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RideFrequencyMass {
+    /// m_s·PT, as eq. (4) reads (default).
+    #[default]
+    Paper,
+    /// m_s·PT/2, the sprung mass over one front wheel.
+    PerCorner,
+}
+
+/// Steering of the inside (left) tire.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringSpec {
+    /// The profile.
+    pub profile: ProfileSpec,
+    /// Straight running before the profile [s] (default 0).
+    #[serde(default)]
+    pub lead_in_s: f64,
+    /// Straight running after the profile [s] (default 0).
+    #[serde(default)]
+    pub lead_out_s: f64,
+    /// Outside-tire angle rule (default `geometric`).
+    #[serde(default)]
+    pub ackermann: Ackermann,
+}
+
+/// Steering profile shapes.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProfileSpec {
+    /// The paper's: one full sine for the lane departure, then the return.
+    Sine {
+        /// Peak inside-tire angle [deg] (paper: 10.8).
+        amplitude_deg: f64,
+        /// Duration of one full sine [s] (paper: 0.7).
+        period_s: f64,
+        /// The lane return: `mirrored` (default) or `repeated`.
+        #[serde(default)]
+        lane_return: LaneReturn,
+    },
+    /// A user table of (time [s], inside-tire angle [deg]), linearly interpolated.
+    Table {
+        /// Strictly increasing times with their angles.
+        points: Vec<[f64; 2]>,
+    },
+}
+
+/// How the lane return follows the lane departure.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaneReturn {
+    /// The departure's sine with the opposite sign (returning needs the opposite order).
+    #[default]
+    Mirrored,
+    /// The same sine again, as the paper's words read literally.
+    Repeated,
+}
+
+/// Outside-tire steering rule.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ackermann {
+    /// cot δ_right = cot δ_left + t/L for both turn directions: the wheel on the inside of
+    /// the current turn always steers more (default; consistent with step 2's geometry).
+    #[default]
+    Geometric,
+    /// MODEL.md's literal reading: the formula for δ_i > 0, mirrored as an odd function.
+    Odd,
+}
+
+/// Numerical settings, all with documented defaults.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSpec {
+    /// Time step [s] (default 1 ms).
+    pub dt_s: f64,
+    /// Integrator (default `exponential`).
+    pub integrator: Integrator,
+    /// Simulated time [s]; default: lead-in + profile + lead-out.
+    pub duration_s: Option<f64>,
+    /// Tolerance of the slip-angle root solve [rad] (default 1e-10).
+    pub slip_tolerance_rad: f64,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            dt_s: 1e-3,
+            integrator: Integrator::Exponential,
+            duration_s: None,
+            slip_tolerance_rad: 1e-10,
+        }
+    }
+}
+
+/// Time integration of the strut lengths.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Explicit Euler, the paper's scheme (unstable for stiff designs).
+    Euler,
+    /// Classical fourth-order Runge–Kutta (explicit; unstable for stiff designs).
+    Rk4,
+    /// Exponential Rosenbrock–Euler: exact for the linearised strut equation, stable at any
+    /// stiffness, second order (default).
+    #[default]
+    Exponential,
+}

@@ -1,0 +1,477 @@
+//! One evaluation of the quasi-static roll-plane model (MODEL.md §5, steps 1–6): from the
+//! time and the strut lengths to the tire forces, the strut force balance and the state rates.
+//!
+//! The linkage is massless and the chassis carries the axle's share of the sprung mass
+//! m = PT·m_s, loaded by gravity and the d'Alembert force −m·a_y at the CG. The statics of the
+//! network (Davies cut-set law) separates into three exact parts, which is what makes the step
+//! cheap enough for design studies (`tests/vehicle.rs` checks all three against the generic
+//! Davies network at random poses):
+//!
+//! 1. Normal forces. The contacts are on the road (z = 0), so the lateral tire forces have no
+//!    moment about a road point: the whole vehicle's vertical and moment balance give
+//!    F_N,left = m·(g·(y_G − y_R) − a_y·z_G)/(y_L − y_R) and F_N,right = m·g − F_N,left, with
+//!    the current contact positions y_L, y_R and CG (y_G, z_G).
+//! 2. Lateral balance. With F_N known as a function of a_y, the slip-angle solve has one
+//!    unknown, the inside slip angle α_i: the turn geometry gives κ, a_y = V²·κ and α_o, the
+//!    tire law gives F_L on each side, and the residual is F_L,left + F_L,right − m·a_y
+//!    (argmin's Brent root finder; least squares where no sign change is found).
+//! 3. Strut forces. With the chassis held, a corner has one freedom (its strut length ℓ);
+//!    virtual power on it gives the strut force the linkage needs,
+//!    S = −F·(dp/dℓ) − S_VSA·(dℓ_VSA/dℓ), with F the road force on the upright in the
+//!    chassis frame and p the contact point. The damper takes what the spring, the VSA and the
+//!    stops do not: ℓ̇ = −(S − S_spring − S_VSA − S_stop)/C.
+
+use super::corner::{CornerPose, P2, PoseFailure, rotate};
+use super::model::{GRAVITY, VehicleModel};
+use super::spec::RightTire;
+use crate::numerics::{self, RootSettings};
+use crate::tire::LateralTire;
+
+/// The integrated state: strut lengths and the lateral drift of the left contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Strut lengths (left, right) [m].
+    pub strut_m: [f64; 2],
+    /// Lateral position of the left contact relative to its start [m] (it changes no force).
+    pub drift_m: f64,
+}
+
+/// Strut-force preloads and static references of one design.
+#[derive(Debug, Clone, Copy)]
+pub struct Statics {
+    /// Static strut lengths (left, right) [m].
+    pub strut_m: [f64; 2],
+    /// Static VSA lengths [m].
+    pub vsa_m: [f64; 2],
+    /// Spring preloads that hold the static load (push-apart positive) [N].
+    pub preload_n: [f64; 2],
+    /// Static normal force per tire [N].
+    pub normal_force_n: [f64; 2],
+}
+
+/// Everything computed in one evaluation (one row of the time series).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepOutputs {
+    /// Time [s].
+    pub t_s: f64,
+    /// Steer angle (left = inside, right = outside) [rad].
+    pub steer_rad: [f64; 2],
+    /// Path curvature κ = 1/R_ar [1/m].
+    pub curvature_per_m: f64,
+    /// Lateral acceleration a_y = V²·κ [m/s²].
+    pub ay_mps2: f64,
+    /// Slip angles, positive toward the turn [rad].
+    pub alpha_rad: [f64; 2],
+    /// Normal forces [N] (negative: the bilateral contact pulls, the tire has lifted).
+    pub normal_force_n: [f64; 2],
+    /// Lateral forces, +y (left) positive [N].
+    pub lateral_force_n: [f64; 2],
+    /// Strut lengths [m].
+    pub strut_length_m: [f64; 2],
+    /// Strut length rates [m/s].
+    pub strut_rate_mps: [f64; 2],
+    /// Spring force (push-apart positive) [N].
+    pub spring_force_n: [f64; 2],
+    /// Damper force [N].
+    pub damper_force_n: [f64; 2],
+    /// VSA force along its own line [N].
+    pub vsa_force_n: [f64; 2],
+    /// Bump/rebound stop force [N].
+    pub stop_force_n: [f64; 2],
+    /// Total strut force the linkage needs [N].
+    pub strut_force_n: [f64; 2],
+    /// Chassis roll, positive lifting the left side [rad].
+    pub roll_rad: f64,
+    /// Roll rate [rad/s].
+    pub roll_rate_rad_s: f64,
+    /// Wheel inclination (ISO, rotation about +x from the static position) [rad].
+    pub inclination_rad: [f64; 2],
+    /// Distance between the contacts [m].
+    pub track_m: f64,
+    /// CG position in the road frame [m] (y from the initial centreline, z above the road).
+    pub cg_m: [f64; 2],
+    /// VSA output stiffness in use [N/m].
+    pub vsa_stiffness_n_per_m: f64,
+    /// Whether the slip solve fell back to least squares.
+    pub least_squares: bool,
+    /// Largest loop-closure error of the two corners [m].
+    pub closure_error_m: f64,
+}
+
+/// Why an evaluation could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// The linkage cannot reach this pose.
+    TravelLimit(String),
+    /// A value became non-finite.
+    NonFinite(&'static str),
+}
+
+/// The state rates and the outputs at one (t, state).
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation {
+    /// d/dt of (ℓ_left, ℓ_right, drift).
+    pub rate: [f64; 3],
+    /// The outputs.
+    pub outputs: StepOutputs,
+}
+
+/// Mirror a left-corner vector to the right side (y → −y).
+#[inline]
+fn mirror(v: P2) -> P2 {
+    P2::new(-v.x, v.y)
+}
+
+/// Chassis pose and geometry for given strut lengths.
+struct Geometry {
+    left: CornerPose,
+    right: CornerPose,
+    /// Contact points, chassis frame.
+    contact: [P2; 2],
+    /// d(contact)/dℓ, chassis frame.
+    contact_rate: [P2; 2],
+    roll: f64,
+    /// Road-frame contact y and CG (y, z), all relative to the road origin at the left
+    /// contact's initial position minus its static y.
+    contact_y: [f64; 2],
+    cg: P2,
+}
+
+fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure> {
+    let pose = |l: f64| {
+        model
+            .corner
+            .pose(l)
+            .map_err(|e: PoseFailure| StepFailure::TravelLimit(e.to_string()))
+    };
+    let left = pose(state.strut_m[0])?;
+    let right = pose(state.strut_m[1])?;
+    let contact = [left.contact, mirror(right.contact)];
+    let contact_rate = [left.contact_rate, mirror(right.contact_rate)];
+    let d = contact[0] - contact[1];
+    let roll = (-d.y).atan2(d.x);
+    let left_ground = rotate(contact[0], roll);
+    let offset = P2::new(
+        model.corner.contact.x + state.drift_m - left_ground.x,
+        -left_ground.y,
+    );
+    let right_ground = rotate(contact[1], roll) + offset;
+    let cg = rotate(P2::new(model.cg[0], model.cg[1]), roll) + offset;
+    Ok(Geometry {
+        left,
+        right,
+        contact,
+        contact_rate,
+        roll,
+        contact_y: [model.corner.contact.x + state.drift_m, right_ground.x],
+        cg,
+    })
+}
+
+/// Lateral force of the tire on `side` (0 left, 1 right) in the vehicle's convention.
+#[inline]
+fn tire_force(model: &VehicleModel, side: usize, fz: f64, alpha: f64, gamma: f64) -> f64 {
+    // ISO slip is −α (a leftward force needs a negative ISO slip); the right tire is the
+    // mirror image of the file's tire unless told otherwise: F_R(α_iso, γ) = −F(−α_iso, −γ).
+    if side == 1 && model.right_tire == RightTire::Mirrored {
+        -model.tire.lateral_force(fz, alpha, -gamma)
+    } else {
+        model.tire.lateral_force(fz, -alpha, gamma)
+    }
+}
+
+/// Slip angles, curvature and tire forces at inside slip `alpha_left`.
+struct Turn {
+    curvature: f64,
+    ay: f64,
+    alpha: [f64; 2],
+    normal: [f64; 2],
+    lateral: [f64; 2],
+}
+
+struct TurnSetup<'a> {
+    model: &'a VehicleModel,
+    steer: [f64; 2],
+    track: f64,
+    /// F_N,left = a + b·a_y.
+    normal_a: f64,
+    normal_b: f64,
+    inclination: [f64; 2],
+}
+
+impl TurnSetup<'_> {
+    #[inline]
+    fn turn(&self, alpha_left: f64) -> Turn {
+        let m = self.model;
+        let l = m.wheelbase_m;
+        // tan(δ_i − α_i) = L·κ/(1 − κ·t/2)  ⇒  κ = T/(L + T·t/2)
+        let tan_i = (self.steer[0] - alpha_left).tan();
+        let curvature = tan_i / (l + 0.5 * tan_i * self.track);
+        // tan(δ_o − α_o) = L·κ/(1 + κ·t/2)
+        let alpha_right =
+            self.steer[1] - (l * curvature / (1.0 + 0.5 * curvature * self.track)).atan();
+        let ay = m.speed_m_per_s * m.speed_m_per_s * curvature;
+        let fn_left = self.normal_a + self.normal_b * ay;
+        let fn_right = m.axle_mass_kg * GRAVITY - fn_left;
+        let alpha = [alpha_left, alpha_right];
+        let normal = [fn_left, fn_right];
+        let lateral = [
+            tire_force(m, 0, fn_left, alpha_left, self.inclination[0]),
+            tire_force(m, 1, fn_right, alpha_right, self.inclination[1]),
+        ];
+        Turn {
+            curvature,
+            ay,
+            alpha,
+            normal,
+            lateral,
+        }
+    }
+
+    #[inline]
+    fn residual(&self, alpha_left: f64) -> f64 {
+        let t = self.turn(alpha_left);
+        t.lateral[0] + t.lateral[1] - self.model.axle_mass_kg * t.ay
+    }
+}
+
+/// Widths by which the slip bracket [min(0, δ), max(0, δ)] is widened until the residual
+/// changes sign (tire offsets or a lateral CG put the root just outside it).
+const BRACKET_WIDENING_RAD: [f64; 4] = [0.0, 0.02, 0.1, 0.5];
+
+/// Half-width of the warm-start bracket around a hint (the previous step's slip angle) [rad].
+const HINT_BRACKET_RAD: f64 = 2e-3;
+
+/// Solve the lateral balance for the inside slip angle; returns it and the least-squares flag.
+///
+/// With a `hint` (the slip angle of a nearby evaluation) the root is first sought in
+/// [hint − 2 mrad, hint + 2 mrad], which saves Brent iterations; without a sign change there
+/// the full bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique
+/// there (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so
+/// the hint changes the answer only within the solver tolerance.
+fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<f64>) -> (f64, bool) {
+    let settings = RootSettings {
+        tol: tolerance,
+        max_iters: 200,
+    };
+    if let Some(h) = hint {
+        let (lo, hi) = (h - HINT_BRACKET_RAD, h + HINT_BRACKET_RAD);
+        if setup.residual(lo) * setup.residual(hi) < 0.0
+            && let Ok(root) = numerics::find_root(|a| setup.residual(a), lo, hi, &settings)
+        {
+            return (root.x, false);
+        }
+    }
+    let (lo0, hi0) = (setup.steer[0].min(0.0), setup.steer[0].max(0.0));
+    for widen in BRACKET_WIDENING_RAD {
+        let (lo, hi) = (lo0 - widen, hi0 + widen);
+        let (flo, fhi) = (setup.residual(lo), setup.residual(hi));
+        if flo == 0.0 {
+            return (lo, false);
+        }
+        if fhi == 0.0 {
+            return (hi, false);
+        }
+        if flo * fhi < 0.0
+            && let Ok(root) = numerics::find_root(|a| setup.residual(a), lo, hi, &settings)
+        {
+            return (root.x, false);
+        }
+    }
+    // No sign change: least squares over the widest bracket.
+    let (lo, hi) = (lo0 - 0.5, hi0 + 0.5);
+    let best = golden_section(|a| setup.residual(a).powi(2), lo, hi, tolerance);
+    (best, true)
+}
+
+/// Golden-section minimiser, the least-squares fallback (rarely reached).
+fn golden_section(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..200 {
+        if (b - a).abs() < tol {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// What one evaluation needs besides the state.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs {
+    /// Time [s].
+    pub t: f64,
+    /// Steer angles (left, right) [rad].
+    pub steer: [f64; 2],
+    /// VSA output stiffness [N/m].
+    pub vsa_stiffness: f64,
+    /// A nearby solution of the inside slip angle, to warm-start the solve.
+    pub slip_hint: Option<f64>,
+    /// Whether to compute output-only quantities (loop-closure error).
+    pub detail: bool,
+}
+
+impl Inputs {
+    /// Inputs at time `t` with the steering of `model`.
+    pub fn at(model: &VehicleModel, t: f64, vsa_stiffness: f64, slip_hint: Option<f64>) -> Self {
+        let steer_left = model.steering.inside_angle(t);
+        Self {
+            t,
+            steer: [steer_left, model.steering.outside_angle(steer_left)],
+            vsa_stiffness,
+            slip_hint,
+            detail: false,
+        }
+    }
+}
+
+/// Evaluate the model at `state`: tire forces, strut force balance and state rates.
+pub fn evaluate(
+    model: &VehicleModel,
+    statics: &Statics,
+    inputs: &Inputs,
+    state: &State,
+) -> Result<Evaluation, StepFailure> {
+    let Inputs {
+        t,
+        steer,
+        vsa_stiffness,
+        slip_hint,
+        detail,
+    } = *inputs;
+    let g = geometry(model, state)?;
+    let m = model.axle_mass_kg;
+    let track = g.contact_y[0] - g.contact_y[1];
+    let inclination = [
+        g.roll + g.left.upright_angle,
+        g.roll - g.right.upright_angle,
+    ];
+    let setup = TurnSetup {
+        model,
+        steer,
+        track,
+        normal_a: m * GRAVITY * (g.cg.x - g.contact_y[1]) / track,
+        normal_b: -m * g.cg.y / track,
+        inclination,
+    };
+    let (alpha_left, least_squares) =
+        solve_slip(&setup, model.simulation.slip_tolerance_rad, slip_hint);
+    let turn = setup.turn(alpha_left);
+
+    // Strut forces by virtual power on each corner (chassis frame).
+    let poses = [&g.left, &g.right];
+    let mut out = StepOutputs {
+        t_s: t,
+        steer_rad: steer,
+        curvature_per_m: turn.curvature,
+        ay_mps2: turn.ay,
+        alpha_rad: turn.alpha,
+        normal_force_n: turn.normal,
+        lateral_force_n: turn.lateral,
+        roll_rad: g.roll,
+        inclination_rad: inclination,
+        track_m: track,
+        cg_m: [g.cg.x, g.cg.y],
+        vsa_stiffness_n_per_m: vsa_stiffness,
+        least_squares,
+        ..StepOutputs::default()
+    };
+    let mut rate = [0.0; 3];
+    for side in 0..2 {
+        let pose = poses[side];
+        let road_force = P2::new(turn.lateral[side], turn.normal[side]);
+        let force = rotate(road_force, -g.roll);
+        let length = state.strut_m[side];
+        let vsa_force = vsa_stiffness * (statics.vsa_m[side] - pose.vsa_length);
+        let needed = -force.dot(&g.contact_rate[side]) - vsa_force * pose.vsa_rate;
+        let spring =
+            statics.preload_n[side] + model.spring_rate_n_per_m * (statics.strut_m[side] - length);
+        let stop = stop_force(model, length - statics.strut_m[side]);
+        let damper = needed - spring - stop;
+        let strut_rate = -damper / model.damping_n_s_per_m;
+        rate[side] = strut_rate;
+        out.strut_length_m[side] = length;
+        out.strut_rate_mps[side] = strut_rate;
+        out.spring_force_n[side] = spring;
+        out.damper_force_n[side] = damper;
+        out.vsa_force_n[side] = vsa_force;
+        out.stop_force_n[side] = stop;
+        out.strut_force_n[side] = needed;
+        if detail {
+            out.closure_error_m = out.closure_error_m.max(model.corner.closure_error(pose));
+        }
+    }
+    // Lateral speed of the inside contact, paper eq. (2): it slides outward of the turn.
+    rate[2] = -model.speed_m_per_s * alpha_left.tan();
+    // Roll rate from the contact rates: φ = atan2(−Δz, Δy), Δ = p_left − p_right.
+    let d = g.contact[0] - g.contact[1];
+    let d_rate = g.contact_rate[0] * rate[0] - g.contact_rate[1] * rate[1];
+    out.roll_rate_rad_s = (d.y * d_rate.x - d.x * d_rate.y) / d.norm_squared();
+    if !rate.iter().all(|r| r.is_finite()) {
+        return Err(StepFailure::NonFinite("strut rates"));
+    }
+    Ok(Evaluation { rate, outputs: out })
+}
+
+/// Bump/rebound stop force for strut extension `extension` from static (push-apart
+/// positive).
+fn stop_force(model: &VehicleModel, extension: f64) -> f64 {
+    match model.stops {
+        None => 0.0,
+        Some(stops) => {
+            if -extension > stops.compression_gap_m {
+                stops.rate_n_per_m * (-extension - stops.compression_gap_m)
+            } else if extension > stops.extension_gap_m {
+                -stops.rate_n_per_m * (extension - stops.extension_gap_m)
+            } else {
+                0.0
+            }
+        }
+    }
+}
+
+/// The static references of a design: strut and VSA lengths at the hardpoints, and the
+/// spring preloads that hold the straight-running load there (so ride height does not depend
+/// on the spring rate; the VSA is unloaded at the static position).
+pub fn statics(model: &VehicleModel) -> Result<Statics, StepFailure> {
+    let l0 = model.corner.static_strut_length();
+    let v0 = model.corner.static_vsa_length();
+    let state = State {
+        strut_m: [l0, l0],
+        drift_m: 0.0,
+    };
+    let zero = Statics {
+        strut_m: [l0, l0],
+        vsa_m: [v0, v0],
+        preload_n: [0.0, 0.0],
+        normal_force_n: [0.0, 0.0],
+    };
+    let inputs = Inputs {
+        t: 0.0,
+        steer: [0.0, 0.0],
+        vsa_stiffness: 0.0,
+        slip_hint: None,
+        detail: false,
+    };
+    let straight = evaluate(model, &zero, &inputs, &state)?;
+    Ok(Statics {
+        preload_n: straight.outputs.strut_force_n,
+        normal_force_n: straight.outputs.normal_force_n,
+        ..zero
+    })
+}
