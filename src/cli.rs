@@ -2,6 +2,7 @@
 //!
 //! This module and `report` are the only places that print or write files.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -21,6 +22,18 @@ pub struct Cli {
 enum Command {
     /// Print the version and the conventions in use.
     Info,
+    /// Run one vehicle through the double lane change; write timeseries.csv, metrics.json
+    /// and SVG charts.
+    Simulate {
+        /// The vehicle file (JSON).
+        vehicle: PathBuf,
+        /// Output folder (default: results/<vehicle file stem>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Change one entry of the vehicle document: /json/pointer=value (repeatable).
+        #[arg(long = "set", value_name = "POINTER=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -32,6 +45,11 @@ pub fn run() -> Result<ExitCode> {
                 "pushrod {}: SI units, ISO 8855 frame (x forward, y left, z up), roll plane (y, z)",
                 env!("CARGO_PKG_VERSION")
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Simulate { vehicle, out, set } => {
+            let line = crate::report::run::simulate_command(&vehicle, out.as_deref(), &set)?;
+            println!("{line}");
             Ok(ExitCode::SUCCESS)
         }
     }

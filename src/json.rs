@@ -208,3 +208,18 @@ mod patch_tests {
         );
     }
 }
+
+/// Parse a command-line assignment `POINTER=VALUE`. The value is read as JSON when it parses
+/// (`40000`, `"x"`, `true`, `[0.1, 0.2]`) and as a plain string otherwise (`switching`).
+pub fn parse_assignment(text: &str) -> std::result::Result<(String, Value), String> {
+    let (pointer, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected POINTER=VALUE, found '{text}'"))?;
+    if !pointer.starts_with('/') {
+        return Err(format!(
+            "expected a JSON pointer starting with '/', found '{pointer}'"
+        ));
+    }
+    let value = serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
+    Ok((pointer.to_string(), value))
+}

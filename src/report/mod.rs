@@ -1,3 +1,4 @@
 //! Output writers: SVG charts, CSV and Markdown for single runs and comparisons.
 
+pub mod run;
 pub mod svg;

@@ -255,6 +255,8 @@ pub enum Ackermann {
     Geometric,
     /// MODEL.md's literal reading: the formula for δ_i > 0, mirrored as an odd function.
     Odd,
+    /// Parallel steer: both tires at the inside tire's angle.
+    Parallel,
 }
 
 /// Numerical settings, all with documented defaults.

@@ -99,12 +99,14 @@ impl Steering {
     /// `geometric`: cot δ_o = cot δ_i + t/L, written as tan δ_o = tan δ_i/(1 + (t/L)·tan δ_i)
     /// so it is regular at δ_i = 0 and holds for both turn directions (the wheel on the inside
     /// of the current turn steers more). `odd`: the same formula for δ_i > 0, mirrored.
+    /// `parallel`: δ_o = δ_i.
     pub fn outside_angle(&self, inside: f64) -> f64 {
         let tan_i = inside.tan();
         let k = self.track_over_wheelbase;
         match self.ackermann {
             Ackermann::Geometric => (tan_i / (1.0 + k * tan_i)).atan(),
             Ackermann::Odd => (tan_i / (1.0 + k * tan_i.abs())).atan(),
+            Ackermann::Parallel => inside,
         }
     }
 

@@ -88,6 +88,8 @@ pub struct StepOutputs {
     pub inclination_rad: [f64; 2],
     /// Distance between the contacts [m].
     pub track_m: f64,
+    /// Road-frame y of the contacts (left, right) [m].
+    pub contact_y_m: [f64; 2],
     /// CG position in the road frame [m] (y from the initial centreline, z above the road).
     pub cg_m: [f64; 2],
     /// VSA output stiffness in use [N/m].
@@ -386,6 +388,7 @@ pub fn evaluate(
         roll_rad: g.roll,
         inclination_rad: inclination,
         track_m: track,
+        contact_y_m: g.contact_y,
         cg_m: [g.cg.x, g.cg.y],
         vsa_stiffness_n_per_m: vsa_stiffness,
         least_squares,

@@ -1,0 +1,272 @@
+//! The double-lane-change simulation against independent truths (issue 4).
+
+mod common;
+
+use approx::assert_relative_eq;
+use common::*;
+use pushrod::vehicle::sim::{Recorder, Row};
+use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
+use serde_json::json;
+
+fn run(model: &VehicleModel) -> (pushrod::vehicle::RunOutcome, Vec<Row>) {
+    let mut recorder = Recorder::default();
+    let outcome = simulate(model, &mut recorder);
+    (outcome, recorder.rows)
+}
+
+/// MODEL.md §5 "always-true check": at every step the chassis as a whole is in equilibrium,
+/// F_N,left + F_N,right = PT·m_s·g, F_L,left + F_L,right = PT·m_s·a_y, and the moment
+/// balance about the left contact holds with the recorded CG, track and contact positions.
+#[test]
+fn whole_vehicle_balance_at_every_step() {
+    for patches in [
+        vec![],
+        vec![("/vsa/springs", json!(0))],
+        vec![("/cg/lateral_m", json!(0.05))],
+    ] {
+        let model = vehicle_with(&patches);
+        let (_, rows) = run(&model);
+        assert!(rows.len() > 100);
+        let m = model.axle_mass_kg;
+        let weight = m * GRAVITY;
+        for row in &rows {
+            let o = &row.outputs;
+            let vertical = o.normal_force_n[0] + o.normal_force_n[1] - weight;
+            assert!(vertical.abs() <= 1e-6 * weight, "t = {}: {vertical}", o.t_s);
+            let lateral = o.lateral_force_n[0] + o.lateral_force_n[1] - m * o.ay_mps2;
+            assert!(lateral.abs() <= 1e-6 * weight, "t = {}: {lateral}", o.t_s);
+            // Moments about the left contact (road level), positive about +x.
+            let [yl, yr] = o.contact_y_m;
+            let [yg, zg] = o.cg_m;
+            let moment = o.normal_force_n[1] * (yr - yl) - weight * (yg - yl) + m * o.ay_mps2 * zg;
+            assert!(
+                moment.abs() <= 1e-6 * weight * o.track_m,
+                "t = {}: {moment}",
+                o.t_s
+            );
+            assert_relative_eq!(yl - yr, o.track_m, max_relative = 1e-12);
+        }
+    }
+}
+
+/// δ = 0: the loads stay at PT·m_s·g/2, no roll, struts at rest.
+#[test]
+fn straight_run_keeps_static_loads() {
+    let model = vehicle_with(&[("/steering/profile/sine/amplitude_deg", json!(0.0))]);
+    let (outcome, rows) = run(&model);
+    assert_eq!(outcome.status, RunStatus::Ok);
+    let half = 0.5 * model.axle_mass_kg * GRAVITY;
+    for row in &rows {
+        let o = &row.outputs;
+        assert_relative_eq!(o.normal_force_n[0], half, max_relative = 1e-12);
+        assert_relative_eq!(o.normal_force_n[1], half, max_relative = 1e-12);
+        assert!(o.roll_rad.abs() < 1e-12, "{}", o.roll_rad);
+        assert!(o.strut_rate_mps[0].abs() < 1e-9 && o.strut_rate_mps[1].abs() < 1e-9);
+        assert!(o.ay_mps2.abs() < 1e-9, "t = {}: a_y {}", o.t_s, o.ay_mps2);
+    }
+    assert_relative_eq!(outcome.metrics.wheel_lift_margin, 1.0, max_relative = 1e-12);
+}
+
+/// Steering the mirrored profile (parallel steer, so the steering itself is mirror
+/// symmetric) gives the mirror image: left and right swap, lateral quantities change sign.
+#[test]
+fn mirrored_steering_mirrors_the_results() {
+    let base = [("/steering/ackermann", json!("parallel"))];
+    let (a, rows_a) = run(&vehicle_with(&base));
+    let (b, rows_b) = run(&vehicle_with(&[
+        base[0].clone(),
+        ("/steering/profile/sine/amplitude_deg", json!(-10.8)),
+    ]));
+    assert_eq!(a.status, b.status);
+    assert_eq!(rows_a.len(), rows_b.len());
+    let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-8 * scale;
+    for (ra, rb) in rows_a.iter().zip(&rows_b) {
+        let (oa, ob) = (&ra.outputs, &rb.outputs);
+        assert!(
+            close(oa.normal_force_n[0], ob.normal_force_n[1], 1e4),
+            "t = {}",
+            oa.t_s
+        );
+        assert!(
+            close(oa.lateral_force_n[0], -ob.lateral_force_n[1], 1e4),
+            "t = {}",
+            oa.t_s
+        );
+        assert!(close(oa.alpha_rad[0], -ob.alpha_rad[1], 1.0));
+        assert!(close(oa.roll_rad, -ob.roll_rad, 1.0));
+        assert!(close(oa.strut_length_m[0], ob.strut_length_m[1], 1.0));
+    }
+    assert_relative_eq!(
+        a.metrics.wheel_lift_margin,
+        b.metrics.wheel_lift_margin,
+        max_relative = 1e-8
+    );
+}
+
+/// With springs 1e4× stiffer the vehicle is rigid: the inside load tends to
+/// PT·m_s·(g/2 − a_y·h/t). This is also the stiff case (K·MR²·dt/C ≈ 2·10⁵) that the default
+/// integrator must handle; explicit Euler cannot.
+#[test]
+fn rigid_limit_matches_the_rigid_axle() {
+    let model = vehicle_with(&[
+        ("/spring/rate_n_per_m", json!(4.0e8)),
+        ("/vsa/springs", json!(0)),
+    ]);
+    let (outcome, rows) = run(&model);
+    assert_eq!(outcome.status, RunStatus::Ok);
+    let (h, t) = (0.8, 1.4);
+    let m = model.axle_mass_kg;
+    let mut checked = 0;
+    for row in &rows {
+        let o = &row.outputs;
+        let rigid = m * (GRAVITY / 2.0 - o.ay_mps2 * h / t);
+        if rigid.abs() > 500.0 {
+            assert!(
+                (o.normal_force_n[0] - rigid).abs() <= 0.005 * rigid.abs(),
+                "t = {}: {} vs {rigid}",
+                o.t_s,
+                o.normal_force_n[0]
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000);
+    let euler = vehicle_with(&[
+        ("/spring/rate_n_per_m", json!(4.0e8)),
+        ("/vsa/springs", json!(0)),
+        ("/simulation/integrator", json!("euler")),
+    ]);
+    let (outcome, _) = run(&euler);
+    assert_ne!(
+        outcome.status,
+        RunStatus::Ok,
+        "explicit Euler is unstable here"
+    );
+}
+
+/// The motion ratio and every rate of the corner's velocity analysis equal central finite
+/// differences of the exact position solve, over ±80 mm of strut travel.
+#[test]
+fn corner_rates_match_finite_differences_of_positions() {
+    let model = vehicle_with(&[]);
+    let corner = &model.corner;
+    let l0 = corner.static_strut_length();
+    let h = 1e-5;
+    for i in -8..=8 {
+        let l = l0 + 0.01 * i as f64;
+        let p = corner.pose(l).expect("pose in range");
+        let (plus, minus) = (corner.pose(l + h).unwrap(), corner.pose(l - h).unwrap());
+        let fd = (plus.contact - minus.contact) / (2.0 * h);
+        assert_relative_eq!(
+            p.contact_rate.x,
+            fd.x,
+            epsilon = 1e-8,
+            max_relative = TOL_FD
+        );
+        assert_relative_eq!(
+            p.contact_rate.y,
+            fd.y,
+            epsilon = 1e-8,
+            max_relative = TOL_FD
+        );
+        let fd_vsa = (plus.vsa_length - minus.vsa_length) / (2.0 * h);
+        assert_relative_eq!(p.vsa_rate, fd_vsa, epsilon = 1e-8, max_relative = TOL_FD);
+        let fd_up = (plus.upright_angle - minus.upright_angle) / (2.0 * h);
+        assert_relative_eq!(p.upright_rate, fd_up, epsilon = 1e-8, max_relative = TOL_FD);
+        assert!(corner.closure_error(&p) < 1e-12);
+    }
+    // MODEL.md §3: the default layout's motion ratio lies between 0.84 and 0.95.
+    let mr = (1.0 / corner.pose(l0).unwrap().contact_rate.y).abs();
+    assert!((0.84..=0.95).contains(&mr), "{mr}");
+}
+
+/// RK4 converges: the margin changes by less than 1e-3 from dt = 1 ms to 0.5 ms, and the
+/// default exponential integrator agrees with RK4 at 0.5 ms to the same level.
+#[test]
+fn time_step_convergence() {
+    let margin = |integrator: &str, dt: f64| {
+        let model = vehicle_with(&[
+            ("/simulation/integrator", json!(integrator)),
+            ("/simulation/dt_s", json!(dt)),
+        ]);
+        let (outcome, _) = run(&model);
+        assert_eq!(outcome.status, RunStatus::Ok);
+        outcome.metrics.wheel_lift_margin
+    };
+    let rk4_1 = margin("rk4", 1e-3);
+    let rk4_05 = margin("rk4", 5e-4);
+    assert!((rk4_1 - rk4_05).abs() < 1e-3, "{rk4_1} vs {rk4_05}");
+    let exp_1 = margin("exponential", 1e-3);
+    assert!((exp_1 - rk4_05).abs() < 1e-3, "{exp_1} vs {rk4_05}");
+}
+
+/// No VSA is K_VSA = 0 exactly: zero springs, zero spring rate, zero lever position and a
+/// zero-stiffness VSA on a different line all give bit-identical runs.
+#[test]
+fn no_vsa_equals_zero_vsa_stiffness() {
+    let reference = run(&vehicle_with(&[("/vsa/springs", json!(0))])).1;
+    for patches in [
+        vec![("/vsa/spring_rate_n_per_m", json!(0.0))],
+        vec![("/vsa/lever_position_m", json!(0.0))],
+        vec![
+            ("/vsa/springs", json!(0)),
+            ("/hardpoints/vsa_rocker", json!([0.30, 0.65])),
+            ("/hardpoints/vsa_chassis", json!([0.05, 0.60])),
+        ],
+    ] {
+        let rows = run(&vehicle_with(&patches)).1;
+        assert_eq!(rows.len(), reference.len());
+        for (a, b) in rows.iter().zip(&reference) {
+            assert_eq!(a.outputs.normal_force_n, b.outputs.normal_force_n);
+            assert_eq!(a.outputs.strut_length_m, b.outputs.strut_length_m);
+            assert_eq!(a.outputs.alpha_rad, b.outputs.alpha_rad);
+        }
+    }
+}
+
+/// Ride frequency of the default vehicle from eqs. (3)–(4) by hand, with the motion ratio
+/// from a finite difference of the position solve.
+#[test]
+fn ride_frequency_by_hand() {
+    let model = vehicle_with(&[]);
+    let corner = &model.corner;
+    let l0 = corner.static_strut_length();
+    let h = 1e-6;
+    let dz = (corner.pose(l0 + h).unwrap().contact.y - corner.pose(l0 - h).unwrap().contact.y)
+        / (2.0 * h);
+    let mr = 1.0 / dz.abs();
+    // The VSA shares the strut line: MR_VSA = MR. K_VSA = n·k_v·(r/ℓ_out)² = 2·20000·1².
+    let k_w = 40_000.0 * mr * mr + 40_000.0 * mr * mr;
+    let k_p = 200_000.0;
+    let k_eq = k_p * k_w / (k_p + k_w);
+    let w_n = (k_eq / (1400.0 * 0.6)).sqrt() / (2.0 * std::f64::consts::PI);
+    let (outcome, _) = run(&model);
+    assert_relative_eq!(outcome.metrics.ride_frequency_hz, w_n, max_relative = 1e-8);
+    let per_corner = vehicle_with(&[("/ride_frequency_mass", json!("per_corner"))]);
+    let (outcome, _) = run(&per_corner);
+    assert_relative_eq!(
+        outcome.metrics.ride_frequency_hz,
+        w_n * 2f64.sqrt(),
+        max_relative = 1e-8
+    );
+}
+
+/// A left turn gives leftward lateral force on both tires and positive roll; the paper's
+/// landmark: with the 40 kN/m VSA the smallest normal force is on the outside tire near 0.52 s.
+#[test]
+fn signs_and_the_paper_landmark() {
+    let model = vehicle_with(&[]);
+    let (outcome, rows) = run(&model);
+    let at = |t: f64| {
+        rows.iter()
+            .find(|r| (r.outputs.t_s - t).abs() < 1e-9)
+            .unwrap()
+            .outputs
+    };
+    let first_turn = at(0.175);
+    assert!(first_turn.lateral_force_n[0] > 0.0 && first_turn.lateral_force_n[1] > 0.0);
+    assert!(first_turn.ay_mps2 > 0.0 && first_turn.roll_rad > 0.0);
+    assert!(first_turn.normal_force_n[0] < first_turn.normal_force_n[1]);
+    assert_eq!(outcome.status, RunStatus::Ok);
+    assert!((outcome.metrics.min_margin_time_s - 0.52).abs() < 0.4);
+}
