@@ -1,4 +1,5 @@
 //! Output writers: SVG charts, CSV and Markdown for single runs and comparisons.
 
+pub mod compare;
 pub mod run;
 pub mod svg;

@@ -1,0 +1,58 @@
+//! One full paper run (1.4 s at 1 ms steps), single thread: with and without recording, per
+//! integrator; and one step evaluation.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use pushrod::vehicle::sim::{Discard, Recorder};
+use pushrod::vehicle::step::{self, Inputs, State};
+use pushrod::vehicle::{VehicleModel, simulate};
+
+fn paper(integrator: &str) -> VehicleModel {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_paper.json");
+    let mut doc = pushrod::json::read_value(&path).expect("paper vehicle");
+    pushrod::json::set_pointer(&mut doc, "/simulation/integrator", integrator.into()).unwrap();
+    VehicleModel::from_document(&doc, "paper", path.parent().unwrap()).expect("valid")
+}
+
+fn bench(c: &mut Criterion) {
+    for integrator in ["exponential", "rk4", "euler"] {
+        let model = paper(integrator);
+        c.bench_function(&format!("paper run, {integrator}, metrics only"), |b| {
+            b.iter(|| simulate(black_box(&model), &mut Discard))
+        });
+    }
+    let model = paper("exponential");
+    c.bench_function("paper run, exponential, recording", |b| {
+        b.iter(|| {
+            let mut recorder = Recorder::default();
+            simulate(black_box(&model), &mut recorder);
+            recorder.rows.len()
+        })
+    });
+    let statics = step::statics(&model).expect("static pose");
+    let state = State {
+        strut_m: [0.255, 0.188],
+        drift_m: 0.0,
+    };
+    let cold = Inputs::at(&model, 0.1, 40_000.0, None);
+    c.bench_function("step evaluation, cold slip solve", |b| {
+        b.iter(|| step::evaluate(&model, &statics, black_box(&cold), black_box(&state)))
+    });
+    let alpha = step::evaluate(&model, &statics, &cold, &state)
+        .expect("evaluates")
+        .outputs
+        .alpha_rad[0];
+    let warm = Inputs::at(&model, 0.1, 40_000.0, Some(alpha + 1e-4));
+    c.bench_function("step evaluation, warm slip solve", |b| {
+        b.iter(|| step::evaluate(&model, &statics, black_box(&warm), black_box(&state)))
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30);
+    targets = bench
+}
+criterion_main!(benches);
