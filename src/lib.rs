@@ -19,6 +19,8 @@
 pub mod cli;
 pub mod error;
 pub mod json;
+pub mod nsga2;
+pub mod pareto;
 pub mod rng;
 
 pub use error::{Error, InputError, Result};
