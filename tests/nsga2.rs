@@ -116,8 +116,13 @@ fn resumes_from_serialised_state() {
         // store and reload between generations, and once between ask and tell
         opt = serde_json::from_str(&serde_json::to_string(&opt).unwrap()).unwrap();
         let batch = opt.ask();
-        let mut stored: Nsga2 = serde_json::from_str(&serde_json::to_string(&opt).unwrap()).unwrap();
-        assert_eq!(stored.ask(), batch, "a pending batch survives the round trip");
+        let mut stored: Nsga2 =
+            serde_json::from_str(&serde_json::to_string(&opt).unwrap()).unwrap();
+        assert_eq!(
+            stored.ask(),
+            batch,
+            "a pending batch survives the round trip"
+        );
         stored.tell(batch.iter().map(|x| constr(x)).collect());
         opt = stored;
     }
@@ -202,7 +207,10 @@ fn zdt1_reaches_95_percent_of_the_true_hypervolume_in_10000_evaluations() {
     for seed in [1, 2] {
         let opt = run(vec![(0.0, 1.0); 30], settings(100, 100, seed), zdt1);
         let hv = hypervolume_2d(&front_points(&opt), [1.1, 1.1]);
-        eprintln!("ZDT1 seed {seed}: hypervolume {hv} = {:.4} of the true front", hv / true_hv);
+        eprintln!(
+            "ZDT1 seed {seed}: hypervolume {hv} = {:.4} of the true front",
+            hv / true_hv
+        );
         assert!(hv >= 0.95 * true_hv, "seed {seed}: {hv} < 0.95·{true_hv}");
         assert!(hv <= true_hv, "cannot beat the true front");
     }
@@ -231,9 +239,15 @@ fn constr_final_front_is_feasible_and_on_the_true_front() {
     for &[f1, f2] in &front {
         assert!(f1 >= 7.0 / 18.0 - 1e-12, "f1 = {f1} is infeasible");
         let best = true_front(f1);
-        assert!(f2 >= best * (1.0 - 1e-12), "({f1}, {f2}) beats the true front");
+        assert!(
+            f2 >= best * (1.0 - 1e-12),
+            "({f1}, {f2}) beats the true front"
+        );
         // within 6 % of the front's f2 range (1 to 9)
-        assert!(f2 - best <= 0.5, "({f1}, {f2}) is far above the true front {best}");
+        assert!(
+            f2 - best <= 0.5,
+            "({f1}, {f2}) is far above the true front {best}"
+        );
     }
     let hv = hypervolume_2d(&front, [1.1, 10.0]);
     assert!(hv >= 0.98 * true_hv && hv <= true_hv, "{hv} vs {true_hv}");
@@ -252,5 +266,9 @@ fn failed_evaluations_never_survive_while_enough_others_exist() {
     };
     let opt = run(vec![(0.0, 1.0); 3], settings(30, 10, 2), f);
     let population = opt.population();
-    assert!(population.iter().all(|(x, c)| x[1] <= 0.7 && c.is_feasible()));
+    assert!(
+        population
+            .iter()
+            .all(|(x, c)| x[1] <= 0.7 && c.is_feasible())
+    );
 }

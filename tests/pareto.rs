@@ -47,7 +47,9 @@ fn inclusion_exclusion<const D: usize>(points: &[[f64; D]], reference: [f64; D])
                 }
             }
         }
-        let volume: f64 = (0..D).map(|k| (reference[k] - corner[k]).max(0.0)).product();
+        let volume: f64 = (0..D)
+            .map(|k| (reference[k] - corner[k]).max(0.0))
+            .product();
         total += if subset.count_ones() % 2 == 1 {
             volume
         } else {
@@ -153,7 +155,10 @@ fn ranks_put_feasible_fronts_first_then_violation_levels() {
     ];
     // feasible fronts: {3}, {1}; then violation 0.5, 2.0, failed
     assert_eq!(nondominated_ranks(&c), vec![3, 1, 4, 0, 2, 3]);
-    assert_eq!(fronts(&c), vec![vec![3], vec![1], vec![4], vec![0, 5], vec![2]]);
+    assert_eq!(
+        fronts(&c),
+        vec![vec![3], vec![1], vec![4], vec![0, 5], vec![2]]
+    );
     assert_eq!(pareto_front(&c), vec![3]);
     // no feasible candidate: empty front, ranks by violation only
     let c = vec![infeasible(1.0), infeasible(0.5), Candidate::failed(2)];
@@ -178,7 +183,11 @@ fn ranks_match_brute_force_on_random_continuous_sets() {
                     },
                 })
                 .collect();
-            assert_eq!(nondominated_ranks(&c), brute_force_ranks(&c), "m = {m}, n = {n}");
+            assert_eq!(
+                nondominated_ranks(&c),
+                brute_force_ranks(&c),
+                "m = {m}, n = {n}"
+            );
         }
     }
 }
