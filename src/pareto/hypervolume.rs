@@ -18,19 +18,7 @@
 /// E. Zitzler, L. Thiele, "Multiobjective evolutionary algorithms: a comparative case study
 /// and the strength Pareto approach", IEEE TEC 3(4), 1999 (the S metric).
 pub fn hypervolume_2d(points: &[[f64; 2]], reference: [f64; 2]) -> f64 {
-    debug_assert!(
-        points
-            .iter()
-            .flatten()
-            .chain(&reference)
-            .all(|x| x.is_finite()),
-        "hypervolume needs finite coordinates"
-    );
-    let mut inside: Vec<[f64; 2]> = points
-        .iter()
-        .copied()
-        .filter(|p| p[0] < reference[0] && p[1] < reference[1])
-        .collect();
+    let mut inside = strictly_inside(points, reference);
     inside.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     let mut area = 0.0;
     let mut f2_min = reference[1];
@@ -63,19 +51,7 @@ pub fn hypervolume_2d(points: &[[f64; 2]], reference: [f64; 2]) -> f64 {
 /// hypervolume indicator", IEEE CEC 2006 (the same sweep, with a balanced tree for
 /// O(n log n)).
 pub fn hypervolume_3d(points: &[[f64; 3]], reference: [f64; 3]) -> f64 {
-    debug_assert!(
-        points
-            .iter()
-            .flatten()
-            .chain(&reference)
-            .all(|x| x.is_finite()),
-        "hypervolume needs finite coordinates"
-    );
-    let mut inside: Vec<[f64; 3]> = points
-        .iter()
-        .copied()
-        .filter(|p| (0..3).all(|k| p[k] < reference[k]))
-        .collect();
+    let mut inside = strictly_inside(points, reference);
     inside.sort_by(|a, b| a[2].total_cmp(&b[2]));
     // Staircase: sorted by f1 ascending with f2 strictly descending.
     let mut stairs: Vec<[f64; 2]> = Vec::new();
@@ -88,6 +64,23 @@ pub fn hypervolume_3d(points: &[[f64; 3]], reference: [f64; 3]) -> f64 {
         }
     }
     volume
+}
+
+/// The points that strictly dominate the reference point (the others bound no volume).
+fn strictly_inside<const D: usize>(points: &[[f64; D]], reference: [f64; D]) -> Vec<[f64; D]> {
+    debug_assert!(
+        points
+            .iter()
+            .flatten()
+            .chain(&reference)
+            .all(|x| x.is_finite()),
+        "hypervolume needs finite coordinates"
+    );
+    points
+        .iter()
+        .copied()
+        .filter(|p| p.iter().zip(&reference).all(|(x, r)| x < r))
+        .collect()
 }
 
 /// Insert `p` into a staircase (f1 ascending, f2 strictly descending), dropping the points
