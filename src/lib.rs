@@ -19,7 +19,9 @@
 pub mod cli;
 pub mod error;
 pub mod json;
+pub mod nsga2;
 pub mod numerics;
+pub mod pareto;
 pub mod report;
 pub mod rng;
 pub mod tire;
