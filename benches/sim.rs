@@ -44,7 +44,15 @@ fn bench(c: &mut Criterion) {
         .expect("evaluates")
         .outputs
         .alpha_rad[0];
-    let warm = Inputs::at(&model, 0.1, 40_000.0, Some(alpha + 1e-4));
+    let warm = Inputs::at(
+        &model,
+        0.1,
+        40_000.0,
+        Some(step::SlipHint {
+            center: alpha + 1e-5,
+            half_width: 4e-5,
+        }),
+    );
     c.bench_function("step evaluation, warm slip solve", |b| {
         b.iter(|| step::evaluate(&model, &statics, black_box(&warm), black_box(&state)))
     });

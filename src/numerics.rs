@@ -60,18 +60,11 @@ pub fn find_root(
     hi: f64,
     settings: &RootSettings,
 ) -> Result<Root, NumericsFailure> {
-    let (flo, fhi) = (f(lo), f(hi));
-    if !flo.is_finite() || !fhi.is_finite() {
-        return Err(NumericsFailure::NonFinite);
-    }
-    if flo * fhi > 0.0 {
-        return Err(NumericsFailure::NoSignChange);
-    }
     let solver = BrentRoot::new(lo, hi, settings.tol);
     let result = Executor::new(Scalar(f), solver)
         .configure(|state| state.max_iters(settings.max_iters))
         .run()
-        .map_err(|_| NumericsFailure::NonFinite)?;
+        .map_err(|_| NumericsFailure::NoSignChange)?;
     let state = result.state();
     if state.get_termination_status()
         != &TerminationStatus::Terminated(TerminationReason::SolverConverged)

@@ -49,7 +49,8 @@ fn whole_vehicle_balance_at_every_step() {
     }
 }
 
-/// δ = 0: the loads stay at PT·m_s·g/2, no roll, struts at rest.
+/// δ = 0: the loads stay at PT·m_s·g/2, no roll, struts at rest (to the slip solve's
+/// tolerance: the root α_i = 0 is found to 1e-10 rad).
 #[test]
 fn straight_run_keeps_static_loads() {
     let model = vehicle_with(&[("/steering/profile/sine/amplitude_deg", json!(0.0))]);
@@ -58,13 +59,13 @@ fn straight_run_keeps_static_loads() {
     let half = 0.5 * model.axle_mass_kg * GRAVITY;
     for row in &rows {
         let o = &row.outputs;
-        assert_relative_eq!(o.normal_force_n[0], half, max_relative = 1e-12);
-        assert_relative_eq!(o.normal_force_n[1], half, max_relative = 1e-12);
-        assert!(o.roll_rad.abs() < 1e-12, "{}", o.roll_rad);
+        assert_relative_eq!(o.normal_force_n[0], half, max_relative = 1e-9);
+        assert_relative_eq!(o.normal_force_n[1], half, max_relative = 1e-9);
+        assert!(o.roll_rad.abs() < 1e-9, "{}", o.roll_rad);
         assert!(o.strut_rate_mps[0].abs() < 1e-9 && o.strut_rate_mps[1].abs() < 1e-9);
-        assert!(o.ay_mps2.abs() < 1e-9, "t = {}: a_y {}", o.t_s, o.ay_mps2);
+        assert!(o.ay_mps2.abs() < 1e-7, "t = {}: a_y {}", o.t_s, o.ay_mps2);
     }
-    assert_relative_eq!(outcome.metrics.wheel_lift_margin, 1.0, max_relative = 1e-12);
+    assert_relative_eq!(outcome.metrics.wheel_lift_margin, 1.0, max_relative = 1e-9);
 }
 
 /// Steering the mirrored profile (parallel steer, so the steering itself is mirror

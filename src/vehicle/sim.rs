@@ -2,18 +2,19 @@
 //!
 //! The state is (ℓ_left, ℓ_right, drift). Positions are exact at every evaluation (the corner
 //! position solve is closed form), so only the strut lengths are integrated. The strut
-//! equation is stiff when K·dt/C ≫ 1 (very stiff springs or VSA, light damping), so the
-//! default integrator is the exponential Rosenbrock–Euler method,
-//! x₊ = x + h·φ₁(hJ)·f + h²·φ₂(hJ)·∂f/∂t, with J and ∂f/∂t by forward differences: exact
-//! for the linearised strut equation, second order, and stable at any stiffness. Explicit
-//! Euler (the paper's scheme) and classical RK4 are available for comparison.
+//! equation ℓ̇ = −(S_linkage(t, ℓ) − S_elastic(ℓ))/C is stiff when K·dt/C ≫ 1 (very stiff
+//! springs or VSA, light damping), and all of that stiffness sits in the elastic elements,
+//! whose derivative is known in closed form; the linkage's part varies with ℓ only through
+//! the geometry (a rate of a few 1/s). So the default integrator is the second-order
+//! exponential Runge–Kutta method ETD2RK with the elastic elements as its linear part: exact
+//! for them at any stiffness, two evaluations per step. Explicit Euler (the paper's scheme)
+//! and classical RK4 are available for comparison; both are unstable for stiff designs.
 
-use nalgebra::{SMatrix, Vector3};
 use serde::Serialize;
 
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
-use super::step::{self, Evaluation, Inputs, State, StepFailure, StepOutputs};
+use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
 use crate::tire::LateralTire;
 
 /// How a run ended.
@@ -261,19 +262,21 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     };
     let mut r = initial_lever_position(model);
     let mut previous: Option<StepOutputs> = None;
+    // Inside slip angles of the last two steps, for the warm start of the slip solve.
+    let mut slip_history: [Option<f64>; 2] = [None, None];
     for n in 0..=steps {
         let t = n as f64 * dt;
         let k_vsa = model.vsa.stiffness(r);
-        let hint = previous.map(|p| p.alpha_rad[0]);
         let first_inputs = Inputs {
             detail: true,
-            ..Inputs::at(model, t, k_vsa, hint)
+            ..Inputs::at(model, t, k_vsa, extrapolate(slip_history))
         };
         let first = match step::evaluate(model, &statics, &first_inputs, &state) {
             Ok(e) => e,
             Err(e) => return fail(metrics, t, n, e),
         };
-        let hint = Some(first.outputs.alpha_rad[0]);
+        slip_history = [Some(first.outputs.alpha_rad[0]), slip_history[0]];
+        let hint = extrapolate(slip_history);
         let f = |t: f64, x: &State| {
             step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)
         };
@@ -305,6 +308,22 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     RunOutcome {
         status: RunStatus::Ok,
         metrics: finish(metrics),
+    }
+}
+
+/// Linear extrapolation of the inside slip angle one step ahead, with a bracket half-width
+/// that covers the curvature of its history.
+fn extrapolate(history: [Option<f64>; 2]) -> Option<SlipHint> {
+    match history {
+        [Some(a1), Some(a0)] => Some(SlipHint {
+            center: 2.0 * a1 - a0,
+            half_width: 2e-5 + 0.25 * (a1 - a0).abs(),
+        }),
+        [Some(a1), None] => Some(SlipHint {
+            center: a1,
+            half_width: 1e-3,
+        }),
+        _ => None,
     }
 }
 
@@ -403,11 +422,30 @@ fn rk4(
     Ok(advance(state, &rate, h))
 }
 
-/// Finite-difference step for the strut-length Jacobian [m].
-const JACOBIAN_STEP_M: f64 = 1e-7;
-/// Finite-difference step for ∂f/∂t [s].
-const TIME_STEP_S: f64 = 1e-6;
+/// φ₁(z) = (eᶻ − 1)/z, regular at 0.
+#[inline]
+fn phi1(z: f64) -> f64 {
+    if z.abs() < 1e-5 {
+        1.0 + z * (0.5 + z / 6.0)
+    } else {
+        z.exp_m1() / z
+    }
+}
 
+/// φ₂(z) = (eᶻ − 1 − z)/z², regular at 0.
+#[inline]
+fn phi2(z: f64) -> f64 {
+    if z.abs() < 1e-3 {
+        0.5 + z * (1.0 / 6.0 + z / 24.0)
+    } else {
+        (z.exp_m1() - z) / (z * z)
+    }
+}
+
+/// Second-order exponential Runge–Kutta step (ETD2RK, Cox and Matthews 2002) with the
+/// elastic elements as the linear part L (diagonal, per strut; zero for the drift):
+/// a = x + h·φ₁(hL)·f(x), x₊ = a + h·φ₂(hL)·(f(a) − f(x) − L·(a − x)).
+/// Exact for the elastic elements at any stiffness; two evaluations per step.
 fn exponential(
     f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
     t: f64,
@@ -415,23 +453,28 @@ fn exponential(
     first: &Evaluation,
     h: f64,
 ) -> Result<State, StepFailure> {
-    let f0 = Vector3::from(first.rate);
-    let mut a = SMatrix::<f64, 5, 5>::zeros();
-    for j in 0..2 {
-        let mut x = *state;
-        x.strut_m[j] += JACOBIAN_STEP_M;
-        let fj = Vector3::from(f(t, &x)?.rate);
-        let column = (fj - f0) / JACOBIAN_STEP_M;
-        a.fixed_view_mut::<3, 1>(0, j).copy_from(&column);
+    let l = [
+        first.elastic_rate_per_s[0],
+        first.elastic_rate_per_s[1],
+        0.0,
+    ];
+    let x = [state.strut_m[0], state.strut_m[1], state.drift_m];
+    let mut a = [0.0; 3];
+    for i in 0..3 {
+        a[i] = x[i] + h * phi1(h * l[i]) * first.rate[i];
     }
-    let ft = (Vector3::from(f(t + TIME_STEP_S, state)?.rate) - f0) / TIME_STEP_S;
-    a.fixed_view_mut::<3, 1>(0, 3).copy_from(&ft);
-    a.fixed_view_mut::<3, 1>(0, 4).copy_from(&f0);
-    a[(3, 4)] = 1.0;
-    let e = (a * h).exp();
-    let dx = e.fixed_view::<3, 1>(0, 4);
+    let a_state = State {
+        strut_m: [a[0], a[1]],
+        drift_m: a[2],
+    };
+    let fa = f(t + h, &a_state)?.rate;
+    let mut next = [0.0; 3];
+    for i in 0..3 {
+        let nonlinear_change = fa[i] - first.rate[i] - l[i] * (a[i] - x[i]);
+        next[i] = a[i] + h * phi2(h * l[i]) * nonlinear_change;
+    }
     Ok(State {
-        strut_m: [state.strut_m[0] + dx[0], state.strut_m[1] + dx[1]],
-        drift_m: state.drift_m + dx[2],
+        strut_m: [next[0], next[1]],
+        drift_m: next[2],
     })
 }

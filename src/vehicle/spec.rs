@@ -292,8 +292,8 @@ pub enum Integrator {
     Euler,
     /// Classical fourth-order Runge–Kutta (explicit; unstable for stiff designs).
     Rk4,
-    /// Exponential Rosenbrock–Euler: exact for the linearised strut equation, stable at any
-    /// stiffness, second order (default).
+    /// Second-order exponential Runge–Kutta (ETD2RK) with the springs, VSA and stops as its
+    /// linear part: exact for them, stable at any stiffness (default).
     #[default]
     Exponential,
 }

@@ -114,6 +114,10 @@ pub enum StepFailure {
 pub struct Evaluation {
     /// d/dt of (ℓ_left, ℓ_right, drift).
     pub rate: [f64; 3],
+    /// ∂ℓ̇/∂ℓ of the elastic elements alone, −(K_s + K_VSA·(dℓ_VSA/dℓ)² + K_stop)/C, per
+    /// side [1/s]: the stiff, linear part of the strut equation (the linkage's own
+    /// dependence on ℓ is geometric and slow).
+    pub elastic_rate_per_s: [f64; 2],
     /// The outputs.
     pub outputs: StepOutputs,
 }
@@ -241,42 +245,43 @@ impl TurnSetup<'_> {
 /// changes sign (tire offsets or a lateral CG put the root just outside it).
 const BRACKET_WIDENING_RAD: [f64; 4] = [0.0, 0.02, 0.1, 0.5];
 
-/// Half-width of the warm-start bracket around a hint (the previous step's slip angle) [rad].
-const HINT_BRACKET_RAD: f64 = 2e-3;
+/// A predicted inside slip angle and the half-width of the bracket to try around it [rad].
+#[derive(Debug, Clone, Copy)]
+pub struct SlipHint {
+    /// Predicted α_i (e.g. extrapolated from the previous steps).
+    pub center: f64,
+    /// Half-width of the first bracket tried.
+    pub half_width: f64,
+}
+
+/// Half-width of the second, wider warm-start bracket [rad].
+const HINT_FALLBACK_RAD: f64 = 2e-3;
 
 /// Solve the lateral balance for the inside slip angle; returns it and the least-squares flag.
 ///
-/// With a `hint` (the slip angle of a nearby evaluation) the root is first sought in
-/// [hint − 2 mrad, hint + 2 mrad], which saves Brent iterations; without a sign change there
-/// the full bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique
-/// there (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so
-/// the hint changes the answer only within the solver tolerance.
-fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<f64>) -> (f64, bool) {
+/// With a `hint` the root is first sought in [center ± half-width], then in
+/// [center ± 2 mrad], which saves Brent iterations; without a sign change there the full
+/// bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique there
+/// (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so the
+/// hint changes the answer only within the solver tolerance.
+fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> (f64, bool) {
     let settings = RootSettings {
         tol: tolerance,
         max_iters: 200,
     };
+    let residual = |a: f64| setup.residual(a);
     if let Some(h) = hint {
-        let (lo, hi) = (h - HINT_BRACKET_RAD, h + HINT_BRACKET_RAD);
-        if setup.residual(lo) * setup.residual(hi) < 0.0
-            && let Ok(root) = numerics::find_root(|a| setup.residual(a), lo, hi, &settings)
-        {
-            return (root.x, false);
+        for width in [h.half_width, HINT_FALLBACK_RAD] {
+            if let Ok(root) =
+                numerics::find_root(residual, h.center - width, h.center + width, &settings)
+            {
+                return (root.x, false);
+            }
         }
     }
     let (lo0, hi0) = (setup.steer[0].min(0.0), setup.steer[0].max(0.0));
     for widen in BRACKET_WIDENING_RAD {
-        let (lo, hi) = (lo0 - widen, hi0 + widen);
-        let (flo, fhi) = (setup.residual(lo), setup.residual(hi));
-        if flo == 0.0 {
-            return (lo, false);
-        }
-        if fhi == 0.0 {
-            return (hi, false);
-        }
-        if flo * fhi < 0.0
-            && let Ok(root) = numerics::find_root(|a| setup.residual(a), lo, hi, &settings)
-        {
+        if let Ok(root) = numerics::find_root(residual, lo0 - widen, hi0 + widen, &settings) {
             return (root.x, false);
         }
     }
@@ -322,15 +327,20 @@ pub struct Inputs {
     pub steer: [f64; 2],
     /// VSA output stiffness [N/m].
     pub vsa_stiffness: f64,
-    /// A nearby solution of the inside slip angle, to warm-start the solve.
-    pub slip_hint: Option<f64>,
+    /// A predicted inside slip angle, to warm-start the solve.
+    pub slip_hint: Option<SlipHint>,
     /// Whether to compute output-only quantities (loop-closure error).
     pub detail: bool,
 }
 
 impl Inputs {
     /// Inputs at time `t` with the steering of `model`.
-    pub fn at(model: &VehicleModel, t: f64, vsa_stiffness: f64, slip_hint: Option<f64>) -> Self {
+    pub fn at(
+        model: &VehicleModel,
+        t: f64,
+        vsa_stiffness: f64,
+        slip_hint: Option<SlipHint>,
+    ) -> Self {
         let steer_left = model.steering.inside_angle(t);
         Self {
             t,
@@ -395,6 +405,7 @@ pub fn evaluate(
         ..StepOutputs::default()
     };
     let mut rate = [0.0; 3];
+    let mut elastic_rate_per_s = [0.0; 2];
     for side in 0..2 {
         let pose = poses[side];
         let road_force = P2::new(turn.lateral[side], turn.normal[side]);
@@ -404,7 +415,11 @@ pub fn evaluate(
         let needed = -force.dot(&g.contact_rate[side]) - vsa_force * pose.vsa_rate;
         let spring =
             statics.preload_n[side] + model.spring_rate_n_per_m * (statics.strut_m[side] - length);
-        let stop = stop_force(model, length - statics.strut_m[side]);
+        let (stop, stop_rate) = stop_force(model, length - statics.strut_m[side]);
+        elastic_rate_per_s[side] = -(model.spring_rate_n_per_m
+            + vsa_stiffness * pose.vsa_rate * pose.vsa_rate
+            + stop_rate)
+            / model.damping_n_s_per_m;
         let damper = needed - spring - stop;
         let strut_rate = -damper / model.damping_n_s_per_m;
         rate[side] = strut_rate;
@@ -428,21 +443,31 @@ pub fn evaluate(
     if !rate.iter().all(|r| r.is_finite()) {
         return Err(StepFailure::NonFinite("strut rates"));
     }
-    Ok(Evaluation { rate, outputs: out })
+    Ok(Evaluation {
+        rate,
+        elastic_rate_per_s,
+        outputs: out,
+    })
 }
 
 /// Bump/rebound stop force for strut extension `extension` from static (push-apart
-/// positive).
-fn stop_force(model: &VehicleModel, extension: f64) -> f64 {
+/// positive) and its stiffness −dS/dℓ [N/m].
+fn stop_force(model: &VehicleModel, extension: f64) -> (f64, f64) {
     match model.stops {
-        None => 0.0,
+        None => (0.0, 0.0),
         Some(stops) => {
             if -extension > stops.compression_gap_m {
-                stops.rate_n_per_m * (-extension - stops.compression_gap_m)
+                (
+                    stops.rate_n_per_m * (-extension - stops.compression_gap_m),
+                    stops.rate_n_per_m,
+                )
             } else if extension > stops.extension_gap_m {
-                -stops.rate_n_per_m * (extension - stops.extension_gap_m)
+                (
+                    -stops.rate_n_per_m * (extension - stops.extension_gap_m),
+                    stops.rate_n_per_m,
+                )
             } else {
-                0.0
+                (0.0, 0.0)
             }
         }
     }
