@@ -271,3 +271,59 @@ fn signs_and_the_paper_landmark() {
     assert_eq!(outcome.status, RunStatus::Ok);
     assert!((outcome.metrics.min_margin_time_s - 0.52).abs() < 0.4);
 }
+
+/// Integrator order on the (non-stiff) paper vehicle: halving the step cuts the error of the
+/// strut length at t = 0.3 s by about 2ᵖ (Euler p = 1, ETD2RK p = 2, RK4 p = 4), against an
+/// RK4 reference at dt = 1/16 ms; and at equal steps the higher order is the more accurate.
+#[test]
+fn integrator_orders() {
+    let strut_at = |integrator: &str, dt: f64| {
+        let model = vehicle_with(&[
+            ("/simulation/integrator", json!(integrator)),
+            ("/simulation/dt_s", json!(dt)),
+            ("/simulation/duration_s", json!(0.3)),
+        ]);
+        let (outcome, rows) = run(&model);
+        assert_eq!(outcome.status, RunStatus::Ok);
+        let last = rows.last().unwrap().outputs;
+        assert!((last.t_s - 0.3).abs() < 1e-9);
+        last.strut_length_m[0]
+    };
+    let reference = strut_at("rk4", 0.001 / 16.0);
+    let error = |integrator: &str, dt: f64| (strut_at(integrator, dt) - reference).abs();
+    for (integrator, order, dt) in [
+        ("euler", 1.0, 2e-3),
+        ("exponential", 2.0, 2e-3),
+        ("rk4", 4.0, 1e-2),
+    ] {
+        let ratio = error(integrator, dt) / error(integrator, dt / 2.0);
+        let expected = 2f64.powf(order);
+        assert!(
+            ratio > 0.7 * expected && ratio < 1.4 * expected,
+            "{integrator}: error ratio {ratio}, expected about {expected}"
+        );
+    }
+    let dt = 2e-3;
+    assert!(error("euler", dt) > error("exponential", dt));
+    assert!(error("exponential", dt) > error("rk4", dt));
+}
+
+/// Stiff design (VSA 200× the paper's, K·MR²·dt/C ≈ 3600): the default integrator stays
+/// stable and its margin is converged in the step; RK4 is not stable there.
+#[test]
+fn stiff_designs_are_stable_with_the_default_integrator() {
+    let stiff = [("/vsa/spring_rate_n_per_m", json!(4.0e6))];
+    let margin = |dt: f64, integrator: &str| {
+        let model = vehicle_with(&[
+            stiff[0].clone(),
+            ("/simulation/dt_s", json!(dt)),
+            ("/simulation/integrator", json!(integrator)),
+        ]);
+        run(&model).0
+    };
+    let coarse = margin(1e-3, "exponential");
+    let fine = margin(2.5e-4, "exponential");
+    assert_eq!(coarse.status, RunStatus::Ok);
+    assert!((coarse.metrics.wheel_lift_margin - fine.metrics.wheel_lift_margin).abs() < 1e-3);
+    assert_ne!(margin(1e-3, "rk4").status, RunStatus::Ok);
+}

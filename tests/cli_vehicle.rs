@@ -1,0 +1,170 @@
+//! The `simulate` command on the shipped vehicle and on broken vehicle files.
+
+mod common;
+
+use std::process::Command;
+
+use common::*;
+use serde_json::{Value, json};
+
+fn pushrod() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pushrod"))
+}
+
+/// Write `doc` next to a copy of the shipped tire file, run `simulate` on it and return
+/// (exit code, stdout, stderr, whether the output folder exists).
+fn simulate_document(doc: &Value, extra: &[&str]) -> (i32, String, String, bool) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        root().join("studies/base/tire_205_60R15.tir"),
+        dir.path().join("tire_205_60R15.tir"),
+    )
+    .unwrap();
+    let file = dir.path().join("vehicle.json");
+    std::fs::write(&file, serde_json::to_string_pretty(doc).unwrap()).unwrap();
+    let out = dir.path().join("out");
+    let output = pushrod()
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+        out.exists(),
+    )
+}
+
+#[test]
+fn simulate_writes_timeseries_metrics_and_charts() {
+    let (code, stdout, stderr, _) = simulate_document(&paper_document(), &[]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.starts_with("ok: wheel-lift margin"), "{stdout}");
+    let dir = tempfile::tempdir().unwrap();
+    let output = pushrod()
+        .args(["simulate", paper_vehicle_path().to_str().unwrap(), "--out"])
+        .arg(dir.path())
+        .args([
+            "--set",
+            "/vsa/springs=0",
+            "--set",
+            "/bump_stops/enabled=true",
+        ])
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for column in [
+        "t_s",
+        "steer_inside_deg",
+        "steer_outside_deg",
+        "curvature_per_m",
+        "ay_mps2",
+        "alpha_left_deg",
+        "alpha_right_deg",
+        "fn_left_n",
+        "fn_right_n",
+        "fl_left_n",
+        "fl_right_n",
+        "strut_length_left_m",
+        "strut_rate_left_mps",
+        "spring_force_left_n",
+        "damper_force_left_n",
+        "vsa_force_left_n",
+        "roll_deg",
+        "camber_left_deg",
+        "camber_right_deg",
+        "track_m",
+        "cg_y_m",
+        "cg_z_m",
+        "lifted_left",
+        "least_squares",
+        "saturated_left",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == column),
+            "missing column {column}"
+        );
+    }
+    assert_eq!(csv.lines().count(), 1 + 1401);
+    let metrics: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
+            .unwrap();
+    assert_eq!(metrics["metrics"]["vsa_stiffness_n_per_m"], json!(0.0));
+    for chart in ["normal_force.svg", "lateral_force.svg", "slip_angle.svg"] {
+        let svg = std::fs::read_to_string(dir.path().join(chart)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("time [s]"));
+    }
+}
+
+/// Each broken vehicle file exits 2 with a one-line message that names the file and the
+/// field, and writes nothing.
+#[test]
+fn broken_vehicle_files_exit_2_naming_the_field() {
+    let mut cases: Vec<(Value, &str)> = Vec::new();
+    let mut doc = paper_document();
+    doc["hardpoints"]
+        .as_object_mut()
+        .unwrap()
+        .remove("uca_outer");
+    cases.push((doc, "/hardpoints: missing field `uca_outer`"));
+    let mut doc = paper_document();
+    doc["sprung_mass_kg"] = json!(-1400);
+    cases.push((doc, "/sprung_mass_kg: expected a value > 0, found -1400"));
+    let mut doc = paper_document();
+    doc["simulation"]["dt_s"] = json!(0.0);
+    cases.push((doc, "/simulation/dt_s: expected a value > 0, found 0"));
+    let mut doc = paper_document();
+    doc["spring"]["rate"] = json!(1);
+    cases.push((
+        doc,
+        "/spring/rate: unknown field `rate`, expected `rate_n_per_m`",
+    ));
+    let mut doc = paper_document();
+    doc["tire"]["file"] = json!("missing.tir");
+    cases.push((doc, "/tire/file: tire property file"));
+    let mut doc = paper_document();
+    doc["cg"]["height_m"] = json!("high");
+    cases.push((
+        doc,
+        "/cg/height_m: invalid type: string \"high\", expected f64",
+    ));
+    for (doc, expected) in cases {
+        let (code, stdout, stderr, wrote) = simulate_document(&doc, &[]);
+        assert_eq!(code, 2, "{expected}: {stderr}");
+        assert!(stderr.contains("vehicle.json: "), "{stderr}");
+        assert!(
+            stderr.contains(expected),
+            "expected «{expected}» in «{stderr}»"
+        );
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stdout.is_empty() && !wrote);
+    }
+    // Several problems are all listed, one per line.
+    let mut doc = paper_document();
+    doc["sprung_mass_kg"] = json!(-1);
+    doc["wheelbase_m"] = json!(0);
+    let (code, _, stderr, _) = simulate_document(&doc, &[]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("/sprung_mass_kg") && stderr.contains("/wheelbase_m"),
+        "{stderr}"
+    );
+    // A bad --set names the flag.
+    let (code, _, stderr, wrote) = simulate_document(&paper_document(), &["--set", "/vsa/nope=1"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--set /vsa/nope=1"), "{stderr}");
+    assert!(!wrote);
+    // A missing file names it.
+    let output = pushrod()
+        .args(["simulate", "/nonexistent/vehicle.json"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("/nonexistent/vehicle.json"));
+}
