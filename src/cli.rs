@@ -21,6 +21,14 @@ pub struct Cli {
 enum Command {
     /// Print the version and the conventions in use.
     Info,
+    /// Check a study spec without running it.
+    Validate(crate::study::cli::ValidateArgs),
+    /// Run a study (or one shard of it).
+    Run(crate::study::cli::RunArgs),
+    /// Merge the shards of a study run.
+    Merge(crate::study::cli::MergeArgs),
+    /// Evaluate design points from a CSV file; prints a metrics CSV.
+    Eval(crate::study::cli::EvalArgs),
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -34,5 +42,9 @@ pub fn run() -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Validate(args) => crate::study::cli::validate(args),
+        Command::Run(args) => crate::study::cli::run(args),
+        Command::Merge(args) => crate::study::cli::merge(args),
+        Command::Eval(args) => crate::study::cli::eval(args),
     }
 }

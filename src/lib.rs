@@ -20,5 +20,6 @@ pub mod cli;
 pub mod error;
 pub mod json;
 pub mod rng;
+pub mod study;
 
 pub use error::{Error, InputError, Result};

@@ -1,0 +1,273 @@
+//! What a study evaluates: the [`Objective`] trait, the built-in analytic test objective and
+//! the factory [`objective_for`].
+//!
+//! ## The analytic test objective (`{"analytic_test": {"delay_ms": 0}}`)
+//! A smooth closed-form function of the study's variables, for testing the runner, measuring
+//! its overhead and checking a cluster setup without the simulation. Each variable's value v
+//! (read from the patched document at its pointer) is scaled to x = (v − lo)/(hi − lo) with
+//! the variable's bounds (x = 0 when lo = hi). With x₁ the first variable and x₂…xₙ the
+//! others (ZDT1, Zitzler, Deb and Thiele 2000):
+//!
+//! - `g  = 1 + 9·mean(x₂…xₙ)` (g = 1 with one variable),
+//! - `f1 = x₁`,
+//! - `f2 = g·(1 − √(f1/g))`.
+//!
+//! **Failure region:** a case with x₁ > 0.9 fails with status `"failed"` and a reason (its
+//! metrics are all null), standing in for a design that makes the linkage lock up. A case
+//! sleeps `delay_ms` before returning, to imitate an expensive objective.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::spec::ObjectiveSpec;
+use super::validate::Study;
+use crate::error::{Error, InputError, Result};
+
+/// What a study evaluates. Implementations are pure: same document, same result.
+pub trait Objective: Send + Sync {
+    /// Metric names this objective produces (spec `metrics`/`objectives`/`constraints` are
+    /// validated against them).
+    fn metric_names(&self) -> Vec<&'static str>;
+    /// Unit of a metric, for CSV headers (`1` for dimensionless; empty when unknown).
+    fn metric_unit(&self, _metric: &str) -> &'static str {
+        ""
+    }
+    /// Check one patched base document without evaluating it; each problem names its JSON
+    /// pointer (`file` is the file the document came from).
+    fn check(&self, document: &Value, file: &str) -> Vec<InputError>;
+    /// Evaluate one case. Never panics on a document that passed `check`; physics failures
+    /// are a non-"ok" status with a reason.
+    fn evaluate(&self, document: &Value) -> CaseResult;
+    /// kind "simulate": evaluate one named case and write its full outputs into `case_dir`.
+    fn write_case(&self, document: &Value, case_dir: &Path) -> Result<CaseResult>;
+    /// kind "simulate": after all cases, write comparison outputs (tables, figures, report)
+    /// into `out_dir`.
+    fn write_summary(&self, cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()>;
+}
+
+/// The outcome of one case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// `"ok"` or a failure kind such as `"travel_limit"`.
+    pub status: String,
+    /// For failures: the step and the reason.
+    pub reason: Option<String>,
+    /// Metric values; `None` is written as JSON null, never NaN.
+    pub metrics: BTreeMap<String, Option<f64>>,
+}
+
+impl CaseResult {
+    /// True when the status is `"ok"`.
+    pub fn is_ok(&self) -> bool {
+        self.status == "ok"
+    }
+}
+
+/// The objective a study asks for.
+///
+/// `vehicle_dlc` (the default) is provided by the vehicle simulation and is not built in
+/// this branch; `analytic_test` is built in.
+pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
+    match study.objective() {
+        ObjectiveSpec::VehicleDlc => Err(Error::Usage(format!(
+            "{}: /objective: the vehicle_dlc objective is not built in this version; use \
+             {{\"analytic_test\": {{\"delay_ms\": 0}}}}",
+            study.file()
+        ))),
+        ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
+            study
+                .variables()
+                .iter()
+                .map(|v| (v.path.clone(), v.domain.bounds()))
+                .collect(),
+            settings.delay_ms,
+        ))),
+    }
+}
+
+/// The built-in ZDT1-like test objective (see the module docs).
+#[derive(Debug, Clone)]
+pub struct AnalyticTest {
+    /// Variable pointers with their bounds (lo, hi).
+    variables: Vec<(String, (f64, f64))>,
+    delay_ms: u64,
+}
+
+/// Above this scaled first variable a case fails.
+pub const ANALYTIC_FAIL_ABOVE: f64 = 0.9;
+
+impl AnalyticTest {
+    /// An analytic objective over the given (pointer, (lo, hi)) variables.
+    pub fn new(variables: Vec<(String, (f64, f64))>, delay_ms: u64) -> Self {
+        Self {
+            variables,
+            delay_ms,
+        }
+    }
+
+    /// The metrics of scaled coordinates `x`, or the failure reason.
+    pub fn formula(x: &[f64]) -> std::result::Result<[f64; 3], String> {
+        let x1 = x.first().copied().unwrap_or(0.0);
+        if x1 > ANALYTIC_FAIL_ABOVE {
+            return Err(format!(
+                "analytic_test: first variable scaled to {x1} > {ANALYTIC_FAIL_ABOVE} (the \
+                 documented failure region)"
+            ));
+        }
+        let g = if x.len() > 1 {
+            let rest = &x[1..];
+            1.0 + 9.0 * rest.iter().sum::<f64>() / rest.len() as f64
+        } else {
+            1.0
+        };
+        let f1 = x1;
+        let f2 = g * (1.0 - (f1 / g).sqrt());
+        Ok([f1, f2, g])
+    }
+
+    fn scaled(&self, document: &Value) -> std::result::Result<Vec<f64>, String> {
+        self.variables
+            .iter()
+            .map(|(pointer, (lo, hi))| {
+                let v = document
+                    .pointer(pointer)
+                    .and_then(Value::as_f64)
+                    .ok_or_else(|| format!("'{pointer}' does not address a number"))?;
+                Ok(if hi > lo { (v - lo) / (hi - lo) } else { 0.0 })
+            })
+            .collect()
+    }
+}
+
+impl Objective for AnalyticTest {
+    fn metric_names(&self) -> Vec<&'static str> {
+        vec!["f1", "f2", "g"]
+    }
+
+    fn metric_unit(&self, _metric: &str) -> &'static str {
+        "1"
+    }
+
+    fn check(&self, document: &Value, file: &str) -> Vec<InputError> {
+        self.variables
+            .iter()
+            .filter_map(|(pointer, _)| match document.pointer(pointer) {
+                Some(Value::Number(_)) => None,
+                Some(other) => Some(InputError::new(
+                    file,
+                    pointer.as_str(),
+                    format!("expected a number, found a {}", crate::json::kind_of(other)),
+                )),
+                None => Some(InputError::new(
+                    file,
+                    pointer.as_str(),
+                    "expected a number, found no such entry",
+                )),
+            })
+            .collect()
+    }
+
+    fn evaluate(&self, document: &Value) -> CaseResult {
+        if self.delay_ms > 0 {
+            std::thread::sleep(std::time::Duration::from_millis(self.delay_ms));
+        }
+        let names = self.metric_names();
+        match self.scaled(document).and_then(|x| Self::formula(&x)) {
+            Ok(values) => CaseResult {
+                status: "ok".into(),
+                reason: None,
+                metrics: names
+                    .iter()
+                    .zip(values)
+                    .map(|(n, v)| (n.to_string(), Some(v)))
+                    .collect(),
+            },
+            Err(reason) => CaseResult {
+                status: "failed".into(),
+                reason: Some(reason),
+                metrics: names.iter().map(|n| (n.to_string(), None)).collect(),
+            },
+        }
+    }
+
+    fn write_case(&self, document: &Value, case_dir: &Path) -> Result<CaseResult> {
+        let result = self.evaluate(document);
+        let body = serde_json::json!({"document": document, "result": &result});
+        write_json(&case_dir.join("case.json"), &body)?;
+        Ok(result)
+    }
+
+    fn write_summary(&self, cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()> {
+        let names = self.metric_names();
+        let mut text = String::from("# analytic_test summary\n\n| case | status |");
+        for n in &names {
+            text.push_str(&format!(" {n} |"));
+        }
+        text.push_str("\n|---|---|");
+        text.push_str(&"---|".repeat(names.len()));
+        text.push('\n');
+        for (name, result) in cases {
+            text.push_str(&format!("| {name} | {} |", result.status));
+            for n in &names {
+                match result.metrics.get(*n).copied().flatten() {
+                    Some(v) => text.push_str(&format!(" {v} |")),
+                    None => text.push_str(" - |"),
+                }
+            }
+            text.push('\n');
+        }
+        let path = out_dir.join("summary.md");
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))
+    }
+}
+
+/// Write a value as pretty JSON with a final newline.
+pub(crate) fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value).expect("serialisable value");
+    text.push('\n');
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zdt1_closed_form() {
+        // x = (0.25, 0.5, 0.5): g = 1 + 9·0.5 = 5.5, f2 = 5.5·(1 − √(0.25/5.5)).
+        let [f1, f2, g] = AnalyticTest::formula(&[0.25, 0.5, 0.5]).unwrap();
+        assert_eq!(f1, 0.25);
+        assert_eq!(g, 5.5);
+        assert!((f2 - 5.5 * (1.0 - (0.25f64 / 5.5).sqrt())).abs() < 1e-15);
+        // On the Pareto front (g = 1), f2 = 1 − √f1.
+        let [_, f2, g] = AnalyticTest::formula(&[0.64]).unwrap();
+        assert_eq!(g, 1.0);
+        assert!((f2 - 0.2).abs() < 1e-15);
+        assert!(AnalyticTest::formula(&[0.95, 0.0]).is_err());
+        assert!(AnalyticTest::formula(&[0.9, 0.0]).is_ok());
+    }
+
+    #[test]
+    fn evaluates_the_patched_document() {
+        let objective = AnalyticTest::new(
+            vec![("/a".into(), (0.0, 4.0)), ("/b/0".into(), (10.0, 20.0))],
+            0,
+        );
+        let doc = serde_json::json!({"a": 1.0, "b": [15.0]});
+        let r = objective.evaluate(&doc);
+        assert_eq!(r.status, "ok");
+        assert_eq!(r.metrics["f1"], Some(0.25));
+        assert_eq!(r.metrics["g"], Some(5.5));
+        let failing = objective.evaluate(&serde_json::json!({"a": 3.9, "b": [15.0]}));
+        assert_eq!(failing.status, "failed");
+        assert!(failing.reason.unwrap().contains("failure region"));
+        assert_eq!(failing.metrics["f1"], None);
+        let errors = objective.check(&serde_json::json!({"a": "x"}), "v.json");
+        assert_eq!(errors.len(), 2);
+        assert_eq!(errors[0].location, "/a");
+        assert_eq!(errors[1].location, "/b/0");
+    }
+}

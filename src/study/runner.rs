@@ -1,0 +1,153 @@
+//! Parallel evaluation of cases: a local rayon pool of the requested size, one indicatif
+//! bar, each finished case handed to a sink (the store) at once.
+//!
+//! Each case is a pure function of (study, case index): it patches its own copy of the base
+//! document, so results do not depend on the thread count or on scheduling. Nothing here
+//! reduces floats across threads.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use super::objective::{CaseResult, Objective};
+use super::store::Record;
+use super::validate::Study;
+use crate::error::{Error, Result};
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Worker threads (≥ 1).
+    pub threads: usize,
+    /// Draw the progress bar (on stderr).
+    pub progress: bool,
+}
+
+/// What to do with each case.
+#[derive(Debug, Clone, Copy)]
+pub enum Mode<'a> {
+    /// `Objective::evaluate` (sweeps).
+    Evaluate,
+    /// `Objective::write_case` into `<dir>/<case name>/` (simulate).
+    WriteCases(&'a Path),
+}
+
+/// Evaluate one case into a record (without writing it anywhere).
+pub fn evaluate_case(
+    study: &Study,
+    objective: &dyn Objective,
+    index: u64,
+    mode: Mode<'_>,
+) -> Result<Record> {
+    let case = study.case(index);
+    let start = Instant::now();
+    let result = match study.document(&case) {
+        Ok(doc) => match (mode, &case.name) {
+            (Mode::WriteCases(dir), Some(name)) => {
+                let case_dir = dir.join(name);
+                std::fs::create_dir_all(&case_dir).map_err(|e| Error::io(&case_dir, e))?;
+                objective.write_case(&doc, &case_dir)?
+            }
+            _ => objective.evaluate(&doc),
+        },
+        Err(reason) => CaseResult {
+            status: "failed".into(),
+            reason: Some(format!("patching the document: {reason}")),
+            metrics: Default::default(),
+        },
+    };
+    let time_s = start.elapsed().as_secs_f64();
+    Ok(Record {
+        case: index,
+        key: study.case_key(&case),
+        values: study
+            .variables()
+            .iter()
+            .zip(&case.values)
+            .map(|(v, &x)| (v.name.clone(), x))
+            .collect(),
+        name: case.name,
+        metrics: study
+            .metrics()
+            .iter()
+            .map(|m| {
+                let value = result.metrics.get(m).copied().flatten();
+                (m.clone(), value.filter(|x| x.is_finite()))
+            })
+            .collect(),
+        status: result.status,
+        reason: result.reason,
+        time_s,
+    })
+}
+
+/// A local pool of `threads` workers.
+pub fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| Error::Usage(format!("--threads: cannot start {threads} threads: {e}")))
+}
+
+/// Evaluate the cases `indices` on a local pool, handing each record to `sink` as soon as
+/// it is finished. Returns the number of failed cases.
+pub fn run_cases(
+    study: &Study,
+    objective: &dyn Objective,
+    indices: &[u64],
+    options: &RunOptions,
+    mode: Mode<'_>,
+    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
+) -> Result<u64> {
+    let bar = progress_bar(indices.len() as u64, options.progress);
+    let failures = AtomicU64::new(0);
+    pool(options.threads)?.install(|| {
+        indices
+            .par_iter()
+            .progress_with(bar.clone())
+            .try_for_each(|&index| {
+                let record = evaluate_case(study, objective, index, mode)?;
+                if record.status != "ok" {
+                    let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
+                    bar.set_message(format!("{n} failed"));
+                }
+                sink(&record)
+            })
+    })?;
+    bar.finish_and_clear();
+    Ok(failures.into_inner())
+}
+
+/// Evaluate documents in parallel and return the results in input order (for `eval`).
+pub fn collect_cases(
+    objective: &dyn Objective,
+    documents: &[serde_json::Value],
+    options: &RunOptions,
+) -> Result<Vec<CaseResult>> {
+    let bar = progress_bar(documents.len() as u64, options.progress);
+    let results = pool(options.threads)?.install(|| {
+        documents
+            .par_iter()
+            .progress_with(bar.clone())
+            .map(|doc| objective.evaluate(doc))
+            .collect::<Vec<_>>()
+    });
+    bar.finish_and_clear();
+    Ok(results)
+}
+
+fn progress_bar(len: u64, visible: bool) -> ProgressBar {
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} cases  {per_sec}  {msg}  ETA {eta}")
+            .expect("valid template"),
+    );
+    bar.set_message("0 failed");
+    bar
+}

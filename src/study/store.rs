@@ -1,0 +1,305 @@
+//! Result storage: one JSON line per finished case in `evaluations.jsonl` (appended and
+//! written through at once, so a killed run loses only the cases in flight), shard files,
+//! the study snapshot `study.json` used by resume and merge, and reading it all back.
+//!
+//! Layout of an output folder:
+//! - `study.json`: the spec as read, its file and folder, the study key and the case count;
+//! - `evaluations.jsonl`: records of an unsharded run (or the merged records);
+//! - `shards/shard-I-of-N.jsonl` and, once the shard is complete, `shards/shard-I-of-N.json`;
+//! - `evaluations.csv`, `report.json`, `run.json` (see `output`).
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::objective::CaseResult;
+use crate::error::{Error, Result};
+
+/// One stored case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Record {
+    /// Case index.
+    pub case: u64,
+    /// Content key (see `Study::case_key`).
+    pub key: String,
+    /// Name of a named (simulate) case.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Variable values by variable name.
+    pub values: BTreeMap<String, f64>,
+    /// `"ok"` or a failure kind.
+    pub status: String,
+    /// Failure reason.
+    pub reason: Option<String>,
+    /// The study's metrics (null when absent).
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// Wall time of the evaluation (s); the only field that differs between runs.
+    pub time_s: f64,
+}
+
+impl Record {
+    /// The case result carried by this record.
+    pub fn result(&self) -> CaseResult {
+        CaseResult {
+            status: self.status.clone(),
+            reason: self.reason.clone(),
+            metrics: self.metrics.clone(),
+        }
+    }
+}
+
+/// A shard: slice `index` of `count` (cases with `case % count == index`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// Which slice, from 0.
+    pub index: u64,
+    /// How many slices.
+    pub count: u64,
+}
+
+impl Shard {
+    /// Parse `I/N` (0 ≤ I < N).
+    pub fn parse(text: &str) -> Result<Shard> {
+        let bad = || {
+            Error::Usage(format!(
+                "--shard: expected I/N with 0 ≤ I < N (e.g. 0/4), found '{text}'"
+            ))
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: u64 = i.trim().parse().map_err(|_| bad())?;
+        let count: u64 = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The case indices of this shard among `total`.
+    pub fn indices(&self, total: u64) -> impl Iterator<Item = u64> + '_ {
+        (self.index..total).step_by(self.count as usize)
+    }
+
+    /// Number of cases of this shard among `total`.
+    pub fn len(&self, total: u64) -> u64 {
+        if total > self.index {
+            (total - self.index).div_ceil(self.count)
+        } else {
+            0
+        }
+    }
+
+    /// True when the shard has no case.
+    pub fn is_empty(&self, total: u64) -> bool {
+        self.len(total) == 0
+    }
+
+    /// File stem `shard-I-of-N`.
+    pub fn stem(&self) -> String {
+        format!("shard-{}-of-{}", self.index, self.count)
+    }
+
+    /// Parse a stem `shard-I-of-N`.
+    pub fn from_stem(stem: &str) -> Option<Shard> {
+        let rest = stem.strip_prefix("shard-")?;
+        let (i, n) = rest.split_once("-of-")?;
+        Some(Shard {
+            index: i.parse().ok()?,
+            count: n.parse().ok()?,
+        })
+    }
+}
+
+/// Paths inside an output folder.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// The output folder.
+    pub dir: PathBuf,
+}
+
+impl Layout {
+    /// `study.json`.
+    pub fn study(&self) -> PathBuf {
+        self.dir.join("study.json")
+    }
+    /// `evaluations.jsonl`.
+    pub fn evaluations(&self) -> PathBuf {
+        self.dir.join("evaluations.jsonl")
+    }
+    /// `report.json`.
+    pub fn report(&self) -> PathBuf {
+        self.dir.join("report.json")
+    }
+    /// `shards/`.
+    pub fn shards(&self) -> PathBuf {
+        self.dir.join("shards")
+    }
+    /// The records file of a shard.
+    pub fn shard_records(&self, shard: Shard) -> PathBuf {
+        self.shards().join(format!("{}.jsonl", shard.stem()))
+    }
+    /// The completion file of a shard.
+    pub fn shard_done(&self, shard: Shard) -> PathBuf {
+        self.shards().join(format!("{}.json", shard.stem()))
+    }
+}
+
+/// The snapshot of the study kept in `study.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Snapshot {
+    /// Always 1.
+    pub schema_version: u32,
+    /// Key of spec + base document.
+    pub study_key: String,
+    /// Number of cases.
+    pub cases: u64,
+    /// The spec file as given.
+    pub spec_file: String,
+    /// Its folder (absolute), to resolve the vehicle path again.
+    pub spec_dir: PathBuf,
+    /// The spec as read.
+    pub spec: Value,
+}
+
+/// Appends records to a JSON-lines file, one `write` per record, safe to share across
+/// threads.
+#[derive(Debug)]
+pub struct Appender {
+    path: PathBuf,
+    file: Mutex<File>,
+}
+
+impl Appender {
+    /// Open `path` for appending (created if absent), after cutting any unterminated last
+    /// line (the trace of a killed writer) so new records start on a line of their own.
+    pub fn open(path: &Path) -> Result<Appender> {
+        if path.exists() {
+            let (_, valid_len) = read_records(path)?;
+            let file = OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| Error::io(path, e))?;
+            file.set_len(valid_len).map_err(|e| Error::io(path, e))?;
+        }
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| Error::io(path, e))?;
+        Ok(Appender {
+            path: path.to_path_buf(),
+            file: Mutex::new(file),
+        })
+    }
+
+    /// Append one record and hand it to the operating system at once.
+    pub fn append(&self, record: &Record) -> Result<()> {
+        let mut line = serde_json::to_string(record).expect("records serialise");
+        line.push('\n');
+        let mut file = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        file.write_all(line.as_bytes())
+            .and_then(|()| file.flush())
+            .map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Read all complete records of a JSON-lines file; also returns the byte length of the
+/// complete lines (an unterminated last line is ignored).
+pub fn read_records(path: &Path) -> Result<(Vec<Record>, u64)> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let complete = match text.rfind('\n') {
+        Some(i) => &text[..=i],
+        None => "",
+    };
+    let mut records = Vec::new();
+    for (n, line) in complete.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let record: Record = serde_json::from_str(line).map_err(|e| {
+            Error::input(
+                path.display().to_string(),
+                format!("line {}", n + 1),
+                format!("expected a case record, found invalid data ({e})"),
+            )
+        })?;
+        records.push(record);
+    }
+    Ok((records, complete.len() as u64))
+}
+
+/// Write `value` as pretty JSON to `path` through a temporary file and a rename, so a
+/// reader never sees half a file (several shard processes may write the same snapshot).
+pub fn write_json_atomic(path: &Path, value: &impl Serialize, tag: &str) -> Result<()> {
+    let tmp = path.with_extension(format!("json.tmp-{tag}-{}", std::process::id()));
+    super::objective::write_json(&tmp, value)?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+/// Read a `study.json` snapshot.
+pub fn read_snapshot(path: &Path) -> Result<Snapshot> {
+    let value = crate::json::read_value(path)?;
+    Ok(crate::json::from_value(
+        &value,
+        &path.display().to_string(),
+    )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_cases() {
+        let total = 10;
+        let mut all: Vec<u64> = (0..3)
+            .flat_map(|i| {
+                Shard { index: i, count: 3 }
+                    .indices(total)
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        all.sort();
+        assert_eq!(all, (0..total).collect::<Vec<_>>());
+        assert_eq!(Shard { index: 0, count: 3 }.len(total), 4);
+        assert_eq!(Shard { index: 2, count: 3 }.len(total), 3);
+        assert_eq!(Shard::parse("1/3").unwrap(), Shard { index: 1, count: 3 });
+        for bad in ["3/3", "1", "a/2", "0/0"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let s = Shard { index: 4, count: 7 };
+        assert_eq!(Shard::from_stem(&s.stem()), Some(s));
+    }
+
+    #[test]
+    fn an_unterminated_last_line_is_cut_on_reopen() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("e.jsonl");
+        let record = Record {
+            case: 1,
+            key: "k".into(),
+            name: None,
+            values: BTreeMap::from([("x".into(), 0.5)]),
+            status: "ok".into(),
+            reason: None,
+            metrics: BTreeMap::from([("f".into(), None)]),
+            time_s: 0.0,
+        };
+        let appender = Appender::open(&path).unwrap();
+        appender.append(&record).unwrap();
+        drop(appender);
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        text.push_str("{\"case\": 2, \"ke");
+        std::fs::write(&path, &text).unwrap();
+        let appender = Appender::open(&path).unwrap();
+        appender.append(&record).unwrap();
+        let (records, _) = read_records(&path).unwrap();
+        assert_eq!(records, vec![record.clone(), record]);
+    }
+}

@@ -1,0 +1,838 @@
+//! Spec → resolved [`Study`]: every check that can be made without evaluating a case,
+//! collecting all problems (file, JSON pointer, what was expected and what was found).
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use super::objective::{Objective, objective_for};
+use super::sampling::{Domain, Levels, Plan, SOBOL_MAX_DIMENSIONS, grid_count};
+use super::spec::{
+    ConstraintSpec, KindSpec, ObjectiveSpec, ObjectiveTermSpec, SamplingSpec, StudySpec,
+};
+use crate::error::{Error, InputError, Result};
+use crate::json::{escape_pointer, from_value, kind_of, read_value, set_number, set_pointer};
+
+/// More cases than this need `--allow-large`.
+pub const LARGE_STUDY: u64 = 10_000_000;
+
+/// One resolved design variable.
+#[derive(Debug, Clone)]
+pub struct Variable {
+    /// Column name.
+    pub name: String,
+    /// JSON pointer into the base document.
+    pub path: String,
+    /// Range or list.
+    pub domain: Domain,
+    /// Unit for the CSV header (may be empty).
+    pub unit: String,
+}
+
+/// One named case of a `simulate` study.
+#[derive(Debug, Clone)]
+pub struct NamedCase {
+    /// Case name (a folder name).
+    pub name: String,
+    /// Pointer → new value.
+    pub set: Vec<(String, Value)>,
+}
+
+/// How the cases of a study are made.
+#[derive(Debug, Clone)]
+pub enum Cases {
+    /// Sampled variable values (`sweep`).
+    Sampled(Plan),
+    /// Named cases (`simulate`).
+    Named(Vec<NamedCase>),
+    /// A search of the next issue (`min_vsa`, `pareto`): not run in this version.
+    Search(KindSpec),
+}
+
+/// One case: its index, its name (simulate) and its variable values (sweep).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Position in the study, from 0.
+    pub index: u64,
+    /// Name of a named case.
+    pub name: Option<String>,
+    /// Variable values in variable order.
+    pub values: Vec<f64>,
+}
+
+/// A validated study: the spec, its base document and its cases. Immutable; shared by
+/// reference across threads.
+#[derive(Debug, Clone)]
+pub struct Study {
+    spec: StudySpec,
+    spec_value: Value,
+    file: String,
+    spec_dir: PathBuf,
+    vehicle_path: Option<PathBuf>,
+    base: Value,
+    objective: ObjectiveSpec,
+    variables: Vec<Variable>,
+    cases: Cases,
+    metrics: Vec<String>,
+    key_seed: u64,
+}
+
+impl Study {
+    /// Read and resolve a spec file (without the objective's checks: see [`prepare`]).
+    pub fn load(spec_path: &Path) -> Result<Study> {
+        let value = read_value(spec_path)?;
+        let dir = spec_path.parent().unwrap_or(Path::new("")).to_path_buf();
+        Study::from_value(value, &spec_path.display().to_string(), &dir)
+    }
+
+    /// Resolve a parsed spec; `file` names it in messages, `dir` resolves a vehicle path.
+    pub fn from_value(value: Value, file: &str, dir: &Path) -> Result<Study> {
+        let spec: StudySpec = from_value(&value, file)?;
+        let mut errors = Vec::new();
+        let at = |location: String, message: String| InputError::new(file, location, message);
+
+        if spec.schema_version != 1 {
+            errors.push(at(
+                "/schema_version".into(),
+                format!("expected 1, found {}", spec.schema_version),
+            ));
+        }
+        if let Some(message) = name_problem(&spec.name) {
+            errors.push(at("/name".into(), message));
+        }
+
+        // The base document.
+        let mut vehicle_path = None;
+        let base = match &spec.vehicle {
+            Value::String(relative) => {
+                let path = dir.join(relative);
+                vehicle_path = Some(path.clone());
+                match read_value(&path) {
+                    Ok(doc @ Value::Object(_)) => Some(doc),
+                    Ok(other) => {
+                        errors.push(InputError::new(
+                            path.display().to_string(),
+                            "/",
+                            format!("expected a JSON object, found a {}", kind_of(&other)),
+                        ));
+                        None
+                    }
+                    Err(Error::Io { source, .. }) => {
+                        errors.push(at(
+                            "/vehicle".into(),
+                            format!(
+                                "expected a readable vehicle file, found '{}' ({source})",
+                                path.display()
+                            ),
+                        ));
+                        None
+                    }
+                    Err(e) => {
+                        errors.extend(e.input_errors());
+                        None
+                    }
+                }
+            }
+            doc @ Value::Object(_) => Some(doc.clone()),
+            other => {
+                errors.push(at(
+                    "/vehicle".into(),
+                    format!(
+                        "expected a vehicle file path or an inline object, found a {}",
+                        kind_of(other)
+                    ),
+                ));
+                None
+            }
+        };
+
+        // Variables.
+        let mut variables = Vec::new();
+        let mut names = BTreeSet::new();
+        for (i, v) in spec.variables.iter().enumerate() {
+            let loc = format!("/variables/{i}");
+            if let Some(message) = name_problem(&v.name) {
+                errors.push(at(format!("{loc}/name"), message));
+            } else if !names.insert(v.name.clone()) {
+                errors.push(at(
+                    format!("{loc}/name"),
+                    format!("expected a unique variable name, found '{}' again", v.name),
+                ));
+            }
+            if let Some(base) = &base {
+                if let Some(message) = number_pointer_problem(base, &v.path) {
+                    errors.push(at(format!("{loc}/path"), message));
+                }
+            }
+            let domain = match (v.min, v.max, &v.values) {
+                (Some(min), Some(max), None) => {
+                    if min > max {
+                        errors.push(at(
+                            format!("{loc}/max"),
+                            format!("expected max ≥ min ({min}), found {max}"),
+                        ));
+                    }
+                    Some(Domain::Range { min, max })
+                }
+                (None, None, Some(values)) => {
+                    if values.is_empty() {
+                        errors.push(at(
+                            format!("{loc}/values"),
+                            "expected at least one value, found an empty list".into(),
+                        ));
+                        None
+                    } else {
+                        Some(Domain::List(values.clone()))
+                    }
+                }
+                _ => {
+                    errors.push(at(
+                        loc.clone(),
+                        "expected either \"min\" and \"max\" or \"values\"".into(),
+                    ));
+                    None
+                }
+            };
+            if let Some(domain) = domain {
+                variables.push(Variable {
+                    name: v.name.clone(),
+                    path: v.path.clone(),
+                    domain,
+                    unit: v.unit.clone().unwrap_or_else(|| unit_of_pointer(&v.path)),
+                });
+            }
+        }
+
+        // Constraints (metric names are checked against the objective in `check_metrics`).
+        for (i, c) in spec.constraints.iter().enumerate() {
+            match (c.min, c.max) {
+                (None, None) => errors.push(at(
+                    format!("/constraints/{i}"),
+                    "expected \"min\" or \"max\", found neither".into(),
+                )),
+                (Some(min), Some(max)) if min > max => errors.push(at(
+                    format!("/constraints/{i}/max"),
+                    format!("expected max ≥ min ({min}), found {max}"),
+                )),
+                _ => {}
+            }
+        }
+
+        // Cases by kind.
+        let cases = match spec.kind {
+            KindSpec::Simulate => {
+                if !spec.variables.is_empty() || spec.sampling.is_some() {
+                    errors.push(at(
+                        "/variables".into(),
+                        "kind \"simulate\" evaluates \"cases\"; expected no variables or \
+                         sampling, found some"
+                            .into(),
+                    ));
+                }
+                if spec.cases.is_empty() {
+                    errors.push(at(
+                        "/cases".into(),
+                        "expected at least one named case for kind \"simulate\", found none".into(),
+                    ));
+                }
+                let mut seen = BTreeSet::new();
+                let mut named = Vec::new();
+                for (i, case) in spec.cases.iter().enumerate() {
+                    if let Some(message) = name_problem(&case.name) {
+                        errors.push(at(format!("/cases/{i}/name"), message));
+                    } else if !seen.insert(case.name.clone()) {
+                        errors.push(at(
+                            format!("/cases/{i}/name"),
+                            format!("expected a unique case name, found '{}' again", case.name),
+                        ));
+                    }
+                    if let Some(base) = &base {
+                        for pointer in case.set.keys() {
+                            if base.pointer(pointer).is_none() || !pointer.starts_with('/') {
+                                errors.push(at(
+                                    format!("/cases/{i}/set/{}", escape_pointer(pointer)),
+                                    format!(
+                                        "expected a JSON pointer to an entry of the vehicle \
+                                         document, found '{pointer}'"
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                    named.push(NamedCase {
+                        name: case.name.clone(),
+                        set: case.set.clone().into_iter().collect(),
+                    });
+                }
+                Some(Cases::Named(named))
+            }
+            KindSpec::Sweep => {
+                if !spec.cases.is_empty() {
+                    errors.push(at(
+                        "/cases".into(),
+                        "kind \"sweep\" samples \"variables\"; expected no cases, found some"
+                            .into(),
+                    ));
+                }
+                if spec.variables.is_empty() {
+                    errors.push(at(
+                        "/variables".into(),
+                        "expected at least one variable for kind \"sweep\", found none".into(),
+                    ));
+                }
+                match &spec.sampling {
+                    None => {
+                        errors.push(at(
+                            "/sampling".into(),
+                            "expected a sampling plan for kind \"sweep\", found none".into(),
+                        ));
+                        None
+                    }
+                    Some(sampling) if variables.len() == spec.variables.len() => {
+                        resolve_plan(sampling, &variables, &mut |l, m| errors.push(at(l, m)))
+                            .map(Cases::Sampled)
+                    }
+                    Some(_) => None,
+                }
+            }
+            kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
+                if spec.search.is_none() {
+                    errors.push(at(
+                        "/search".into(),
+                        "expected the search settings object, found none".into(),
+                    ));
+                }
+                Some(Cases::Search(kind))
+            }
+        };
+
+        if !errors.is_empty() {
+            return Err(Error::from_list(errors));
+        }
+        let base = base.expect("no errors means a base document");
+        let cases = cases.expect("no errors means resolved cases");
+        let mut key = Fnv1a::new();
+        key.write(serde_json::to_string(&value).expect("JSON").as_bytes());
+        key.write(&[0]);
+        key.write(serde_json::to_string(&base).expect("JSON").as_bytes());
+        Ok(Study {
+            objective: spec.objective.clone().unwrap_or(ObjectiveSpec::VehicleDlc),
+            metrics: spec.metrics.clone(),
+            spec,
+            spec_value: value,
+            file: file.to_string(),
+            spec_dir: dir.to_path_buf(),
+            vehicle_path,
+            base,
+            variables,
+            cases,
+            key_seed: key.finish(),
+        })
+    }
+
+    /// The typed spec.
+    pub fn spec(&self) -> &StudySpec {
+        &self.spec
+    }
+    /// The spec exactly as read (embedded in reports).
+    pub fn spec_value(&self) -> &Value {
+        &self.spec_value
+    }
+    /// The spec file as shown in messages.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+    /// The folder of the spec file.
+    pub fn spec_dir(&self) -> &Path {
+        &self.spec_dir
+    }
+    /// The vehicle file, when `vehicle` is a path (resolve its own relative paths from it).
+    pub fn vehicle_path(&self) -> Option<&Path> {
+        self.vehicle_path.as_deref()
+    }
+    /// The file name to use in messages about the base document.
+    pub fn vehicle_file(&self) -> String {
+        match &self.vehicle_path {
+            Some(p) => p.display().to_string(),
+            None => format!("{} (inline vehicle)", self.file),
+        }
+    }
+    /// The base (unpatched) document.
+    pub fn base_document(&self) -> &Value {
+        &self.base
+    }
+    /// The objective choice.
+    pub fn objective(&self) -> &ObjectiveSpec {
+        &self.objective
+    }
+    /// The study name.
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+    /// The design variables.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+    /// How cases are made.
+    pub fn cases(&self) -> &Cases {
+        &self.cases
+    }
+    /// Metrics stored per case (after [`prepare`]: the objective's names when the spec lists
+    /// none).
+    pub fn metrics(&self) -> &[String] {
+        &self.metrics
+    }
+    /// The spec's objectives.
+    pub fn objective_terms(&self) -> &[ObjectiveTermSpec] {
+        &self.spec.objectives
+    }
+    /// The spec's constraints.
+    pub fn constraints(&self) -> &[ConstraintSpec] {
+        &self.spec.constraints
+    }
+    /// The sampling seed, if any.
+    pub fn seed(&self) -> Option<u64> {
+        match &self.cases {
+            Cases::Sampled(plan) => plan.seed(),
+            _ => None,
+        }
+    }
+
+    /// Number of cases (0 for the searches, which are not run in this version).
+    pub fn case_count(&self) -> u64 {
+        match &self.cases {
+            Cases::Sampled(plan) => plan.len(),
+            Cases::Named(cases) => cases.len() as u64,
+            Cases::Search(_) => 0,
+        }
+    }
+
+    /// Case `index` (< case_count).
+    pub fn case(&self, index: u64) -> Case {
+        match &self.cases {
+            Cases::Sampled(plan) => Case {
+                index,
+                name: None,
+                values: plan.values(index),
+            },
+            Cases::Named(cases) => Case {
+                index,
+                name: Some(cases[index as usize].name.clone()),
+                values: Vec::new(),
+            },
+            Cases::Search(_) => Case {
+                index,
+                name: None,
+                values: Vec::new(),
+            },
+        }
+    }
+
+    /// The base document patched with a case.
+    pub fn document(&self, case: &Case) -> std::result::Result<Value, String> {
+        let mut doc = self.base.clone();
+        self.patch(&mut doc, case)?;
+        Ok(doc)
+    }
+
+    /// Patch `doc` (a copy of the base document) with a case.
+    pub fn patch(&self, doc: &mut Value, case: &Case) -> std::result::Result<(), String> {
+        for (v, &x) in self.variables.iter().zip(&case.values) {
+            set_number(doc, &v.path, x)?;
+        }
+        if let (Cases::Named(cases), Some(_)) = (&self.cases, &case.name) {
+            for (pointer, value) in &cases[case.index as usize].set {
+                set_pointer(doc, pointer, value.clone())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The content key of a case: FNV-1a (64 bit, hex) of the canonical spec, the canonical
+    /// base document, the case index and its variable values (bit patterns).
+    pub fn case_key(&self, case: &Case) -> String {
+        let mut h = Fnv1a(self.key_seed);
+        h.write(&case.index.to_le_bytes());
+        for x in &case.values {
+            h.write(&x.to_bits().to_le_bytes());
+        }
+        if let Some(name) = &case.name {
+            h.write(name.as_bytes());
+        }
+        format!("{:016x}", h.finish())
+    }
+
+    /// A key of the whole study (spec + base document), to tell runs of different studies
+    /// apart.
+    pub fn study_key(&self) -> String {
+        format!("{:016x}", self.key_seed)
+    }
+
+    /// Refuse more than [`LARGE_STUDY`] cases unless allowed.
+    pub fn check_size(&self, allow_large: bool) -> Result<()> {
+        let n = self.case_count();
+        if n > LARGE_STUDY && !allow_large {
+            return Err(Error::input(
+                &self.file,
+                "/sampling",
+                format!("expected at most {LARGE_STUDY} cases without --allow-large, found {n}"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Check the metric names against the objective, fill in the default metric list and
+    /// let the objective check the base document and the patched corner documents.
+    pub fn check_with(&mut self, objective: &dyn Objective) -> Result<()> {
+        let known = objective.metric_names();
+        let mut errors = Vec::new();
+        let mut unknown = |location: String, metric: &str| {
+            if !known.contains(&metric) {
+                errors.push(InputError::new(
+                    &self.file,
+                    location,
+                    format!(
+                        "expected a metric of the objective ({}), found '{metric}'",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        };
+        for (i, m) in self.spec.metrics.iter().enumerate() {
+            unknown(format!("/metrics/{i}"), m);
+        }
+        for (i, o) in self.spec.objectives.iter().enumerate() {
+            unknown(format!("/objectives/{i}/metric"), &o.metric);
+        }
+        for (i, c) in self.spec.constraints.iter().enumerate() {
+            unknown(format!("/constraints/{i}/metric"), &c.metric);
+        }
+        let mut seen = BTreeSet::new();
+        for (i, m) in self.spec.metrics.iter().enumerate() {
+            if !seen.insert(m) {
+                errors.push(InputError::new(
+                    &self.file,
+                    format!("/metrics/{i}"),
+                    format!("expected each metric once, found '{m}' again"),
+                ));
+            }
+        }
+        if !errors.is_empty() {
+            return Err(Error::from_list(errors));
+        }
+        if self.metrics.is_empty() {
+            self.metrics = known.iter().map(|s| s.to_string()).collect();
+        }
+        let vehicle_file = self.vehicle_file();
+        let mut problems: Vec<InputError> = Vec::new();
+        for doc in self.probe_documents() {
+            for e in objective.check(&doc?, &vehicle_file) {
+                if !problems.contains(&e) {
+                    problems.push(e);
+                }
+            }
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::from_list(problems))
+        }
+    }
+
+    /// Documents checked before a run: the base document, then for sampled studies the
+    /// all-lower-bound and all-upper-bound corners, for simulate studies every case.
+    fn probe_documents(&self) -> Vec<Result<Value>> {
+        let mut docs = vec![Ok(self.base.clone())];
+        let wrap =
+            |r: std::result::Result<Value, String>| r.map_err(|m| Error::input(&self.file, "", m));
+        match &self.cases {
+            Cases::Sampled(_) => {
+                for pick in [0usize, 1] {
+                    let values = self
+                        .variables
+                        .iter()
+                        .map(|v| {
+                            let (lo, hi) = v.domain.bounds();
+                            if pick == 0 { lo } else { hi }
+                        })
+                        .collect();
+                    let case = Case {
+                        index: 0,
+                        name: None,
+                        values,
+                    };
+                    docs.push(wrap(self.document(&case)));
+                }
+            }
+            Cases::Named(_) => {
+                for i in 0..self.case_count() {
+                    docs.push(wrap(self.document(&self.case(i))));
+                }
+            }
+            Cases::Search(_) => {}
+        }
+        docs
+    }
+}
+
+/// Everything `validate` checks: spec, vehicle, variables, sampling, size, metrics and the
+/// objective's own checks of the patched documents. Returns the study and its objective.
+pub fn prepare(spec_path: &Path, allow_large: bool) -> Result<(Study, Box<dyn Objective>)> {
+    let mut study = Study::load(spec_path)?;
+    study.check_size(allow_large)?;
+    let objective = objective_for(&study)?;
+    study.check_with(objective.as_ref())?;
+    Ok((study, objective))
+}
+
+fn resolve_plan(
+    sampling: &SamplingSpec,
+    variables: &[Variable],
+    error: &mut dyn FnMut(String, String),
+) -> Option<Plan> {
+    match sampling {
+        SamplingSpec::Grid { counts } => {
+            let mut ok = true;
+            for name in counts.keys() {
+                match variables.iter().find(|v| &v.name == name) {
+                    None => {
+                        error(
+                            format!("/sampling/counts/{}", escape_pointer(name)),
+                            format!("expected the name of a variable, found '{name}'"),
+                        );
+                        ok = false;
+                    }
+                    Some(v) if matches!(v.domain, Domain::List(_)) => {
+                        error(
+                            format!("/sampling/counts/{}", escape_pointer(name)),
+                            format!(
+                                "variable '{name}' lists its values; expected no count, found one"
+                            ),
+                        );
+                        ok = false;
+                    }
+                    _ => {}
+                }
+            }
+            let mut levels = Vec::new();
+            for v in variables {
+                match &v.domain {
+                    Domain::List(values) => levels.push(Levels::List(values.clone())),
+                    Domain::Range { min, max } => match counts.get(&v.name) {
+                        Some(0) => {
+                            error(
+                                format!("/sampling/counts/{}", escape_pointer(&v.name)),
+                                "expected a count ≥ 1, found 0".into(),
+                            );
+                            ok = false;
+                        }
+                        Some(&count) => levels.push(Levels::Range {
+                            min: *min,
+                            max: *max,
+                            count,
+                        }),
+                        None => {
+                            error(
+                                "/sampling/counts".into(),
+                                format!("expected a count for variable '{}', found none", v.name),
+                            );
+                            ok = false;
+                        }
+                    },
+                }
+            }
+            if ok && grid_count(&levels).is_none() {
+                error(
+                    "/sampling/counts".into(),
+                    "expected a grid of fewer than 2^64 cases".into(),
+                );
+                ok = false;
+            }
+            ok.then(|| Plan::grid(levels))
+        }
+        SamplingSpec::Values => {
+            let mut lists = Vec::new();
+            for (i, v) in variables.iter().enumerate() {
+                match &v.domain {
+                    Domain::List(values) => lists.push(values.clone()),
+                    Domain::Range { .. } => error(
+                        format!("/variables/{i}"),
+                        "sampling \"values\" needs a \"values\" list for every variable".into(),
+                    ),
+                }
+            }
+            if lists.len() != variables.len() {
+                return None;
+            }
+            let n = lists[0].len();
+            for (i, l) in lists.iter().enumerate() {
+                if l.len() != n {
+                    error(
+                        format!("/variables/{i}/values"),
+                        format!(
+                            "expected {n} values (as many as variable '{}'), found {}",
+                            variables[0].name,
+                            l.len()
+                        ),
+                    );
+                    return None;
+                }
+            }
+            Some(Plan::Values(lists))
+        }
+        SamplingSpec::Lhs { samples, seed } => {
+            samples_ok(*samples, error).then(|| Plan::lhs(domains(variables), *samples, *seed))
+        }
+        SamplingSpec::Sobol { samples, seed } => {
+            let mut ok = samples_ok(*samples, error);
+            if variables.len() > SOBOL_MAX_DIMENSIONS {
+                error(
+                    "/variables".into(),
+                    format!(
+                        "sobol sampling supports at most {SOBOL_MAX_DIMENSIONS} variables, \
+                         found {}",
+                        variables.len()
+                    ),
+                );
+                ok = false;
+            }
+            ok.then(|| Plan::sobol(domains(variables), *samples, *seed))
+        }
+    }
+}
+
+fn samples_ok(samples: u64, error: &mut dyn FnMut(String, String)) -> bool {
+    if samples == 0 || samples >= u32::MAX as u64 {
+        error(
+            "/sampling/samples".into(),
+            format!("expected 1 to {} samples, found {samples}", u32::MAX - 1),
+        );
+        return false;
+    }
+    true
+}
+
+fn domains(variables: &[Variable]) -> Vec<Domain> {
+    variables.iter().map(|v| v.domain.clone()).collect()
+}
+
+/// Why `name` cannot name a study, case or variable (None when it can).
+pub fn name_problem(name: &str) -> Option<String> {
+    let ok = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    (!ok).then(|| {
+        format!(
+            "expected 1 to 64 letters, digits, '-' or '_' (it names a folder or a column), \
+             found '{name}'"
+        )
+    })
+}
+
+/// Why `pointer` does not address a number of `doc` (None when it does).
+fn number_pointer_problem(doc: &Value, pointer: &str) -> Option<String> {
+    if !pointer.starts_with('/') {
+        return Some(format!(
+            "expected a JSON pointer starting with '/', found '{pointer}'"
+        ));
+    }
+    match doc.pointer(pointer) {
+        Some(Value::Number(_)) => None,
+        Some(other) => Some(format!(
+            "expected a pointer to a number of the vehicle document, found '{pointer}' \
+             addressing a {}",
+            kind_of(other)
+        )),
+        None => Some(format!(
+            "expected a pointer to a number of the vehicle document, found '{pointer}', \
+             which addresses no entry"
+        )),
+    }
+}
+
+/// The unit read from a pointer's last named key (`rate_n_per_m` → `N/m`); hardpoint
+/// coordinates are metres; empty when unknown.
+pub fn unit_of_pointer(pointer: &str) -> String {
+    const SUFFIXES: &[(&str, &str)] = &[
+        ("_ns_per_m", "N·s/m"),
+        ("_n_per_m", "N/m"),
+        ("_m_per_s", "m/s"),
+        ("_kg_m2", "kg·m²"),
+        ("_kph", "km/h"),
+        ("_deg", "deg"),
+        ("_rad", "rad"),
+        ("_hz", "Hz"),
+        ("_kg", "kg"),
+        ("_mm", "mm"),
+        ("_n", "N"),
+        ("_m", "m"),
+        ("_s", "s"),
+    ];
+    let key = pointer
+        .rsplit('/')
+        .find(|t| !t.is_empty() && !t.chars().all(|c| c.is_ascii_digit()))
+        .unwrap_or("");
+    if let Some((_, unit)) = SUFFIXES.iter().find(|(s, _)| key.ends_with(s)) {
+        return unit.to_string();
+    }
+    if pointer.starts_with("/hardpoints/") {
+        return "m".into();
+    }
+    String::new()
+}
+
+/// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.
+#[derive(Debug, Clone, Copy)]
+struct Fnv1a(u64);
+
+impl Fnv1a {
+    fn new() -> Self {
+        Fnv1a(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_reference_values() {
+        // Published FNV-1a 64 test vectors (Noll's reference page).
+        let hash = |s: &str| {
+            let mut h = Fnv1a::new();
+            h.write(s.as_bytes());
+            h.finish()
+        };
+        assert_eq!(hash(""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(hash("a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(hash("foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn units_come_from_key_suffixes() {
+        assert_eq!(unit_of_pointer("/spring/rate_n_per_m"), "N/m");
+        assert_eq!(unit_of_pointer("/hardpoints/pushrod_rocker/0"), "m");
+        assert_eq!(unit_of_pointer("/speed_kph"), "km/h");
+        assert_eq!(unit_of_pointer("/vsa/springs"), "");
+    }
+
+    #[test]
+    fn names_are_folder_safe() {
+        assert!(name_problem("spring_vsa-1").is_none());
+        for bad in ["", "../x", "a/b", "a b", "é"] {
+            assert!(name_problem(bad).is_some(), "{bad}");
+        }
+    }
+}
