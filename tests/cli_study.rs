@@ -1,0 +1,534 @@
+//! The study commands run as a user runs them: the binary on small specs in temporary
+//! folders (base document: tests/data/vehicle_small.json).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pushrod"))
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn sweep_spec() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(data("sweep.json")).unwrap()).unwrap()
+}
+
+/// A temp folder holding the vehicle file and `spec` as `spec.json`.
+fn setup(spec: &Value) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        data("vehicle_small.json"),
+        dir.path().join("vehicle_small.json"),
+    )
+    .unwrap();
+    let path = dir.path().join("spec.json");
+    std::fs::write(&path, serde_json::to_string_pretty(spec).unwrap()).unwrap();
+    (dir, path)
+}
+
+fn run(args: &[&str], cwd: &Path) -> Output {
+    bin().args(args).current_dir(cwd).output().unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn assert_same_results(a: &Path, b: &Path) {
+    for file in ["report.json", "evaluations.csv"] {
+        assert!(
+            read(&a.join(file)) == read(&b.join(file)),
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_byte_identical_results() {
+    let mut spec = sweep_spec();
+    // LHS as well as the grid: the random plan must not depend on scheduling either.
+    for (name, sampling) in [
+        ("grid", spec["sampling"].clone()),
+        ("lhs", json!({"method": "lhs", "samples": 150, "seed": 11})),
+    ] {
+        spec["sampling"] = sampling;
+        let (dir, spec_path) = setup(&spec);
+        let spec_arg = spec_path.to_str().unwrap();
+        for threads in ["1", "2"] {
+            let out = run(
+                &[
+                    "run",
+                    spec_arg,
+                    "--threads",
+                    threads,
+                    "--out",
+                    threads,
+                    "--quiet",
+                ],
+                dir.path(),
+            );
+            assert_eq!(out.status.code(), Some(0), "{name}: {}", text(&out.stderr));
+        }
+        assert_same_results(&dir.path().join("1"), &dir.path().join("2"));
+        let csv = text(&read(&dir.path().join("1/evaluations.csv")));
+        assert_eq!(
+            csv.lines().count(),
+            1 + if name == "grid" { 195 } else { 150 }
+        );
+    }
+}
+
+#[test]
+fn three_shards_in_separate_processes_merge_to_the_unsharded_run() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    let spec_arg = spec_path.to_str().unwrap();
+    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
+    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole.stderr));
+    let children: Vec<_> = (0..3)
+        .map(|i| {
+            bin()
+                .args([
+                    "run",
+                    spec_arg,
+                    "--out",
+                    "sharded",
+                    "--quiet",
+                    "--threads",
+                    "1",
+                ])
+                .args(["--shard", &format!("{i}/3")])
+                .current_dir(dir.path())
+                .stdout(Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut child in children {
+        assert!(child.wait().unwrap().success());
+    }
+    assert!(!dir.path().join("sharded/report.json").exists());
+    let merged = run(&["merge", "sharded"], dir.path());
+    assert_eq!(merged.status.code(), Some(0), "{}", text(&merged.stderr));
+    assert_same_results(&dir.path().join("whole"), &dir.path().join("sharded"));
+}
+
+#[test]
+fn merge_refuses_missing_or_incomplete_shards() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    let spec_arg = spec_path.to_str().unwrap();
+    for i in [0, 2] {
+        let s = format!("{i}/3");
+        let out = run(
+            &["run", spec_arg, "--out", "o", "--quiet", "--shard", &s],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(0));
+    }
+    let merged = run(&["merge", "o"], dir.path());
+    assert_eq!(merged.status.code(), Some(2));
+    let stderr = text(&merged.stderr);
+    assert!(stderr.contains("shard 1/3 is missing"), "{stderr}");
+    assert!(!dir.path().join("o/report.json").exists());
+}
+
+fn count_lines(path: &Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.matches('\n').count())
+}
+
+#[test]
+fn a_run_killed_part_way_and_resumed_equals_an_uninterrupted_run() {
+    let mut spec = sweep_spec();
+    spec["objective"] = json!({"analytic_test": {"delay_ms": 15}});
+    spec["sampling"]["counts"] = json!({"spring": 20, "rocker": 2});
+    let (dir, spec_path) = setup(&spec);
+    let spec_arg = spec_path.to_str().unwrap();
+    let total = 20 * 3 * 2;
+
+    let mut child = bin()
+        .args([
+            "run",
+            spec_arg,
+            "--out",
+            "killed",
+            "--threads",
+            "2",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .spawn()
+        .unwrap();
+    let jsonl = dir.path().join("killed/evaluations.jsonl");
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while count_lines(&jsonl) < 10 {
+        assert!(Instant::now() < deadline, "the run did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let stored = count_lines(&jsonl);
+    assert!(stored < total, "the run finished before it was killed");
+    assert!(!dir.path().join("killed/report.json").exists());
+
+    // Without --resume the unfinished run is not touched.
+    let refused = run(&["run", spec_arg, "--out", "killed", "--quiet"], dir.path());
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(text(&refused.stderr).contains("--resume"));
+
+    let resumed = run(
+        &[
+            "run",
+            spec_arg,
+            "--out",
+            "killed",
+            "--resume",
+            "--threads",
+            "2",
+        ],
+        dir.path(),
+    );
+    assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed.stderr));
+    let summary = text(&resumed.stdout);
+    assert!(
+        summary.contains(&format!("{} resumed", stored)),
+        "{summary}"
+    );
+    assert_eq!(count_lines(&jsonl), total);
+
+    let whole = run(
+        &[
+            "run",
+            spec_arg,
+            "--out",
+            "whole",
+            "--threads",
+            "2",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(whole.status.code(), Some(0));
+    assert_same_results(&dir.path().join("killed"), &dir.path().join("whole"));
+}
+
+/// Each broken spec: (what, edit, JSON path expected in the message, words expected).
+fn broken_specs() -> Vec<(&'static str, Value, &'static str, &'static str)> {
+    let base = sweep_spec();
+    let edit = |f: &dyn Fn(&mut Value)| {
+        let mut s = base.clone();
+        f(&mut s);
+        s
+    };
+    vec![
+        (
+            "unknown key",
+            edit(&|s| s["variables"][0]["colour"] = json!("red")),
+            "/variables/0/colour",
+            "unknown field `colour`",
+        ),
+        (
+            "wrong type",
+            edit(&|s| s["variables"][0]["min"] = json!("low")),
+            "/variables/0/min",
+            "expected f64",
+        ),
+        (
+            "min > max",
+            edit(&|s| {
+                s["variables"][2]["min"] = json!(0.4);
+                s["variables"][2]["max"] = json!(0.3);
+            }),
+            "/variables/2/max",
+            "expected max ≥ min (0.4), found 0.3",
+        ),
+        (
+            "zero count",
+            edit(&|s| s["sampling"]["counts"]["spring"] = json!(0)),
+            "/sampling/counts/spring",
+            "expected a count ≥ 1, found 0",
+        ),
+        (
+            "bad pointer",
+            edit(&|s| s["variables"][0]["path"] = json!("/spring/rate")),
+            "/variables/0/path",
+            "addresses no entry",
+        ),
+        (
+            "pointer to a non-number",
+            edit(&|s| s["variables"][0]["path"] = json!("/vsa/schedule")),
+            "/variables/0/path",
+            "addressing a string",
+        ),
+        (
+            "missing vehicle",
+            edit(&|s| s["vehicle"] = json!("no_such_vehicle.json")),
+            "/vehicle",
+            "expected a readable vehicle file",
+        ),
+        (
+            "unknown metric",
+            edit(&|s| s["metrics"] = json!(["f1", "lift_margin"])),
+            "/metrics/1",
+            "found 'lift_margin'",
+        ),
+        (
+            "duplicate variable name",
+            edit(&|s| s["variables"][2]["name"] = json!("spring")),
+            "/variables/2/name",
+            "found 'spring' again",
+        ),
+        (
+            "name with ../",
+            edit(&|s| s["name"] = json!("../escape")),
+            "/name",
+            "found '../escape'",
+        ),
+    ]
+}
+
+#[test]
+fn broken_specs_exit_2_name_the_path_and_write_nothing() {
+    for (what, spec, pointer, words) in broken_specs() {
+        let (dir, spec_path) = setup(&spec);
+        let spec_arg = spec_path.to_str().unwrap();
+        for command in ["validate", "run"] {
+            let out = run(&[command, spec_arg], dir.path());
+            let stderr = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{what} ({command}): {stderr}");
+            let expected = format!("{spec_arg}: {pointer}: ");
+            assert!(
+                stderr.starts_with(&format!("pushrod: {expected}")),
+                "{what}: expected '{expected}' in '{stderr}'"
+            );
+            assert!(
+                stderr.contains(words),
+                "{what}: expected '{words}' in '{stderr}'"
+            );
+            assert!(!stderr.contains("panicked"), "{what}: {stderr}");
+        }
+        let mut left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            ["spec.json", "vehicle_small.json"],
+            "{what} wrote files"
+        );
+    }
+}
+
+#[test]
+fn every_problem_of_a_spec_is_listed_one_per_line() {
+    let mut spec = sweep_spec();
+    spec["sampling"]["counts"]["spring"] = json!(0);
+    spec["variables"][1]["path"] = json!("/vsa/nothing");
+    spec["name"] = json!("a b");
+    let (dir, spec_path) = setup(&spec);
+    let spec_arg = spec_path.to_str().unwrap();
+    let out = run(&["validate", spec_arg], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let expected = format!(
+        "pushrod: {f}: /name: expected 1 to 64 letters, digits, '-' or '_' (it names a folder \
+         or a column), found 'a b'\n\
+         {f}: /variables/1/path: expected a pointer to a number of the vehicle document, found \
+         '/vsa/nothing', which addresses no entry\n\
+         {f}: /sampling/counts/spring: expected a count ≥ 1, found 0\n",
+        f = spec_arg
+    );
+    assert_eq!(text(&out.stderr), expected);
+}
+
+#[test]
+fn failing_cases_are_recorded_and_the_study_completes() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    let spec_arg = spec_path.to_str().unwrap();
+    let out = run(&["run", spec_arg, "--out", "o", "--quiet"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    // spring levels 20000 + i·5000: scaled i/12 > 0.9 for i = 11, 12: 2 × 3 × 5 = 30 cases.
+    let report: Value = serde_json::from_slice(&read(&dir.path().join("o/report.json"))).unwrap();
+    assert_eq!(report["counts_by_status"], json!({"failed": 30, "ok": 165}));
+    assert_eq!(report["failures_listed"][0]["case"], 165);
+    let csv = text(&read(&dir.path().join("o/evaluations.csv")));
+    let row = csv.lines().nth(166).unwrap();
+    assert!(row.starts_with("165,"), "{row}");
+    assert!(row.ends_with(",failed,analytic_test: first variable scaled to 0.9166666666666666 > 0.9 (the documented failure region),,,"), "{row}");
+
+    let strict = run(
+        &["run", spec_arg, "--out", "s", "--quiet", "--strict"],
+        dir.path(),
+    );
+    assert_eq!(strict.status.code(), Some(1));
+    assert!(dir.path().join("s/report.json").exists());
+}
+
+#[test]
+fn a_finished_run_is_kept_unless_forced() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    let spec_arg = spec_path.to_str().unwrap();
+    assert!(
+        run(&["run", spec_arg, "--quiet"], dir.path())
+            .status
+            .success()
+    );
+    // Default output folder: results/<name>/ under the current folder.
+    let report = dir.path().join("results/test_sweep/report.json");
+    let first = read(&report);
+    let again = run(&["run", spec_arg, "--quiet"], dir.path());
+    assert_eq!(again.status.code(), Some(2));
+    assert!(text(&again.stderr).contains("--force"));
+    let forced = run(&["run", spec_arg, "--quiet", "--force"], dir.path());
+    assert!(forced.status.success(), "{}", text(&forced.stderr));
+    assert_eq!(read(&report), first);
+}
+
+#[test]
+fn simulate_writes_each_named_case_and_a_summary() {
+    let spec = json!({
+        "schema_version": 1,
+        "name": "vsa_compare",
+        "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": "vehicle_small.json",
+        "kind": "simulate",
+        "cases": [{"name": "without_vsa", "set": {"/vsa/springs": 0}},
+                  {"name": "with_vsa", "set": {}}]
+    });
+    let (dir, spec_path) = setup(&spec);
+    let out = run(&["run", spec_path.to_str().unwrap(), "--quiet"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let root = dir.path().join("results/vsa_compare");
+    let case: Value = serde_json::from_slice(&read(&root.join("without_vsa/case.json"))).unwrap();
+    assert_eq!(case["document"]["vsa"]["springs"], 0);
+    assert_eq!(case["result"]["status"], "ok");
+    let case: Value = serde_json::from_slice(&read(&root.join("with_vsa/case.json"))).unwrap();
+    assert_eq!(case["document"]["vsa"]["springs"], 2);
+    let summary = text(&read(&root.join("summary.md")));
+    assert!(summary.contains("| without_vsa | ok |"), "{summary}");
+    let csv = text(&read(&root.join("evaluations.csv")));
+    assert!(
+        csv.starts_with("case,key,name,status,reason,f1 [1],f2 [1],g [1]\n"),
+        "{csv}"
+    );
+
+    let mut bad = spec.clone();
+    bad["cases"][1]["name"] = json!("../up");
+    bad["cases"][0]["set"] = json!({"/vsa/spring_count": 0});
+    let (dir, spec_path) = setup(&bad);
+    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("/cases/0/set/~1vsa~1spring_count"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("/cases/1/name"), "{stderr}");
+}
+
+#[test]
+fn eval_prints_metrics_in_row_order() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    std::fs::write(
+        dir.path().join("points.csv"),
+        "rocker,spring,vsa\n0.36,35000,20000\n0.34,20000,0\n0.38,80000,40000\n",
+    )
+    .unwrap();
+    let out = run(
+        &[
+            "eval",
+            spec_path.to_str().unwrap(),
+            "--points",
+            "points.csv",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    // Row 0: x = (0.25, 0.5, ≈0.5) → g = 1 + 9·mean(x2, x3) ≈ 5.5, f2 = g·(1 − √(f1/g)),
+    // evaluated here from the ZDT1 formulas with the variables' bounds.
+    let x3 = (0.36 - 0.34) / (0.38 - 0.34);
+    let g = 1.0 + 9.0 * (0.5 + x3) / 2.0;
+    let f2 = g * (1.0 - (0.25f64 / g).sqrt());
+    assert!((g - 5.5).abs() < 1e-12);
+    let stdout = text(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines[0], "point,status,reason,f1 [1],f2 [1],g [1]");
+    assert_eq!(lines[1], format!("0,ok,,0.25,{f2},{g}"));
+    assert_eq!(lines[2], "1,ok,,0,1,1");
+    assert!(
+        lines[3].starts_with("2,failed,analytic_test"),
+        "{}",
+        lines[3]
+    );
+    assert_eq!(lines.len(), 4);
+
+    std::fs::write(dir.path().join("bad.csv"), "spring,vsa\n1,x\n").unwrap();
+    let out = run(
+        &["eval", spec_path.to_str().unwrap(), "--points", "bad.csv"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("bad.csv: line 1: expected a column named 'rocker'"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn validate_reports_the_case_count() {
+    let (dir, spec_path) = setup(&sweep_spec());
+    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("with 195 cases"), "{stdout}");
+    assert!(stdout.contains("estimated run time"), "{stdout}");
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(left.len(), 2, "validate wrote files");
+}
+
+#[test]
+fn vehicle_objective_and_searches_are_refused_in_this_version() {
+    let mut spec = sweep_spec();
+    spec.as_object_mut().unwrap().remove("objective");
+    let (dir, spec_path) = setup(&spec);
+    let out = run(&["run", spec_path.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("vehicle_dlc objective is not built"));
+    assert!(!dir.path().join("results").exists());
+
+    let mut spec = sweep_spec();
+    spec["kind"] = json!("pareto");
+    spec.as_object_mut().unwrap().remove("sampling");
+    spec["search"] = json!({"population": 40, "generations": 30});
+    let (dir, spec_path) = setup(&spec);
+    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("/kind: kind \"pareto\" is not implemented"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn too_large_studies_need_allow_large() {
+    let mut spec = sweep_spec();
+    spec["sampling"] = json!({"method": "sobol", "samples": 20_000_000u64});
+    let (dir, spec_path) = setup(&spec);
+    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--allow-large"));
+}
