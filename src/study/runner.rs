@@ -42,16 +42,39 @@ pub fn evaluate_case(
     index: u64,
     mode: Mode<'_>,
 ) -> Result<Record> {
+    evaluate_in(
+        study,
+        objective,
+        index,
+        mode,
+        &mut study.base_document().clone(),
+    )
+}
+
+/// Evaluate case `index` using `doc` as the scratch document. `doc` must be the base
+/// document or the base document patched by an earlier case of the same study: a sampled
+/// case sets every variable, so patching in place gives exactly the case's document
+/// without copying the whole base document per case; a named case starts from a fresh copy.
+fn evaluate_in(
+    study: &Study,
+    objective: &dyn Objective,
+    index: u64,
+    mode: Mode<'_>,
+    doc: &mut serde_json::Value,
+) -> Result<Record> {
     let case = study.case(index);
     let start = Instant::now();
-    let result = match study.document(&case) {
-        Ok(doc) => match (mode, &case.name) {
+    if case.name.is_some() {
+        *doc = study.base_document().clone();
+    }
+    let result = match study.patch(doc, &case) {
+        Ok(()) => match (mode, &case.name) {
             (Mode::WriteCases(dir), Some(name)) => {
                 let case_dir = dir.join(name);
                 std::fs::create_dir_all(&case_dir).map_err(|e| Error::io(&case_dir, e))?;
-                objective.write_case(&doc, &case_dir)?
+                objective.write_case(doc, &case_dir)?
             }
-            _ => objective.evaluate(&doc),
+            _ => objective.evaluate(doc),
         },
         Err(reason) => CaseResult {
             status: "failed".into(),
@@ -108,14 +131,17 @@ pub fn run_cases(
         indices
             .par_iter()
             .progress_with(bar.clone())
-            .try_for_each(|&index| {
-                let record = evaluate_case(study, objective, index, mode)?;
-                if record.status != "ok" {
-                    let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
-                    bar.set_message(format!("{n} failed"));
-                }
-                sink(&record)
-            })
+            .try_for_each_init(
+                || study.base_document().clone(),
+                |doc, &index| {
+                    let record = evaluate_in(study, objective, index, mode, doc)?;
+                    if record.status != "ok" {
+                        let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
+                        bar.set_message(format!("{n} failed"));
+                    }
+                    sink(&record)
+                },
+            )
     })?;
     bar.finish_and_clear();
     Ok(failures.into_inner())

@@ -1,0 +1,145 @@
+//! Study runner benchmarks: overhead per case with a trivial objective (with and without
+//! the JSON-lines store), and scaling from 1 to 2 threads with the delayed analytic objective.
+//!
+//! `cargo bench --bench study -- --warm-up-time 1 --measurement-time 3`
+//! Per-case time = reported time / cases (criterion also prints the element throughput).
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use pushrod::study::runner::{Mode, RunOptions, run_cases};
+use pushrod::study::{Appender, CaseResult, Objective, Study, objective_for};
+use pushrod::{InputError, Result};
+use serde_json::{Value, json};
+
+/// Does nothing: what is left is the runner's own cost.
+struct Trivial;
+
+impl Objective for Trivial {
+    fn metric_names(&self) -> Vec<&'static str> {
+        vec!["f1", "f2", "g"]
+    }
+    fn check(&self, _: &Value, _: &str) -> Vec<InputError> {
+        Vec::new()
+    }
+    fn evaluate(&self, _: &Value) -> CaseResult {
+        CaseResult {
+            status: "ok".into(),
+            reason: None,
+            metrics: BTreeMap::from([("f1".into(), Some(1.0)), ("f2".into(), Some(2.0))]),
+        }
+    }
+    fn write_case(&self, d: &Value, _: &Path) -> Result<CaseResult> {
+        Ok(self.evaluate(d))
+    }
+    fn write_summary(&self, _: &[(String, CaseResult)], _: &Path) -> Result<()> {
+        Ok(())
+    }
+}
+
+fn study(counts: (u64, u64), delay_ms: u64) -> Study {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let spec = json!({
+        "schema_version": 1,
+        "name": "bench",
+        "objective": {"analytic_test": {"delay_ms": delay_ms}},
+        "vehicle": "vehicle_small.json",
+        "kind": "sweep",
+        "variables": [
+            {"name": "spring", "path": "/spring/rate_n_per_m", "min": 20000, "max": 80000},
+            {"name": "rocker", "path": "/hardpoints/pushrod_rocker/0", "min": 0.34, "max": 0.38}
+        ],
+        "sampling": {"method": "grid", "counts": {"spring": counts.0, "rocker": counts.1}}
+    });
+    let mut study = Study::from_value(spec, "bench.json", &dir).expect("valid bench spec");
+    let objective = objective_for(&study).expect("analytic objective");
+    study.check_with(objective.as_ref()).expect("checked");
+    study
+}
+
+fn overhead(c: &mut Criterion) {
+    let study = study((64, 64), 0);
+    let indices: Vec<u64> = (0..study.case_count()).collect();
+    let options = RunOptions {
+        threads: 1,
+        progress: false,
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("evaluations.jsonl");
+    let mut group = c.benchmark_group("study_overhead");
+    group.throughput(Throughput::Elements(indices.len() as u64));
+    group.bench_function("4096_cases_no_store", |b| {
+        b.iter(|| {
+            run_cases(
+                &study,
+                &Trivial,
+                black_box(&indices),
+                &options,
+                Mode::Evaluate,
+                &|r| {
+                    black_box(r);
+                    Ok(())
+                },
+            )
+            .expect("run")
+        })
+    });
+    group.bench_function("4096_cases_jsonl_store", |b| {
+        b.iter_batched(
+            || {
+                let _ = std::fs::remove_file(&path);
+                Appender::open(&path).expect("store")
+            },
+            |store| {
+                run_cases(
+                    &study,
+                    &Trivial,
+                    black_box(&indices),
+                    &options,
+                    Mode::Evaluate,
+                    &|r| store.append(r),
+                )
+                .expect("run")
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
+}
+
+fn scaling(c: &mut Criterion) {
+    let study = study((8, 4), 2);
+    let objective = objective_for(&study).expect("analytic objective");
+    let indices: Vec<u64> = (0..study.case_count()).collect();
+    let mut group = c.benchmark_group("study_scaling_32_cases_2ms");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(indices.len() as u64));
+    for threads in [1, 2] {
+        let options = RunOptions {
+            threads,
+            progress: false,
+        };
+        group.bench_function(format!("{threads}_threads"), |b| {
+            b.iter(|| {
+                run_cases(
+                    &study,
+                    objective.as_ref(),
+                    &indices,
+                    &options,
+                    Mode::Evaluate,
+                    &|r| {
+                        black_box(r);
+                        Ok(())
+                    },
+                )
+                .expect("run")
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, overhead, scaling);
+criterion_main!(benches);
