@@ -532,3 +532,31 @@ fn too_large_studies_need_allow_large() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("--allow-large"));
 }
+
+#[test]
+fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
+    // The array tasks and the merge job of studies/slurm/run_array.sbatch, run one after
+    // another with the variables Slurm would set.
+    let (dir, spec_path) = setup(&sweep_spec());
+    let spec_arg = spec_path.to_str().unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/slurm/run_array.sbatch");
+    let job = |vars: &[(&str, &str)]| {
+        let status = Command::new("bash")
+            .arg(&script)
+            .env("PUSHROD", env!("CARGO_BIN_EXE_pushrod"))
+            .env("OUT", "array")
+            .envs(vars.iter().copied())
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(status.success(), "{vars:?}");
+    };
+    for task in ["0", "1", "2", "3"] {
+        job(&[("SPEC", spec_arg), ("SHARDS", "4"), ("SLURM_ARRAY_TASK_ID", task)]);
+    }
+    job(&[("MERGE", "1")]);
+    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
+    assert!(whole.status.success());
+    assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
+}

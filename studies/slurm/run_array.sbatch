@@ -1,0 +1,38 @@
+#!/bin/bash
+# Run a pushrod study as a Slurm job array: one shard per array task, then one dependent
+# merge job. Run from the project folder on a file system that every node sees.
+#
+#   N=8
+#   JOBID=$(sbatch --parsable --array=0-$((N-1)) \
+#       --export=ALL,SPEC=studies/my_study.json,OUT=results/my_study,SHARDS=$N \
+#       studies/slurm/run_array.sbatch)
+#   sbatch --dependency=afterok:$JOBID \
+#       --export=ALL,MERGE=1,OUT=results/my_study studies/slurm/run_array.sbatch
+#
+# Each array task runs `pushrod run SPEC --out OUT --shard TASK/N`, writing only
+# OUT/shards/shard-TASK-of-N.jsonl (+ .json when complete); a requeued or resubmitted task
+# resumes its shard. The merge job checks that every shard is complete and writes
+# OUT/evaluations.csv, report.json and run.json. PUSHROD overrides the binary.
+#SBATCH --job-name=pushrod-study
+#SBATCH --cpus-per-task=4
+#SBATCH --time=02:00:00
+#SBATCH --output=slurm-%A_%a.out
+set -euo pipefail
+
+PUSHROD=${PUSHROD:-target/release/pushrod}
+: "${OUT:?set OUT, the output folder shared by the shards}"
+
+if [[ "${MERGE:-0}" == 1 ]]; then
+    exec "$PUSHROD" merge "$OUT"
+fi
+
+: "${SPEC:?set SPEC, the study spec}"
+: "${SHARDS:?set SHARDS, the number of array tasks}"
+: "${SLURM_ARRAY_TASK_ID:?submit with --array=0-$((SHARDS - 1))}"
+TASK=$SLURM_ARRAY_TASK_ID
+RESUME=()
+if [[ -e "$OUT/shards/shard-$TASK-of-$SHARDS.jsonl" ]]; then
+    RESUME=(--resume)
+fi
+exec "$PUSHROD" run "$SPEC" --out "$OUT" --shard "$TASK/$SHARDS" \
+    --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet "${RESUME[@]}"
