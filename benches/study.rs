@@ -59,6 +59,15 @@ fn study(counts: (u64, u64), delay_ms: u64) -> Study {
     study
 }
 
+/// Run `indices` and drop the records.
+fn run_discarding(study: &Study, objective: &dyn Objective, indices: &[u64], options: &RunOptions) {
+    run_cases(study, objective, indices, options, Mode::Evaluate, &|r| {
+        black_box(r);
+        Ok(())
+    })
+    .expect("run");
+}
+
 fn overhead(c: &mut Criterion) {
     let study = study((64, 64), 0);
     let indices: Vec<u64> = (0..study.case_count()).collect();
@@ -71,20 +80,7 @@ fn overhead(c: &mut Criterion) {
     let mut group = c.benchmark_group("study_overhead");
     group.throughput(Throughput::Elements(indices.len() as u64));
     group.bench_function("4096_cases_no_store", |b| {
-        b.iter(|| {
-            run_cases(
-                &study,
-                &Trivial,
-                black_box(&indices),
-                &options,
-                Mode::Evaluate,
-                &|r| {
-                    black_box(r);
-                    Ok(())
-                },
-            )
-            .expect("run")
-        })
+        b.iter(|| run_discarding(&study, &Trivial, black_box(&indices), &options))
     });
     group.bench_function("4096_cases_jsonl_store", |b| {
         b.iter_batched(
@@ -122,20 +118,7 @@ fn scaling(c: &mut Criterion) {
             progress: false,
         };
         group.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| {
-                run_cases(
-                    &study,
-                    objective.as_ref(),
-                    &indices,
-                    &options,
-                    Mode::Evaluate,
-                    &|r| {
-                        black_box(r);
-                        Ok(())
-                    },
-                )
-                .expect("run")
-            })
+            b.iter(|| run_discarding(&study, objective.as_ref(), &indices, &options))
         });
     }
     group.finish();

@@ -42,6 +42,14 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// The command was refused as bad input: exit 2, `words` in the message, no panic.
+fn assert_refused(out: &Output, words: &str) {
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(words), "expected '{words}' in '{stderr}'");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
 fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -139,9 +147,7 @@ fn merge_refuses_missing_or_incomplete_shards() {
         assert_eq!(out.status.code(), Some(0));
     }
     let merged = run(&["merge", "o"], dir.path());
-    assert_eq!(merged.status.code(), Some(2));
-    let stderr = text(&merged.stderr);
-    assert!(stderr.contains("shard 1/3 is missing"), "{stderr}");
+    assert_refused(&merged, "shard 1/3 is missing");
     assert!(!dir.path().join("o/report.json").exists());
 }
 
@@ -185,8 +191,7 @@ fn a_run_killed_part_way_and_resumed_equals_an_uninterrupted_run() {
 
     // Without --resume the unfinished run is not touched.
     let refused = run(&["run", spec_arg, "--out", "killed", "--quiet"], dir.path());
-    assert_eq!(refused.status.code(), Some(2));
-    assert!(text(&refused.stderr).contains("--resume"));
+    assert_refused(&refused, "--resume");
 
     let resumed = run(
         &[
@@ -389,8 +394,7 @@ fn a_finished_run_is_kept_unless_forced() {
     let report = dir.path().join("results/test_sweep/report.json");
     let first = read(&report);
     let again = run(&["run", spec_arg, "--quiet"], dir.path());
-    assert_eq!(again.status.code(), Some(2));
-    assert!(text(&again.stderr).contains("--force"));
+    assert_refused(&again, "--force");
     let forced = run(&["run", spec_arg, "--quiet", "--force"], dir.path());
     assert!(forced.status.success(), "{}", text(&forced.stderr));
     assert_eq!(read(&report), first);
@@ -429,13 +433,8 @@ fn simulate_writes_each_named_case_and_a_summary() {
     bad["cases"][0]["set"] = json!({"/vsa/spring_count": 0});
     let (dir, spec_path) = setup(&bad);
     let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = text(&out.stderr);
-    assert!(
-        stderr.contains("/cases/0/set/~1vsa~1spring_count"),
-        "{stderr}"
-    );
-    assert!(stderr.contains("/cases/1/name"), "{stderr}");
+    assert_refused(&out, "/cases/0/set/~1vsa~1spring_count");
+    assert_refused(&out, "/cases/1/name");
 }
 
 #[test]
@@ -479,12 +478,7 @@ fn eval_prints_metrics_in_row_order() {
         &["eval", spec_path.to_str().unwrap(), "--points", "bad.csv"],
         dir.path(),
     );
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = text(&out.stderr);
-    assert!(
-        stderr.contains("bad.csv: line 1: expected a column named 'rocker'"),
-        "{stderr}"
-    );
+    assert_refused(&out, "bad.csv: line 1: expected a column named 'rocker'");
 }
 
 #[test]
@@ -505,8 +499,7 @@ fn vehicle_objective_and_searches_are_refused_in_this_version() {
     spec.as_object_mut().unwrap().remove("objective");
     let (dir, spec_path) = setup(&spec);
     let out = run(&["run", spec_path.to_str().unwrap()], dir.path());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("vehicle_dlc objective is not built"));
+    assert_refused(&out, "vehicle_dlc objective is not built");
     assert!(!dir.path().join("results").exists());
 
     let mut spec = sweep_spec();
@@ -515,12 +508,7 @@ fn vehicle_objective_and_searches_are_refused_in_this_version() {
     spec["search"] = json!({"population": 40, "generations": 30});
     let (dir, spec_path) = setup(&spec);
     let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = text(&out.stderr);
-    assert!(
-        stderr.contains("/kind: kind \"pareto\" is not implemented"),
-        "{stderr}"
-    );
+    assert_refused(&out, "/kind: kind \"pareto\" is not implemented");
 }
 
 #[test]
@@ -529,8 +517,7 @@ fn too_large_studies_need_allow_large() {
     spec["sampling"] = json!({"method": "sobol", "samples": 20_000_000u64});
     let (dir, spec_path) = setup(&spec);
     let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("--allow-large"));
+    assert_refused(&out, "--allow-large");
 }
 
 #[test]
@@ -553,7 +540,11 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
         assert!(status.success(), "{vars:?}");
     };
     for task in ["0", "1", "2", "3"] {
-        job(&[("SPEC", spec_arg), ("SHARDS", "4"), ("SLURM_ARRAY_TASK_ID", task)]);
+        job(&[
+            ("SPEC", spec_arg),
+            ("SHARDS", "4"),
+            ("SLURM_ARRAY_TASK_ID", task),
+        ]);
     }
     job(&[("MERGE", "1")]);
     let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());

@@ -12,7 +12,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::objective::{Objective, write_json};
-use super::spec::Sense;
+use super::spec::{ConstraintSpec, Sense};
 use super::store::Record;
 use super::validate::Study;
 use crate::error::{Error, Result};
@@ -135,34 +135,13 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
         }
         metrics.insert(m.clone(), s);
     }
-    let feasible = |r: &Record| {
-        r.status == "ok"
-            && study.constraints().iter().all(|c| {
-                r.metrics
-                    .get(&c.metric)
-                    .copied()
-                    .flatten()
-                    .is_some_and(|x| {
-                        c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi)
-                    })
-            })
-    };
+    let feasible =
+        |r: &Record| r.status == "ok" && study.constraints().iter().all(|c| satisfies(c, r));
     let constraints: Vec<Value> = study
         .constraints()
         .iter()
         .map(|c| {
-            let satisfied = records
-                .iter()
-                .filter(|r| {
-                    r.metrics
-                        .get(&c.metric)
-                        .copied()
-                        .flatten()
-                        .is_some_and(|x| {
-                            c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi)
-                        })
-                })
-                .count();
+            let satisfied = records.iter().filter(|r| satisfies(c, r)).count();
             json!({"metric": c.metric, "min": c.min, "max": c.max, "satisfied": satisfied})
         })
         .collect();
@@ -214,6 +193,15 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
         "objectives": objectives,
         "failures_listed": failures,
     })
+}
+
+/// True when the record's metric lies within the constraint's bounds (null never does).
+fn satisfies(c: &ConstraintSpec, r: &Record) -> bool {
+    r.metrics
+        .get(&c.metric)
+        .copied()
+        .flatten()
+        .is_some_and(|x| c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi))
 }
 
 /// Write `evaluations.csv` and `report.json` into `dir`.
