@@ -98,6 +98,16 @@ fn threads(requested: Option<usize>) -> Result<usize> {
     }
 }
 
+/// A duration in readable units.
+fn duration(seconds: f64) -> String {
+    match seconds {
+        s if s < 1e-3 => format!("{:.1} µs", s * 1e6),
+        s if s < 1.0 => format!("{:.1} ms", s * 1e3),
+        s if s < 3600.0 => format!("{s:.1} s"),
+        s => format!("{:.1} h", s / 3600.0),
+    }
+}
+
 /// `validate`: check everything, time one evaluation, print the case count and an estimate.
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = prepare(&args.spec, args.allow_large)?;
@@ -118,11 +128,10 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
         study.name()
     );
     println!(
-        "one evaluation (case 0, status {}) took {:.3} s; estimated run time {:.1} s on {workers} \
-         threads",
+        "one evaluation (case 0, status {}) took {}; estimated run time {} on {workers} threads",
         result.status,
-        one,
-        one * n as f64 / workers as f64
+        duration(one),
+        duration(one * n as f64 / workers as f64)
     );
     Ok(ExitCode::SUCCESS)
 }
