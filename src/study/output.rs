@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::objective::{Objective, write_json};
+use super::objective::Objective;
 use super::spec::{ConstraintSpec, Sense};
 use super::store::Record;
 use super::validate::Study;
@@ -213,7 +213,9 @@ pub fn write_results(
 ) -> Result<()> {
     let csv = dir.join("evaluations.csv");
     std::fs::write(&csv, csv_text(study, objective, records)).map_err(|e| Error::io(&csv, e))?;
-    write_json(&dir.join("report.json"), &report(study, objective, records))
+    // Last, and atomically: a report.json marks a finished run.
+    let report_path = dir.join("report.json");
+    super::store::write_json_atomic(&report_path, &report(study, objective, records), "report")
 }
 
 /// Facts about one run for `run.json`.

@@ -5,9 +5,12 @@
 //!   level is `min`); a values-list variable is an axis of its own. The first variable varies
 //!   slowest. Values are never accumulated (`x += step`).
 //! - `values`: explicit design points, case i takes the i-th entry of every list.
-//! - `lhs`: Latin hypercube. Dimension d is a permutation of the strata drawn by Fisher–Yates
-//!   from `SplitMix64::for_stream(seed, d)`; the position inside the stratum of case i comes
-//!   from `SplitMix64::for_stream(seed, D + i)` (D = number of variables).
+//! - `lhs`: Latin hypercube. In dimension d, case i lies in stratum π_d(i), where π_d is a
+//!   keyed pseudo-random permutation of 0..n (a 4-round Feistel network on the smallest
+//!   even number of bits that holds n, with cycle walking; round keys from
+//!   `SplitMix64::for_stream(seed, d)`), so a case needs O(1) memory and time whatever n;
+//!   the position inside the stratum comes from `SplitMix64::for_stream(seed, D + i)`
+//!   (D = number of variables).
 //! - `sobol`: Sobol points in Gray-code order from the Joe–Kuo direction numbers
 //!   (`new-joe-kuo-6.21201`, dimensions 1–40), 32 bits. Without a seed: the plain sequence,
 //!   case i is point i + 1 (the origin, point 0, is skipped). With a seed: a random digital
@@ -117,8 +120,8 @@ pub enum Plan {
         seed: u64,
         /// Domain of each variable.
         domains: Vec<Domain>,
-        /// Stratum of case i in dimension d: `strata[d][i]`.
-        strata: Vec<Vec<u32>>,
+        /// Feistel round keys of each dimension's stratum permutation.
+        keys: Vec<[u64; 4]>,
     },
     /// Sobol points.
     Sobol {
@@ -141,25 +144,24 @@ impl Plan {
         Plan::Grid(levels)
     }
 
-    /// A Latin hypercube of `samples` points (samples ≤ u32::MAX).
+    /// A Latin hypercube of `samples` points.
     pub fn lhs(domains: Vec<Domain>, samples: u64, seed: u64) -> Self {
-        let n = samples as usize;
-        let strata = (0..domains.len())
+        let keys = (0..domains.len())
             .map(|d| {
                 let mut rng = SplitMix64::for_stream(seed, d as u64);
-                let mut perm: Vec<u32> = (0..n as u32).collect();
-                for i in (1..n).rev() {
-                    let j = rng.below(i as u64 + 1) as usize;
-                    perm.swap(i, j);
-                }
-                perm
+                [
+                    rng.next_u64(),
+                    rng.next_u64(),
+                    rng.next_u64(),
+                    rng.next_u64(),
+                ]
             })
             .collect();
         Plan::Lhs {
             samples,
             seed,
             domains,
-            strata,
+            keys,
         }
     }
 
@@ -222,14 +224,15 @@ impl Plan {
                 samples,
                 seed,
                 domains,
-                strata,
+                keys,
             } => {
                 let mut rng = SplitMix64::for_stream(*seed, domains.len() as u64 + index);
                 domains
                     .iter()
-                    .zip(strata)
-                    .map(|(domain, perm)| {
-                        let u = (perm[index as usize] as f64 + rng.next_f64()) / *samples as f64;
+                    .zip(keys)
+                    .map(|(domain, key)| {
+                        let stratum = permute(index, *samples, key);
+                        let u = (stratum as f64 + rng.next_f64()) / *samples as f64;
                         domain.at_unit(u)
                     })
                     .collect()
@@ -248,6 +251,30 @@ impl Plan {
                     .map(|(domain, (v, shift))| domain.at_unit(sobol_unit(v, n, *shift)))
                     .collect()
             }
+        }
+    }
+}
+
+/// A keyed bijection of 0..n (n ≥ 1): a 4-round Feistel network over `bits` bits (even,
+/// 2^bits ≥ n) with cycle walking, which stays a bijection on 0..n because the network is
+/// one on 0..2^bits. Round function: the SplitMix64 finaliser of (half ⊕ key).
+pub fn permute(index: u64, n: u64, keys: &[u64; 4]) -> u64 {
+    let needed = 64 - (n.max(2) - 1).leading_zeros();
+    let half = needed.div_ceil(2);
+    let mask = (1u64 << half) - 1;
+    let mut x = index;
+    loop {
+        let (mut left, mut right) = (x >> half, x & mask);
+        for key in keys {
+            let mut z = right ^ key;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (left, right) = (right, left ^ (z & mask));
+        }
+        x = (left << half) | right;
+        if x < n {
+            return x;
         }
     }
 }
@@ -531,6 +558,22 @@ mod tests {
         }
         assert_eq!(plan.values(3), Plan::lhs(domains.clone(), n, 42).values(3));
         assert_ne!(plan.values(3), Plan::lhs(domains, n, 43).values(3));
+    }
+
+    #[test]
+    fn feistel_permutations_are_bijections() {
+        for n in [1u64, 2, 3, 5, 7, 64, 100, 1000, 4097] {
+            let keys = [n, 2 * n + 1, 77, 5];
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let p = permute(i, n, &keys);
+                assert!(p < n && !seen[p as usize], "n = {n}");
+                seen[p as usize] = true;
+            }
+        }
+        // A huge plan costs no memory: the last case of 2^40 samples is found directly.
+        let p = permute((1 << 40) - 1, 1 << 40, &[1, 2, 3, 4]);
+        assert!(p < 1 << 40);
     }
 
     #[test]

@@ -219,6 +219,15 @@ impl Study {
             }
         }
 
+        if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
+            errors.push(at(
+                "/search".into(),
+                "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
+                 one"
+                .into(),
+            ));
+        }
+
         // Cases by kind.
         let cases = match spec.kind {
             KindSpec::Simulate => {
