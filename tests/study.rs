@@ -305,3 +305,42 @@ fn the_runner_hands_every_case_to_the_sink_once_whatever_the_thread_count() {
     }
     assert_eq!(by_threads[0], by_threads[1]);
 }
+
+#[test]
+fn the_example_spec_of_issue_5_parses_as_written() {
+    // Verbatim from the issue; its vehicle file is stood in for by the test vehicle.
+    let example = r#"{
+      "schema_version": 1,
+      "name": "spring_vsa_sweep",
+      "vehicle": "base/peugeot307_paper.json",
+      "kind": "sweep",
+      "variables": [
+        {"name": "spring", "path": "/spring/rate_n_per_m",  "min": 20000, "max": 80000},
+        {"name": "vsa",    "path": "/vsa/spring_rate_n_per_m", "values": [0, 20000, 40000]},
+        {"name": "rocker", "path": "/hardpoints/pushrod_rocker/0", "min": 0.34, "max": 0.38}
+      ],
+      "sampling": {"method": "grid", "counts": {"spring": 13, "rocker": 5}},
+      "metrics": ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg", "lift_time_s"],
+      "objectives": [{"metric": "wheel_lift_margin", "sense": "maximize"},
+                     {"metric": "ride_frequency_hz", "sense": "minimize"}],
+      "constraints": [{"metric": "max_roll_deg", "max": 8.0}]
+    }"#;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("base")).unwrap();
+    std::fs::copy(
+        data_dir().join("vehicle_small.json"),
+        dir.path().join("base/peugeot307_paper.json"),
+    )
+    .unwrap();
+    let spec_path = dir.path().join("spring_vsa_sweep.json");
+    std::fs::write(&spec_path, example).unwrap();
+    let study = Study::load(&spec_path).unwrap();
+    assert_eq!(study.case_count(), 195);
+    assert_eq!(study.name(), "spring_vsa_sweep");
+    assert_eq!(
+        study.vehicle_path(),
+        Some(dir.path().join("base/peugeot307_paper.json").as_path())
+    );
+    assert_eq!(study.variables()[0].unit, "N/m");
+    assert!(matches!(objective_for(&study), Err(Error::Usage(_))));
+}
