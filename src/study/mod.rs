@@ -4,6 +4,26 @@
 //! Pipeline: `spec` (raw serde) → `validate` (resolved [`Study`]) → `sampling` (case values
 //! from the case index) → `runner` (rayon pool, progress bar) → `store` (JSON lines) →
 //! `output` (CSV, report). `cli` holds the command handlers.
+//!
+//! ```
+//! use pushrod::study::{Study, objective_for};
+//! use serde_json::json;
+//!
+//! let spec = json!({
+//!     "schema_version": 1, "name": "demo", "kind": "sweep",
+//!     "objective": {"analytic_test": {"delay_ms": 0}},
+//!     "vehicle": {"spring": {"rate_n_per_m": 40000.0}},
+//!     "variables": [{"name": "k", "path": "/spring/rate_n_per_m", "min": 20000, "max": 60000}],
+//!     "sampling": {"method": "grid", "counts": {"k": 5}}
+//! });
+//! let mut study = Study::from_value(spec, "demo.json", std::path::Path::new(".")).unwrap();
+//! let objective = objective_for(&study).unwrap();
+//! study.check_with(objective.as_ref()).unwrap();
+//! let case = study.case(1); // k = 20000 + 1·10000
+//! assert_eq!(case.values, vec![30000.0]);
+//! let result = objective.evaluate(&study.document(&case).unwrap());
+//! assert_eq!(result.metrics["f1"], Some(0.25)); // (30000 − 20000)/(60000 − 20000)
+//! ```
 
 pub mod cli;
 pub mod objective;
