@@ -34,6 +34,14 @@ enum Command {
         #[arg(long = "set", value_name = "POINTER=VALUE")]
         set: Vec<String>,
     },
+    /// Check a study spec without running it.
+    Validate(crate::study::cli::ValidateArgs),
+    /// Run a study (or one shard of it).
+    Run(crate::study::cli::RunArgs),
+    /// Merge the shards of a study run.
+    Merge(crate::study::cli::MergeArgs),
+    /// Evaluate design points from a CSV file; prints a metrics CSV.
+    Eval(crate::study::cli::EvalArgs),
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -52,5 +60,9 @@ pub fn run() -> Result<ExitCode> {
             println!("{line}");
             Ok(ExitCode::SUCCESS)
         }
+        Command::Validate(args) => crate::study::cli::validate(args),
+        Command::Run(args) => crate::study::cli::run(args),
+        Command::Merge(args) => crate::study::cli::merge(args),
+        Command::Eval(args) => crate::study::cli::eval(args),
     }
 }

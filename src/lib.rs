@@ -24,6 +24,7 @@ pub mod numerics;
 pub mod pareto;
 pub mod report;
 pub mod rng;
+pub mod study;
 pub mod tire;
 pub mod vehicle;
 

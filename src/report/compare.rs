@@ -191,7 +191,7 @@ fn cell(value: Option<f64>, digits: usize) -> String {
 }
 
 /// The paper's finding for one pair of cases, in words.
-fn verdict(without: &CaseSummary, with: &CaseSummary) -> String {
+fn verdict(without: &CaseSummary, with: &CaseSummary, others: &[&CaseSummary]) -> String {
     let mut text = String::new();
     let lift_without = without.metric("lift_time_s");
     let lift_with = with.metric("lift_time_s");
@@ -223,6 +223,15 @@ fn verdict(without: &CaseSummary, with: &CaseSummary) -> String {
     if let Some(reason) = &with.reason {
         let _ = writeln!(text, "  The run ended early, {}: {reason}.", with.status);
     }
+    for other in others {
+        let _ = writeln!(
+            text,
+            "- `{}` ({}): {}.",
+            other.name,
+            other.status,
+            describe(other)
+        );
+    }
     let _ = writeln!(text);
     if reproduced {
         let _ = writeln!(text, "**The paper's finding is reproduced.**");
@@ -236,9 +245,9 @@ fn verdict(without: &CaseSummary, with: &CaseSummary) -> String {
         let _ = writeln!(
             text,
             "- Without the VSA the soft suspension (wheel rate {:.0} N/m, no anti-roll bar) rolls \
-             {:.1}° and runs out of linkage travel at {:.3} s: the outside strut bottoms out before \
-             any tire can lift. The paper's vehicle has no bump stops (MODEL.md §3); with stops \
-             enabled the run continues (see the `without_vsa_bump_stops` case where present).",
+             {:.1}° and runs out of linkage travel at {:.3} s, before any tire lifts (reason above). \
+             The paper's vehicle has no bump stops (MODEL.md §3); with stops enabled the run \
+             continues (the `without_vsa_bump_stops` case, where present).",
             without.metric("wheel_rate_n_per_m").unwrap_or(f64::NAN),
             without.metric("max_roll_deg").unwrap_or(f64::NAN),
             without.metric("min_margin_time_s").unwrap_or(f64::NAN),
@@ -265,8 +274,10 @@ fn verdict(without: &CaseSummary, with: &CaseSummary) -> String {
     if with_ok && lift_with.is_none() {
         let _ = writeln!(
             text,
-            "- With the VSA the tires keep contact, as in the paper; its smallest normal force \
-             occurs near 0.52 s on the outside tire, the paper's critical moment."
+            "- With the VSA the tires keep contact, as in the paper (smallest normal force {:.0} N \
+             at {:.3} s).",
+            with.metric("min_normal_force_n").unwrap_or(f64::NAN),
+            with.metric("min_margin_time_s").unwrap_or(f64::NAN),
         );
     }
     text
@@ -305,7 +316,11 @@ fn report_markdown(cases: &[CaseSummary], title: &str) -> String {
     let with = cases.iter().find(|c| c.name == "with_vsa");
     if let (Some(without), Some(with)) = (without, with) {
         let _ = writeln!(md, "## The paper's finding\n");
-        md.push_str(&verdict(without, with));
+        let others: Vec<&CaseSummary> = cases
+            .iter()
+            .filter(|c| c.name != without.name && c.name != with.name)
+            .collect();
+        md.push_str(&verdict(without, with, &others));
     }
     for case in cases.iter().filter(|c| c.reason.is_some()) {
         let _ = writeln!(

@@ -144,14 +144,13 @@ struct Geometry {
 }
 
 fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure> {
-    let pose = |l: f64| {
-        model
-            .corner
-            .pose(l)
-            .map_err(|e: PoseFailure| StepFailure::TravelLimit(e.to_string()))
+    let pose = |side: &str, l: f64| {
+        model.corner.pose(l).map_err(|e: PoseFailure| {
+            StepFailure::TravelLimit(format!("{side} corner at strut length {l:.4} m: {e}"))
+        })
     };
-    let left = pose(state.strut_m[0])?;
-    let right = pose(state.strut_m[1])?;
+    let left = pose("left", state.strut_m[0])?;
+    let right = pose("right", state.strut_m[1])?;
     let contact = [left.contact, mirror(right.contact)];
     let contact_rate = [left.contact_rate, mirror(right.contact_rate)];
     let d = contact[0] - contact[1];

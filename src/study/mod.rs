@@ -1,0 +1,43 @@
+//! Design studies: JSON study specs, sampling, parallel evaluation against an
+//! [`Objective`], resumable and shardable result storage, reports.
+//!
+//! Pipeline: `spec` (raw serde) → `validate` (resolved [`Study`]) → `sampling` (case values
+//! from the case index) → `runner` (rayon pool, progress bar) → `store` (JSON lines) →
+//! `output` (CSV, report). `cli` holds the command handlers.
+//!
+//! ```
+//! use pushrod::study::{Study, objective_for};
+//! use serde_json::json;
+//!
+//! let spec = json!({
+//!     "schema_version": 1, "name": "demo", "kind": "sweep",
+//!     "objective": {"analytic_test": {"delay_ms": 0}},
+//!     "vehicle": {"spring": {"rate_n_per_m": 40000.0}},
+//!     "variables": [{"name": "k", "path": "/spring/rate_n_per_m", "min": 20000, "max": 60000}],
+//!     "sampling": {"method": "grid", "counts": {"k": 5}}
+//! });
+//! let mut study = Study::from_value(spec, "demo.json", std::path::Path::new(".")).unwrap();
+//! let objective = objective_for(&study).unwrap();
+//! study.check_with(objective.as_ref()).unwrap();
+//! let case = study.case(1); // k = 20000 + 1·10000
+//! assert_eq!(case.values, vec![30000.0]);
+//! let result = objective.evaluate(&study.document(&case).unwrap());
+//! assert_eq!(result.metrics["f1"], Some(0.25)); // (30000 − 20000)/(60000 − 20000)
+//! ```
+
+pub mod cli;
+pub mod dlc;
+pub mod objective;
+pub mod output;
+pub mod runner;
+pub mod sampling;
+pub mod spec;
+pub mod store;
+pub mod validate;
+
+pub use dlc::DoubleLaneChange;
+pub use objective::{AnalyticTest, CaseResult, Objective, objective_for};
+pub use runner::{Mode, RunOptions, run_cases};
+pub use spec::StudySpec;
+pub use store::{Appender, Record, Shard};
+pub use validate::{Case, Study, prepare};
