@@ -34,6 +34,12 @@ enum Command {
         #[arg(long = "set", value_name = "POINTER=VALUE")]
         set: Vec<String>,
     },
+    /// Re-render a finished study's reports (report.html, report.md, figures) from its
+    /// stored results, without simulating.
+    Report {
+        /// The study's output folder.
+        dir: PathBuf,
+    },
     /// Check a study spec without running it.
     Validate(crate::study::cli::ValidateArgs),
     /// Run a study (or one shard of it).
@@ -58,6 +64,11 @@ pub fn run() -> Result<ExitCode> {
         Command::Simulate { vehicle, out, set } => {
             let line = crate::report::run::simulate_command(&vehicle, out.as_deref(), &set)?;
             println!("{line}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Report { dir } => {
+            crate::report::study::rerender(&dir)?;
+            println!("reports written in {}", dir.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate(args) => crate::study::cli::validate(args),

@@ -2,4 +2,5 @@
 
 pub mod compare;
 pub mod run;
+pub mod study;
 pub mod svg;

@@ -16,8 +16,61 @@ pub struct Series {
     pub color: String,
     /// Dashed line.
     pub dashed: bool,
-    /// Draw as markers instead of a line.
-    pub markers: bool,
+    /// Draw markers of this shape instead of a line.
+    pub marker: Option<Marker>,
+    /// Draw the line and the markers.
+    pub line_and_markers: bool,
+}
+
+/// Marker shapes for scatter series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// A filled circle.
+    Circle,
+    /// An × cross.
+    Cross,
+    /// A filled triangle.
+    Triangle,
+}
+
+impl Marker {
+    fn draw(self, svg: &mut String, x: f64, y: f64, color: &str, size: f64) {
+        match self {
+            Marker::Circle => {
+                let _ = write!(
+                    svg,
+                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="{size:.1}" fill="{color}" fill-opacity="0.85"/>"#
+                );
+            }
+            Marker::Cross => {
+                let d = size;
+                let _ = write!(
+                    svg,
+                    r#"<path d="M{:.1},{:.1}L{:.1},{:.1}M{:.1},{:.1}L{:.1},{:.1}" stroke="{color}" stroke-width="1.6"/>"#,
+                    x - d,
+                    y - d,
+                    x + d,
+                    y + d,
+                    x - d,
+                    y + d,
+                    x + d,
+                    y - d
+                );
+            }
+            Marker::Triangle => {
+                let d = size * 1.2;
+                let _ = write!(
+                    svg,
+                    r#"<path d="M{x:.1},{:.1}L{:.1},{:.1}L{:.1},{:.1}Z" fill="{color}"/>"#,
+                    y - d,
+                    x + d,
+                    y + 0.8 * d,
+                    x - d,
+                    y + 0.8 * d
+                );
+            }
+        }
+    }
 }
 
 impl Series {
@@ -28,7 +81,21 @@ impl Series {
             points,
             color: color.to_string(),
             dashed: false,
-            markers: false,
+            marker: None,
+            line_and_markers: false,
+        }
+    }
+
+    /// Markers only.
+    pub fn scatter(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        color: &str,
+        marker: Marker,
+    ) -> Self {
+        Self {
+            marker: Some(marker),
+            ..Self::line(label, points, color)
         }
     }
 
@@ -39,10 +106,11 @@ impl Series {
         self
     }
 
-    /// The same series as markers.
+    /// The same series with circle markers on the line.
     #[must_use]
-    pub fn markers(mut self) -> Self {
-        self.markers = true;
+    pub fn with_markers(mut self) -> Self {
+        self.marker = Some(Marker::Circle);
+        self.line_and_markers = true;
         self
     }
 }
@@ -225,21 +293,17 @@ impl Chart {
             r#"<svg x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" viewBox="{LEFT} {TOP} {pw} {ph}" overflow="hidden">"#
         );
         for s in &self.series {
-            if s.markers {
+            if let Some(marker) = s.marker {
                 for &(x, y) in s
                     .points
                     .iter()
                     .filter(|p| p.0.is_finite() && p.1.is_finite())
                 {
-                    let _ = write!(
-                        svg,
-                        r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{}" fill-opacity="0.8"/>"#,
-                        sx(x),
-                        sy(y),
-                        s.color
-                    );
+                    marker.draw(&mut svg, sx(x), sy(y), &s.color, 3.2);
                 }
-                continue;
+                if !s.line_and_markers {
+                    continue;
+                }
             }
             let mut path = String::new();
             let mut pen_down = false;
@@ -269,23 +333,53 @@ impl Chart {
             );
         }
         svg.push_str("</svg>");
-        // Legend.
+        // Legend: a white box in the top-right corner of the plot, sized to its labels.
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        let box_width = 44.0 + 6.6 * longest as f64;
+        let box_height = 8.0 + 18.0 * self.series.len() as f64;
+        // The corner that hides the fewest data points.
+        let corners = [
+            (LEFT + pw - box_width - 6.0, TOP + 4.0),
+            (LEFT + 6.0, TOP + 4.0),
+            (LEFT + pw - box_width - 6.0, TOP + ph - box_height - 4.0),
+            (LEFT + 6.0, TOP + ph - box_height - 4.0),
+        ];
+        let hidden = |(bx, by): (f64, f64)| {
+            self.series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .filter(|p| {
+                    let (x, y) = (sx(p.0), sy(p.1));
+                    x >= bx && x <= bx + box_width && y >= by && y <= by + box_height
+                })
+                .count()
+        };
+        let (box_x, box_y) = corners
+            .iter()
+            .copied()
+            .min_by_key(|c| hidden(*c))
+            .unwrap_or(corners[0]);
+        if !self.series.is_empty() {
+            let _ = write!(
+                svg,
+                r##"<rect x="{box_x:.1}" y="{box_y:.1}" width="{box_width:.1}" height="{box_height:.1}" fill="white" fill-opacity="0.85" stroke="#ccc"/>"##
+            );
+        }
         for (i, s) in self.series.iter().enumerate() {
-            let y = TOP + 16.0 + 18.0 * i as f64;
-            let x = LEFT + pw - 200.0;
+            let y = box_y + 16.0 + 18.0 * i as f64;
+            let x = box_x + 6.0;
             let dash = if s.dashed {
                 r#" stroke-dasharray="7 4""#
             } else {
                 ""
             };
-            if s.markers {
-                let _ = write!(
-                    svg,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{}"/>"#,
-                    x + 14.0,
-                    y - 4.0,
-                    s.color
-                );
+            if let (Some(marker), false) = (s.marker, s.line_and_markers) {
+                marker.draw(&mut svg, x + 14.0, y - 4.0, &s.color, 4.0);
             } else {
                 let _ = write!(
                     svg,

@@ -295,6 +295,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 objective.write_summary(&cases, &layout.dir)?;
             }
             write_results(&study, objective.as_ref(), &records, &layout.dir)?;
+            if !named {
+                crate::report::study::write_study_report(&layout.dir)?;
+            }
         }
     }
     let failed = records.iter().filter(|r| r.status != "ok").count();
@@ -454,6 +457,7 @@ pub fn merge(args: MergeArgs) -> Result<ExitCode> {
                 "merged_shards": count, "host": host_name(), "shards": infos}),
     )?;
     write_results(&study, objective.as_ref(), &records, &layout.dir)?;
+    crate::report::study::write_study_report(&layout.dir)?;
     let failed = records.iter().filter(|r| r.status != "ok").count();
     println!(
         "{}: merged {count} shards: {} cases ({failed} failed) -> {}",

@@ -1,0 +1,552 @@
+//! The study report: `report.html` (one self-contained file, inline SVG, no scripts) and
+//! `report.md` (the same tables as plain text), rendered from a finished study folder
+//! without simulating anything (`pushrod report DIR`).
+//!
+//! It reads `report.json` and `evaluations.jsonl` (written by every run) and, when present,
+//! `pareto.csv`, `generations.csv`, `min_vsa.csv` and `min_vsa_samples.csv`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::run::write_file;
+use super::svg::{COLORS, Chart, Marker, Series};
+use crate::error::{Error, Result};
+use crate::study::store::{Record, read_records};
+
+/// A CSV file read as a header and rows of text cells.
+struct Csv {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    /// Read `path` if it exists.
+    fn read_optional(path: &Path) -> Result<Option<Self>> {
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let text = crate::json::read_text(path)?;
+        let mut lines = text.lines();
+        let header = split_csv_line(lines.next().unwrap_or_default());
+        let rows = lines.map(split_csv_line).collect();
+        Ok(Some(Self { header, rows }))
+    }
+
+    fn column(&self, name: &str) -> Option<usize> {
+        self.header
+            .iter()
+            .position(|h| h == name || h.split(" [").next() == Some(name))
+    }
+
+    fn number(row: &[String], index: usize) -> Option<f64> {
+        row.get(index).and_then(|c| c.parse::<f64>().ok())
+    }
+}
+
+/// Split one CSV line, honouring double-quoted cells.
+fn split_csv_line(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cell = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cell.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(std::mem::take(&mut cell)),
+            _ => cell.push(c),
+        }
+    }
+    cells.push(cell);
+    cells
+}
+
+fn html_escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A simple table: header and rows, rendered to HTML and Markdown alike.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn html(&self) -> String {
+        let mut out = String::from("<table><thead><tr>");
+        for h in &self.header {
+            let _ = write!(out, "<th>{}</th>", html_escape(h));
+        }
+        out.push_str("</tr></thead><tbody>");
+        for row in &self.rows {
+            out.push_str("<tr>");
+            for c in row {
+                let _ = write!(out, "<td>{}</td>", html_escape(c));
+            }
+            out.push_str("</tr>");
+        }
+        out.push_str("</tbody></table>\n");
+        out
+    }
+
+    fn markdown(&self) -> String {
+        let mut out = format!("| {} |\n", self.header.join(" | "));
+        out.push_str(&format!("|{}\n", "---|".repeat(self.header.len())));
+        for row in &self.rows {
+            out.push_str(&format!("| {} |\n", row.join(" | ")));
+        }
+        out
+    }
+}
+
+/// The report being assembled: sections of (heading, HTML body, Markdown body).
+#[derive(Default)]
+struct Document {
+    sections: Vec<(String, String, String)>,
+}
+
+impl Document {
+    fn section(&mut self, heading: &str, html: String, markdown: String) {
+        self.sections.push((heading.to_string(), html, markdown));
+    }
+
+    fn html(&self, title: &str) -> String {
+        let mut out = format!(
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\
+             <style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}}\
+             table{{border-collapse:collapse;margin:0.5em 0 1.5em}}td,th{{border:1px solid #ccc;\
+             padding:3px 8px;text-align:right}}th{{background:#f3f3f3}}code{{background:#f5f5f5}}\
+             h2{{border-bottom:1px solid #ddd;padding-bottom:3px}}</style></head><body>\n<h1>{}</h1>\n",
+            html_escape(title),
+            html_escape(title)
+        );
+        for (heading, html, _) in &self.sections {
+            let _ = write!(out, "<h2>{}</h2>\n{html}\n", html_escape(heading));
+        }
+        out.push_str("</body></html>\n");
+        out
+    }
+
+    fn markdown(&self, title: &str) -> String {
+        let mut out = format!("# {title}\n\n");
+        for (heading, _, md) in &self.sections {
+            let _ = write!(out, "## {heading}\n\n{md}\n");
+        }
+        out
+    }
+}
+
+fn fmt(value: f64) -> String {
+    if value == 0.0 {
+        "0".into()
+    } else if value.abs() >= 1e4 || value.abs() < 1e-3 {
+        format!("{value:.4e}")
+    } else {
+        format!("{value:.4}")
+    }
+}
+
+fn text_of(value: &Value) -> String {
+    match value {
+        Value::String(s) => s.clone(),
+        Value::Null => "–".into(),
+        other => other.to_string(),
+    }
+}
+
+/// What was studied: spec summary, vehicle, variables.
+fn summary_section(doc: &mut Document, report: &Value) {
+    let spec = &report["spec"];
+    let mut facts = Table {
+        header: vec!["item".into(), "value".into()],
+        rows: Vec::new(),
+    };
+    let mut fact = |k: &str, v: String| facts.rows.push(vec![k.to_string(), v]);
+    fact("kind", text_of(&spec["kind"]));
+    fact(
+        "vehicle",
+        match &spec["vehicle"] {
+            Value::String(path) => path.clone(),
+            Value::Object(_) => "inline document".into(),
+            other => text_of(other),
+        },
+    );
+    fact(
+        "objective",
+        match &spec["objective"] {
+            Value::Null => "vehicle_dlc (double lane change)".into(),
+            other => text_of(other),
+        },
+    );
+    fact("cases", text_of(&report["cases"]));
+    if !spec["sampling"].is_null() {
+        fact("sampling", text_of(&spec["sampling"]));
+    }
+    if !report["seed"].is_null() {
+        fact("seed", text_of(&report["seed"]));
+    }
+    if !spec["search"].is_null() {
+        fact("search", text_of(&spec["search"]));
+    }
+    for o in spec["objectives"].as_array().into_iter().flatten() {
+        fact(
+            "objective term",
+            format!("{} {}", text_of(&o["sense"]), text_of(&o["metric"])),
+        );
+    }
+    for c in spec["constraints"].as_array().into_iter().flatten() {
+        let bound = match (c["min"].as_f64(), c["max"].as_f64()) {
+            (Some(lo), Some(hi)) => format!("{lo} ≤ {} ≤ {hi}", text_of(&c["metric"])),
+            (Some(lo), None) => format!("{} ≥ {lo}", text_of(&c["metric"])),
+            (None, Some(hi)) => format!("{} ≤ {hi}", text_of(&c["metric"])),
+            _ => text_of(&c["metric"]),
+        };
+        fact("constraint", bound);
+    }
+    let variables = Table {
+        header: vec![
+            "variable".into(),
+            "JSON pointer".into(),
+            "range or values".into(),
+        ],
+        rows: spec["variables"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|v| {
+                let range = match (&v["min"], &v["max"], &v["values"]) {
+                    (Value::Number(lo), Value::Number(hi), _) => format!("{lo} … {hi}"),
+                    (_, _, Value::Array(values)) => {
+                        values.iter().map(text_of).collect::<Vec<_>>().join(", ")
+                    }
+                    _ => "–".into(),
+                };
+                vec![text_of(&v["name"]), text_of(&v["path"]), range]
+            })
+            .collect(),
+    };
+    let mut html = facts.html();
+    let mut md = facts.markdown();
+    if !variables.rows.is_empty() {
+        html.push_str(&variables.html());
+        md.push('\n');
+        md.push_str(&variables.markdown());
+    }
+    doc.section("What was studied", html, md);
+}
+
+fn status_section(doc: &mut Document, report: &Value, records: &[Record]) {
+    let counts = Table {
+        header: vec!["status".into(), "cases".into()],
+        rows: report["counts_by_status"]
+            .as_object()
+            .into_iter()
+            .flatten()
+            .map(|(k, v)| vec![k.clone(), text_of(v)])
+            .collect(),
+    };
+    let mut html = counts.html();
+    let mut md = counts.markdown();
+    let failed: Vec<&Record> = records
+        .iter()
+        .filter(|r| r.status != "ok")
+        .take(20)
+        .collect();
+    if !failed.is_empty() {
+        let table = Table {
+            header: vec!["case".into(), "status".into(), "reason".into()],
+            rows: failed
+                .iter()
+                .map(|r| {
+                    vec![
+                        r.case.to_string(),
+                        r.status.clone(),
+                        r.reason.clone().unwrap_or_default(),
+                    ]
+                })
+                .collect(),
+        };
+        html.push_str(
+            "<p>Failed cases (first 20): recorded with their reason; they never enter a front.</p>",
+        );
+        html.push_str(&table.html());
+        md.push_str("\nFailed cases (first 20):\n\n");
+        md.push_str(&table.markdown());
+    }
+    doc.section("Cases by status", html, md);
+}
+
+/// The Pareto section from `pareto.csv` (columns: case, variables…, objectives…, violation,
+/// rank, on_front) and the evaluations.
+fn pareto_section(
+    doc: &mut Document,
+    report: &Value,
+    records: &[Record],
+    pareto: &Csv,
+) -> Option<String> {
+    let objectives: Vec<(String, String)> = report["spec"]["objectives"]
+        .as_array()?
+        .iter()
+        .map(|o| (text_of(&o["metric"]), text_of(&o["sense"])))
+        .collect();
+    if objectives.len() < 2 {
+        return None;
+    }
+    let violation = pareto.column("violation")?;
+    let on_front = pareto.column("on_front")?;
+    let first_objective = violation - objectives.len();
+    // Plot the first objective (y) against the second (x): margin vs ride frequency.
+    let (y_col, x_col) = (first_objective, first_objective + 1);
+    let point = |row: &Vec<String>| Some((Csv::number(row, x_col)?, Csv::number(row, y_col)?));
+    let mut front = Vec::new();
+    let mut dominated = Vec::new();
+    let mut infeasible = Vec::new();
+    for row in &pareto.rows {
+        let Some(p) = point(row) else { continue };
+        if Csv::number(row, violation).unwrap_or(0.0) > 0.0 {
+            infeasible.push(p);
+        } else if row.get(on_front).map(String::as_str) == Some("1")
+            || row.get(on_front).map(String::as_str) == Some("true")
+        {
+            front.push((p, row));
+        } else {
+            dominated.push(p);
+        }
+    }
+    front.sort_by(|a, b| a.0.0.total_cmp(&b.0.0));
+    let failed: Vec<(f64, f64)> = records
+        .iter()
+        .filter(|r| r.status != "ok")
+        .filter_map(|r| {
+            Some((
+                r.metrics.get(&objectives[1].0).copied().flatten()?,
+                r.metrics.get(&objectives[0].0).copied().flatten()?,
+            ))
+        })
+        .collect();
+    let chart = Chart {
+        title: format!("Pareto set: {} vs {}", objectives[0].0, objectives[1].0),
+        x_label: format!("{} ({})", pareto.header[x_col], objectives[1].1),
+        y_label: format!("{} ({})", pareto.header[y_col], objectives[0].1),
+        series: vec![
+            Series::scatter("dominated", dominated, "#b0b0b0", Marker::Circle),
+            Series::scatter(
+                "infeasible (constraint)",
+                infeasible,
+                COLORS[4],
+                Marker::Cross,
+            ),
+            Series::scatter(
+                "failed run (up to its end)",
+                failed,
+                COLORS[1],
+                Marker::Triangle,
+            ),
+            Series::line(
+                "Pareto front",
+                front.iter().map(|f| f.0).collect(),
+                COLORS[0],
+            )
+            .with_markers(),
+        ],
+        ..Chart::default()
+    };
+    let hypervolume = &report["pareto"]["hypervolume"];
+    let mut html = chart.to_svg();
+    let mut md = "![Pareto set](pareto.svg)\n\n".to_string();
+    if let Some(h) = hypervolume.as_f64() {
+        let line = format!(
+            "Hypervolume of the front: {} (reference point {}, in the objectives' own units; \
+             maximised objectives negated).",
+            fmt(h),
+            text_of(&report["pareto"]["reference"])
+        );
+        let _ = write!(html, "<p>{}</p>", html_escape(&line));
+        let _ = writeln!(md, "{line}\n");
+    }
+    let table = Table {
+        header: pareto.header.clone(),
+        rows: front.iter().map(|f| f.1.clone()).collect(),
+    };
+    let caption = format!(
+        "{} designs on the front, sorted by {} (rank column: 0 = front):",
+        front.len(),
+        pareto.header[x_col]
+    );
+    let _ = write!(html, "<p>{}</p>{}", html_escape(&caption), table.html());
+    let _ = writeln!(md, "{caption}\n\n{}", table.markdown());
+    doc.section("Pareto set", html, md);
+    Some(chart.to_svg())
+}
+
+fn convergence_section(doc: &mut Document, generations: &Csv) -> Option<()> {
+    let g = generations.column("generation")?;
+    let h = generations.column("hypervolume")?;
+    let points: Vec<(f64, f64)> = generations
+        .rows
+        .iter()
+        .filter_map(|r| Some((Csv::number(r, g)?, Csv::number(r, h)?)))
+        .collect();
+    let chart = Chart {
+        title: "NSGA-II convergence".into(),
+        x_label: "generation".into(),
+        y_label: "hypervolume of the front".into(),
+        series: vec![Series::line("hypervolume", points, COLORS[0]).with_markers()],
+        ..Chart::default()
+    };
+    let table = Table {
+        header: generations.header.clone(),
+        rows: generations.rows.clone(),
+    };
+    doc.section(
+        "NSGA-II convergence",
+        format!("{}{}", chart.to_svg(), table.html()),
+        table.markdown(),
+    );
+    Some(())
+}
+
+fn min_vsa_section(
+    doc: &mut Document,
+    report: &Value,
+    rows: &Csv,
+    samples: Option<&Csv>,
+) -> Option<()> {
+    let answer = rows.column("answer")?;
+    let mut html = String::new();
+    let mut md = String::new();
+    let searched = report["spec"]["search"]["variable"]
+        .as_str()
+        .unwrap_or("searched variable")
+        .to_string();
+    if answer > 0 {
+        // The first grid variable on the x axis.
+        let points: Vec<(f64, f64)> = rows
+            .rows
+            .iter()
+            .filter_map(|r| Some((Csv::number(r, 0)?, Csv::number(r, answer)?)))
+            .collect();
+        let chart = Chart {
+            title: format!("Minimum {searched} that avoids wheel lift"),
+            x_label: rows.header[0].clone(),
+            y_label: format!("minimum {searched}"),
+            series: vec![Series::line("minimum", points, COLORS[0]).with_markers()],
+            ..Chart::default()
+        };
+        html.push_str(&chart.to_svg());
+    }
+    if let Some(samples) = samples {
+        let first = samples.rows.first().and_then(|r| r.first()).cloned();
+        let points: Vec<(f64, f64)> = samples
+            .rows
+            .iter()
+            .filter(|r| r.first() == first.as_ref())
+            .filter_map(|r| Some((Csv::number(r, 1)?, Csv::number(r, 2)?)))
+            .collect();
+        let mut sorted = points.clone();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let target = report["spec"]["search"]["target"].as_f64().unwrap_or(0.0);
+        let chart = Chart {
+            title: format!(
+                "Margin against {searched}, grid point {}",
+                first.unwrap_or_default()
+            ),
+            x_label: samples.header.get(1).cloned().unwrap_or_default(),
+            y_label: samples.header.get(2).cloned().unwrap_or_default(),
+            series: vec![Series::line("simulations", sorted, COLORS[2]).with_markers()],
+            horizontal_markers: vec![(target, format!("target {target}"))],
+            ..Chart::default()
+        };
+        html.push_str(&chart.to_svg());
+    }
+    let table = Table {
+        header: rows.header.clone(),
+        rows: rows.rows.clone(),
+    };
+    html.push_str(&table.html());
+    md.push_str(&table.markdown());
+    doc.section("Minimum VSA stiffness", html, md);
+    Some(())
+}
+
+/// `pushrod report DIR`: re-render a finished study's reports from its stored results. A
+/// `simulate` study gets its comparison (figures, `report.md`) again from the stored time
+/// series; every other kind gets `report.html` and `report.md`.
+pub fn rerender(dir: &Path) -> Result<()> {
+    let report_path = dir.join("report.json");
+    let report = crate::json::read_value(&report_path).map_err(|_| {
+        Error::input(
+            dir.display().to_string(),
+            "",
+            "not a finished study folder: report.json is missing or unreadable",
+        )
+    })?;
+    if report["spec"]["kind"] == "simulate" {
+        let (mut records, _) = read_records(&dir.join("evaluations.jsonl"))?;
+        records.sort_by_key(|r| r.case);
+        let cases: Vec<(String, crate::study::CaseResult)> = records
+            .iter()
+            .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
+            .collect();
+        let name = text_of(&report["spec"]["name"]);
+        use crate::study::Objective;
+        crate::study::DoubleLaneChange::new(dir, name).write_summary(&cases, dir)
+    } else {
+        write_study_report(dir)
+    }
+}
+
+/// Render `report.html` and `report.md` for the finished study in `dir`.
+pub fn write_study_report(dir: &Path) -> Result<()> {
+    let report_path = dir.join("report.json");
+    if !report_path.is_file() {
+        return Err(Error::input(
+            dir.display().to_string(),
+            "",
+            "not a finished study folder: report.json is missing",
+        ));
+    }
+    let report = crate::json::read_value(&report_path)?;
+    let (mut records, _) = read_records(&dir.join("evaluations.jsonl"))?;
+    records.sort_by_key(|r| r.case);
+    let name = text_of(&report["spec"]["name"]);
+    let mut doc = Document::default();
+    summary_section(&mut doc, &report);
+    status_section(&mut doc, &report, &records);
+    if let Some(pareto) = Csv::read_optional(&dir.join("pareto.csv"))? {
+        if let Some(svg) = pareto_section(&mut doc, &report, &records, &pareto) {
+            write_file(&dir.join("pareto.svg"), &svg)?;
+        }
+    }
+    if let Some(generations) = Csv::read_optional(&dir.join("generations.csv"))? {
+        convergence_section(&mut doc, &generations);
+    }
+    if let Some(rows) = Csv::read_optional(&dir.join("min_vsa.csv"))? {
+        let samples = Csv::read_optional(&dir.join("min_vsa_samples.csv"))?;
+        min_vsa_section(&mut doc, &report, &rows, samples.as_ref());
+    }
+    let title = format!("Study report: {name}");
+    write_file(&dir.join("report.html"), &doc.html(&title))?;
+    write_file(&dir.join("report.md"), &doc.markdown(&title))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_lines_split_with_quotes() {
+        assert_eq!(
+            split_csv_line("a,\"b,c\",\"d\"\"e\""),
+            vec!["a", "b,c", "d\"e"]
+        );
+        assert_eq!(split_csv_line(""), vec![""]);
+    }
+}
