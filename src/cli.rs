@@ -21,6 +21,11 @@ pub struct Cli {
 enum Command {
     /// Print the version and the conventions in use.
     Info,
+    /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
+    Mechanism {
+        /// The mechanism file (JSON).
+        file: std::path::PathBuf,
+    },
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -34,5 +39,6 @@ pub fn run() -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Mechanism { file } => crate::davies::mechanism::run(&file),
     }
 }

@@ -17,8 +17,11 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod davies;
 pub mod error;
 pub mod json;
+pub mod qp;
 pub mod rng;
+pub mod screw;
 
 pub use error::{Error, InputError, Result};
