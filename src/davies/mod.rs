@@ -15,6 +15,6 @@ pub use closure::{Closure, ClosureReport};
 pub use graph::{Coupling, Freedom, Graph, NetworkBuilder};
 pub use network::{FreedomRef, Network, freedom_twist};
 pub use solve::{
-    KinematicSolver, Kinematics, Load, Redundancy, Rule, StaticSolver, StaticSpec, Statics, Status,
-    rank,
+    Friction, KinematicSolver, Kinematics, Load, Redundancy, Rule, StaticSolver, StaticSpec,
+    Statics, Status, rank,
 };
