@@ -1,0 +1,164 @@
+//! The `mechanism` command on the shipped files and on broken files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn run(file: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .arg("mechanism")
+        .arg(file)
+        .output()
+        .expect("the binary runs")
+}
+
+fn shipped(name: &str) -> Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("studies/mechanisms")
+        .join(name);
+    let out = run(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+#[test]
+fn four_bar_file_reproduces_the_oracle() {
+    let v = shipped("four_bar.json");
+    assert_eq!(v["mobility"], 1);
+    assert_eq!(v["rank_motion"], 3);
+    assert_eq!(v["rank_action"], 9);
+    assert_eq!(v["degree_of_constraint"], 1);
+    assert_eq!(v["status"], "ok");
+    assert_eq!(v["redundancy_rule"], "determinate");
+    let vel = &v["velocities"];
+    for (k, e) in [
+        ("a", 1.0),
+        ("b", -1.143090952),
+        ("c", 0.686836568),
+        ("d", 0.543745617),
+    ] {
+        assert!((num(&vel[k]) - e).abs() < 1e-9, "{k}: {}", vel[k]);
+    }
+    assert!((num(&v["actuators"]["a"]) - 5.437456).abs() < 1e-6);
+    let a = &v["actions"]["a"]["reactions"];
+    assert!((num(&a[0]) + 3.797863).abs() < 1e-6 && (num(&a[1]) + 1.140636).abs() < 1e-6);
+    let d = &v["actions"]["d"]["reactions"];
+    assert!((num(&d[0]) - 3.797863).abs() < 1e-6 && (num(&d[1]) - 1.140636).abs() < 1e-6);
+    // Point C on the rocker: ω4 × (C − D).
+    let w4 = num(&vel["d"]);
+    let c = [4.830950434, 2.882624043];
+    let p = &v["points"]["C"];
+    assert!((num(&p[0]) + w4 * c[1]).abs() < 1e-8 && (num(&p[1]) - w4 * (c[0] - 4.0)).abs() < 1e-8);
+}
+
+#[test]
+fn slider_crank_file_reproduces_the_oracle() {
+    let v = shipped("slider_crank.json");
+    assert_eq!(v["mobility"], 1);
+    assert_eq!(v["status"], "ok");
+    let vel = &v["velocities"];
+    for (k, e) in [("b", -1.292770022), ("c", 0.292770022), ("d", -0.646385011)] {
+        assert!((num(&vel[k]) - e).abs() < 1e-9, "{k}: {}", vel[k]);
+    }
+    // Virtual power: T·ω + F·v = 0 with F = −100 N along x on the slider.
+    let t = num(&v["actuators"]["a"]);
+    assert!((t + (-100.0) * num(&vel["d"])).abs() < 1e-9, "T = {t}");
+    assert!((num(&v["points"]["B"][0]) - num(&vel["d"])).abs() < 1e-12);
+}
+
+fn broken(text: &str) -> (i32, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.json");
+    std::fs::write(&path, text).unwrap();
+    let out = run(&path);
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const GOOD: &str = r#"{"bodies": ["ground", "crank", "coupler", "rocker"],
+ "couplings": [
+  {"name": "a", "tail": "ground", "head": "crank", "type": "revolute", "at": [0, 0]},
+  {"name": "b", "tail": "crank", "head": "coupler", "type": "revolute", "at": [1, 1.7320508075688772]},
+  {"name": "c", "tail": "coupler", "head": "rocker", "type": "revolute", "at": [4.830950434138013, 2.882624043472518]},
+  {"name": "d", "tail": "ground", "head": "rocker", "type": "revolute", "at": [4, 0]}],
+ "inputs": {"a": 1.0}, "actuators": ["a"],
+ "loads": [{"name": "M", "body": "rocker", "moment": -10.0}]}"#;
+
+#[test]
+fn broken_files_exit_2_naming_the_entry() {
+    let (code, out, _) = broken(GOOD);
+    assert_eq!(code, 0, "the base file is valid: {out}");
+    let cases = [
+        (
+            GOOD.replace(
+                r#""name": "d", "tail": "ground", "head": "rocker""#,
+                r#""name": "d", "tail": "ground", "head": "rockr""#,
+            ),
+            "/couplings/3/head",
+        ),
+        (
+            GOOD.replace(r#"{"name": "c""#, r#"{"name": "b""#),
+            "/couplings/2/name",
+        ),
+        (
+            GOOD.replace(
+                r#""type": "revolute", "at": [0, 0]}"#,
+                r#""type": "prismatic", "at": [0, 0], "direction": [0, 0]}"#,
+            ),
+            "/couplings/0/direction",
+        ),
+        (
+            GOOD.replace(r#""inputs""#, r#""speed": 3, "inputs""#),
+            "unknown field `speed`",
+        ),
+        (
+            GOOD.replace(r#""at": [0, 0]}"#, r#""at": [0, 0], "colour": 1}"#),
+            "/couplings/0",
+        ),
+        (
+            GOOD.replace(r#""body": "rocker""#, r#""body": "moon""#),
+            "/loads/0/body",
+        ),
+        (
+            GOOD.replace(r#""actuators": ["a"]"#, r#""actuators": ["z"]"#),
+            "/actuators/0",
+        ),
+        (
+            GOOD.replace(r#""inputs": {"a": 1.0}"#, r#""inputs": {"q": 1.0}"#),
+            "/inputs/q",
+        ),
+        (
+            GOOD.replace(
+                r#""type": "revolute", "at": [4, 0]"#,
+                r#""type": "hinge", "at": [4, 0]"#,
+            ),
+            "/couplings/3/type",
+        ),
+        (
+            GOOD.replace("\"ground\", \"crank\"", "\"ground\", \"crank\", \"lost\""),
+            "/bodies/2",
+        ),
+        (GOOD.replace("]}", "]"), "line"),
+    ];
+    for (text, needle) in cases {
+        let (code, out, err) = broken(&text);
+        assert_eq!(code, 2, "expected exit 2 for {needle}: {err}");
+        assert!(out.is_empty(), "nothing on stdout: {out}");
+        assert!(err.starts_with("pushrod: "), "{err}");
+        assert!(err.contains("m.json"), "names the file: {err}");
+        assert!(err.contains(needle), "expected '{needle}' in: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    }
+}
