@@ -1,6 +1,7 @@
-//! Davies engine: one velocity solve and one static solve per iteration, topology and solver
-//! storage built outside the timed loop; the geometry is refreshed in place before each solve
-//! (as a vehicle step would do) and that refresh is inside the timing.
+//! Davies engine: one velocity solve and one static solve per iteration, topology, solver
+//! storage and factorisation structure built outside the timed loop. Each timed solve refills
+//! every matrix entry from the network's current geometry (as after a `set_freedom` pose
+//! update), factors and solves.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pushrod::davies::{FreedomRef, KinematicSolver, Load, Network, StaticSolver, StaticSpec};

@@ -671,3 +671,22 @@ fn invalid_networks_are_input_errors_naming_the_entry() {
         }
     }
 }
+
+#[test]
+fn fast_and_rank_revealing_static_paths_agree() {
+    let net = roll_plane(false);
+    let (spec, known, loads) = roll_plane_statics(&net);
+    let mut st = StaticSolver::new(&net, spec);
+    let fast = st.solve(&net, &known, &loads).clone();
+    let ranked = st.solve_ranked(&net, &known, &loads).clone();
+    assert_eq!(ranked.rank, net.constraint_count() + 2);
+    assert!(ranked.residual < 1e-9 * 4000.0);
+    for (x, y) in fast
+        .reactions
+        .iter()
+        .chain(&fast.actuators)
+        .zip(ranked.reactions.iter().chain(&ranked.actuators))
+    {
+        assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{x} vs {y}");
+    }
+}

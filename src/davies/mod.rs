@@ -10,6 +10,7 @@ mod graph;
 pub mod mechanism;
 mod network;
 mod solve;
+mod sparse;
 
 pub use closure::{Closure, ClosureReport};
 pub use graph::{Coupling, Freedom, Graph, NetworkBuilder};

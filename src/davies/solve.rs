@@ -12,6 +12,7 @@
 use nalgebra::DMatrix;
 
 use super::network::{FreedomRef, Network};
+use super::sparse::SparseLu;
 use crate::qp::{self, Qp, QpStatus, SocPair};
 use crate::screw::{LAMBDA, Twist, Wrench};
 
@@ -280,18 +281,89 @@ pub fn rank(matrix: &DMatrix<f64>) -> usize {
     qr.rank()
 }
 
-/// Write the columns of [M̂N] for the freedoms `secondaries` into `a` (λν rows).
-pub(crate) fn fill_secondary_columns(net: &Network, secondaries: &[usize], a: &mut DMatrix<f64>) {
+/// Visit every entry (row, column, value) of the [M̂N] columns of the freedoms `secondaries`
+/// (λν rows, zeros included).
+fn secondary_entries(net: &Network, secondaries: &[usize], mut put: impl FnMut(usize, usize, f64)) {
     let b = &net.graph().b;
     for (col, &f) in secondaries.iter().enumerate() {
         let c = net.coupling_of_freedom(f);
         let t = net.unit_twist(f);
         for i in 0..net.graph().circuits() {
             for r in 0..LAMBDA {
-                a[(LAMBDA * i + r, col)] = b[(i, c)] * t.0[r];
+                put(LAMBDA * i + r, col, b[(i, c)] * t.0[r]);
             }
         }
     }
+}
+
+/// Write the columns of [M̂N] for the freedoms `secondaries` into `a` (λν rows).
+pub(crate) fn fill_secondary_columns(net: &Network, secondaries: &[usize], a: &mut DMatrix<f64>) {
+    secondary_entries(net, secondaries, |i, j, v| a[(i, j)] = v);
+}
+
+/// Fixed-pivot LU of the secondary columns of [M̂N], analysed at the current pose.
+fn motion_lu(net: &Network, secondaries: &[usize]) -> Option<SparseLu> {
+    let (m, n) = (LAMBDA * net.graph().circuits(), secondaries.len());
+    let mut pattern = vec![false; m * n];
+    let mut values = vec![0.0; m * n];
+    for (col, &f) in secondaries.iter().enumerate() {
+        let c = net.coupling_of_freedom(f);
+        for i in 0..net.graph().circuits() {
+            if net.graph().b[(i, c)] != 0.0 {
+                for r in 0..LAMBDA {
+                    pattern[(LAMBDA * i + r) * n + col] = true;
+                }
+            }
+        }
+    }
+    secondary_entries(net, secondaries, |i, j, v| values[i * n + j] = v);
+    SparseLu::analyse(m, n, &pattern, &values)
+}
+
+/// Visit the entries of the per-body equilibrium matrix (row block of body b − 1; columns:
+/// passive constraints, then the active unknowns `active`): an edge's action enters its head
+/// with +1 and its tail with −1; the ground has no row. Entries may repeat (add them).
+fn node_entries(net: &Network, active: &[usize], mut put: impl FnMut(usize, usize, f64)) {
+    let column = |col: usize, c: usize, w: &Wrench, put: &mut dyn FnMut(usize, usize, f64)| {
+        let (t, h) = net.graph().edges[c];
+        for (body, sign) in [(h, 1.0), (t, -1.0)] {
+            if body > 0 {
+                for r in 0..LAMBDA {
+                    put(LAMBDA * (body - 1) + r, col, sign * w.0[r]);
+                }
+            }
+        }
+    };
+    let mut w = [Wrench::default(); LAMBDA];
+    for c in 0..net.couplings().len() {
+        let count = net.constraint_wrenches(c, &mut w);
+        let first = net.constraints_of(c).start;
+        for (j, wj) in w.iter().enumerate().take(count) {
+            column(first + j, c, wj, &mut put);
+        }
+    }
+    let np = net.constraint_count();
+    for (k, &f) in active.iter().enumerate() {
+        column(
+            np + k,
+            net.coupling_of_freedom(f),
+            &net.active_wrench(f),
+            &mut put,
+        );
+    }
+}
+
+/// Fixed-pivot LU of the per-body equilibrium form, analysed at the current pose.
+fn node_lu(net: &Network, active: &[usize]) -> Option<SparseLu> {
+    let m = LAMBDA * net.graph().cuts();
+    let n = net.constraint_count() + active.len();
+    let mut pattern = vec![false; m * n];
+    let mut values = vec![0.0; m * n];
+    node_entries(net, active, |i, j, v| {
+        pattern[i * n + j] = true;
+        values[i * n + j] += v;
+    });
+    SparseLu::analyse(m, n, &pattern, &values)
 }
 
 /// Result of a velocity solve.
@@ -323,6 +395,7 @@ pub struct KinematicSolver {
     secondaries: Vec<usize>,
     rows: usize,
     qr: Qr,
+    lu: Option<SparseLu>,
     rhs: Vec<f64>,
     x: Vec<f64>,
     out: Kinematics,
@@ -336,6 +409,7 @@ impl KinematicSolver {
         let secondaries: Vec<usize> = (0..f).filter(|j| !primaries.contains(j)).collect();
         let rows = LAMBDA * net.graph().circuits();
         KinematicSolver {
+            lu: motion_lu(net, &secondaries),
             qr: Qr::new(rows, secondaries.len()),
             rhs: vec![0.0; rows.max(1)],
             x: vec![0.0; secondaries.len().max(1)],
@@ -354,7 +428,6 @@ impl KinematicSolver {
 
     /// Solve the circuit law [M̂N]·Φ = 0 with the primaries set to `inputs`.
     pub fn solve(&mut self, net: &Network, inputs: &[f64]) -> &Kinematics {
-        fill_secondary_columns(net, &self.secondaries, self.qr.matrix_mut());
         let b = &net.graph().b;
         let nu = net.graph().circuits();
         self.rhs[..self.rows].fill(0.0);
@@ -372,8 +445,41 @@ impl KinematicSolver {
             .map(|v| v * v)
             .sum::<f64>()
             .sqrt();
-        self.qr.factor(self.rows, self.secondaries.len());
-        let residual = self.qr.solve_basic(&mut self.rhs, &mut self.x);
+        let tol = RESIDUAL_TOL * rhs_norm.max(f64::MIN_POSITIVE);
+        let mut solved = None;
+        if let Some(lu) = &mut self.lu {
+            let n = self.secondaries.len();
+            let w = lu.values_mut();
+            secondary_entries(net, &self.secondaries, |i, j, v| w[i * n + j] = v);
+            if lu.factor() {
+                let mut rhs = std::mem::take(&mut self.rhs);
+                let leftover = lu.solve(&mut rhs, &mut self.x);
+                self.rhs = rhs;
+                if leftover <= tol {
+                    solved = Some((n, leftover));
+                }
+            }
+        }
+        let (rank, residual) = match solved {
+            Some(fast) => fast,
+            None => {
+                // Rank-revealing path (singular poses, dependent inputs, inconsistent inputs).
+                self.rhs[..self.rows].fill(0.0);
+                for (&f, &value) in self.primaries.iter().zip(inputs) {
+                    let c = net.coupling_of_freedom(f);
+                    let t = net.unit_twist(f);
+                    for i in 0..nu {
+                        for r in 0..LAMBDA {
+                            self.rhs[LAMBDA * i + r] -= b[(i, c)] * t.0[r] * value;
+                        }
+                    }
+                }
+                fill_secondary_columns(net, &self.secondaries, self.qr.matrix_mut());
+                self.qr.factor(self.rows, self.secondaries.len());
+                let residual = self.qr.solve_basic(&mut self.rhs, &mut self.x);
+                (self.qr.rank(), residual)
+            }
+        };
         let out = &mut self.out;
         for (&f, &value) in self.primaries.iter().zip(inputs) {
             out.phi[f] = value;
@@ -384,7 +490,7 @@ impl KinematicSolver {
         for body in 0..out.body_twists.len() {
             out.body_twists[body] = net.body_twist(body, &out.phi);
         }
-        out.rank = self.qr.rank();
+        out.rank = rank;
         out.residual = residual;
         let missing = self.secondaries.len() - out.rank;
         out.status = if missing > 0 {
@@ -394,7 +500,7 @@ impl KinematicSolver {
                     "the inputs do not determine the motion (too few inputs or a singular pose)"
                         .to_string(),
             }
-        } else if residual > RESIDUAL_TOL * rhs_norm.max(f64::MIN_POSITIVE) {
+        } else if residual > tol {
             Status::Unbalanced {
                 residual,
                 reason: "the inputs contradict the loop closure (an input drives a locked freedom)"
@@ -550,6 +656,8 @@ pub struct StaticSolver {
     rows: usize,
     cols: usize,
     a: DMatrix<f64>,
+    lu: Option<SparseLu>,
+    node_rhs: Vec<f64>,
     qr: Qr,
     qr2: Qr,
     null: DMatrix<f64>,
@@ -575,7 +683,10 @@ impl StaticSolver {
         let known_index = spec.known.iter().map(|&r| net.freedom_index(r)).collect();
         let cols = net.constraint_count() + unknown_active.len();
         let big = rows.max(cols).max(1);
+        let lu = node_lu(net, &unknown_active);
         StaticSolver {
+            lu,
+            node_rhs: vec![0.0; rows.max(1)],
             known_index,
             unknown_active,
             rows,
@@ -611,6 +722,69 @@ impl StaticSolver {
     /// Solve the cut-set law with `known` active efforts (order of `StaticSpec::known`) and
     /// external `loads`.
     pub fn solve(&mut self, net: &Network, known: &[f64], loads: &[Load]) -> &Statics {
+        if self.solve_fast(net, known, loads) {
+            return &self.out;
+        }
+        self.solve_ranked(net, known, loads)
+    }
+
+    /// The determinate case through the fixed-pivot LU of the per-body equilibrium form
+    /// (the same equations as the cut-set law: [Q] is the tree part's inverse times the
+    /// incidence, so both have the same solutions). False when that path does not apply.
+    fn solve_fast(&mut self, net: &Network, known: &[f64], loads: &[Load]) -> bool {
+        let Some(lu) = &mut self.lu else {
+            return false;
+        };
+        let n = self.cols;
+        let w = lu.values_mut();
+        w.fill(0.0);
+        node_entries(net, &self.unknown_active, |i, j, v| w[i * n + j] += v);
+        let b = &mut self.node_rhs;
+        b.fill(0.0);
+        let mut put = |body: usize, wrench: &Wrench, sign: f64| {
+            if body > 0 {
+                for r in 0..LAMBDA {
+                    b[LAMBDA * (body - 1) + r] -= sign * wrench.0[r];
+                }
+            }
+        };
+        for (&f, &value) in self.known_index.iter().zip(known) {
+            let c = net.coupling_of_freedom(f);
+            let (t, h) = net.graph().edges[c];
+            let wr = net.active_wrench(f);
+            put(h, &wr, value);
+            put(t, &wr, -value);
+        }
+        for load in loads {
+            put(load.body, &load.wrench, 1.0);
+        }
+        let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !lu.factor() {
+            return false;
+        }
+        let leftover = lu.solve(b, &mut self.x);
+        if leftover > RESIDUAL_TOL * b_norm.max(f64::MIN_POSITIVE) {
+            return false;
+        }
+        self.out.rank = n;
+        self.out.rule = Rule::Determinate;
+        self.out.status = Status::Ok;
+        self.out.residual = leftover;
+        self.copy_out(net.constraint_count());
+        true
+    }
+
+    fn copy_out(&mut self, np: usize) {
+        let n = self.cols;
+        self.out.reactions.copy_from_slice(&self.x[..np]);
+        let na = self.spec.actuators.len();
+        self.out.actuators.copy_from_slice(&self.x[np..np + na]);
+        self.out.friction.copy_from_slice(&self.x[np + na..n]);
+    }
+
+    /// The general path, always taken when the fast one does not apply: rank-revealing QR of
+    /// the cut-set law [ÂN], then the redundancy rule.
+    pub fn solve_ranked(&mut self, net: &Network, known: &[f64], loads: &[Load]) -> &Statics {
         let (m, n) = (self.rows, self.cols);
         let np = net.constraint_count();
         // Unknown columns: passive constraints, then actuators and friction.
@@ -682,10 +856,7 @@ impl StaticSolver {
             r2 += s * s;
         }
         self.out.residual = r2.sqrt();
-        self.out.reactions.copy_from_slice(&self.x[..np]);
-        let na = self.spec.actuators.len();
-        self.out.actuators.copy_from_slice(&self.x[np..np + na]);
-        self.out.friction.copy_from_slice(&self.x[np + na..n]);
+        self.copy_out(np);
         &self.out
     }
 
