@@ -690,3 +690,70 @@ fn fast_and_rank_revealing_static_paths_agree() {
         assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{x} vs {y}");
     }
 }
+
+#[test]
+fn composite_coupling_equals_its_series_expansion() {
+    // The slider-crank with slider body and couplings c, d replaced by one composite
+    // ground→rod coupling: slide along x at B, then the pin at B.
+    let theta = 30f64.to_radians();
+    let series = slider_crank(theta, [1.0, 0.0]);
+    let a = [theta.cos(), theta.sin()];
+    let bx = a[0] + (9.0 - a[1] * a[1]).sqrt();
+    let composite = NetworkBuilder::new()
+        .body("ground")
+        .body("crank")
+        .body("rod")
+        .revolute("a", "ground", "crank", [0.0, 0.0])
+        .revolute("b", "crank", "rod", a)
+        .composite(
+            "cd",
+            "ground",
+            "rod",
+            vec![
+                pushrod::davies::Freedom::Prismatic {
+                    at: [bx, 0.0],
+                    direction: [1.0, 0.0],
+                },
+                pushrod::davies::Freedom::Revolute { at: [bx, 0.0] },
+            ],
+        )
+        .build()
+        .unwrap();
+    let solve = |n: &pushrod::davies::Network, load_body: usize| {
+        let mut kin = KinematicSolver::new(n, &[fr(n, "a")]);
+        let phi = kin.solve(n, &[1.0]).phi.clone();
+        let mut st = StaticSolver::new(n, StaticSpec::actuators(vec![fr(n, "a")]));
+        let s = st
+            .solve(n, &[], &[Load::force(load_body, [bx, 0.0], [-100.0, 0.0])])
+            .clone();
+        assert_eq!(s.status, Status::Ok);
+        (phi, s)
+    };
+    let (p0, s0) = solve(&series, 3);
+    let (p1, s1) = solve(&composite, 2);
+    assert!(close(p1[1], p0[1], 1e-12));
+    assert!(close(p1[2], p0[3], 1e-12), "slide rate");
+    // Pin rate: rod relative to the (non-rotating) slide = −(slider relative to rod).
+    assert!(close(p1[3], -p0[2], 1e-12), "pin rate");
+    assert!(close(s1.actuators[0], s0.actuators[0], 1e-9));
+    // The composite's one constraint is the slide's normal force through B.
+    let normal = s0.reactions[series.constraints_of(3).start];
+    assert!(close(
+        s1.reactions[composite.constraints_of(2).start],
+        normal,
+        1e-9
+    ));
+}
+
+#[test]
+fn move_to_reaches_an_absolute_crank_position() {
+    let mut net = four_bar_at(60f64.to_radians());
+    let mut closure = Closure::new(&net, &[fr(&net, "a")]);
+    let r = closure.move_to(&mut net, &[-20f64.to_radians()], 8);
+    assert_eq!(r.status, Status::Ok);
+    let exact = rocker_angle(40f64.to_radians()) - rocker_angle(60f64.to_radians());
+    assert!(close(closure.positions()[3], exact, 1e-11));
+    let (_, c) = four_bar_points(40f64.to_radians());
+    let p = closure.point_position(3, C4);
+    assert!(close(p[0], c[0], 1e-10) && close(p[1], c[1], 1e-10));
+}

@@ -270,6 +270,23 @@ impl Closure {
         report
     }
 
+    /// Drive the primaries to the displacements `targets` (rad or m from the reference pose,
+    /// order of the primaries) in `steps` corrected steps.
+    pub fn move_to(&mut self, net: &mut Network, targets: &[f64], steps: usize) -> ClosureReport {
+        let total: Vec<f64> = self
+            .primaries
+            .iter()
+            .zip(targets)
+            .map(|(&f, &t)| t - self.q[f])
+            .collect();
+        self.drive(net, &total, steps, true)
+    }
+
+    /// Current position (m) of the point of `body` that was at `reference` in the reference pose.
+    pub fn point_position(&self, body: usize, reference: [f64; 2]) -> [f64; 2] {
+        self.poses[body].apply(reference)
+    }
+
     /// Indices of the primary freedoms.
     pub fn primaries(&self) -> &[usize] {
         &self.primaries

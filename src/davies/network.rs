@@ -4,7 +4,9 @@
 //! Freedoms are numbered coupling by coupling in series order; passive constraints likewise.
 //! A revolute has two constraints (forces along u and v through its centre), a prismatic two
 //! (the force normal to its direction through `at`, then a pure moment), a two-freedom
-//! composite one (the wrench reciprocal to both freedoms, scaled to a unit force or moment),
+//! composite one (the wrench reciprocal to both freedoms, scaled to a unit force or moment:
+//! along the normal k × d of its prismatic, or from its first revolute centre toward the
+//! second, or a positive moment for two prismatics),
 //! a three-freedom composite none. The active action on a revolute freedom is a pure moment
 //! `[1; 0; 0]` (a torque); on a prismatic freedom a force along its direction through `at`.
 
@@ -160,7 +162,22 @@ impl Network {
                 let w = freedom_twist(a).0.cross(&freedom_twist(b).0);
                 let f = w[1].hypot(w[2]);
                 let scale = if f > 1e-12 * w.norm() { f } else { w[0].abs() };
-                out[0] = Wrench(if scale > 0.0 { w / scale } else { w });
+                // Orientation independent of the series order: along the normal k × d of the
+                // first prismatic, else from the first revolute centre toward the second.
+                let reference = match (a, b) {
+                    (Freedom::Prismatic { direction: d, .. }, _)
+                    | (_, Freedom::Prismatic { direction: d, .. }) => [-d[1], d[0]],
+                    (Freedom::Revolute { at: p }, Freedom::Revolute { at: q }) => {
+                        [q[0] - p[0], q[1] - p[1]]
+                    }
+                };
+                let along = w[1] * reference[0] + w[2] * reference[1];
+                let sign = if along < 0.0 || (f <= 1e-12 * w.norm() && w[0] < 0.0) {
+                    -1.0
+                } else {
+                    1.0
+                };
+                out[0] = Wrench(if scale > 0.0 { w * (sign / scale) } else { w });
                 1
             }
             _ => 0,
