@@ -162,3 +162,37 @@ fn broken_files_exit_2_naming_the_entry() {
         assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
     }
 }
+
+fn analyse(text: &str) -> Value {
+    let (code, out, err) = broken(text);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).expect("JSON on stdout")
+}
+
+#[test]
+fn constrained_qp_file_splits_the_push_between_friction_and_actuator() {
+    // Block on a flat contact, P = 90 N sideways, W = 100 N, μ = 0.6: friction takes
+    // μW = 60 N, the actuator the remaining 30 N (closed form).
+    let v = analyse(
+        r#"{"bodies": ["ground", "block"],
+ "couplings": [{"name": "slide", "tail": "ground", "head": "block", "type": "prismatic", "at": [0, 0], "direction": [1, 0]}],
+ "actuators": ["slide"],
+ "loads": [{"name": "P", "body": "block", "force": [90, -100], "at": [0, 0]}],
+ "unilateral": ["slide/0"],
+ "friction": [{"freedom": "slide", "normal": "slide/0", "mu": 0.6}],
+ "redundancy": "constrained_qp"}"#,
+    );
+    assert_eq!(v["redundancy_rule"], "constrained_qp");
+    assert_eq!(v["status_detail"]["statics"], "ok");
+    assert!((num(&v["actuators"]["slide"]) + 30.0).abs() < 1e-6);
+    assert!((num(&v["friction"]["slide"]) + 60.0).abs() < 1e-6);
+    assert!((num(&v["actions"]["slide"]["reactions"][0]) - 100.0).abs() < 1e-6);
+}
+
+#[test]
+fn missing_inputs_and_unbalanced_loads_are_statuses_not_errors() {
+    let v = analyse(&GOOD.replace(r#""inputs": {"a": 1.0}, "actuators": ["a"],"#, ""));
+    assert_eq!(v["status"], "underdetermined");
+    assert_eq!(v["status_detail"]["statics"]["status"], "unbalanced");
+    assert!(num(&v["residual"]) > 1.0);
+}

@@ -11,8 +11,10 @@
 //!   `"name/k"` for freedom k of a composite); `known`: given active efforts by the same keys;
 //! - `loads`: `{name, body, moment}` or `{name, body, force, at}`; `points`: `{name, body, at}`;
 //! - `redundancy`: `min_actuator_effort` (default), `min_all_actions`, `constrained_qp`;
-//!   `actuator_bounds`: key → `[lower, upper]` for `constrained_qp`; `tree`: optional branch
-//!   names.
+//!   `actuator_bounds`: key → `[lower, upper]`, `unilateral`: constraint keys (`"name/k"`,
+//!   constraint k of a coupling) that must be ≥ 0, `friction`: `{freedom, normal, mu}`
+//!   (an unknown tangential action on `freedom` with |F_T| ≤ μ·F_normal), all for
+//!   `constrained_qp`; `tree`: optional branch names.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -22,8 +24,8 @@ use serde::Deserialize;
 use serde_json::{Map, Value, json};
 
 use super::{
-    Freedom, FreedomRef, KinematicSolver, Load, Network, NetworkBuilder, Redundancy, StaticSolver,
-    StaticSpec, Status, rank,
+    Freedom, FreedomRef, Friction, KinematicSolver, Load, Network, NetworkBuilder, Redundancy,
+    StaticSolver, StaticSpec, Status, rank,
 };
 use crate::error::{Error, InputError, Result};
 use crate::json::{escape_pointer, from_value, read_value};
@@ -49,7 +51,19 @@ struct FileSpec {
     #[serde(default)]
     actuator_bounds: BTreeMap<String, [f64; 2]>,
     #[serde(default)]
+    unilateral: Vec<String>,
+    #[serde(default)]
+    friction: Vec<FrictionEntry>,
+    #[serde(default)]
     tree: Option<Vec<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrictionEntry {
+    freedom: String,
+    normal: String,
+    mu: f64,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
@@ -235,6 +249,45 @@ impl Mechanism {
                 )),
             }
         }
+        let mut unilateral = Vec::new();
+        for (i, key) in spec.unilateral.iter().enumerate() {
+            let at = format!("/unilateral/{i}");
+            if let Some(k) = constraint_key(&network, key, &at, file, &mut errors) {
+                unilateral.push(k);
+            }
+        }
+        let mut friction = Vec::new();
+        for (i, f) in spec.friction.iter().enumerate() {
+            let at = format!("/friction/{i}");
+            let freedom = freedom_key(
+                &network,
+                &f.freedom,
+                &format!("{at}/freedom"),
+                file,
+                &mut errors,
+            );
+            let normal = constraint_key(
+                &network,
+                &f.normal,
+                &format!("{at}/normal"),
+                file,
+                &mut errors,
+            );
+            if !(f.mu.is_finite() && f.mu >= 0.0) {
+                errors.push(InputError::new(
+                    file,
+                    format!("{at}/mu"),
+                    format!("expected a finite μ ≥ 0, found {}", f.mu),
+                ));
+            }
+            if let (Some(freedom), Some(normal)) = (freedom, normal) {
+                friction.push(Friction {
+                    freedom,
+                    normal,
+                    mu: f.mu,
+                });
+            }
+        }
         let mut loads = Vec::new();
         for (i, l) in spec.loads.iter().enumerate() {
             let at = format!("/loads/{i}");
@@ -275,8 +328,8 @@ impl Mechanism {
         let statics = StaticSpec {
             actuators,
             known: known_refs,
-            friction: Vec::new(),
-            unilateral: Vec::new(),
+            friction,
+            unilateral,
             bounds,
             redundancy,
         };
@@ -338,6 +391,10 @@ impl Mechanism {
         for (a, r) in self.statics.actuators.iter().enumerate() {
             actuators.insert(key_of(net, *r), json!(s.actuators[a]));
         }
+        let mut friction = Map::new();
+        for (a, f) in self.statics.friction.iter().enumerate() {
+            friction.insert(key_of(net, f.freedom), json!(s.friction[a]));
+        }
         let overall = if !k.status.is_ok() {
             &k.status
         } else {
@@ -352,6 +409,7 @@ impl Mechanism {
             "points": points,
             "actions": actions,
             "actuators": actuators,
+            "friction": friction,
             "redundancy_rule": s.rule.name(),
             "residual": s.residual,
             "status": overall.name(),
@@ -366,13 +424,23 @@ impl Mechanism {
     fn full_action_matrix(&self) -> nalgebra::DMatrix<f64> {
         let net = &self.network;
         let passive = net.action_matrix();
-        let extra = self.statics.actuators.len() + self.statics.known.len() + self.loads.len();
+        let extra = self.statics.actuators.len()
+            + self.statics.friction.len()
+            + self.statics.known.len()
+            + self.loads.len();
         let rows = LAMBDA * net.graph().cuts();
         let mut a = nalgebra::DMatrix::zeros(rows, passive.ncols() + extra);
         a.view_mut((0, 0), (rows, passive.ncols()))
             .copy_from(&passive);
         let mut col = passive.ncols();
-        for r in self.statics.actuators.iter().chain(&self.statics.known) {
+        let friction = self.statics.friction.iter().map(|f| &f.freedom);
+        for r in self
+            .statics
+            .actuators
+            .iter()
+            .chain(friction)
+            .chain(&self.statics.known)
+        {
             let f = net.freedom_index(*r);
             net.put_action_column(&mut a, col, r.coupling, &net.active_wrench(f));
             col += 1;
@@ -536,6 +604,46 @@ fn body(
     found
 }
 
+/// `"name/k"`: passive constraint k of a coupling (`"name"` when it has only one); returns the
+/// global constraint index.
+fn constraint_key(
+    net: &Network,
+    key: &str,
+    at: &str,
+    file: &str,
+    errors: &mut Vec<InputError>,
+) -> Option<usize> {
+    let (name, k) = split_key(net, key);
+    let c = coupling(net, name, at, file, errors)?;
+    let range = net.constraints_of(c);
+    match k {
+        None if range.len() == 1 => Some(range.start),
+        Some(k) if k < range.len() => Some(range.start + k),
+        _ => {
+            errors.push(InputError::new(
+                file,
+                at,
+                format!(
+                    "expected '{name}/k' with k < {} (a constraint of '{name}'), found '{key}'",
+                    range.len()
+                ),
+            ));
+            None
+        }
+    }
+}
+
+/// Split `"name/k"` into the coupling name and k, unless the whole key is a coupling name.
+fn split_key<'a>(net: &Network, key: &'a str) -> (&'a str, Option<usize>) {
+    match key.rsplit_once('/') {
+        Some((n, k)) if net.coupling_index(key).is_none() => match k.parse::<usize>() {
+            Ok(k) => (n, Some(k)),
+            Err(_) => (key, None),
+        },
+        _ => (key, None),
+    }
+}
+
 /// `"name"` (single-freedom coupling) or `"name/k"` (freedom k of a composite).
 fn freedom_key(
     net: &Network,
@@ -544,13 +652,7 @@ fn freedom_key(
     file: &str,
     errors: &mut Vec<InputError>,
 ) -> Option<FreedomRef> {
-    let (name, k) = match key.rsplit_once('/') {
-        Some((n, k)) if net.coupling_index(key).is_none() => match k.parse::<usize>() {
-            Ok(k) => (n, Some(k)),
-            Err(_) => (key, None),
-        },
-        _ => (key, None),
-    };
+    let (name, k) = split_key(net, key);
     let c = coupling(net, name, at, file, errors)?;
     let count = net.couplings()[c].freedoms.len();
     match k {
