@@ -292,17 +292,7 @@ fn rebuild_with_tree(net: &pushrod::davies::Network, tree: &[&str]) -> pushrod::
 #[test]
 fn reversing_an_edge_flips_exactly_its_magnitudes() {
     let net = four_bar(None);
-    let reversed = NetworkBuilder::new()
-        .body("ground")
-        .body("crank")
-        .body("coupler")
-        .body("rocker")
-        .revolute("a", "ground", "crank", [0.0, 0.0])
-        .revolute("b", "coupler", "crank", B4)
-        .revolute("c", "coupler", "rocker", C4)
-        .revolute("d", "ground", "rocker", [4.0, 0.0])
-        .build()
-        .unwrap();
+    let reversed = four_bar_with(B4, C4, true, None);
     let solve = |n: &pushrod::davies::Network| {
         let mut kin = KinematicSolver::new(n, &[fr(n, "a")]);
         let phi = kin.solve(n, &[1.0]).phi.clone();
@@ -601,17 +591,7 @@ fn physics_outcomes_are_statuses() {
     let b = [2.0 * theta.cos(), 2.0 * theta.sin()];
     let c = [6.0 * theta.cos(), 6.0 * theta.sin()];
     assert!(close((c[0] - 4.0).hypot(c[1]), 3.0, 1e-12));
-    let toggle = NetworkBuilder::new()
-        .body("ground")
-        .body("crank")
-        .body("coupler")
-        .body("rocker")
-        .revolute("a", "ground", "crank", [0.0, 0.0])
-        .revolute("b", "crank", "coupler", b)
-        .revolute("c", "coupler", "rocker", c)
-        .revolute("d", "ground", "rocker", [4.0, 0.0])
-        .build()
-        .unwrap();
+    let toggle = four_bar_with(b, c, false, None);
     // Crank and coupler in line put the rocker at a dead point: the rocker cannot drive.
     let mut kin = KinematicSolver::new(&toggle, &[fr(&toggle, "d")]);
     let status = &kin.solve(&toggle, &[1.0]).status;

@@ -572,15 +572,13 @@ fn coupling(
     file: &str,
     errors: &mut Vec<InputError>,
 ) -> Option<usize> {
-    let found = net.coupling_index(name);
-    if found.is_none() {
-        errors.push(InputError::new(
+    found_or(net.coupling_index(name), errors, || {
+        InputError::new(
             file,
             at,
             format!("expected a coupling name, found '{name}'"),
-        ));
-    }
-    found
+        )
+    })
 }
 
 fn body(
@@ -590,16 +588,24 @@ fn body(
     file: &str,
     errors: &mut Vec<InputError>,
 ) -> Option<usize> {
-    let found = net.body_index(name);
-    if found.is_none() {
-        errors.push(InputError::new(
+    found_or(net.body_index(name), errors, || {
+        let names = net.body_names().join(", ");
+        InputError::new(
             file,
             at,
-            format!(
-                "expected one of the bodies [{}], found '{name}'",
-                net.body_names().join(", ")
-            ),
-        ));
+            format!("expected one of the bodies [{names}], found '{name}'"),
+        )
+    })
+}
+
+/// `found`, or record the error `missing` builds.
+fn found_or(
+    found: Option<usize>,
+    errors: &mut Vec<InputError>,
+    missing: impl FnOnce() -> InputError,
+) -> Option<usize> {
+    if found.is_none() {
+        errors.push(missing());
     }
     found
 }

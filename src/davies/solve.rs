@@ -426,20 +426,24 @@ impl KinematicSolver {
         }
     }
 
-    /// Solve the circuit law [M̂N]·Φ = 0 with the primaries set to `inputs`.
-    pub fn solve(&mut self, net: &Network, inputs: &[f64]) -> &Kinematics {
+    /// Right-hand side −Σ (primary columns of [M̂N]) × inputs.
+    fn fill_rhs(&mut self, net: &Network, inputs: &[f64]) {
         let b = &net.graph().b;
-        let nu = net.graph().circuits();
         self.rhs[..self.rows].fill(0.0);
         for (&f, &value) in self.primaries.iter().zip(inputs) {
             let c = net.coupling_of_freedom(f);
             let t = net.unit_twist(f);
-            for i in 0..nu {
+            for i in 0..net.graph().circuits() {
                 for r in 0..LAMBDA {
                     self.rhs[LAMBDA * i + r] -= b[(i, c)] * t.0[r] * value;
                 }
             }
         }
+    }
+
+    /// Solve the circuit law [M̂N]·Φ = 0 with the primaries set to `inputs`.
+    pub fn solve(&mut self, net: &Network, inputs: &[f64]) -> &Kinematics {
+        self.fill_rhs(net, inputs);
         let rhs_norm = self.rhs[..self.rows]
             .iter()
             .map(|v| v * v)
@@ -464,16 +468,7 @@ impl KinematicSolver {
             Some(fast) => fast,
             None => {
                 // Rank-revealing path (singular poses, dependent inputs, inconsistent inputs).
-                self.rhs[..self.rows].fill(0.0);
-                for (&f, &value) in self.primaries.iter().zip(inputs) {
-                    let c = net.coupling_of_freedom(f);
-                    let t = net.unit_twist(f);
-                    for i in 0..nu {
-                        for r in 0..LAMBDA {
-                            self.rhs[LAMBDA * i + r] -= b[(i, c)] * t.0[r] * value;
-                        }
-                    }
-                }
+                self.fill_rhs(net, inputs);
                 fill_secondary_columns(net, &self.secondaries, self.qr.matrix_mut());
                 self.qr.factor(self.rows, self.secondaries.len());
                 let residual = self.qr.solve_basic(&mut self.rhs, &mut self.x);

@@ -12,35 +12,35 @@ pub const C4: [f64; 2] = [4.830_950_434_138_013, 2.882_624_043_472_518];
 
 /// Four-bar network with the oracle's edges; `tree` chooses the branches.
 pub fn four_bar(tree: Option<&[&str]>) -> Network {
-    let mut b = NetworkBuilder::new()
-        .body("ground")
-        .body("crank")
-        .body("coupler")
-        .body("rocker")
-        .revolute("a", "ground", "crank", [0.0, 0.0])
-        .revolute("b", "crank", "coupler", B4)
-        .revolute("c", "coupler", "rocker", C4)
-        .revolute("d", "ground", "rocker", [4.0, 0.0]);
-    if let Some(t) = tree {
-        b = b.tree(t);
-    }
-    b.build().expect("valid four-bar")
+    four_bar_with(B4, C4, false, tree)
 }
 
 /// Four-bar with crank angle `theta` (rad), upper branch.
 pub fn four_bar_at(theta: f64) -> Network {
     let (b, c) = four_bar_points(theta);
-    NetworkBuilder::new()
+    four_bar_with(b, c, false, None)
+}
+
+/// Four-bar with pivots B, C; `reverse_b` turns edge b into coupler→crank.
+pub fn four_bar_with(b: [f64; 2], c: [f64; 2], reverse_b: bool, tree: Option<&[&str]>) -> Network {
+    let (tail_b, head_b) = if reverse_b {
+        ("coupler", "crank")
+    } else {
+        ("crank", "coupler")
+    };
+    let mut builder = NetworkBuilder::new()
         .body("ground")
         .body("crank")
         .body("coupler")
         .body("rocker")
         .revolute("a", "ground", "crank", [0.0, 0.0])
-        .revolute("b", "crank", "coupler", b)
+        .revolute("b", tail_b, head_b, b)
         .revolute("c", "coupler", "rocker", c)
-        .revolute("d", "ground", "rocker", [4.0, 0.0])
-        .build()
-        .expect("valid four-bar")
+        .revolute("d", "ground", "rocker", [4.0, 0.0]);
+    if let Some(t) = tree {
+        builder = builder.tree(t);
+    }
+    builder.build().expect("valid four-bar")
 }
 
 /// Pivots B and C of the four-bar (crank 2, coupler 4, rocker 3, ground 4) at crank `theta`.
