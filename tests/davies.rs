@@ -737,3 +737,48 @@ fn move_to_reaches_an_absolute_crank_position() {
     let p = closure.point_position(3, C4);
     assert!(close(p[0], c[0], 1e-10) && close(p[1], c[1], 1e-10));
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// At any crank angle the rocker rate is the closed form and the crank torque balances
+    /// the rocker moment by virtual power.
+    #[test]
+    fn four_bar_matches_closed_form_at_any_crank_angle(deg in 1.0f64..359.0, m in -50.0f64..50.0) {
+        let theta = deg.to_radians();
+        let net = four_bar_at(theta);
+        let (b, c) = four_bar_points(theta);
+        let mut kin = KinematicSolver::new(&net, &[fr(&net, "a")]);
+        let k = kin.solve(&net, &[1.0]);
+        proptest::prop_assert!(k.status.is_ok());
+        let t3 = (c[1] - b[1]).atan2(c[0] - b[0]);
+        let t4 = c[1].atan2(c[0] - 4.0);
+        let ratio = 2.0 * (t3 - theta).sin() / (3.0 * (t3 - t4).sin());
+        proptest::prop_assert!((k.phi[3] - ratio).abs() < 1e-9 * (1.0 + ratio.abs()));
+        let w4 = k.phi[3];
+        let mut st = StaticSolver::new(&net, StaticSpec::actuators(vec![fr(&net, "a")]));
+        let s = st.solve(&net, &[], &[Load::moment(3, m)]);
+        proptest::prop_assert!(s.status.is_ok());
+        proptest::prop_assert!((s.actuators[0] + m * w4).abs() < 1e-9 * (1.0 + m.abs()));
+    }
+}
+
+#[test]
+fn loop_closure_drives_a_slider_crank_to_its_exact_position() {
+    let x = |t: f64| t.cos() + (9.0 - t.sin().powi(2)).sqrt();
+    let mut net = slider_crank(30f64.to_radians(), [1.0, 0.0]);
+    let mut closure = Closure::new(&net, &[fr(&net, "a")]);
+    let r = closure.drive(&mut net, &[100f64.to_radians()], 25, true);
+    assert_eq!(r.status, Status::Ok);
+    assert!(r.error < 1e-9);
+    let slide = closure.positions()[3];
+    let exact = x(130f64.to_radians()) - x(30f64.to_radians());
+    assert!(close(slide, exact, 1e-10), "{slide} vs {exact}");
+    // The slider-rod pin stays on the slide line.
+    match net.freedom(fr(&net, "c")) {
+        pushrod::davies::Freedom::Revolute { at } => {
+            assert!(close(at[1], 0.0, 1e-10) && close(at[0], x(130f64.to_radians()), 1e-10))
+        }
+        _ => unreachable!(),
+    }
+}

@@ -365,7 +365,6 @@ impl Graph {
             } else {
                 below.iter().map(|b| !b).collect()
             };
-            let _ = edges[e];
             head_side.push(side);
         }
         let k = n - 1;

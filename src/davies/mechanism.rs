@@ -305,6 +305,27 @@ impl Mechanism {
                 )),
             }
         }
+        let names = |list: Vec<&str>, what: &str, errors: &mut Vec<InputError>| {
+            for (i, n) in list.iter().enumerate() {
+                if list[..i].contains(n) {
+                    errors.push(InputError::new(
+                        file,
+                        format!("/{what}/{i}/name"),
+                        format!("duplicate name '{n}'"),
+                    ));
+                }
+            }
+        };
+        names(
+            spec.loads.iter().map(|l| l.name.as_str()).collect(),
+            "loads",
+            &mut errors,
+        );
+        names(
+            spec.points.iter().map(|p| p.name.as_str()).collect(),
+            "points",
+            &mut errors,
+        );
         let mut points = Vec::new();
         for (i, p) in spec.points.iter().enumerate() {
             if let Some(b) = body(
