@@ -193,6 +193,14 @@ fn constrained_qp_file_splits_the_push_between_friction_and_actuator() {
 fn missing_inputs_and_unbalanced_loads_are_statuses_not_errors() {
     let v = analyse(&GOOD.replace(r#""inputs": {"a": 1.0}, "actuators": ["a"],"#, ""));
     assert_eq!(v["status"], "underdetermined");
+    let suggested = v["status_detail"]["kinematics"]["suggested_inputs"]
+        .as_array()
+        .unwrap();
+    assert_eq!(
+        suggested.len(),
+        1,
+        "one input drives a four-bar: {suggested:?}"
+    );
     assert_eq!(v["status_detail"]["statics"]["status"], "unbalanced");
     assert!(num(&v["residual"]) > 1.0);
 }

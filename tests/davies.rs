@@ -782,3 +782,23 @@ fn loop_closure_drives_a_slider_crank_to_its_exact_position() {
         _ => unreachable!(),
     }
 }
+
+#[test]
+fn primary_candidates_determine_the_motion() {
+    let net = roll_plane(false);
+    assert_eq!(pushrod::davies::mobility(&net), 3);
+    let primaries = pushrod::davies::primary_candidates(&net);
+    assert_eq!(primaries.len(), 3);
+    let refs: Vec<FreedomRef> = primaries
+        .iter()
+        .map(|&f| {
+            let c = net.coupling_of_freedom(f);
+            FreedomRef {
+                coupling: c,
+                freedom: f - net.freedoms_of(c).start,
+            }
+        })
+        .collect();
+    let mut kin = KinematicSolver::new(&net, &refs);
+    assert_eq!(kin.solve(&net, &[0.1, 0.2, 0.3]).status, Status::Ok);
+}

@@ -25,7 +25,7 @@ use serde_json::{Map, Value, json};
 
 use super::{
     Freedom, FreedomRef, Friction, KinematicSolver, Load, Network, NetworkBuilder, Redundancy,
-    StaticSolver, StaticSpec, Status, rank,
+    StaticSolver, StaticSpec, Status, primary_candidates, rank,
 };
 use crate::error::{Error, InputError, Result};
 use crate::json::{escape_pointer, from_value, read_value};
@@ -416,6 +416,18 @@ impl Mechanism {
         for (a, f) in self.statics.friction.iter().enumerate() {
             friction.insert(key_of(net, f.freedom), json!(s.friction[a]));
         }
+        let mut kinematics_status = status_json(&k.status);
+        if let Value::Object(detail) = &mut kinematics_status {
+            // Which couplings to drive: a primary/secondary partition at this pose.
+            let keys: Vec<String> = primary_candidates(net)
+                .into_iter()
+                .map(|f| {
+                    let c = net.coupling_of_freedom(f);
+                    key_of(net, fr(c, f - net.freedoms_of(c).start))
+                })
+                .collect();
+            detail.insert("suggested_inputs".to_string(), json!(keys));
+        }
         let overall = if !k.status.is_ok() {
             &k.status
         } else {
@@ -435,7 +447,7 @@ impl Mechanism {
             "residual": s.residual,
             "status": overall.name(),
             "status_detail": {
-                "kinematics": status_json(&k.status),
+                "kinematics": kinematics_status,
                 "statics": status_json(&s.status),
             },
         })

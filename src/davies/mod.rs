@@ -17,5 +17,5 @@ pub use graph::{Coupling, Freedom, Graph, NetworkBuilder};
 pub use network::{FreedomRef, Network, freedom_twist};
 pub use solve::{
     Friction, KinematicSolver, Kinematics, Load, Redundancy, Rule, StaticSolver, StaticSpec,
-    Statics, Status, rank,
+    Statics, Status, mobility, primary_candidates, rank,
 };

@@ -281,6 +281,26 @@ pub fn rank(matrix: &DMatrix<f64>) -> usize {
     qr.rank()
 }
 
+/// Net mobility F − rank[M̂N] at the current pose.
+pub fn mobility(net: &Network) -> usize {
+    net.freedom_count() - rank(&net.motion_matrix())
+}
+
+/// A primary/secondary partition at the current pose: the freedoms left out of the pivoted
+/// QR's independent columns of [M̂N] (as many as the mobility), by global freedom index.
+/// Driving these determines every other magnitude.
+pub fn primary_candidates(net: &Network) -> Vec<usize> {
+    let m = net.motion_matrix();
+    let mut qr = Qr::new(m.nrows(), m.ncols());
+    qr.matrix_mut()
+        .view_mut((0, 0), (m.nrows(), m.ncols()))
+        .copy_from(&m);
+    qr.factor(m.nrows(), m.ncols());
+    let mut primaries: Vec<usize> = qr.perm[qr.rank()..m.ncols()].to_vec();
+    primaries.sort_unstable();
+    primaries
+}
+
 /// Visit every entry (row, column, value) of the [M̂N] columns of the freedoms `secondaries`
 /// (λν rows, zeros included).
 fn secondary_entries(net: &Network, secondaries: &[usize], mut put: impl FnMut(usize, usize, f64)) {
