@@ -802,3 +802,28 @@ fn primary_candidates_determine_the_motion() {
     let mut kin = KinematicSolver::new(&net, &refs);
     assert_eq!(kin.solve(&net, &[0.1, 0.2, 0.3]).status, Status::Ok);
 }
+
+#[test]
+fn constrained_qp_checks_limits_of_a_determinate_system() {
+    let net = four_bar(None);
+    let loads = [Load::moment(3, -10.0)];
+    for (bound, feasible) in [(10.0, true), (5.0, false)] {
+        let mut spec = StaticSpec::actuators(vec![fr(&net, "a")]);
+        spec.redundancy = Redundancy::ConstrainedQp;
+        spec.bounds = vec![(-bound, bound)];
+        let mut st = StaticSolver::new(&net, spec);
+        let s = st.solve(&net, &[], &loads);
+        assert_eq!(s.rule, Rule::ConstrainedQp);
+        if feasible {
+            assert!(s.status.is_ok(), "{:?}", s.status);
+            assert!(close(s.actuators[0], 5.437456, 1e-6), "{}", s.actuators[0]);
+        } else {
+            // T_a = 5.437 N·m is needed, only 5 N·m available.
+            assert!(
+                matches!(s.status, Status::Infeasible { .. }),
+                "{:?}",
+                s.status
+            );
+        }
+    }
+}

@@ -570,7 +570,9 @@ pub enum Redundancy {
     /// Minimum norm of every unknown (all reactions and efforts): a reference, not physics.
     MinAllActions,
     /// Minimum norm of the actuator efforts subject to bounds, unilateral contacts and
-    /// friction cones, solved with clarabel.
+    /// friction cones, solved with clarabel (also when equilibrium alone fixes the answer,
+    /// so that the limits are checked). When infeasible, the values reported are the
+    /// rank-revealing least-squares solution without limits.
     ConstrainedQp,
 }
 
@@ -737,7 +739,9 @@ impl StaticSolver {
     /// Solve the cut-set law with `known` active efforts (order of `StaticSpec::known`) and
     /// external `loads`.
     pub fn solve(&mut self, net: &Network, known: &[f64], loads: &[Load]) -> &Statics {
-        if self.solve_fast(net, known, loads) {
+        // Limits and contacts must be checked even when equilibrium alone fixes the answer.
+        let constrained = self.spec.redundancy == Redundancy::ConstrainedQp;
+        if !constrained && self.solve_fast(net, known, loads) {
             return &self.out;
         }
         self.solve_ranked(net, known, loads)
@@ -854,7 +858,7 @@ impl StaticSolver {
                 reason: "the given loads are not in equilibrium: a free mobility carries load"
                     .to_string(),
             };
-        } else if rank < n {
+        } else if rank < n || self.spec.redundancy == Redundancy::ConstrainedQp {
             match self.spec.redundancy {
                 Redundancy::ConstrainedQp => self.solve_qp(n, rank),
                 Redundancy::MinActuatorEffort => self.min_norm(np, n - rank, true),
