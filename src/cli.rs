@@ -48,6 +48,11 @@ enum Command {
     Merge(crate::study::cli::MergeArgs),
     /// Evaluate design points from a CSV file; prints a metrics CSV.
     Eval(crate::study::cli::EvalArgs),
+    /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
+    Mechanism {
+        /// The mechanism file (JSON).
+        file: std::path::PathBuf,
+    },
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -75,5 +80,6 @@ pub fn run() -> Result<ExitCode> {
         Command::Run(args) => crate::study::cli::run(args),
         Command::Merge(args) => crate::study::cli::merge(args),
         Command::Eval(args) => crate::study::cli::eval(args),
+        Command::Mechanism { file } => crate::davies::mechanism::run(&file),
     }
 }

@@ -17,13 +17,16 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod davies;
 pub mod error;
 pub mod json;
 pub mod nsga2;
 pub mod numerics;
 pub mod pareto;
+pub mod qp;
 pub mod report;
 pub mod rng;
+pub mod screw;
 pub mod study;
 pub mod tire;
 pub mod vehicle;
