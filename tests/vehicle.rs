@@ -327,3 +327,62 @@ fn stiff_designs_are_stable_with_the_default_integrator() {
     assert!((coarse.metrics.wheel_lift_margin - fine.metrics.wheel_lift_margin).abs() < 1e-3);
     assert_ne!(margin(1e-3, "rk4").status, RunStatus::Ok);
 }
+
+/// The closed-form step (normal forces from the whole-vehicle balance, strut forces by
+/// virtual power on each corner) equals the generic Davies network statics of the full
+/// roll-plane linkage at the same pose, all along runs with and without VSA, a lateral CG and
+/// bump stops; and the roll rate equals the network's circuit-law solution.
+#[test]
+fn closed_form_step_equals_the_davies_network() {
+    use pushrod::vehicle::network::RollPlaneNetwork;
+    use pushrod::vehicle::step::State;
+    for patches in [
+        vec![],
+        vec![
+            ("/vsa/springs", json!(0)),
+            ("/bump_stops/enabled", json!(true)),
+        ],
+        vec![
+            ("/cg/lateral_m", json!(0.04)),
+            ("/hardpoints/vsa_chassis", json!([0.05, 0.70])),
+        ],
+    ] {
+        let model = vehicle_with(&patches);
+        let (_, rows) = run(&model);
+        let mut checked = 0;
+        for row in rows.iter().step_by(37) {
+            let o = &row.outputs;
+            let state = State {
+                strut_m: o.strut_length_m,
+                drift_m: 0.0,
+            };
+            let net = RollPlaneNetwork::at(&model, &state, o).expect("network at the pose");
+            let statics = net.statics(&model, o);
+            assert!(statics.ok, "t = {}", o.t_s);
+            for side in 0..2 {
+                assert_relative_eq!(
+                    statics.normal_force_n[side],
+                    o.normal_force_n[side],
+                    epsilon = 1e-6,
+                    max_relative = 1e-7
+                );
+                assert_relative_eq!(
+                    statics.strut_force_n[side],
+                    o.strut_force_n[side],
+                    epsilon = 1e-6,
+                    max_relative = 1e-7
+                );
+            }
+            let slide = -model.speed_m_per_s * o.alpha_rad[0].tan();
+            let roll_rate = net.roll_rate(o.strut_rate_mps, slide);
+            assert_relative_eq!(
+                roll_rate,
+                o.roll_rate_rad_s,
+                epsilon = 1e-9,
+                max_relative = 1e-7
+            );
+            checked += 1;
+        }
+        assert!(checked > 30);
+    }
+}

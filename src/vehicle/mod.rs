@@ -3,6 +3,7 @@
 
 pub mod corner;
 pub mod model;
+pub mod network;
 pub mod sim;
 pub mod spec;
 pub mod steering;
