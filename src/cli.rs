@@ -21,6 +21,8 @@ pub struct Cli {
 enum Command {
     /// Print the version and the conventions in use.
     Info,
+    /// Magic Formula tire: force curves and slip-angle inversion from a .tir file.
+    Tire(crate::tire::cli::TireArgs),
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -34,5 +36,6 @@ pub fn run() -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Tire(args) => crate::tire::cli::run(args),
     }
 }

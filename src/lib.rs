@@ -19,6 +19,8 @@
 pub mod cli;
 pub mod error;
 pub mod json;
+pub mod numerics;
 pub mod rng;
+pub mod tire;
 
 pub use error::{Error, InputError, Result};

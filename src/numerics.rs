@@ -1,0 +1,332 @@
+//! Thin adapters to argmin's one-dimensional solvers.
+//!
+//! This is the only module that imports argmin: its types, its `anyhow`-style errors and its
+//! settings never leave this file. Both wrappers always set `max_iters` (argmin's default is
+//! `u64::MAX`), leave the timer and observers off, and report failure as a [`NumericsFailure`]
+//! value rather than a panic.
+//!
+//! They sit on the hot path of the vehicle simulation (thousands of calls per manoeuvre), so
+//! they allocate only what argmin's executor itself allocates (its evaluation-count map and an
+//! interrupt flag); the measured overhead is in the README's tire section.
+//!
+//! # References
+//! - R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,
+//!   ch. 4 (root finding) and ch. 5 (minimisation).
+
+use std::fmt;
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
+use argmin::solver::brent::{BrentOpt, BrentRoot};
+
+/// Settings of [`find_root`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootSettings {
+    /// Absolute tolerance on the root, in the unit of `x` (default 1e-10: the slip-angle
+    /// accuracy the tire inversion promises). The solver stops when the bracket around the
+    /// root is narrower than about `tol + 4·ε·|x|`.
+    pub tol: f64,
+    /// Maximum number of iterations (default 100: Brent's method needs at most about
+    /// `log2(width/tol)²` steps and typically under 15 for smooth functions).
+    pub max_iters: u64,
+}
+
+impl Default for RootSettings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-10,
+            max_iters: 100,
+        }
+    }
+}
+
+/// Settings of [`minimize_bounded`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimizeSettings {
+    /// Relative tolerance on the minimiser (default √ε ≈ 1.5e-8: below this, function values
+    /// near a smooth minimum no longer differ in floating point).
+    pub rel_tol: f64,
+    /// Absolute tolerance on the minimiser, in the unit of `x` (default 1e-12).
+    pub abs_tol: f64,
+    /// Maximum number of iterations (default 200: golden-section steps alone shrink the
+    /// interval by 0.618 per step, so 200 steps cover any bracket down to `abs_tol`).
+    pub max_iters: u64,
+}
+
+impl Default for MinimizeSettings {
+    fn default() -> Self {
+        Self {
+            rel_tol: f64::EPSILON.sqrt(),
+            abs_tol: 1e-12,
+            max_iters: 200,
+        }
+    }
+}
+
+/// A root found by [`find_root`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// The root.
+    pub x: f64,
+    /// The function value there.
+    pub fx: f64,
+    /// Solver iterations used (function evaluations are two more).
+    pub iterations: u64,
+}
+
+/// A minimum found by [`minimize_bounded`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Minimum {
+    /// The minimiser.
+    pub x: f64,
+    /// The function value there.
+    pub fx: f64,
+    /// Solver iterations used.
+    pub iterations: u64,
+}
+
+/// Why a one-dimensional solve gave no answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NumericsFailure {
+    /// The function has the same sign at both ends of the bracket.
+    NoSignChange {
+        /// Left end of the bracket.
+        lo: f64,
+        /// Right end of the bracket.
+        hi: f64,
+        /// Function value at `lo`.
+        f_lo: f64,
+        /// Function value at `hi`.
+        f_hi: f64,
+    },
+    /// The iteration limit was reached; the last iterate is given.
+    NotConverged {
+        /// Last iterate.
+        x: f64,
+        /// Function value at the last iterate.
+        fx: f64,
+        /// Iterations used.
+        iterations: u64,
+    },
+    /// The function returned NaN or an infinity, or the bracket or settings were not finite.
+    NonFinite {
+        /// Where it happened.
+        x: f64,
+    },
+    /// The solver stopped for another reason (argmin's own message).
+    Solver(String),
+}
+
+impl fmt::Display for NumericsFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NoSignChange { lo, hi, f_lo, f_hi } => write!(
+                f,
+                "no sign change on [{lo}, {hi}]: f(lo) = {f_lo}, f(hi) = {f_hi}"
+            ),
+            Self::NotConverged { x, fx, iterations } => write!(
+                f,
+                "not converged after {iterations} iterations (x = {x}, f = {fx})"
+            ),
+            Self::NonFinite { x } => write!(f, "non-finite value at x = {x}"),
+            Self::Solver(message) => write!(f, "solver stopped: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for NumericsFailure {}
+
+/// A closure seen as an argmin cost function.
+struct Scalar<F>(F);
+
+impl<F: Fn(f64) -> f64> CostFunction for Scalar<F> {
+    type Param = f64;
+    type Output = f64;
+
+    #[inline]
+    fn cost(&self, x: &f64) -> Result<f64, ArgminError> {
+        Ok((self.0)(*x))
+    }
+}
+
+/// A root of `f` in the bracket `[lo, hi]` by Brent's method (argmin `BrentRoot`).
+///
+/// `f(lo)` and `f(hi)` must have opposite signs (or one of them be exactly zero, which is then
+/// returned at once). The answer lies within `settings.tol` of a sign change of `f`.
+///
+/// ```
+/// use pushrod::numerics::{find_root, RootSettings};
+/// let root = find_root(|x| x * x - 2.0, 0.0, 2.0, &RootSettings::default()).unwrap();
+/// assert!((root.x - 2f64.sqrt()).abs() < 1e-10);
+/// ```
+pub fn find_root(
+    f: impl Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    settings: &RootSettings,
+) -> Result<Root, NumericsFailure> {
+    if !lo.is_finite() || !hi.is_finite() || !(settings.tol >= 0.0) {
+        return Err(NumericsFailure::NonFinite {
+            x: if lo.is_finite() { hi } else { lo },
+        });
+    }
+    let f_lo = f(lo);
+    let f_hi = f(hi);
+    if !f_lo.is_finite() {
+        return Err(NumericsFailure::NonFinite { x: lo });
+    }
+    if !f_hi.is_finite() {
+        return Err(NumericsFailure::NonFinite { x: hi });
+    }
+    if f_lo == 0.0 || f_hi == 0.0 {
+        let (x, fx) = if f_lo == 0.0 { (lo, f_lo) } else { (hi, f_hi) };
+        return Ok(Root {
+            x,
+            fx,
+            iterations: 0,
+        });
+    }
+    if f_lo.signum() == f_hi.signum() {
+        return Err(NumericsFailure::NoSignChange { lo, hi, f_lo, f_hi });
+    }
+    let solver = BrentRoot::new(lo, hi, settings.tol);
+    let outcome = Executor::new(Scalar(&f), solver)
+        .configure(|state| state.max_iters(settings.max_iters))
+        .run()
+        .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
+    let state = outcome.state();
+    let x = state.get_param().copied().unwrap_or(f64::NAN);
+    let iterations = state.get_iter();
+    if !x.is_finite() {
+        return Err(NumericsFailure::NonFinite { x });
+    }
+    let fx = f(x);
+    if !fx.is_finite() {
+        return Err(NumericsFailure::NonFinite { x });
+    }
+    match state.get_termination_reason() {
+        Some(TerminationReason::SolverConverged) => Ok(Root { x, fx, iterations }),
+        Some(TerminationReason::MaxItersReached) => {
+            Err(NumericsFailure::NotConverged { x, fx, iterations })
+        }
+        other => Err(NumericsFailure::Solver(format!("{other:?}"))),
+    }
+}
+
+/// A local minimum of `f` on `[lo, hi]` by Brent's method (argmin `BrentOpt`).
+///
+/// For a unimodal `f` this is the minimum on the interval (possibly at an end). The answer is
+/// within about `3·(rel_tol·|x| + abs_tol)` of the minimiser.
+///
+/// ```
+/// use pushrod::numerics::{minimize_bounded, MinimizeSettings};
+/// let min = minimize_bounded(|x| (x - 0.3).powi(2), 0.0, 1.0, &MinimizeSettings::default())
+///     .unwrap();
+/// assert!((min.x - 0.3).abs() < 1e-7);
+/// ```
+pub fn minimize_bounded(
+    f: impl Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    settings: &MinimizeSettings,
+) -> Result<Minimum, NumericsFailure> {
+    if !lo.is_finite() || !hi.is_finite() || !(lo < hi) {
+        return Err(NumericsFailure::NonFinite {
+            x: if lo.is_finite() { hi } else { lo },
+        });
+    }
+    let solver = BrentOpt::new(lo, hi).set_tolerance(settings.rel_tol, settings.abs_tol);
+    let outcome = Executor::new(Scalar(&f), solver)
+        .configure(|state| state.max_iters(settings.max_iters))
+        .run()
+        .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
+    let state = outcome.state();
+    let x = state.get_param().copied().unwrap_or(f64::NAN);
+    let fx = state.get_cost();
+    let iterations = state.get_iter();
+    if !x.is_finite() || !fx.is_finite() {
+        return Err(NumericsFailure::NonFinite { x });
+    }
+    match state.get_termination_reason() {
+        Some(TerminationReason::SolverConverged) => Ok(Minimum { x, fx, iterations }),
+        Some(TerminationReason::MaxItersReached) => {
+            Err(NumericsFailure::NotConverged { x, fx, iterations })
+        }
+        other => Err(NumericsFailure::Solver(format!("{other:?}"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn root_of_cubic_matches_closed_form() {
+        // x³ − x − 1 has the plastic number as its only real root.
+        let plastic = ((9.0 + 69f64.sqrt()) / 18.0).cbrt() + ((9.0 - 69f64.sqrt()) / 18.0).cbrt();
+        let root = find_root(|x| x * x * x - x - 1.0, 1.0, 2.0, &RootSettings::default()).unwrap();
+        assert!((root.x - plastic).abs() < 1e-10, "{root:?} vs {plastic}");
+        assert!(root.iterations > 0);
+    }
+
+    #[test]
+    fn root_at_bracket_end_is_returned_without_iterating() {
+        let root = find_root(|x| x - 1.0, 1.0, 3.0, &RootSettings::default()).unwrap();
+        assert_eq!(root.x, 1.0);
+        assert_eq!(root.iterations, 0);
+    }
+
+    #[test]
+    fn same_sign_is_reported() {
+        let failure = find_root(|x| x * x + 1.0, -1.0, 1.0, &RootSettings::default());
+        assert!(matches!(failure, Err(NumericsFailure::NoSignChange { .. })));
+    }
+
+    #[test]
+    fn nan_is_reported() {
+        let failure = find_root(|_| f64::NAN, -1.0, 1.0, &RootSettings::default());
+        assert!(matches!(failure, Err(NumericsFailure::NonFinite { .. })));
+        let failure = find_root(|x| x, f64::NAN, 1.0, &RootSettings::default());
+        assert!(matches!(failure, Err(NumericsFailure::NonFinite { .. })));
+    }
+
+    #[test]
+    fn iteration_limit_is_reported() {
+        let settings = RootSettings {
+            tol: 0.0,
+            max_iters: 2,
+        };
+        let failure = find_root(|x| x.exp() - 2.0, 0.0, 5.0, &settings);
+        assert!(
+            matches!(
+                failure,
+                Err(NumericsFailure::NotConverged { iterations: 2, .. })
+            ),
+            "{failure:?}"
+        );
+    }
+
+    #[test]
+    fn minimum_of_cosine_is_pi() {
+        let min = minimize_bounded(f64::cos, 2.0, 4.0, &MinimizeSettings::default()).unwrap();
+        // Near a smooth minimum f is flat to second order, so the minimiser is known only to
+        // about sqrt(2·ε·|f| / f'') ≈ 2e-8.
+        assert!((min.x - std::f64::consts::PI).abs() < 1e-7, "{min:?}");
+        assert!((min.fx + 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn minimum_at_interval_end() {
+        let min = minimize_bounded(|x| x, 1.0, 2.0, &MinimizeSettings::default()).unwrap();
+        assert!((min.x - 1.0).abs() < 1e-7, "{min:?}");
+    }
+
+    #[test]
+    fn minimiser_iteration_limit_is_reported() {
+        let settings = MinimizeSettings {
+            max_iters: 1,
+            ..MinimizeSettings::default()
+        };
+        let failure = minimize_bounded(f64::cos, 2.0, 4.0, &settings);
+        assert!(matches!(failure, Err(NumericsFailure::NotConverged { .. })));
+    }
+}

@@ -1,0 +1,534 @@
+//! Lateral pure-slip Magic Formula: MF 5.2 / PAC2002 with camber and scaling factors, and the
+//! simple B, C, D, E form.
+//!
+//! Everything here uses the **ISO sign** of the property file: the slip angle is
+//! α = atan(v_y / v_x), the direction of the contact point's velocity in the wheel frame
+//! (ISO 8855 / ISO-W: x forward, y left, z up), positive counter-clockwise seen from above;
+//! a tyre of the usual kind gives a *negative* Fy for a positive α. The conversion to the
+//! vehicle's sign lives in [`crate::tire::slip`] and nowhere else.
+//!
+//! Scope: steady-state lateral force under pure side slip (no longitudinal slip, no
+//! relaxation length, no turn slip), nominal inflation pressure. Inputs in SI: Fz in N, α and
+//! γ in rad; output in N.
+//!
+//! # References
+//! - H. B. Pacejka, *Tire and Vehicle Dynamics*, 2nd ed., Butterworth-Heinemann 2006, §4.3.2,
+//!   eqs. (4.E19)–(4.E30) (MF 5.2 lateral pure slip), Appendix 3 (the 205/60R15 set).
+//! - MSC Software, *Adams/Tire PAC2002 help*: the `.tir` key names used for the fields.
+
+use std::f64::consts::FRAC_PI_2;
+
+/// A tyre law for the lateral force, in the ISO sign of the tyre's property file.
+///
+/// Implemented by [`MagicFormula`] and [`SimpleMagicFormula`]; the vehicle model holds any of
+/// them, shared read-only across threads.
+pub trait LateralTire: Send + Sync {
+    /// Lateral force Fy [N] (ISO sign) at normal load `fz_n` [N], ISO slip angle
+    /// `alpha_iso_rad` [rad] and inclination (camber) angle `gamma_rad` [rad]. Exactly 0.0 for
+    /// `fz_n <= 0` (the wheel is off the ground).
+    fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64;
+}
+
+/// Scaling factors of the lateral pure-slip force (`[SCALING_COEFFICIENTS]`), all
+/// dimensionless, 1 for the unscaled tyre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalingCoefficients {
+    /// LFZO: scale of the nominal load FNOMIN.
+    pub lfzo: f64,
+    /// LCY: scale of the shape factor Cy.
+    pub lcy: f64,
+    /// LMUY: scale of the peak friction coefficient μy (also scales SVy).
+    pub lmuy: f64,
+    /// LEY: scale of the curvature factor Ey.
+    pub ley: f64,
+    /// LKY: scale of the cornering stiffness Kya.
+    pub lky: f64,
+    /// LHY: scale of the horizontal shift SHy.
+    pub lhy: f64,
+    /// LVY: scale of the vertical shift SVy.
+    pub lvy: f64,
+    /// LGAY: scale of the inclination angle γ (PAC2002; absent, i.e. 1, in MF 6.x files).
+    pub lgay: f64,
+}
+
+impl Default for ScalingCoefficients {
+    /// All factors 1: the tyre as measured.
+    fn default() -> Self {
+        Self {
+            lfzo: 1.0,
+            lcy: 1.0,
+            lmuy: 1.0,
+            ley: 1.0,
+            lky: 1.0,
+            lhy: 1.0,
+            lvy: 1.0,
+            lgay: 1.0,
+        }
+    }
+}
+
+/// Lateral pure-slip coefficients (`[LATERAL_COEFFICIENTS]`), dimensionless; those
+/// multiplying γ are per radian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralCoefficients {
+    /// PCY1: shape factor Cy.
+    pub pcy1: f64,
+    /// PDY1: lateral friction μy at nominal load (negative in ISO sign for the usual tyre).
+    pub pdy1: f64,
+    /// PDY2: variation of μy with load.
+    pub pdy2: f64,
+    /// PDY3: variation of μy with γ² [1/rad²].
+    pub pdy3: f64,
+    /// PEY1: curvature Ey at nominal load.
+    pub pey1: f64,
+    /// PEY2: variation of Ey with load.
+    pub pey2: f64,
+    /// PEY3: asymmetry of Ey (multiplies sgn αy).
+    pub pey3: f64,
+    /// PEY4: asymmetry of Ey with camber [1/rad].
+    pub pey4: f64,
+    /// PKY1: maximum of Kya / FNOMIN [1/rad] (negative in ISO sign).
+    pub pky1: f64,
+    /// PKY2: load at which Kya peaks, in units of FNOMIN.
+    pub pky2: f64,
+    /// PKY3: variation of Kya with |γ| [1/rad].
+    pub pky3: f64,
+    /// PKY4: curvature of Kya over load (MF 6.x key; MF 5.2 / PAC2002 is the case PKY4 = 2).
+    pub pky4: f64,
+    /// PHY1: horizontal shift SHy at nominal load [rad].
+    pub phy1: f64,
+    /// PHY2: variation of SHy with load [rad].
+    pub phy2: f64,
+    /// PHY3: variation of SHy with γ (PAC2002; absent, i.e. 0, in MF 6.x files).
+    pub phy3: f64,
+    /// PVY1: vertical shift SVy / Fz at nominal load.
+    pub pvy1: f64,
+    /// PVY2: variation of SVy / Fz with load.
+    pub pvy2: f64,
+    /// PVY3: variation of SVy / Fz with γ [1/rad].
+    pub pvy3: f64,
+    /// PVY4: variation of SVy / Fz with γ and load [1/rad].
+    pub pvy4: f64,
+}
+
+/// MF 5.2 / PAC2002 lateral pure-slip Magic Formula of one tyre (immutable model).
+///
+/// Fy0 = Dy·sin(Cy·atan(By·αy − Ey·(By·αy − atan(By·αy)))) + SVy with αy = α + SHy, the
+/// factors as in [`MagicFormula::factors`]. Ey is clamped to ≤ 1, as the model requires.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MagicFormula {
+    /// FNOMIN: nominal wheel load [N], > 0.
+    pub fnomin: f64,
+    /// Scaling factors.
+    pub scaling: ScalingCoefficients,
+    /// Lateral pure-slip coefficients.
+    pub lateral: LateralCoefficients,
+}
+
+/// The Magic Formula factors at one load and camber: what the force curve Fy(α) is made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralFactors {
+    /// Stiffness factor By [1/rad].
+    pub by: f64,
+    /// Shape factor Cy.
+    pub cy: f64,
+    /// Peak factor Dy = μy·Fz [N].
+    pub dy: f64,
+    /// Curvature factor Ey for αy > 0 (clamped to ≤ 1).
+    pub ey_positive: f64,
+    /// Curvature factor Ey for αy < 0 (clamped to ≤ 1).
+    pub ey_negative: f64,
+    /// Horizontal shift SHy [rad]: αy = α + SHy.
+    pub shy: f64,
+    /// Vertical shift SVy [N].
+    pub svy: f64,
+}
+
+impl LateralFactors {
+    /// Factors that make the force identically zero (a wheel off the ground).
+    const OFF_GROUND: Self = Self {
+        by: 0.0,
+        cy: 0.0,
+        dy: 0.0,
+        ey_positive: 0.0,
+        ey_negative: 0.0,
+        shy: 0.0,
+        svy: 0.0,
+    };
+
+    /// Fy [N] at ISO slip angle `alpha_rad`, from these factors.
+    #[inline]
+    pub fn force(&self, alpha_rad: f64) -> f64 {
+        let alpha_y = alpha_rad + self.shy;
+        let ey = if alpha_y >= 0.0 {
+            self.ey_positive
+        } else {
+            self.ey_negative
+        };
+        let bx = self.by * alpha_y;
+        self.dy * (self.cy * (bx - ey * (bx - bx.atan())).atan()).sin() + self.svy
+    }
+
+    /// Cornering stiffness dFy/dα at αy = 0: By·Cy·Dy [N/rad] (negative in ISO sign).
+    #[inline]
+    pub fn cornering_stiffness(&self) -> f64 {
+        self.by * self.cy * self.dy
+    }
+}
+
+impl MagicFormula {
+    /// The 205/60R15 91V tyre at 2.2 bar of Pacejka (2006), Appendix 3, Table A3.1, in ISO
+    /// sign, all scaling factors 1 (the project's reference tyre; the same numbers as
+    /// `studies/base/tire_205_60R15.tir`).
+    pub fn pacejka_205_60r15() -> Self {
+        Self {
+            fnomin: 4000.0,
+            scaling: ScalingCoefficients::default(),
+            lateral: LateralCoefficients {
+                pcy1: 1.193,
+                pdy1: -0.990,
+                pdy2: 0.145,
+                pdy3: -11.23,
+                pey1: -1.003,
+                pey2: -0.537,
+                pey3: -0.083,
+                pey4: -4.787,
+                pky1: -14.95,
+                pky2: 2.130,
+                pky3: -0.028,
+                pky4: 2.0,
+                phy1: 0.003,
+                phy2: -0.001,
+                phy3: 0.0,
+                pvy1: 0.045,
+                pvy2: -0.024,
+                pvy3: -0.532,
+                pvy4: 0.039,
+            },
+        }
+    }
+
+    /// The factors By, Cy, Dy, Ey, SHy, SVy at normal load `fz_n` [N] and inclination
+    /// `gamma_rad` [rad] (Pacejka 2006, eqs. 4.E19–4.E30):
+    ///
+    /// ```text
+    /// Fz0' = FNOMIN·LFZO            dfz = (Fz − Fz0')/Fz0'        γy = γ·LGAY
+    /// SHy  = (PHY1 + PHY2·dfz)·LHY + PHY3·γy
+    /// Cy   = PCY1·LCY
+    /// μy   = (PDY1 + PDY2·dfz)·(1 − PDY3·γy²)·LMUY                Dy = μy·Fz
+    /// Ey   = (PEY1 + PEY2·dfz)·(1 − (PEY3 + PEY4·γy)·sgn αy)·LEY  (≤ 1)
+    /// Kya  = PKY1·Fz0'·sin(PKY4·atan(Fz/(PKY2·Fz0')))·(1 − PKY3·|γy|)·LKY
+    /// By   = Kya/(Cy·Dy)
+    /// SVy  = Fz·((PVY1 + PVY2·dfz)·LVY + (PVY3 + PVY4·dfz)·γy)·LMUY
+    /// ```
+    ///
+    /// For `fz_n <= 0` all factors are zero (the force is zero).
+    #[inline]
+    pub fn factors(&self, fz_n: f64, gamma_rad: f64) -> LateralFactors {
+        // `!(fz > 0)` also catches NaN; a NaN load then gives a zero force, never a panic.
+        if !(fz_n > 0.0) {
+            return LateralFactors::OFF_GROUND;
+        }
+        let s = &self.scaling;
+        let p = &self.lateral;
+        let fz0 = self.fnomin * s.lfzo;
+        let dfz = (fz_n - fz0) / fz0;
+        let gamma_y = gamma_rad * s.lgay;
+        let shy = (p.phy1 + p.phy2 * dfz) * s.lhy + p.phy3 * gamma_y;
+        let cy = p.pcy1 * s.lcy;
+        let mu_y = (p.pdy1 + p.pdy2 * dfz) * (1.0 - p.pdy3 * gamma_y * gamma_y) * s.lmuy;
+        let dy = mu_y * fz_n;
+        let e0 = (p.pey1 + p.pey2 * dfz) * s.ley;
+        let asym = p.pey3 + p.pey4 * gamma_y;
+        let ey_positive = (e0 * (1.0 - asym)).min(1.0);
+        let ey_negative = (e0 * (1.0 + asym)).min(1.0);
+        let u = fz_n / (p.pky2 * fz0);
+        // sin(2·atan u) = 2u/(1 + u²): the MF 5.2 case without two transcendental calls.
+        let load_shape = if p.pky4 == 2.0 {
+            2.0 * u / (1.0 + u * u)
+        } else {
+            (p.pky4 * u.atan()).sin()
+        };
+        let kya = p.pky1 * fz0 * load_shape * (1.0 - p.pky3 * gamma_y.abs()) * s.lky;
+        let svy =
+            fz_n * ((p.pvy1 + p.pvy2 * dfz) * s.lvy + (p.pvy3 + p.pvy4 * dfz) * gamma_y) * s.lmuy;
+        if dy == 0.0 {
+            // μy vanishes at this load: no grip, only the vertical shift (also 0 by μy).
+            return LateralFactors {
+                svy,
+                shy,
+                ..LateralFactors::OFF_GROUND
+            };
+        }
+        LateralFactors {
+            by: kya / (cy * dy),
+            cy,
+            dy,
+            ey_positive,
+            ey_negative,
+            shy,
+            svy,
+        }
+    }
+
+    /// Lateral force Fy [N], ISO sign, at normal load `fz_n` [N], ISO slip angle
+    /// `alpha_iso_rad` [rad] and inclination `gamma_rad` [rad]. Exactly 0.0 for `fz_n <= 0`
+    /// (off the ground); continuous as `fz_n → 0+`, since Dy, SVy → 0 with Fz while By stays
+    /// finite.
+    ///
+    /// ```
+    /// use pushrod::tire::MagicFormula;
+    /// let tire = MagicFormula::pacejka_205_60r15();
+    /// let fy = tire.lateral_force(4000.0, 0.021, 0.0);
+    /// assert!((fy - -910.5073904).abs() < 1e-3); // Oracle table, Fz = 4000 N
+    /// assert_eq!(tire.lateral_force(0.0, 0.1, 0.0), 0.0);
+    /// ```
+    #[inline]
+    pub fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64 {
+        if !(fz_n > 0.0) {
+            return 0.0;
+        }
+        self.factors(fz_n, gamma_rad).force(alpha_iso_rad)
+    }
+
+    /// Cornering stiffness By·Cy·Dy = Kya [N/rad], the slope dFy/dα at αy = 0 (ISO sign, so
+    /// negative for the usual tyre). Zero for `fz_n <= 0`.
+    #[inline]
+    pub fn cornering_stiffness(&self, fz_n: f64, gamma_rad: f64) -> f64 {
+        self.factors(fz_n, gamma_rad).cornering_stiffness()
+    }
+
+    /// The extremum of the curve Fy(α) on one side: `(alpha_iso_rad, fy_n)`.
+    ///
+    /// `positive_side` selects αy = α + SHy > 0 (the negative-force side of a usual ISO tyre)
+    /// or αy < 0. Where Cy > 1 the extremum is the point where the sine's argument reaches
+    /// π/2, so the force there is exactly SVy ± Dy; it is found by solving that condition
+    /// with [`crate::numerics::find_root`] to 1e-12 rad. Where the curve has no interior
+    /// extremum within |αy| ≤ [`SLIP_LIMIT_RAD`] (Cy ≤ 1, or Ey close to 1) the extremum is
+    /// the end of that range. For `fz_n <= 0` it is `(0.0, 0.0)`.
+    ///
+    /// ```
+    /// use pushrod::tire::MagicFormula;
+    /// let tire = MagicFormula::pacejka_205_60r15();
+    /// let (alpha, fy) = tire.peak(4000.0, 0.0, true);
+    /// let f = tire.factors(4000.0, 0.0);
+    /// assert!(alpha > 0.0 && (fy - (f.svy + f.dy)).abs() < 1e-9);
+    /// ```
+    pub fn peak(&self, fz_n: f64, gamma_rad: f64, positive_side: bool) -> (f64, f64) {
+        if !(fz_n > 0.0) {
+            return (0.0, 0.0);
+        }
+        let factors = self.factors(fz_n, gamma_rad);
+        let side = Side::of(&factors, positive_side);
+        let alpha = side.alpha(side.peak_slip());
+        (alpha, factors.force(alpha))
+    }
+}
+
+impl LateralTire for MagicFormula {
+    #[inline]
+    fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64 {
+        MagicFormula::lateral_force(self, fz_n, alpha_iso_rad, gamma_rad)
+    }
+}
+
+/// Largest |αy| [rad] the solvers consider: 90°, beyond which a slip angle means nothing.
+pub const SLIP_LIMIT_RAD: f64 = FRAC_PI_2;
+
+/// One side (αy > 0 or αy < 0) of a force curve, written as a magnitude curve
+/// Fy = SVy + `sign`·m(t), with t = |αy| ≥ 0 and m(t) = |Dy|·sin(Cy·atan(g(|By|·t))),
+/// g(x) = x − Ey·(x − atan x). For Ey ≤ 1, g is increasing, so m rises until
+/// Cy·atan(g) = π/2 (the peak).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Side {
+    /// +1 for αy > 0, −1 for αy < 0.
+    pub sigma: f64,
+    /// Sign of the force change on this side: sgn(Dy·By)·σ.
+    pub sign: f64,
+    /// |By| [1/rad].
+    pub b: f64,
+    /// Cy.
+    pub c: f64,
+    /// |Dy| [N].
+    pub d: f64,
+    /// Ey on this side.
+    pub e: f64,
+    /// SHy [rad].
+    pub shy: f64,
+    /// SVy [N].
+    pub svy: f64,
+}
+
+impl Side {
+    pub fn of(f: &LateralFactors, positive_side: bool) -> Self {
+        let sigma = if positive_side { 1.0 } else { -1.0 };
+        Self {
+            sigma,
+            sign: (f.dy * f.by).signum() * sigma,
+            b: f.by.abs(),
+            c: f.cy,
+            d: f.dy.abs(),
+            e: if positive_side {
+                f.ey_positive
+            } else {
+                f.ey_negative
+            },
+            shy: f.shy,
+            svy: f.svy,
+        }
+    }
+
+    /// The side whose forces lie beyond SVy in the direction of `target_fy_n`.
+    pub fn toward(f: &LateralFactors, target_fy_n: f64) -> Self {
+        let positive = Self::of(f, true);
+        if (target_fy_n - f.svy) * positive.sign >= 0.0 {
+            positive
+        } else {
+            Self::of(f, false)
+        }
+    }
+
+    /// ISO slip angle [rad] at slip magnitude `t` on this side.
+    #[inline]
+    pub fn alpha(&self, t: f64) -> f64 {
+        self.sigma * t - self.shy
+    }
+
+    /// g(x) = x − E·(x − atan x).
+    #[inline]
+    pub fn g(&self, x: f64) -> f64 {
+        x - self.e * (x - x.atan())
+    }
+
+    /// Largest value of the sine's argument Cy·atan(g) on the rising branch within the slip
+    /// limit, ≤ π/2.
+    fn theta_max(&self) -> f64 {
+        (self.c * self.g(self.b * SLIP_LIMIT_RAD).atan()).min(FRAC_PI_2)
+    }
+
+    /// Largest force magnitude |Fy − SVy| reachable on this side [N].
+    pub fn reach_n(&self) -> f64 {
+        self.d * self.theta_max().sin()
+    }
+
+    /// Slip magnitude t [rad] of the extremum on this side.
+    pub fn peak_slip(&self) -> f64 {
+        if self.theta_max() < FRAC_PI_2 || self.c <= 1.0 {
+            SLIP_LIMIT_RAD
+        } else {
+            self.solve_g(FRAC_PI_2 / self.c)
+        }
+    }
+
+    /// A bracket [lo, hi] of t where atan(g(|By|·t)) = ψ (0 ≤ ψ < π/2), from
+    /// min(1, 1 − E)·x ≤ g(x) ≤ max(1, 1 − E)·x, widened by 1e-9 against rounding and clipped
+    /// to the slip range.
+    pub fn bracket(&self, psi: f64) -> (f64, f64) {
+        let phi = psi.tan();
+        let x_a = phi;
+        let x_b = if self.e < 1.0 {
+            phi / (1.0 - self.e)
+        } else {
+            f64::INFINITY
+        };
+        let (x_lo, x_hi) = if x_a <= x_b { (x_a, x_b) } else { (x_b, x_a) };
+        let lo = (x_lo * (1.0 - 1e-9) / self.b).max(0.0);
+        let hi = (x_hi * (1.0 + 1e-9) / self.b).min(SLIP_LIMIT_RAD);
+        (lo.min(hi), hi)
+    }
+
+    /// t [rad] where atan(g(|By|·t)) = ψ, by Brent's method to 1e-12 rad (the end of the slip
+    /// range if ψ lies beyond it).
+    pub fn solve_g(&self, psi: f64) -> f64 {
+        let phi = psi.tan();
+        let (lo, hi) = self.bracket(psi);
+        if hi <= 0.0 || phi <= 0.0 {
+            return 0.0;
+        }
+        let settings = crate::numerics::RootSettings {
+            tol: 1e-12,
+            max_iters: 100,
+        };
+        match crate::numerics::find_root(|t| self.g(self.b * t) - phi, lo, hi, &settings) {
+            Ok(root) => root.x,
+            Err(crate::numerics::NumericsFailure::NotConverged { x, .. }) => x,
+            // g is continuous and increasing and the bracket comes from bounds on g, so a
+            // missing sign change means phi lies beyond the slip range: its end is the answer.
+            Err(_) => {
+                if self.g(self.b * hi) < phi {
+                    hi
+                } else {
+                    lo
+                }
+            }
+        }
+    }
+}
+
+/// The simple Magic Formula Fy = D·sin(C·atan(B·α − E·(B·α − atan(B·α)))), D = d·Fz
+/// (Pacejka 2006, eq. 4.49), ISO sign. No shifts, no camber dependence.
+///
+/// `d` is the peak friction coefficient, so the peak grows in proportion to the load, and
+/// B·C·D = b·c·d·Fz: the cornering stiffness is proportional to load too. For an ISO-sign
+/// tyre of the usual kind b > 0 and d < 0 (Fy opposes α).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimpleMagicFormula {
+    /// Stiffness factor B [1/rad].
+    pub b: f64,
+    /// Shape factor C.
+    pub c: f64,
+    /// Peak factor per unit normal load: D = d·Fz (so d is the friction coefficient).
+    pub d: f64,
+    /// Curvature factor E (≤ 1).
+    pub e: f64,
+}
+
+impl SimpleMagicFormula {
+    /// Lateral force Fy [N], ISO sign; exactly 0.0 for `fz_n <= 0`. `gamma_rad` is ignored.
+    ///
+    /// ```
+    /// use pushrod::tire::SimpleMagicFormula;
+    /// let tire = SimpleMagicFormula { b: 10.0, c: 1.3, d: -1.0, e: 0.0 };
+    /// assert_eq!(tire.lateral_force(4000.0, 0.0, 0.0), 0.0);
+    /// assert!(tire.lateral_force(4000.0, 0.05, 0.0) < 0.0);
+    /// ```
+    #[inline]
+    pub fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, _gamma_rad: f64) -> f64 {
+        if !(fz_n > 0.0) {
+            return 0.0;
+        }
+        let bx = self.b * alpha_iso_rad;
+        self.d * fz_n * (self.c * (bx - self.e * (bx - bx.atan())).atan()).sin()
+    }
+}
+
+impl LateralTire for SimpleMagicFormula {
+    #[inline]
+    fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64 {
+        SimpleMagicFormula::lateral_force(self, fz_n, alpha_iso_rad, gamma_rad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const fn assert_send_sync<T: Send + Sync>() {}
+    const _: () = assert_send_sync::<MagicFormula>();
+    const _: () = assert_send_sync::<SimpleMagicFormula>();
+
+    #[test]
+    fn bracket_contains_the_solution() {
+        let tire = MagicFormula::pacejka_205_60r15();
+        for fz in [500.0, 2000.0, 4000.0, 8000.0] {
+            for positive in [true, false] {
+                let side = Side::of(&tire.factors(fz, 0.05), positive);
+                for psi in [1e-6, 0.1, 0.7, 1.2, FRAC_PI_2 / side.c] {
+                    let (lo, hi) = side.bracket(psi);
+                    let phi = psi.tan();
+                    assert!(side.g(side.b * lo) <= phi && side.g(side.b * hi) >= phi);
+                }
+            }
+        }
+    }
+}
