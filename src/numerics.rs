@@ -164,7 +164,7 @@ pub fn find_root(
     hi: f64,
     settings: &RootSettings,
 ) -> Result<Root, NumericsFailure> {
-    if !lo.is_finite() || !hi.is_finite() || !(settings.tol >= 0.0) {
+    if !lo.is_finite() || !hi.is_finite() || settings.tol.is_nan() || settings.tol < 0.0 {
         return Err(NumericsFailure::NonFinite {
             x: if lo.is_finite() { hi } else { lo },
         });
@@ -229,7 +229,7 @@ pub fn minimize_bounded(
     hi: f64,
     settings: &MinimizeSettings,
 ) -> Result<Minimum, NumericsFailure> {
-    if !lo.is_finite() || !hi.is_finite() || !(lo < hi) {
+    if !lo.is_finite() || !hi.is_finite() || lo >= hi {
         return Err(NumericsFailure::NonFinite {
             x: if lo.is_finite() { hi } else { lo },
         });

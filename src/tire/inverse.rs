@@ -81,7 +81,7 @@ pub fn invert_lateral_force(
             shortfall_n: 0.0,
         };
     }
-    let t = if side.peak_slip() < SLIP_LIMIT_RAD {
+    let t = if side.has_interior_peak() {
         let (lo, hi) = side.bracket(std::f64::consts::FRAC_PI_2 / side.c);
         let squared = |t: f64| {
             let r = factors.force(side.alpha(t)) - target_fy_n;

@@ -225,8 +225,7 @@ impl MagicFormula {
     /// For `fz_n <= 0` all factors are zero (the force is zero).
     #[inline]
     pub fn factors(&self, fz_n: f64, gamma_rad: f64) -> LateralFactors {
-        // `!(fz > 0)` also catches NaN; a NaN load then gives a zero force, never a panic.
-        if !(fz_n > 0.0) {
+        if !is_on_ground(fz_n) {
             return LateralFactors::OFF_GROUND;
         }
         let s = &self.scaling;
@@ -285,7 +284,7 @@ impl MagicFormula {
     /// ```
     #[inline]
     pub fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64 {
-        if !(fz_n > 0.0) {
+        if !is_on_ground(fz_n) {
             return 0.0;
         }
         self.factors(fz_n, gamma_rad).force(alpha_iso_rad)
@@ -315,7 +314,7 @@ impl MagicFormula {
     /// assert!(alpha > 0.0 && (fy - (f.svy + f.dy)).abs() < 1e-9);
     /// ```
     pub fn peak(&self, fz_n: f64, gamma_rad: f64, positive_side: bool) -> (f64, f64) {
-        if !(fz_n > 0.0) {
+        if !is_on_ground(fz_n) {
             return (0.0, 0.0);
         }
         let factors = self.factors(fz_n, gamma_rad);
@@ -330,6 +329,13 @@ impl LateralTire for MagicFormula {
     fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64 {
         MagicFormula::lateral_force(self, fz_n, alpha_iso_rad, gamma_rad)
     }
+}
+
+/// True for a positive load; false for `fz_n <= 0` and for NaN, so a NaN load gives a zero
+/// force, never a panic.
+#[inline]
+pub(crate) fn is_on_ground(fz_n: f64) -> bool {
+    fz_n > 0.0
 }
 
 /// Largest |αy| [rad] the solvers consider: 90°, beyond which a slip angle means nothing.
@@ -411,12 +417,18 @@ impl Side {
         self.d * self.theta_max().sin()
     }
 
+    /// True if the curve has its extremum inside the slip range: Cy > 1 and the sine's
+    /// argument reaches π/2 before |αy| = [`SLIP_LIMIT_RAD`].
+    pub fn has_interior_peak(&self) -> bool {
+        self.c > 1.0 && self.theta_max() >= FRAC_PI_2
+    }
+
     /// Slip magnitude t [rad] of the extremum on this side.
     pub fn peak_slip(&self) -> f64 {
-        if self.theta_max() < FRAC_PI_2 || self.c <= 1.0 {
-            SLIP_LIMIT_RAD
-        } else {
+        if self.has_interior_peak() {
             self.solve_g(FRAC_PI_2 / self.c)
+        } else {
+            SLIP_LIMIT_RAD
         }
     }
 
@@ -494,7 +506,7 @@ impl SimpleMagicFormula {
     /// ```
     #[inline]
     pub fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, _gamma_rad: f64) -> f64 {
-        if !(fz_n > 0.0) {
+        if !is_on_ground(fz_n) {
             return 0.0;
         }
         let bx = self.b * alpha_iso_rad;

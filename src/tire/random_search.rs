@@ -5,7 +5,7 @@
 //! angle curves are jagged.
 
 use crate::rng::SplitMix64;
-use crate::tire::magic_formula::MagicFormula;
+use crate::tire::magic_formula::{MagicFormula, is_on_ground};
 
 /// The best of `n` uniformly random ISO slip angles in `range_rad = (lo, hi)` [rad] for the
 /// target force `target_fy_n` [N] at load `fz_n` [N] and inclination `gamma_rad` [rad]: the
@@ -28,7 +28,7 @@ pub fn random_search(
     seed: u64,
 ) -> f64 {
     let factors = tire.factors(fz_n, gamma_rad);
-    let off_ground = !(fz_n > 0.0);
+    let off_ground = !is_on_ground(fz_n);
     let mut rng = SplitMix64::new(seed);
     let mut best_alpha = f64::NAN;
     let mut best_error = f64::INFINITY;
