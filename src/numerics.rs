@@ -195,16 +195,26 @@ pub fn find_root(
         .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
     let state = outcome.state();
     let x = state.get_param().copied().unwrap_or(f64::NAN);
+    let fx = if x.is_finite() { f(x) } else { f64::NAN };
+    let (x, fx, iterations) = conclude(x, fx, state)?;
+    Ok(Root { x, fx, iterations })
+}
+
+/// `(x, fx, 0)` if both are finite.
+fn conclude_point(x: f64, fx: f64) -> Result<(f64, f64, u64), NumericsFailure> {
+    if x.is_finite() && fx.is_finite() {
+        Ok((x, fx, 0))
+    } else {
+        Err(NumericsFailure::NonFinite { x })
+    }
+}
+
+/// The outcome of an argmin run ending at `(x, fx)`: the point if converged, else the reason.
+fn conclude(x: f64, fx: f64, state: &impl State) -> Result<(f64, f64, u64), NumericsFailure> {
     let iterations = state.get_iter();
-    if !x.is_finite() {
-        return Err(NumericsFailure::NonFinite { x });
-    }
-    let fx = f(x);
-    if !fx.is_finite() {
-        return Err(NumericsFailure::NonFinite { x });
-    }
+    conclude_point(x, fx)?;
     match state.get_termination_reason() {
-        Some(TerminationReason::SolverConverged) => Ok(Root { x, fx, iterations }),
+        Some(TerminationReason::SolverConverged) => Ok((x, fx, iterations)),
         Some(TerminationReason::MaxItersReached) => {
             Err(NumericsFailure::NotConverged { x, fx, iterations })
         }
@@ -215,7 +225,8 @@ pub fn find_root(
 /// A local minimum of `f` on `[lo, hi]` by Brent's method (argmin `BrentOpt`).
 ///
 /// For a unimodal `f` this is the minimum on the interval (possibly at an end). The answer is
-/// within about `3·(rel_tol·|x| + abs_tol)` of the minimiser.
+/// within about `3·(rel_tol·|x| + abs_tol)` of the minimiser. The ends may come in either
+/// order; an empty interval (`lo == hi`) gives that point.
 ///
 /// ```
 /// use pushrod::numerics::{minimize_bounded, MinimizeSettings};
@@ -229,9 +240,19 @@ pub fn minimize_bounded(
     hi: f64,
     settings: &MinimizeSettings,
 ) -> Result<Minimum, NumericsFailure> {
-    if !lo.is_finite() || !hi.is_finite() || lo >= hi {
+    if !lo.is_finite() || !hi.is_finite() {
         return Err(NumericsFailure::NonFinite {
             x: if lo.is_finite() { hi } else { lo },
+        });
+    }
+    let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+    if lo == hi {
+        let fx = f(lo);
+        let (x, fx, _) = conclude_point(lo, fx)?;
+        return Ok(Minimum {
+            x,
+            fx,
+            iterations: 0,
         });
     }
     let solver = BrentOpt::new(lo, hi).set_tolerance(settings.rel_tol, settings.abs_tol);
@@ -241,18 +262,8 @@ pub fn minimize_bounded(
         .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
     let state = outcome.state();
     let x = state.get_param().copied().unwrap_or(f64::NAN);
-    let fx = state.get_cost();
-    let iterations = state.get_iter();
-    if !x.is_finite() || !fx.is_finite() {
-        return Err(NumericsFailure::NonFinite { x });
-    }
-    match state.get_termination_reason() {
-        Some(TerminationReason::SolverConverged) => Ok(Minimum { x, fx, iterations }),
-        Some(TerminationReason::MaxItersReached) => {
-            Err(NumericsFailure::NotConverged { x, fx, iterations })
-        }
-        other => Err(NumericsFailure::Solver(format!("{other:?}"))),
-    }
+    let (x, fx, iterations) = conclude(x, state.get_cost(), state)?;
+    Ok(Minimum { x, fx, iterations })
 }
 
 #[cfg(test)]
@@ -318,6 +329,17 @@ mod tests {
     fn minimum_at_interval_end() {
         let min = minimize_bounded(|x| x, 1.0, 2.0, &MinimizeSettings::default()).unwrap();
         assert!((min.x - 1.0).abs() < 1e-7, "{min:?}");
+    }
+
+    #[test]
+    fn reversed_and_empty_intervals() {
+        let settings = MinimizeSettings::default();
+        let min = minimize_bounded(|x| (x - 1.5).powi(2), 2.0, 1.0, &settings).unwrap();
+        assert!((min.x - 1.5).abs() < 1e-7);
+        let point = minimize_bounded(|x| x * x, 0.5, 0.5, &settings).unwrap();
+        assert_eq!((point.x, point.fx, point.iterations), (0.5, 0.25, 0));
+        let nan = minimize_bounded(|_| f64::NAN, 0.5, 0.5, &settings);
+        assert!(matches!(nan, Err(NumericsFailure::NonFinite { .. })));
     }
 
     #[test]

@@ -159,53 +159,34 @@ fn assert_fails(args: &[&str], expected_stderr: &str) {
 
 #[test]
 fn bad_arguments_exit_2_with_one_line_naming_the_flag() {
-    assert_fails(
-        &[
-            "tire",
-            "curve",
-            TIR,
-            "--fz",
-            "4000",
-            "--alpha-deg",
-            "-12:12",
-        ],
-        "pushrod: <command line>: --alpha-deg: expected start:stop:step, found `-12:12`\n",
-    );
-    assert_fails(
-        &[
-            "tire",
-            "curve",
-            TIR,
-            "--fz",
-            "4000",
-            "--alpha-deg",
-            "-12:12:0",
-        ],
-        "pushrod: <command line>: --alpha-deg: the step of start:stop:step must be positive, \
-         found 0 in `-12:12:0`\n",
-    );
-    assert_fails(
-        &["tire", "curve", TIR, "--fz", "NaN", "--alpha-deg", "1"],
-        "pushrod: <command line>: --fz: expected a finite number, found `NaN`\n",
-    );
-    assert_fails(
-        &["tire", "invert", TIR, "--fz", "4000", "--fy", "lots"],
-        "pushrod: <command line>: --fy: expected a finite number, found `lots`\n",
-    );
-    assert_fails(
-        &[
-            "tire",
-            "invert",
-            TIR,
-            "--fz",
-            "4000",
-            "--fy",
-            "1",
-            "--camber-deg",
-            "inf",
-        ],
-        "pushrod: <command line>: --camber-deg: expected a finite number, found `inf`\n",
-    );
+    let cases = [
+        (
+            "curve TIR --fz 4000 --alpha-deg -12:12",
+            "--alpha-deg: expected start:stop:step, found `-12:12`",
+        ),
+        (
+            "curve TIR --fz 4000 --alpha-deg -12:12:0",
+            "--alpha-deg: the step of start:stop:step must be positive, found 0 in `-12:12:0`",
+        ),
+        (
+            "curve TIR --fz NaN --alpha-deg 1",
+            "--fz: expected a finite number, found `NaN`",
+        ),
+        (
+            "invert TIR --fz 4000 --fy lots",
+            "--fy: expected a finite number, found `lots`",
+        ),
+        (
+            "invert TIR --fz 4000 --fy 1 --camber-deg inf",
+            "--camber-deg: expected a finite number, found `inf`",
+        ),
+    ];
+    for (args, message) in cases {
+        let args: Vec<&str> = std::iter::once("tire")
+            .chain(args.split(' ').map(|a| if a == "TIR" { TIR } else { a }))
+            .collect();
+        assert_fails(&args, &format!("pushrod: <command line>: {message}\n"));
+    }
 }
 
 #[test]

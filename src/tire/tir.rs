@@ -183,19 +183,10 @@ impl<'a> Document<'a> {
         self.number(section, key, errors).unwrap_or(default)
     }
 
-    /// Check that `value` (from `section`/`key`, if present) satisfies `ok`.
-    fn check(
-        &self,
-        section: &str,
-        key: &str,
-        ok: bool,
-        message: impl Into<String>,
-        errors: &mut Vec<InputError>,
-    ) {
-        if !ok {
-            if let Some(entry) = self.get(section, key) {
-                errors.push(self.error_at(entry, key, message));
-            }
+    /// Report a bad value of `section`/`key` at its line.
+    fn report(&self, section: &str, key: &str, message: String, errors: &mut Vec<InputError>) {
+        if let Some(entry) = self.get(section, key) {
+            errors.push(self.error_at(entry, key, message));
         }
     }
 
@@ -357,64 +348,64 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireProperties> {
     let bad = |x: f64, ok: fn(f64) -> bool| x.is_finite() && !ok(x);
     let positive = |x: f64| x > 0.0;
     let nonzero = |x: f64| x != 0.0;
-    doc.check(
-        "VERTICAL",
-        "FNOMIN",
-        !bad(fnomin, positive),
-        format!("FNOMIN must be a positive load, found {fnomin} N"),
-        &mut errors,
-    );
-    doc.check(
-        "VERTICAL",
-        "VERTICAL_STIFFNESS",
-        !stiffness.is_some_and(|k| bad(k, positive)),
-        "VERTICAL_STIFFNESS must be positive",
-        &mut errors,
-    );
-    doc.check(
-        "DIMENSION",
-        "UNLOADED_RADIUS",
-        !radius.is_some_and(|r| bad(r, positive)),
-        "UNLOADED_RADIUS must be positive",
-        &mut errors,
-    );
-    doc.check(
-        sc,
-        "LFZO",
-        !bad(scaling.lfzo, positive),
-        "LFZO must be positive",
-        &mut errors,
-    );
     let cy = lateral.pcy1 * scaling.lcy;
-    doc.check(
-        lc,
-        "PCY1",
-        !bad(cy, positive),
-        format!("the shape factor Cy = PCY1·LCY must be positive, found {cy}"),
-        &mut errors,
-    );
-    let mu0 = lateral.pdy1 * scaling.lmuy;
-    doc.check(
-        lc,
-        "PDY1",
-        !bad(mu0, nonzero),
-        "the peak factor Dy = PDY1·LMUY·FNOMIN is 0 at nominal load: the tyre has no grip",
-        &mut errors,
-    );
-    doc.check(
-        lc,
-        "PKY1",
-        !bad(lateral.pky1 * scaling.lky, nonzero),
-        "the cornering stiffness Kya = PKY1·LKY·… is 0: the tyre makes no lateral force",
-        &mut errors,
-    );
-    doc.check(
-        lc,
-        "PKY2",
-        !bad(lateral.pky2, nonzero),
-        "PKY2 must not be 0 (Kya divides the load by it)",
-        &mut errors,
-    );
+    let checks = [
+        (
+            "VERTICAL",
+            "FNOMIN",
+            bad(fnomin, positive),
+            format!("FNOMIN must be a positive load, found {fnomin} N"),
+        ),
+        (
+            "VERTICAL",
+            "VERTICAL_STIFFNESS",
+            stiffness.is_some_and(|k| bad(k, positive)),
+            "VERTICAL_STIFFNESS must be positive".to_string(),
+        ),
+        (
+            "DIMENSION",
+            "UNLOADED_RADIUS",
+            radius.is_some_and(|r| bad(r, positive)),
+            "UNLOADED_RADIUS must be positive".to_string(),
+        ),
+        (
+            sc,
+            "LFZO",
+            bad(scaling.lfzo, positive),
+            "LFZO must be positive".to_string(),
+        ),
+        (
+            lc,
+            "PCY1",
+            bad(cy, positive),
+            format!("the shape factor Cy = PCY1·LCY must be positive, found {cy}"),
+        ),
+        (
+            lc,
+            "PDY1",
+            bad(lateral.pdy1 * scaling.lmuy, nonzero),
+            "the peak factor Dy = PDY1·LMUY·FNOMIN is 0 at nominal load: the tyre has no grip"
+                .to_string(),
+        ),
+        (
+            lc,
+            "PKY1",
+            bad(lateral.pky1 * scaling.lky, nonzero),
+            "the cornering stiffness Kya = PKY1·LKY·… is 0: the tyre makes no lateral force"
+                .to_string(),
+        ),
+        (
+            lc,
+            "PKY2",
+            bad(lateral.pky2, nonzero),
+            "PKY2 must not be 0 (Kya divides the load by it)".to_string(),
+        ),
+    ];
+    for (section, key, is_bad, message) in checks {
+        if is_bad {
+            doc.report(section, key, message, &mut errors);
+        }
+    }
 
     if !errors.is_empty() {
         return Err(Error::from_list(errors));
