@@ -195,7 +195,16 @@ pub fn find_root(
         .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
     let state = outcome.state();
     let x = state.get_param().copied().unwrap_or(f64::NAN);
-    let fx = if x.is_finite() { f(x) } else { f64::NAN };
+    // argmin keeps only |f(x)|; reuse an end value when the answer is an end of the bracket.
+    let fx = if x == lo {
+        f_lo
+    } else if x == hi {
+        f_hi
+    } else if x.is_finite() {
+        f(x)
+    } else {
+        f64::NAN
+    };
     let (x, fx, iterations) = conclude(x, fx, state)?;
     Ok(Root { x, fx, iterations })
 }

@@ -71,15 +71,20 @@ pub fn invert_lateral_force(
     let factors = tire.factors(fz_n, gamma_rad);
     let side = Side::toward(&factors, target_fy_n);
     let level = (target_fy_n - side.svy) * side.sign;
+    // The usual tyre (Cy > 1, peak within 90°) first: with |Fy − SVy| ≤ |Dy| the level is on
+    // the rising branch unless the root lands at the end of the slip range. Everything else
+    // takes the general path below.
+    if level <= side.d && side.c > 1.0 {
+        let t = side.solve_g((level / side.d).asin() / side.c);
+        if t < SLIP_LIMIT_RAD {
+            let alpha = side.alpha(t);
+            return unsaturated(alpha, factors.force(alpha) - target_fy_n);
+        }
+    }
     if level <= side.reach_n() {
         let psi = (level / side.d).min(1.0).asin() / side.c;
         let alpha = side.alpha(side.solve_g(psi));
-        return Inversion {
-            alpha_iso_rad: alpha,
-            residual_n: factors.force(alpha) - target_fy_n,
-            saturated: false,
-            shortfall_n: 0.0,
-        };
+        return unsaturated(alpha, factors.force(alpha) - target_fy_n);
     }
     let t = if side.has_interior_peak() {
         let (lo, hi) = side.bracket(std::f64::consts::FRAC_PI_2 / side.c);
@@ -103,5 +108,14 @@ pub fn invert_lateral_force(
         residual_n: residual,
         saturated: true,
         shortfall_n: residual.abs(),
+    }
+}
+
+fn unsaturated(alpha_iso_rad: f64, residual_n: f64) -> Inversion {
+    Inversion {
+        alpha_iso_rad,
+        residual_n,
+        saturated: false,
+        shortfall_n: 0.0,
     }
 }

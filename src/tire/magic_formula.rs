@@ -436,7 +436,11 @@ impl Side {
     /// min(1, 1 − E)·x ≤ g(x) ≤ max(1, 1 − E)·x, widened by 1e-9 against rounding and clipped
     /// to the slip range.
     pub fn bracket(&self, psi: f64) -> (f64, f64) {
-        let phi = psi.tan();
+        self.bracket_of(psi.tan())
+    }
+
+    /// [`Side::bracket`] for g(|By|·t) = φ.
+    fn bracket_of(&self, phi: f64) -> (f64, f64) {
         let x_a = phi;
         let x_b = if self.e < 1.0 {
             phi / (1.0 - self.e)
@@ -449,25 +453,54 @@ impl Side {
         (lo.min(hi), hi)
     }
 
-    /// t [rad] where atan(g(|By|·t)) = ψ, by Brent's method to 1e-12 rad (the end of the slip
-    /// range if ψ lies beyond it).
+    /// t [rad] where atan(g(|By|·t)) = ψ, to 1e-12 rad (the end of the slip range if ψ lies
+    /// beyond it).
+    ///
+    /// The bracket from [`Side::bracket`] is first narrowed by Halley steps on
+    /// h(x) = g(x) − tan ψ, x = |By|·t, to twice the rigorous error bound |h(x)|/min h'. Brent's method ([`crate::numerics::find_root`]) then certifies the root
+    /// by the sign change on that narrow bracket, or, should the narrowing have missed,
+    /// solves on the full bracket. This keeps argmin's per-iteration overhead (tens of ns)
+    /// off the hot path: see the README's tire benchmarks.
     pub fn solve_g(&self, psi: f64) -> f64 {
         let phi = psi.tan();
-        let (lo, hi) = self.bracket(psi);
+        let (lo, hi) = self.bracket_of(phi);
         if hi <= 0.0 || phi <= 0.0 {
             return 0.0;
         }
+        let h = |t: f64| self.g(self.b * t) - phi;
         let settings = crate::numerics::RootSettings {
             tol: 1e-12,
             max_iters: 100,
         };
-        match crate::numerics::find_root(|t| self.g(self.b * t) - phi, lo, hi, &settings) {
+        // Halley steps on h(x) = g(x) − φ, x = |By|·t, with h' = 1 − E·x²/(1 + x²) and
+        // h'' = −2E·x/(1 + x²)². Since h' ≥ m = min(1, 1 − E) everywhere, |x − x*| ≤ |h(x)|/m
+        // (mean value theorem): a rigorous bound from the residual alone.
+        let m = (1.0 - self.e).min(1.0);
+        let mut x = 0.5 * (lo + hi) * self.b;
+        let mut error_bound = (hi - lo) * self.b;
+        for _ in 0..NEWTON_STEPS {
+            let hx = self.g(x) - phi;
+            error_bound = hx.abs() / m;
+            if error_bound <= 1e-14 * x || !(m > 0.0) {
+                break;
+            }
+            let q = 1.0 / (1.0 + x * x);
+            let d1 = 1.0 - self.e * x * x * q;
+            let d2 = -2.0 * self.e * x * q * q;
+            x = (x - 2.0 * hx * d1 / (2.0 * d1 * d1 - hx * d2)).clamp(lo * self.b, hi * self.b);
+        }
+        let t = x / self.b;
+        let width = (2.0 * error_bound + 8.0 * f64::EPSILON * x) / self.b + f64::MIN_POSITIVE;
+        let narrow = ((t - width).max(lo), (t + width).min(hi));
+        let solved = crate::numerics::find_root(h, narrow.0, narrow.1, &settings)
+            .or_else(|_| crate::numerics::find_root(h, lo, hi, &settings));
+        match solved {
             Ok(root) => root.x,
             Err(crate::numerics::NumericsFailure::NotConverged { x, .. }) => x,
             // g is continuous and increasing and the bracket comes from bounds on g, so a
             // missing sign change means phi lies beyond the slip range: its end is the answer.
             Err(_) => {
-                if self.g(self.b * hi) < phi {
+                if h(hi) < 0.0 {
                     hi
                 } else {
                     lo
@@ -476,6 +509,10 @@ impl Side {
         }
     }
 }
+
+/// Most Halley steps that narrow the bracket before Brent's method (cubic convergence from
+/// a bracket whose ends differ by a factor 1 − E reaches rounding in about 3).
+const NEWTON_STEPS: usize = 8;
 
 /// The simple Magic Formula Fy = D·sin(C·atan(B·α − E·(B·α − atan(B·α)))), D = d·Fz
 /// (Pacejka 2006, eq. 4.49), ISO sign. No shifts, no camber dependence.
