@@ -481,7 +481,7 @@ impl Side {
         for _ in 0..NEWTON_STEPS {
             let hx = self.g(x) - phi;
             error_bound = hx.abs() / m;
-            if error_bound <= 1e-14 * x || !(m > 0.0) {
+            if error_bound <= 1e-14 * x || m.is_nan() || m <= 0.0 {
                 break;
             }
             let q = 1.0 / (1.0 + x * x);
