@@ -293,6 +293,46 @@ fn inverse_near_and_at_the_peak() {
     }
 }
 
+/// Shapes off the usual path: Cy < 1 (no interior peak: the extremum is the end of the slip
+/// range), 0 < Ey < 1, and Ey clamped to 1 (g = atan, where the bracket narrowing is skipped).
+fn unusual_tyres() -> Vec<MagicFormula> {
+    let mut low_c = book();
+    low_c.lateral.pcy1 = 0.9;
+    let mut positive_e = book();
+    positive_e.lateral.pey1 = 0.6;
+    positive_e.lateral.pey2 = 0.0;
+    let mut unit_e = book();
+    unit_e.lateral.pey1 = 1.5;
+    unit_e.lateral.pey2 = 0.0;
+    unit_e.lateral.pey3 = 0.0;
+    unit_e.lateral.pey4 = 0.0;
+    vec![low_c, positive_e, unit_e]
+}
+
+#[test]
+fn inverse_of_forward_for_unusual_shapes() {
+    for (k, tire) in unusual_tyres().iter().enumerate() {
+        for fz in [1500.0, 4000.0, 6500.0] {
+            for fraction in [1e-9, 0.01, 0.3, 0.7, 0.99, -0.5, -0.999] {
+                check_round_trip(tire, fz, 0.02, fraction);
+            }
+            // Beyond the extremum: saturated at that extremum's slip angle.
+            let (alpha_peak, fy_peak) = tire.peak(fz, 0.02, true);
+            let f = tire.factors(fz, 0.02);
+            let inv = invert_lateral_force(tire, fz, 0.02, fy_peak + 0.1 * (fy_peak - f.svy));
+            assert!(inv.saturated, "tyre {k} {fz}: {inv:?}");
+            assert!(
+                (inv.alpha_iso_rad - alpha_peak).abs() < 1e-7,
+                "tyre {k}: {inv:?} vs {alpha_peak}"
+            );
+        }
+    }
+    // Cy < 1: the curve rises all the way to 90°.
+    let (alpha_end, _) = unusual_tyres()[0].peak(4000.0, 0.0, true);
+    let shy = unusual_tyres()[0].factors(4000.0, 0.0).shy;
+    assert_eq!(alpha_end + shy, tire::SLIP_LIMIT_RAD);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
