@@ -148,6 +148,30 @@ impl<F: Fn(f64) -> f64> CostFunction for Scalar<F> {
     }
 }
 
+/// A closure whose values at the bracket ends are already known (argmin's `BrentRoot`
+/// evaluates the ends again in its `init`; this saves those two evaluations).
+struct Bracketed<F> {
+    f: F,
+    ends: [(f64, f64); 2],
+}
+
+impl<F: Fn(f64) -> f64> CostFunction for Bracketed<F> {
+    type Param = f64;
+    type Output = f64;
+
+    #[inline]
+    fn cost(&self, x: &f64) -> Result<f64, ArgminError> {
+        let [(lo, f_lo), (hi, f_hi)] = self.ends;
+        Ok(if *x == lo {
+            f_lo
+        } else if *x == hi {
+            f_hi
+        } else {
+            (self.f)(*x)
+        })
+    }
+}
+
 /// A root of `f` in the bracket `[lo, hi]` by Brent's method (argmin `BrentRoot`).
 ///
 /// `f(lo)` and `f(hi)` must have opposite signs (or one of them be exactly zero, which is then
@@ -189,7 +213,11 @@ pub fn find_root(
         return Err(NumericsFailure::NoSignChange { lo, hi, f_lo, f_hi });
     }
     let solver = BrentRoot::new(lo, hi, settings.tol);
-    let outcome = Executor::new(Scalar(&f), solver)
+    let problem = Bracketed {
+        f: &f,
+        ends: [(lo, f_lo), (hi, f_hi)],
+    };
+    let outcome = Executor::new(problem, solver)
         .configure(|state| state.max_iters(settings.max_iters))
         .run()
         .map_err(|e| NumericsFailure::Solver(e.to_string()))?;

@@ -361,7 +361,7 @@ proptest! {
         let target = tire.lateral_force(fz, alpha, 0.0);
         let slope = central_difference(|a| tire.lateral_force(fz, a, 0.0), alpha, 1e-6);
         // Central difference of the inverse: its error is O(df²·α'''), far below 1e-3 here.
-        let df = 1e-2;
+        let df = 1e-6 * fz; // small enough for the curvature of α(Fy) near the peak
         let a = invert_lateral_force(&tire, fz, 0.0, target - df);
         let b = invert_lateral_force(&tire, fz, 0.0, target + df);
         let expected = 2.0 * df / slope;

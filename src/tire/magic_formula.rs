@@ -457,7 +457,7 @@ impl Side {
     /// beyond it).
     ///
     /// The bracket from [`Side::bracket`] is first narrowed by Halley steps on
-    /// h(x) = g(x) − tan ψ, x = |By|·t, to twice the rigorous error bound |h(x)|/min h'. Brent's method ([`crate::numerics::find_root`]) then certifies the root
+    /// h(x) = g(x) − tan ψ, x = |By|·t, to a few ulps around their limit. Brent's method ([`crate::numerics::find_root`]) then certifies the root
     /// by the sign change on that narrow bracket, or, should the narrowing have missed,
     /// solves on the full bracket. This keeps argmin's per-iteration overhead (tens of ns)
     /// off the hot path: see the README's tire benchmarks.
@@ -472,25 +472,33 @@ impl Side {
             tol: 1e-12,
             max_iters: 100,
         };
-        // Halley steps on h(x) = g(x) − φ, x = |By|·t, with h' = 1 − E·x²/(1 + x²) and
-        // h'' = −2E·x/(1 + x²)². Since h' ≥ m = min(1, 1 − E) everywhere, |x − x*| ≤ |h(x)|/m
-        // (mean value theorem): a rigorous bound from the residual alone.
-        let m = (1.0 - self.e).min(1.0);
+        // Halley steps on h(x) = g(x) − φ, x = |By|·t, with h' = 1 − E·x²/(1 + x²) ≥
+        // min(1, 1 − E) > 0 and h'' = −2E·x/(1 + x²)². Convergence is cubic, so once a step is
+        // below 1e-6·x the remaining error is far below rounding; the narrow bracket is then a
+        // few ulps wide. It is a guess that Brent's sign check below certifies (or rejects,
+        // falling back to the full bracket), so no extra evaluation is spent on a bound.
         let mut x = 0.5 * (lo + hi) * self.b;
-        let mut error_bound = (hi - lo) * self.b;
-        for _ in 0..NEWTON_STEPS {
-            let hx = self.g(x) - phi;
-            error_bound = hx.abs() / m;
-            if error_bound <= 1e-14 * x || m.is_nan() || m <= 0.0 {
-                break;
+        let mut converged = false;
+        if self.e < 1.0 {
+            for _ in 0..HALLEY_STEPS {
+                let hx = self.g(x) - phi;
+                let q = 1.0 / (1.0 + x * x);
+                let d1 = 1.0 - self.e * x * x * q;
+                let d2 = -2.0 * self.e * x * q * q;
+                let step = 2.0 * hx * d1 / (2.0 * d1 * d1 - hx * d2);
+                x = (x - step).clamp(lo * self.b, hi * self.b);
+                if step.abs() <= 1e-6 * x {
+                    converged = true;
+                    break;
+                }
             }
-            let q = 1.0 / (1.0 + x * x);
-            let d1 = 1.0 - self.e * x * x * q;
-            let d2 = -2.0 * self.e * x * q * q;
-            x = (x - 2.0 * hx * d1 / (2.0 * d1 * d1 - hx * d2)).clamp(lo * self.b, hi * self.b);
         }
         let t = x / self.b;
-        let width = (2.0 * error_bound + 8.0 * f64::EPSILON * x) / self.b + f64::MIN_POSITIVE;
+        let width = if converged {
+            64.0 * f64::EPSILON * t + f64::MIN_POSITIVE
+        } else {
+            hi - lo
+        };
         let narrow = ((t - width).max(lo), (t + width).min(hi));
         let solved = crate::numerics::find_root(h, narrow.0, narrow.1, &settings)
             .or_else(|_| crate::numerics::find_root(h, lo, hi, &settings));
@@ -512,7 +520,7 @@ impl Side {
 
 /// Most Halley steps that narrow the bracket before Brent's method (cubic convergence from
 /// a bracket whose ends differ by a factor 1 − E reaches rounding in about 3).
-const NEWTON_STEPS: usize = 8;
+const HALLEY_STEPS: usize = 8;
 
 /// The simple Magic Formula Fy = D·sin(C·atan(B·α − E·(B·α − atan(B·α)))), D = d·Fz
 /// (Pacejka 2006, eq. 4.49), ISO sign. No shifts, no camber dependence.
