@@ -370,6 +370,34 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The inverse is continuous in load and camber where not saturated: shrinking the
+    /// perturbation tenfold shrinks the change of slip angle about tenfold (no jumps).
+    #[test]
+    fn inverse_is_continuous_in_load_and_camber(
+        fz in 500.0..8000.0f64,
+        gamma in -0.08..0.08f64,
+        fraction in -0.9..0.9f64,
+    ) {
+        let tire = book();
+        let (alpha_peak, _) = tire.peak(fz, gamma, fraction >= 0.0);
+        let shy = tire.factors(fz, gamma).shy;
+        let target = tire.lateral_force(fz, -shy + fraction.abs() * (alpha_peak + shy), gamma);
+        let at = |dfz: f64, dgamma: f64| {
+            invert_lateral_force(&tire, fz + dfz, gamma + dgamma, target).alpha_iso_rad
+        };
+        let base = at(0.0, 0.0);
+        for (dfz, dgamma) in [(1e-2, 0.0), (0.0, 1e-6)] {
+            let big = (at(dfz, dgamma) - base).abs();
+            let small = (at(dfz / 10.0, dgamma / 10.0) - base).abs();
+            prop_assert!(big.is_finite() && big < 1e-2, "{}", big);
+            prop_assert!(small <= 0.12 * big + 1e-12, "{} vs {}", small, big);
+        }
+    }
+}
+
 #[test]
 fn saturation_beyond_the_peak() {
     let tire = book();
