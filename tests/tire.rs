@@ -253,11 +253,16 @@ fn left_turn_gives_leftward_force_on_both_tyres() {
     }
 }
 
-fn check_round_trip(tire: &MagicFormula, fz: f64, gamma: f64, fraction: f64) {
-    let positive = fraction >= 0.0;
-    let (alpha_peak, _) = tire.peak(fz, gamma, positive);
+/// The ISO slip angle `fraction` of the way from αy = 0 to the peak (negative fractions: the
+/// αy < 0 side).
+fn alpha_at(tire: &MagicFormula, fz: f64, gamma: f64, fraction: f64) -> f64 {
+    let (alpha_peak, _) = tire.peak(fz, gamma, fraction >= 0.0);
     let shy = tire.factors(fz, gamma).shy;
-    let alpha = -shy + fraction.abs() * (alpha_peak + shy);
+    -shy + fraction.abs() * (alpha_peak + shy)
+}
+
+fn check_round_trip(tire: &MagicFormula, fz: f64, gamma: f64, fraction: f64) {
+    let alpha = alpha_at(tire, fz, gamma, fraction);
     let target = tire.lateral_force(fz, alpha, gamma);
     let inv = invert_lateral_force(tire, fz, gamma, target);
     assert!(!inv.saturated, "{fz} {gamma} {alpha}: {inv:?}");
@@ -355,9 +360,7 @@ proptest! {
         fraction in -0.95..0.95f64,
     ) {
         let tire = book();
-        let (alpha_peak, _) = tire.peak(fz, 0.0, fraction >= 0.0);
-        let shy = tire.factors(fz, 0.0).shy;
-        let alpha = -shy + fraction.abs() * (alpha_peak + shy);
+        let alpha = alpha_at(&tire, fz, 0.0, fraction);
         let target = tire.lateral_force(fz, alpha, 0.0);
         let slope = central_difference(|a| tire.lateral_force(fz, a, 0.0), alpha, 1e-6);
         // Central difference of the inverse: its error is O(df²·α'''), far below 1e-3 here.
@@ -382,9 +385,7 @@ proptest! {
         fraction in -0.9..0.9f64,
     ) {
         let tire = book();
-        let (alpha_peak, _) = tire.peak(fz, gamma, fraction >= 0.0);
-        let shy = tire.factors(fz, gamma).shy;
-        let target = tire.lateral_force(fz, -shy + fraction.abs() * (alpha_peak + shy), gamma);
+        let target = tire.lateral_force(fz, alpha_at(&tire, fz, gamma, fraction), gamma);
         let at = |dfz: f64, dgamma: f64| {
             invert_lateral_force(&tire, fz + dfz, gamma + dgamma, target).alpha_iso_rad
         };
