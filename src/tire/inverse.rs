@@ -16,20 +16,20 @@ use crate::tire::magic_formula::{MagicFormula, SLIP_LIMIT_RAD, Side};
 /// The slip angle that produces a target lateral force.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inversion {
-    /// ISO slip angle [rad].
+    /// ISO slip angle \[rad\].
     pub alpha_iso_rad: f64,
-    /// Fy(α) − target [N]: rounding-level where not saturated, −shortfall·sgn(target − SVy)
+    /// Fy(α) − target \[N\]: rounding-level where not saturated, −shortfall·sgn(target − SVy)
     /// where saturated.
     pub residual_n: f64,
     /// True where the target lies beyond the curve's peak (or the wheel is off the ground):
     /// no slip angle gives it, and `alpha_iso_rad` is the least-squares answer.
     pub saturated: bool,
-    /// |target − Fy(α)| [N] where saturated, 0 otherwise.
+    /// |target − Fy(α)| \[N\] where saturated, 0 otherwise.
     pub shortfall_n: f64,
 }
 
-/// The ISO slip angle at which `tire` gives `target_fy_n` [N] (ISO sign) at normal load
-/// `fz_n` [N] and inclination `gamma_rad` [rad].
+/// The ISO slip angle at which `tire` gives `target_fy_n` \[N\] (ISO sign) at normal load
+/// `fz_n` \[N\] and inclination `gamma_rad` \[rad\].
 ///
 /// Within reach, the root on the rising branch of the curve (between αy = 0 and the peak) to
 /// about 1e-12 rad in the transformed equation; the force then matches to rounding, and the

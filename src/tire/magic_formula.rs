@@ -23,13 +23,13 @@ use std::f64::consts::FRAC_PI_2;
 /// Implemented by [`MagicFormula`] and [`SimpleMagicFormula`]; the vehicle model holds any of
 /// them, shared read-only across threads.
 pub trait LateralTire: Send + Sync {
-    /// Lateral force Fy [N] (ISO sign) at normal load `fz_n` [N], ISO slip angle
-    /// `alpha_iso_rad` [rad] and inclination (camber) angle `gamma_rad` [rad]. Exactly 0.0 for
+    /// Lateral force Fy \[N\] (ISO sign) at normal load `fz_n` \[N\], ISO slip angle
+    /// `alpha_iso_rad` \[rad\] and inclination (camber) angle `gamma_rad` \[rad\]. Exactly 0.0 for
     /// `fz_n <= 0` (the wheel is off the ground).
     fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64;
 }
 
-/// Scaling factors of the lateral pure-slip force (`[SCALING_COEFFICIENTS]`), all
+/// Scaling factors of the lateral pure-slip force (`\[SCALING_COEFFICIENTS\]`), all
 /// dimensionless, 1 for the unscaled tyre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScalingCoefficients {
@@ -67,7 +67,7 @@ impl Default for ScalingCoefficients {
     }
 }
 
-/// Lateral pure-slip coefficients (`[LATERAL_COEFFICIENTS]`), dimensionless; those
+/// Lateral pure-slip coefficients (`\[LATERAL_COEFFICIENTS\]`), dimensionless; those
 /// multiplying γ are per radian.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LateralCoefficients {
@@ -77,7 +77,7 @@ pub struct LateralCoefficients {
     pub pdy1: f64,
     /// PDY2: variation of μy with load.
     pub pdy2: f64,
-    /// PDY3: variation of μy with γ² [1/rad²].
+    /// PDY3: variation of μy with γ² \[1/rad²\].
     pub pdy3: f64,
     /// PEY1: curvature Ey at nominal load.
     pub pey1: f64,
@@ -85,19 +85,19 @@ pub struct LateralCoefficients {
     pub pey2: f64,
     /// PEY3: asymmetry of Ey (multiplies sgn αy).
     pub pey3: f64,
-    /// PEY4: asymmetry of Ey with camber [1/rad].
+    /// PEY4: asymmetry of Ey with camber \[1/rad\].
     pub pey4: f64,
-    /// PKY1: maximum of Kya / FNOMIN [1/rad] (negative in ISO sign).
+    /// PKY1: maximum of Kya / FNOMIN \[1/rad\] (negative in ISO sign).
     pub pky1: f64,
     /// PKY2: load at which Kya peaks, in units of FNOMIN.
     pub pky2: f64,
-    /// PKY3: variation of Kya with |γ| [1/rad].
+    /// PKY3: variation of Kya with |γ| \[1/rad\].
     pub pky3: f64,
     /// PKY4: curvature of Kya over load (MF 6.x key; MF 5.2 / PAC2002 is the case PKY4 = 2).
     pub pky4: f64,
-    /// PHY1: horizontal shift SHy at nominal load [rad].
+    /// PHY1: horizontal shift SHy at nominal load \[rad\].
     pub phy1: f64,
-    /// PHY2: variation of SHy with load [rad].
+    /// PHY2: variation of SHy with load \[rad\].
     pub phy2: f64,
     /// PHY3: variation of SHy with γ (PAC2002; absent, i.e. 0, in MF 6.x files).
     pub phy3: f64,
@@ -105,9 +105,9 @@ pub struct LateralCoefficients {
     pub pvy1: f64,
     /// PVY2: variation of SVy / Fz with load.
     pub pvy2: f64,
-    /// PVY3: variation of SVy / Fz with γ [1/rad].
+    /// PVY3: variation of SVy / Fz with γ \[1/rad\].
     pub pvy3: f64,
-    /// PVY4: variation of SVy / Fz with γ and load [1/rad].
+    /// PVY4: variation of SVy / Fz with γ and load \[1/rad\].
     pub pvy4: f64,
 }
 
@@ -117,7 +117,7 @@ pub struct LateralCoefficients {
 /// factors as in [`MagicFormula::factors`]. Ey is clamped to ≤ 1, as the model requires.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MagicFormula {
-    /// FNOMIN: nominal wheel load [N], > 0.
+    /// FNOMIN: nominal wheel load \[N\], > 0.
     pub fnomin: f64,
     /// Scaling factors.
     pub scaling: ScalingCoefficients,
@@ -128,19 +128,19 @@ pub struct MagicFormula {
 /// The Magic Formula factors at one load and camber: what the force curve Fy(α) is made of.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LateralFactors {
-    /// Stiffness factor By [1/rad].
+    /// Stiffness factor By \[1/rad\].
     pub by: f64,
     /// Shape factor Cy.
     pub cy: f64,
-    /// Peak factor Dy = μy·Fz [N].
+    /// Peak factor Dy = μy·Fz \[N\].
     pub dy: f64,
     /// Curvature factor Ey for αy > 0 (clamped to ≤ 1).
     pub ey_positive: f64,
     /// Curvature factor Ey for αy < 0 (clamped to ≤ 1).
     pub ey_negative: f64,
-    /// Horizontal shift SHy [rad]: αy = α + SHy.
+    /// Horizontal shift SHy \[rad\]: αy = α + SHy.
     pub shy: f64,
-    /// Vertical shift SVy [N].
+    /// Vertical shift SVy \[N\].
     pub svy: f64,
 }
 
@@ -156,7 +156,7 @@ impl LateralFactors {
         svy: 0.0,
     };
 
-    /// Fy [N] at ISO slip angle `alpha_rad`, from these factors.
+    /// Fy \[N\] at ISO slip angle `alpha_rad`, from these factors.
     #[inline]
     pub fn force(&self, alpha_rad: f64) -> f64 {
         let alpha_y = alpha_rad + self.shy;
@@ -169,7 +169,7 @@ impl LateralFactors {
         self.dy * (self.cy * (bx - ey * (bx - bx.atan())).atan()).sin() + self.svy
     }
 
-    /// Cornering stiffness dFy/dα at αy = 0: By·Cy·Dy [N/rad] (negative in ISO sign).
+    /// Cornering stiffness dFy/dα at αy = 0: By·Cy·Dy \[N/rad\] (negative in ISO sign).
     #[inline]
     pub fn cornering_stiffness(&self) -> f64 {
         self.by * self.cy * self.dy
@@ -208,8 +208,8 @@ impl MagicFormula {
         }
     }
 
-    /// The factors By, Cy, Dy, Ey, SHy, SVy at normal load `fz_n` [N] and inclination
-    /// `gamma_rad` [rad] (Pacejka 2006, eqs. 4.E19–4.E30):
+    /// The factors By, Cy, Dy, Ey, SHy, SVy at normal load `fz_n` \[N\] and inclination
+    /// `gamma_rad` \[rad\] (Pacejka 2006, eqs. 4.E19–4.E30):
     ///
     /// ```text
     /// Fz0' = FNOMIN·LFZO            dfz = (Fz − Fz0')/Fz0'        γy = γ·LGAY
@@ -270,8 +270,8 @@ impl MagicFormula {
         }
     }
 
-    /// Lateral force Fy [N], ISO sign, at normal load `fz_n` [N], ISO slip angle
-    /// `alpha_iso_rad` [rad] and inclination `gamma_rad` [rad]. Exactly 0.0 for `fz_n <= 0`
+    /// Lateral force Fy \[N\], ISO sign, at normal load `fz_n` \[N\], ISO slip angle
+    /// `alpha_iso_rad` \[rad\] and inclination `gamma_rad` \[rad\]. Exactly 0.0 for `fz_n <= 0`
     /// (off the ground); continuous as `fz_n → 0+`, since Dy, SVy → 0 with Fz while By stays
     /// finite.
     ///
@@ -290,7 +290,7 @@ impl MagicFormula {
         self.factors(fz_n, gamma_rad).force(alpha_iso_rad)
     }
 
-    /// Cornering stiffness By·Cy·Dy = Kya [N/rad], the slope dFy/dα at αy = 0 (ISO sign, so
+    /// Cornering stiffness By·Cy·Dy = Kya \[N/rad\], the slope dFy/dα at αy = 0 (ISO sign, so
     /// negative for the usual tyre). Zero for `fz_n <= 0`.
     #[inline]
     pub fn cornering_stiffness(&self, fz_n: f64, gamma_rad: f64) -> f64 {
@@ -338,7 +338,7 @@ pub(crate) fn is_on_ground(fz_n: f64) -> bool {
     fz_n > 0.0
 }
 
-/// Largest |αy| [rad] the solvers consider: 90°, beyond which a slip angle means nothing.
+/// Largest |αy| \[rad\] the solvers consider: 90°, beyond which a slip angle means nothing.
 pub const SLIP_LIMIT_RAD: f64 = FRAC_PI_2;
 
 /// One side (αy > 0 or αy < 0) of a force curve, written as a magnitude curve
@@ -351,17 +351,17 @@ pub(crate) struct Side {
     pub sigma: f64,
     /// Sign of the force change on this side: sgn(Dy·By)·σ.
     pub sign: f64,
-    /// |By| [1/rad].
+    /// |By| \[1/rad\].
     pub b: f64,
     /// Cy.
     pub c: f64,
-    /// |Dy| [N].
+    /// |Dy| \[N\].
     pub d: f64,
     /// Ey on this side.
     pub e: f64,
-    /// SHy [rad].
+    /// SHy \[rad\].
     pub shy: f64,
-    /// SVy [N].
+    /// SVy \[N\].
     pub svy: f64,
 }
 
@@ -394,7 +394,7 @@ impl Side {
         }
     }
 
-    /// ISO slip angle [rad] at slip magnitude `t` on this side.
+    /// ISO slip angle \[rad\] at slip magnitude `t` on this side.
     #[inline]
     pub fn alpha(&self, t: f64) -> f64 {
         self.sigma * t - self.shy
@@ -412,7 +412,7 @@ impl Side {
         (self.c * self.g(self.b * SLIP_LIMIT_RAD).atan()).min(FRAC_PI_2)
     }
 
-    /// Largest force magnitude |Fy − SVy| reachable on this side [N].
+    /// Largest force magnitude |Fy − SVy| reachable on this side \[N\].
     pub fn reach_n(&self) -> f64 {
         self.d * self.theta_max().sin()
     }
@@ -423,7 +423,7 @@ impl Side {
         self.c > 1.0 && self.theta_max() >= FRAC_PI_2
     }
 
-    /// Slip magnitude t [rad] of the extremum on this side.
+    /// Slip magnitude t \[rad\] of the extremum on this side.
     pub fn peak_slip(&self) -> f64 {
         if self.has_interior_peak() {
             self.solve_g(FRAC_PI_2 / self.c)
@@ -432,7 +432,7 @@ impl Side {
         }
     }
 
-    /// A bracket [lo, hi] of t where atan(g(|By|·t)) = ψ (0 ≤ ψ < π/2), from
+    /// A bracket \[lo, hi\] of t where atan(g(|By|·t)) = ψ (0 ≤ ψ < π/2), from
     /// min(1, 1 − E)·x ≤ g(x) ≤ max(1, 1 − E)·x, widened by 1e-9 against rounding and clipped
     /// to the slip range.
     pub fn bracket(&self, psi: f64) -> (f64, f64) {
@@ -453,7 +453,7 @@ impl Side {
         (lo.min(hi), hi)
     }
 
-    /// t [rad] where atan(g(|By|·t)) = ψ, to 1e-12 rad (the end of the slip range if ψ lies
+    /// t \[rad\] where atan(g(|By|·t)) = ψ, to 1e-12 rad (the end of the slip range if ψ lies
     /// beyond it).
     ///
     /// The bracket from [`Side::bracket`] is first narrowed by Halley steps on
@@ -530,7 +530,7 @@ const HALLEY_STEPS: usize = 8;
 /// tyre of the usual kind b > 0 and d < 0 (Fy opposes α).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimpleMagicFormula {
-    /// Stiffness factor B [1/rad].
+    /// Stiffness factor B \[1/rad\].
     pub b: f64,
     /// Shape factor C.
     pub c: f64,
@@ -541,7 +541,7 @@ pub struct SimpleMagicFormula {
 }
 
 impl SimpleMagicFormula {
-    /// Lateral force Fy [N], ISO sign; exactly 0.0 for `fz_n <= 0`. `gamma_rad` is ignored.
+    /// Lateral force Fy \[N\], ISO sign; exactly 0.0 for `fz_n <= 0`. `gamma_rad` is ignored.
     ///
     /// ```
     /// use pushrod::tire::SimpleMagicFormula;

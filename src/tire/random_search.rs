@@ -7,8 +7,8 @@
 use crate::rng::SplitMix64;
 use crate::tire::magic_formula::{MagicFormula, is_on_ground};
 
-/// The best of `n` uniformly random ISO slip angles in `range_rad = (lo, hi)` [rad] for the
-/// target force `target_fy_n` [N] at load `fz_n` [N] and inclination `gamma_rad` [rad]: the
+/// The best of `n` uniformly random ISO slip angles in `range_rad = (lo, hi)` \[rad\] for the
+/// target force `target_fy_n` \[N\] at load `fz_n` \[N\] and inclination `gamma_rad` \[rad\]: the
 /// one minimising |Fy(α) − target| (the first such draw on ties). The draws come from
 /// [`SplitMix64::new`]`(seed)`, so the answer is reproducible. `n = 0` gives NaN.
 ///

@@ -14,21 +14,21 @@
 
 use crate::tire::magic_formula::LateralTire;
 
-/// ISO slip angle [rad] from the vehicle's slip angle [rad] (positive toward the turn).
+/// ISO slip angle \[rad\] from the vehicle's slip angle \[rad\] (positive toward the turn).
 #[inline]
 pub fn iso_slip(alpha_vehicle_rad: f64) -> f64 {
     -alpha_vehicle_rad
 }
 
-/// Vehicle slip angle [rad] (positive toward the turn) from the ISO slip angle [rad].
+/// Vehicle slip angle \[rad\] (positive toward the turn) from the ISO slip angle \[rad\].
 #[inline]
 pub fn vehicle_slip(alpha_iso_rad: f64) -> f64 {
     -alpha_iso_rad
 }
 
-/// Lateral force F_L [N] on the wheel in the vehicle frame (+y = left) at normal load `fz_n`
-/// [N], vehicle slip angle `alpha_vehicle_rad` [rad] (positive toward the turn) and
-/// inclination `gamma_rad` [rad] as the tyre file defines it.
+/// Lateral force F_L \[N\] on the wheel in the vehicle frame (+y = left) at normal load `fz_n`
+/// \[N\], vehicle slip angle `alpha_vehicle_rad` \[rad\] (positive toward the turn) and
+/// inclination `gamma_rad` \[rad\] as the tyre file defines it.
 ///
 /// ```
 /// use pushrod::tire::{slip, MagicFormula};
