@@ -172,7 +172,7 @@ impl<F: Fn(f64) -> f64> CostFunction for Bracketed<F> {
     }
 }
 
-/// A root of `f` in the bracket `\[lo, hi\]` by Brent's method (argmin `BrentRoot`).
+/// A root of `f` in the bracket `[lo, hi]` by Brent's method (argmin `BrentRoot`).
 ///
 /// `f(lo)` and `f(hi)` must have opposite signs (or one of them be exactly zero, which is then
 /// returned at once). The answer lies within `settings.tol` of a sign change of `f`.
@@ -259,7 +259,7 @@ fn conclude(x: f64, fx: f64, state: &impl State) -> Result<(f64, f64, u64), Nume
     }
 }
 
-/// A local minimum of `f` on `\[lo, hi\]` by Brent's method (argmin `BrentOpt`).
+/// A local minimum of `f` on `[lo, hi]` by Brent's method (argmin `BrentOpt`).
 ///
 /// For a unimodal `f` this is the minimum on the interval (possibly at an end). The answer is
 /// within about `3·(rel_tol·|x| + abs_tol)` of the minimiser. The ends may come in either

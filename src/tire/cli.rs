@@ -31,13 +31,13 @@ enum TireCommand {
     Curve {
         /// The .tir property file.
         file: PathBuf,
-        /// Normal loads \[N\]: a comma list (2000,4000) or start:stop:step.
+        /// Normal loads in N: a comma list (2000,4000) or start:stop:step.
         #[arg(long, allow_hyphen_values = true)]
         fz: String,
-        /// ISO slip angles \[deg\]: a comma list or start:stop:step (e.g. -12:12:0.5).
+        /// ISO slip angles in degrees: a comma list or start:stop:step (e.g. -12:12:0.5).
         #[arg(long = "alpha-deg", allow_hyphen_values = true)]
         alpha_deg: String,
-        /// Inclination (camber) angles \[deg\]: a comma list or start:stop:step.
+        /// Inclination (camber) angles in degrees: a comma list or start:stop:step.
         #[arg(long = "camber-deg", default_value = "0", allow_hyphen_values = true)]
         camber_deg: String,
     },
@@ -46,13 +46,13 @@ enum TireCommand {
     Invert {
         /// The .tir property file.
         file: PathBuf,
-        /// Normal load \[N\].
+        /// Normal load in N.
         #[arg(long, allow_hyphen_values = true)]
         fz: String,
-        /// Target lateral force \[N\], ISO sign.
+        /// Target lateral force in N, ISO sign.
         #[arg(long, allow_hyphen_values = true)]
         fy: String,
-        /// Inclination (camber) angle \[deg\].
+        /// Inclination (camber) angle in degrees.
         #[arg(long = "camber-deg", default_value = "0", allow_hyphen_values = true)]
         camber_deg: String,
         /// Print JSON: {"alpha_rad", "alpha_deg", "residual_n", "saturated"}.

@@ -29,7 +29,7 @@ pub trait LateralTire: Send + Sync {
     fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64, gamma_rad: f64) -> f64;
 }
 
-/// Scaling factors of the lateral pure-slip force (`\[SCALING_COEFFICIENTS\]`), all
+/// Scaling factors of the lateral pure-slip force (`[SCALING_COEFFICIENTS]`), all
 /// dimensionless, 1 for the unscaled tyre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScalingCoefficients {
@@ -67,7 +67,7 @@ impl Default for ScalingCoefficients {
     }
 }
 
-/// Lateral pure-slip coefficients (`\[LATERAL_COEFFICIENTS\]`), dimensionless; those
+/// Lateral pure-slip coefficients (`[LATERAL_COEFFICIENTS]`), dimensionless; those
 /// multiplying γ are per radian.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LateralCoefficients {

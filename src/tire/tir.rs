@@ -1,14 +1,14 @@
 //! Reader for `.tir` tyre property files (PAC2002 and MF-Tyre FITTYP 52, 61, 62): the lateral
 //! pure-slip coefficients, FNOMIN, VERTICAL_STIFFNESS, UNLOADED_RADIUS and the scaling
-//! factors, converted to SI by the file's `\[UNITS\]`.
+//! factors, converted to SI by the file's `[UNITS]`.
 //!
-//! Syntax: `\[SECTION\]` headers; `KEY = value` lines; strings in single quotes; `$` and `!`
+//! Syntax: `[SECTION]` headers; `KEY = value` lines; strings in single quotes; `$` and `!`
 //! start a comment (also after a value, never inside quotes). Keys and section names are
 //! case-insensitive. Unknown sections, unknown keys and lines that are not `KEY = value`
-//! (the tables of `\[SHAPE\]`, for instance) are skipped. A key repeated within a section: the
+//! (the tables of `[SHAPE]`, for instance) are skipped. A key repeated within a section: the
 //! last one counts.
 //!
-//! Units: the MF coefficients are dimensionless (angles in radians); `\[UNITS\]` converts the
+//! Units: the MF coefficients are dimensionless (angles in radians); `[UNITS]` converts the
 //! dimensional values read here: FNOMIN (FORCE), UNLOADED_RADIUS (LENGTH),
 //! VERTICAL_STIFFNESS (FORCE/LENGTH). `ANGLE` must be radians, since the coefficients that
 //! multiply γ are per radian.
@@ -190,7 +190,7 @@ impl<'a> Document<'a> {
         }
     }
 
-    /// The SI factor of the unit named by `\[UNITS\] key`, or 1 (SI) if the key is absent.
+    /// The SI factor of the unit named by `[UNITS] key`, or 1 (SI) if the key is absent.
     fn unit(&self, key: &str, table: &[(&[&str], f64)], errors: &mut Vec<InputError>) -> f64 {
         let Some(entry) = self.get("UNITS", key) else {
             return 1.0;
@@ -214,7 +214,7 @@ impl<'a> Document<'a> {
         1.0
     }
 
-    /// The `\[MODEL\]` declaration must be PAC2002 or FITTYP 52, 61, 62.
+    /// The `[MODEL]` declaration must be PAC2002 or FITTYP 52, 61, 62.
     fn check_model(&self, errors: &mut Vec<InputError>) {
         let format = self.get("MODEL", "PROPERTY_FILE_FORMAT");
         if format.is_some_and(|e| e.text.trim().eq_ignore_ascii_case("PAC2002")) {
@@ -273,7 +273,7 @@ const FORCE_UNITS: &[(&[&str], f64)] = &[
 
 const ANGLE_UNITS: &[(&[&str], f64)] = &[(&["radian", "radians", "rad"], 1.0)];
 
-/// Required keys of `\[LATERAL_COEFFICIENTS\]`, in field order of [`LateralCoefficients`].
+/// Required keys of `[LATERAL_COEFFICIENTS]`, in field order of [`LateralCoefficients`].
 const LATERAL_REQUIRED: [&str; 17] = [
     "PCY1", "PDY1", "PDY2", "PDY3", "PEY1", "PEY2", "PEY3", "PEY4", "PKY1", "PKY2", "PKY3", "PHY1",
     "PHY2", "PVY1", "PVY2", "PVY3", "PVY4",
