@@ -399,6 +399,27 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Any finite input, however far outside the tyre's range, gives an answer without a
+    /// panic: a finite slip angle within 90° of αy = 0 and a consistent residual.
+    #[test]
+    fn inverse_never_panics(
+        fz in -1e3..1e6f64,
+        gamma in -1.0..1.0f64,
+        target in -1e6..1e6f64,
+    ) {
+        let tire = book();
+        let inv = invert_lateral_force(&tire, fz, gamma, target);
+        prop_assert!(inv.alpha_iso_rad.is_finite(), "{:?}", inv);
+        let shy = tire.factors(fz, gamma).shy;
+        prop_assert!((inv.alpha_iso_rad + shy).abs() <= tire::SLIP_LIMIT_RAD + 1e-12);
+        let fy = tire.lateral_force(fz, inv.alpha_iso_rad, gamma);
+        prop_assert_eq!(inv.residual_n, fy - target);
+    }
+}
+
 #[test]
 fn saturation_beyond_the_peak() {
     let tire = book();

@@ -486,7 +486,8 @@ impl Side {
                 let d1 = 1.0 - self.e * x * x * q;
                 let d2 = -2.0 * self.e * x * q * q;
                 let step = 2.0 * hx * d1 / (2.0 * d1 * d1 - hx * d2);
-                x = (x - step).clamp(lo * self.b, hi * self.b);
+                // max/min rather than clamp: no panic whatever the bracket.
+                x = (x - step).max(lo * self.b).min(hi * self.b);
                 if step.abs() <= 1e-6 * x {
                     converged = true;
                     break;
