@@ -6,9 +6,10 @@
 //! (Ey ≤ 1). Between αy = 0 and the peak the curve is monotone, so the root is unique there:
 //! the side of αy = 0 on which the target lies is chosen, the level is mapped through the
 //! sine (ψ = asin(|Fy − SVy| / |Dy|) / Cy), and g(|By|·t) = tan ψ is bracketed from the bounds
-//! min(1, 1 − E)·x ≤ g(x) ≤ max(1, 1 − E)·x and solved with
-//! [`crate::numerics::find_root`] to 1e-12 rad. Beyond the peak the least-squares answer (the
-//! peak's slip angle) is found with [`crate::numerics::minimize_bounded`] and flagged.
+//! min(1, 1 − E)·x ≤ g(x) ≤ max(1, 1 − E)·x, narrowed by Halley steps, and solved (certified
+//! by the sign change) with [`crate::numerics::find_root`] to 1e-12 rad. Beyond the peak the
+//! least-squares answer (the peak's slip angle) is found with
+//! [`crate::numerics::minimize_bounded`] and flagged.
 
 use crate::numerics::{MinimizeSettings, minimize_bounded};
 use crate::tire::magic_formula::{MagicFormula, SLIP_LIMIT_RAD, Side};
