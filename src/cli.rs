@@ -53,6 +53,8 @@ enum Command {
         /// The mechanism file (JSON).
         file: std::path::PathBuf,
     },
+    /// Magic Formula tire: force curves and slip-angle inversion from a .tir file.
+    Tire(crate::tire::cli::TireArgs),
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -81,5 +83,6 @@ pub fn run() -> Result<ExitCode> {
         Command::Merge(args) => crate::study::cli::merge(args),
         Command::Eval(args) => crate::study::cli::eval(args),
         Command::Mechanism { file } => crate::davies::mechanism::run(&file),
+        Command::Tire(args) => crate::tire::cli::run(args),
     }
 }

@@ -454,6 +454,5 @@ fn load_tire(path: &Path, vehicle_file: &str) -> Result<MagicFormula> {
             format!("tire property file {} does not exist", path.display()),
         ));
     }
-    let _ = crate::json::read_text(path)?;
-    Ok(MagicFormula::oracle_205_60r15())
+    Ok(crate::tire::read_tir(path)?.magic_formula)
 }

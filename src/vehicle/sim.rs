@@ -15,7 +15,6 @@ use serde::Serialize;
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
 use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
-use crate::tire::LateralTire;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]

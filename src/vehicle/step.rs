@@ -25,7 +25,6 @@ use super::corner::{CornerPose, P2, PoseFailure, rotate};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
 use crate::numerics::{self, RootSettings};
-use crate::tire::LateralTire;
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
