@@ -24,7 +24,7 @@
 use super::corner::{CornerPose, P2, PoseFailure, rotate};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
-use crate::numerics::{self, RootSettings};
+use crate::numerics::{self, MinimizeSettings, RootSettings};
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -283,37 +283,14 @@ fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> 
             return (root.x, false);
         }
     }
-    // No sign change: least squares over the widest bracket.
+    // No sign change: least squares over the widest bracket (argmin's Brent minimiser). A
+    // failed minimisation (non-finite residuals) gives NaN, which ends the run as
+    // `non_finite`.
     let (lo, hi) = (lo0 - 0.5, hi0 + 0.5);
-    let best = golden_section(|a| setup.residual(a).powi(2), lo, hi, tolerance);
+    let squared = |a: f64| setup.residual(a).powi(2);
+    let best = numerics::minimize_bounded(squared, lo, hi, &MinimizeSettings::default())
+        .map_or(f64::NAN, |m| m.x);
     (best, true)
-}
-
-/// Golden-section minimiser, the least-squares fallback (rarely reached).
-fn golden_section(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..200 {
-        if (b - a).abs() < tol {
-            break;
-        }
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    0.5 * (a + b)
 }
 
 /// What one evaluation needs besides the state.
