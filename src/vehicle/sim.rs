@@ -207,7 +207,7 @@ fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
             continue;
         }
         let h = 1e-6;
-        let f = |alpha: f64| model.tire.lateral_force(fz, -alpha, g);
+        let f = |alpha: f64| step::tire_force(model, side, fz, alpha, g);
         // Past the peak the force magnitude falls as |α| grows.
         let slope = (f(a + h) - f(a - h)) / (2.0 * h);
         *flag = slope * a.signum() < 0.0 && a.abs() > h;

@@ -25,6 +25,7 @@ use super::corner::{CornerPose, P2, PoseFailure, rotate};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
 use crate::numerics::{self, MinimizeSettings, RootSettings};
+use crate::tire::slip;
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -172,15 +173,22 @@ fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure
     })
 }
 
-/// Lateral force of the tire on `side` (0 left, 1 right) in the vehicle's convention.
+/// Lateral force of the tire on `side` (0 left, 1 right) in the vehicle's convention (+y,
+/// slip positive toward the turn; the ISO conversion is `tire::slip`'s). The right tire is
+/// the mirror image of the file's tire unless told otherwise: mirroring y flips the slip, the
+/// inclination and the force, F_R(α, γ) = −F(−α, −γ).
 #[inline]
-fn tire_force(model: &VehicleModel, side: usize, fz: f64, alpha: f64, gamma: f64) -> f64 {
-    // ISO slip is −α (a leftward force needs a negative ISO slip); the right tire is the
-    // mirror image of the file's tire unless told otherwise: F_R(α_iso, γ) = −F(−α_iso, −γ).
+pub(crate) fn tire_force(
+    model: &VehicleModel,
+    side: usize,
+    fz: f64,
+    alpha: f64,
+    gamma: f64,
+) -> f64 {
     if side == 1 && model.right_tire == RightTire::Mirrored {
-        -model.tire.lateral_force(fz, alpha, -gamma)
+        -slip::vehicle_lateral_force(&model.tire, fz, -alpha, -gamma)
     } else {
-        model.tire.lateral_force(fz, -alpha, gamma)
+        slip::vehicle_lateral_force(&model.tire, fz, alpha, gamma)
     }
 }
 
