@@ -168,3 +168,101 @@ fn broken_vehicle_files_exit_2_naming_the_field() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("/nonexistent/vehicle.json"));
 }
+
+/// The main job: the shipped paper comparison writes the case folders, the paper's Figures
+/// 7–12, the metrics table and a report that states the verdict; `report` re-renders it.
+#[test]
+fn paper_dlc_study_writes_figures_and_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper_dlc");
+    let output = pushrod()
+        .args([
+            "run",
+            root().join("studies/paper_dlc.json").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for case in ["without_vsa", "with_vsa", "without_vsa_bump_stops"] {
+        assert!(out.join(case).join("timeseries.csv").is_file(), "{case}");
+        assert!(out.join(case).join("metrics.json").is_file(), "{case}");
+    }
+    for fig in [
+        "fig07_normal_force_inside.svg",
+        "fig08_lateral_force_inside.svg",
+        "fig09_slip_angle_inside.svg",
+        "fig10_normal_force_outside.svg",
+        "fig11_lateral_force_outside.svg",
+        "fig12_slip_angle_outside.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(fig)).unwrap();
+        assert!(
+            svg.contains("0.52 s (paper)") && svg.contains("with_vsa"),
+            "{fig}"
+        );
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## The paper's finding"));
+    assert!(report.contains("reproduced"));
+    let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(metrics.starts_with("case,status,vsa_stiffness_n_per_m,wheel_lift_margin"));
+    assert_eq!(metrics.lines().count(), 4);
+    // Re-rendering from the stored results gives the same report.
+    std::fs::remove_file(out.join("report.md")).unwrap();
+    let output = pushrod().arg("report").arg(&out).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("report.md")).unwrap(),
+        report
+    );
+}
+
+/// The same sweep of the paper vehicle on 1 and 2 threads gives byte-identical results.
+#[test]
+fn vehicle_sweep_is_identical_on_1_and_2_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = json!({
+        "schema_version": 1, "name": "threads", "kind": "sweep",
+        "vehicle": paper_vehicle_path().to_str().unwrap(),
+        "variables": [
+            {"name": "spring", "path": "/spring/rate_n_per_m", "min": 40000, "max": 60000},
+            {"name": "vsa", "path": "/vsa/spring_rate_n_per_m", "values": [0, 20000]}
+        ],
+        "sampling": {"method": "grid", "counts": {"spring": 3}},
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"]
+    });
+    let spec_path = dir.path().join("threads.json");
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("out{threads}"));
+        let status = pushrod()
+            .args([
+                "run",
+                spec_path.to_str().unwrap(),
+                "--quiet",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        (
+            std::fs::read(out.join("report.json")).unwrap(),
+            std::fs::read(out.join("evaluations.csv")).unwrap(),
+        )
+    };
+    assert_eq!(run("1"), run("2"));
+}
