@@ -386,3 +386,54 @@ fn closed_form_step_equals_the_davies_network() {
         assert!(checked > 30);
     }
 }
+
+mod robustness {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+
+        /// Any valid design, however extreme, ends with a status and finite metrics: never a
+        /// panic, never a NaN in the results (issue 4: "a run never panics").
+        #[test]
+        fn extreme_designs_end_with_a_status(
+            spring in 0.0f64..1e8,
+            damper in 10.0f64..1e5,
+            vsa in 0.0f64..1e7,
+            height in 0.1f64..2.0,
+            speed in 1.0f64..200.0,
+            amplitude in -40.0f64..40.0,
+            rocker_y in -0.05f64..0.05,
+            dt in 2e-4f64..1e-2,
+            integrator in prop::sample::select(vec!["exponential", "rk4", "euler"]),
+        ) {
+            let mut doc = paper_document();
+            let patches = [
+                ("/spring/rate_n_per_m", json!(spring)),
+                ("/damper/coefficient_n_s_per_m", json!(damper)),
+                ("/vsa/spring_rate_n_per_m", json!(vsa)),
+                ("/cg/height_m", json!(height)),
+                ("/speed_kph", json!(speed)),
+                ("/steering/profile/sine/amplitude_deg", json!(amplitude)),
+                ("/hardpoints/pushrod_rocker/0", json!(0.40 + rocker_y)),
+                ("/simulation/dt_s", json!(dt)),
+                ("/simulation/integrator", json!(integrator)),
+            ];
+            for (pointer, value) in patches {
+                pushrod::json::set_pointer(&mut doc, pointer, value).unwrap();
+            }
+            let base = paper_vehicle_path();
+            if let Ok(model) = VehicleModel::from_document(&doc, "fuzz", base.parent().unwrap()) {
+                let (outcome, _) = run(&model);
+                let m = &outcome.metrics;
+                prop_assert!(m.wheel_lift_margin.is_finite());
+                prop_assert!(m.ride_frequency_hz.is_finite());
+                prop_assert!(m.max_roll_deg.is_finite());
+                if outcome.status == RunStatus::Ok {
+                    prop_assert!(m.max_closure_error_m < 1e-9);
+                }
+            }
+        }
+    }
+}

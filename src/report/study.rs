@@ -302,8 +302,14 @@ fn pareto_section(
     let violation = pareto.column("violation")?;
     let on_front = pareto.column("on_front")?;
     let first_objective = violation - objectives.len();
-    // Plot the first objective (y) against the second (x): margin vs ride frequency.
-    let (y_col, x_col) = (first_objective, first_objective + 1);
+    // The wheel-lift margin (y) against the ride frequency (x) when both are objectives;
+    // otherwise the first objective against the second.
+    let position = |metric: &str| objectives.iter().position(|(m, _)| m == metric);
+    let (y_index, x_index) = match (position("wheel_lift_margin"), position("ride_frequency_hz")) {
+        (Some(y), Some(x)) => (y, x),
+        _ => (0, 1),
+    };
+    let (y_col, x_col) = (first_objective + y_index, first_objective + x_index);
     let point = |row: &Vec<String>| Some((Csv::number(row, x_col)?, Csv::number(row, y_col)?));
     let mut front = Vec::new();
     let mut dominated = Vec::new();
@@ -326,15 +332,18 @@ fn pareto_section(
         .filter(|r| r.status != "ok")
         .filter_map(|r| {
             Some((
-                r.metrics.get(&objectives[1].0).copied().flatten()?,
-                r.metrics.get(&objectives[0].0).copied().flatten()?,
+                r.metrics.get(&objectives[x_index].0).copied().flatten()?,
+                r.metrics.get(&objectives[y_index].0).copied().flatten()?,
             ))
         })
         .collect();
     let chart = Chart {
-        title: format!("Pareto set: {} vs {}", objectives[0].0, objectives[1].0),
-        x_label: format!("{} ({})", pareto.header[x_col], objectives[1].1),
-        y_label: format!("{} ({})", pareto.header[y_col], objectives[0].1),
+        title: format!(
+            "Pareto set: {} vs {}",
+            objectives[y_index].0, objectives[x_index].0
+        ),
+        x_label: format!("{} ({})", pareto.header[x_col], objectives[x_index].1),
+        y_label: format!("{} ({})", pareto.header[y_col], objectives[y_index].1),
         series: vec![
             Series::scatter("dominated", dominated, "#b0b0b0", Marker::Circle),
             Series::scatter(
