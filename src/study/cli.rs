@@ -12,7 +12,6 @@ use serde_json::json;
 use super::objective::{Objective, objective_for, write_json};
 use super::output::{RunInfo, csv_line, host_name, write_results};
 use super::runner::{Mode, RunOptions, collect_cases, run_cases};
-use super::spec::KindSpec;
 use super::store::{
     Appender, Layout, Record, Shard, Snapshot, read_records, read_snapshot, write_json_atomic,
 };
@@ -80,14 +79,6 @@ pub struct EvalArgs {
     pub threads: Option<usize>,
 }
 
-fn not_implemented(study: &Study, kind: KindSpec) -> Error {
-    let name = serde_json::to_value(kind).expect("kind serialises");
-    Error::Usage(format!(
-        "{}: /kind: kind {name} is not implemented in this version",
-        study.file()
-    ))
-}
-
 fn threads(requested: Option<usize>) -> Result<usize> {
     match requested {
         Some(0) => Err(Error::Usage(
@@ -111,8 +102,10 @@ fn duration(seconds: f64) -> String {
 /// `validate`: check everything, time one evaluation, print the case count and an estimate.
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = prepare(&args.spec, args.allow_large)?;
-    if let Cases::Search(kind) = study.cases() {
-        return Err(not_implemented(&study, *kind));
+    if let Cases::Search(_) = study.cases() {
+        let size = super::search::describe(&study, objective.as_ref())?;
+        println!("{}: valid: study '{}': {size}", study.file(), study.name());
+        return Ok(ExitCode::SUCCESS);
     }
     let n = study.case_count();
     let doc = study
@@ -139,10 +132,16 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
 /// `run`: evaluate the study (or one shard of it) into the output folder.
 pub fn run(args: RunArgs) -> Result<ExitCode> {
     let (study, objective) = prepare(&args.spec, args.allow_large)?;
-    if let Cases::Search(kind) = study.cases() {
-        return Err(not_implemented(&study, *kind));
+    let search = matches!(study.cases(), Cases::Search(_));
+    if search {
+        super::search::describe(&study, objective.as_ref())?;
     }
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    if search && shard.is_some() {
+        return Err(Error::Usage(
+            "--shard: a search (min_vsa, pareto) runs in one process".into(),
+        ));
+    }
     let named = matches!(study.cases(), Cases::Named(_));
     if named && shard.is_some() {
         return Err(Error::Usage(
@@ -186,7 +185,16 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     if args.force {
         let mut stale = vec![records_path.clone(), finished_path.clone()];
         if shard.is_none() {
-            for f in ["evaluations.csv", "run.json", "summary.md"] {
+            for f in [
+                "evaluations.csv",
+                "run.json",
+                "summary.md",
+                "pareto.csv",
+                "generations.csv",
+                "nsga2_state.json",
+                "min_vsa.csv",
+                "min_vsa_samples.csv",
+            ] {
                 stale.push(layout.dir.join(f));
             }
             if let Cases::Named(cases) = study.cases() {
@@ -214,6 +222,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     };
     let tag = shard.map_or("all".to_string(), |s| s.stem());
     write_json_atomic(&snapshot_path, &snapshot, &tag)?;
+    if search {
+        return super::search::run(&study, objective.as_ref(), &args, threads, &layout.dir);
+    }
 
     let total = study.case_count();
     let wanted: Vec<u64> = match shard {
@@ -308,6 +319,78 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             pending.len(),
             wall_s,
             layout.dir.display()
+        );
+    }
+    Ok(if args.strict && failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// A finished search, handed to [`finish_search`] for the common final outputs.
+#[derive(Debug)]
+pub struct Finished {
+    /// Every stored record, sorted by case.
+    pub records: Vec<Record>,
+    /// The search's own `report.json` sections.
+    pub extra: serde_json::Map<String, serde_json::Value>,
+    /// Wall time of this invocation (s).
+    pub wall_s: f64,
+    /// Cases evaluated by this invocation.
+    pub evaluated: u64,
+    /// Cases taken from an interrupted invocation.
+    pub resumed: u64,
+}
+
+/// The outputs every search writes at its end: `run.json`, `evaluations.csv`, `pareto.csv`
+/// (two or more objectives) and `report.json` with the search's sections; then the summary
+/// line.
+pub fn finish_search(
+    study: &Study,
+    objective: &dyn Objective,
+    args: &RunArgs,
+    threads: usize,
+    dir: &Path,
+    done: Finished,
+) -> Result<ExitCode> {
+    let records = &done.records;
+    let info = RunInfo {
+        schema_version: 1,
+        tool_version: env!("CARGO_PKG_VERSION"),
+        spec_file: study.file().to_string(),
+        out_dir: dir.display().to_string(),
+        shard: None,
+        threads,
+        host: host_name(),
+        started_unix_s: SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64() - done.wall_s),
+        wall_s: done.wall_s,
+        cases: records.len() as u64,
+        evaluated: done.evaluated,
+        resumed: done.resumed,
+        case_time_total_s: records.iter().map(|r| r.time_s).sum(),
+        cases_per_s: if done.wall_s > 0.0 {
+            done.evaluated as f64 / done.wall_s
+        } else {
+            0.0
+        },
+    };
+    write_json(&dir.join("run.json"), &info)?;
+    super::output::write_results_with(study, objective, records, dir, done.extra)?;
+    let failed = records.iter().filter(|r| r.status != "ok").count();
+    if !args.quiet {
+        println!(
+            "{}: {} simulations ({} ok, {failed} not ok; {} evaluated now, {} resumed) in {:.2} \
+             s -> {}",
+            study.name(),
+            records.len(),
+            records.len() - failed,
+            done.evaluated,
+            done.resumed,
+            done.wall_s,
+            dir.display()
         );
     }
     Ok(if args.strict && failed > 0 {

@@ -27,10 +27,13 @@
 
 pub mod cli;
 pub mod dlc;
+pub mod min_vsa;
 pub mod objective;
 pub mod output;
+pub mod pareto_kind;
 pub mod runner;
 pub mod sampling;
+pub mod search;
 pub mod spec;
 pub mod store;
 pub mod validate;

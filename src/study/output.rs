@@ -204,18 +204,39 @@ fn satisfies(c: &ConstraintSpec, r: &Record) -> bool {
         .is_some_and(|x| c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi))
 }
 
-/// Write `evaluations.csv` and `report.json` into `dir`.
+/// Write `evaluations.csv`, `pareto.csv` (two or more objectives) and `report.json` into
+/// `dir`.
 pub fn write_results(
     study: &Study,
     objective: &dyn Objective,
     records: &[Record],
     dir: &Path,
 ) -> Result<()> {
+    write_results_with(study, objective, records, dir, serde_json::Map::new())
+}
+
+/// [`write_results`] with extra top-level `report.json` sections (a search's own results).
+pub fn write_results_with(
+    study: &Study,
+    objective: &dyn Objective,
+    records: &[Record],
+    dir: &Path,
+    extra: serde_json::Map<String, Value>,
+) -> Result<()> {
     let csv = dir.join("evaluations.csv");
     std::fs::write(&csv, csv_text(study, objective, records)).map_err(|e| Error::io(&csv, e))?;
+    let mut report = report(study, objective, records);
+    if let Some((text, section)) = super::search::pareto_outputs(study, records) {
+        let path = dir.join("pareto.csv");
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+        report["pareto"] = section;
+    }
+    for (key, value) in extra {
+        report[key] = value;
+    }
     // Last, and atomically: a report.json marks a finished run.
     let report_path = dir.join("report.json");
-    super::store::write_json_atomic(&report_path, &report(study, objective, records), "report")
+    super::store::write_json_atomic(&report_path, &report, "report")
 }
 
 /// Facts about one run for `run.json`.

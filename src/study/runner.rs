@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::objective::{CaseResult, Objective};
 use super::store::Record;
-use super::validate::Study;
+use super::validate::{Case, Study};
 use crate::error::{Error, Result};
 
 /// How to run.
@@ -45,24 +45,23 @@ pub fn evaluate_case(
     evaluate_in(
         study,
         objective,
-        index,
+        study.case(index),
         mode,
         &mut study.base_document().clone(),
     )
 }
 
-/// Evaluate case `index` using `doc` as the scratch document. `doc` must be the base
+/// Evaluate `case` using `doc` as the scratch document. `doc` must be the base
 /// document or the base document patched by an earlier case of the same study: a sampled
 /// case sets every variable, so patching in place gives exactly the case's document
 /// without copying the whole base document per case; a named case starts from a fresh copy.
 fn evaluate_in(
     study: &Study,
     objective: &dyn Objective,
-    index: u64,
+    case: Case,
     mode: Mode<'_>,
     doc: &mut serde_json::Value,
 ) -> Result<Record> {
-    let case = study.case(index);
     let start = Instant::now();
     if case.name.is_some() {
         *doc = study.base_document().clone();
@@ -84,7 +83,7 @@ fn evaluate_in(
     };
     let time_s = start.elapsed().as_secs_f64();
     Ok(Record {
-        case: index,
+        case: case.index,
         key: study.case_key(&case),
         values: study
             .variables()
@@ -125,16 +124,61 @@ pub fn run_cases(
     mode: Mode<'_>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<u64> {
-    let bar = progress_bar(indices.len() as u64, options.progress);
+    run_each(indices, &|&i| study.case(i), study, objective, options, mode, sink)
+}
+
+/// Evaluate explicit cases (a search's own design points; each case sets every variable) on
+/// a local pool, handing each record to `sink` as soon as it is finished. Returns the number
+/// of failed cases.
+pub fn run_points(
+    study: &Study,
+    objective: &dyn Objective,
+    cases: &[Case],
+    options: &RunOptions,
+    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
+) -> Result<u64> {
+    run_each(
+        cases,
+        &|c| c.clone(),
+        study,
+        objective,
+        options,
+        Mode::Evaluate,
+        sink,
+    )
+}
+
+/// Evaluate one explicit case on the calling thread (a sequential search inside one
+/// parallel task).
+pub fn evaluate_point(study: &Study, objective: &dyn Objective, case: Case) -> Result<Record> {
+    evaluate_in(
+        study,
+        objective,
+        case,
+        Mode::Evaluate,
+        &mut study.base_document().clone(),
+    )
+}
+
+fn run_each<T: Sync>(
+    items: &[T],
+    to_case: &(dyn Fn(&T) -> Case + Sync),
+    study: &Study,
+    objective: &dyn Objective,
+    options: &RunOptions,
+    mode: Mode<'_>,
+    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
+) -> Result<u64> {
+    let bar = progress_bar(items.len() as u64, options.progress);
     let failures = AtomicU64::new(0);
     pool(options.threads)?.install(|| {
-        indices
+        items
             .par_iter()
             .progress_with(bar.clone())
             .try_for_each_init(
                 || study.base_document().clone(),
-                |doc, &index| {
-                    let record = evaluate_in(study, objective, index, mode, doc)?;
+                |doc, item| {
+                    let record = evaluate_in(study, objective, to_case(item), mode, doc)?;
                     if record.status != "ok" {
                         let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
                         bar.set_message(format!("{n} failed"));

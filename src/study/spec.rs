@@ -36,6 +36,10 @@ pub struct StudySpec {
     /// Metrics to optimise, with their sense (reported; searched by the next issue's kinds).
     #[serde(default)]
     pub objectives: Vec<ObjectiveTermSpec>,
+    /// Hypervolume reference point, one value per objective in the objectives' own units
+    /// (default: see `study::search`).
+    #[serde(default)]
+    pub reference: Option<Vec<f64>>,
     /// Bounds on metrics that a feasible case satisfies.
     #[serde(default)]
     pub constraints: Vec<ConstraintSpec>,

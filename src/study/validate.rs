@@ -46,7 +46,7 @@ pub enum Cases {
     Sampled(Plan),
     /// Named cases (`simulate`).
     Named(Vec<NamedCase>),
-    /// A search of the next issue (`min_vsa`, `pareto`): not run in this version.
+    /// A search (`min_vsa`, `pareto`, see `study::search`): its cases are made as it runs.
     Search(KindSpec),
 }
 
@@ -219,6 +219,19 @@ impl Study {
             }
         }
 
+        if let Some(reference) = &spec.reference {
+            if reference.len() != spec.objectives.len() || reference.iter().any(|r| !r.is_finite())
+            {
+                errors.push(at(
+                    "/reference".into(),
+                    format!(
+                        "expected {} finite numbers (one per objective), found {:?}",
+                        spec.objectives.len(),
+                        reference
+                    ),
+                ));
+            }
+        }
         if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
             errors.push(at(
                 "/search".into(),
@@ -408,7 +421,7 @@ impl Study {
         }
     }
 
-    /// Number of cases (0 for the searches, which are not run in this version).
+    /// Number of cases (0 for the searches, whose cases are made as they run).
     pub fn case_count(&self) -> u64 {
         match &self.cases {
             Cases::Sampled(plan) => plan.len(),
@@ -556,7 +569,7 @@ impl Study {
         let wrap =
             |r: std::result::Result<Value, String>| r.map_err(|m| Error::input(&self.file, "", m));
         match &self.cases {
-            Cases::Sampled(_) => {
+            Cases::Sampled(_) | Cases::Search(_) => {
                 for pick in [0usize, 1] {
                     let values = self
                         .variables
@@ -579,7 +592,6 @@ impl Study {
                     docs.push(wrap(self.document(&self.case(i))));
                 }
             }
-            Cases::Search(_) => {}
         }
         docs
     }

@@ -1,0 +1,644 @@
+//! Kind `min_vsa`: the least value of one variable for which a metric reaches a target, for
+//! each point of the grid of the other variables.
+//!
+//! `"search": {"variable": NAME, "metric": "wheel_lift_margin", "target": 0, "presample": 9,
+//! "tolerance": 1e-4, "max_iterations": 100}`, every field optional. `variable` defaults to
+//! the variable whose path is `/vsa/spring_rate_n_per_m` (name a `/vsa/lever_position_m`
+//! variable to search the lever position instead); it needs `min < max`. Every other variable
+//! is a grid axis and lists its `values`; grid points are numbered with the last variable
+//! fastest.
+//!
+//! Per grid point, with m(x) the metric at x and "met" meaning the case is `ok` and
+//! m(x) ≥ target (**a case whose status is not `ok`, e.g. `travel_limit`, counts as not
+//! meeting the target**, whatever its metric):
+//! 1. presample `presample` evenly spaced points over [min, max] (both ends included);
+//! 2. every adjacent pair whose met/not-met differs brackets a crossing (so the bracket never
+//!    leaves [min, max]);
+//! 3. each crossing is refined by argmin's Brent root finder (`numerics::find_root`) on
+//!    f(x) = m(x) − target, with f = −1 for a non-ok case: the resulting step is harmless
+//!    because Brent keeps a sign-changing bracket and falls back to bisection whenever
+//!    interpolation misbehaves. Brent is restarted on the tightened bracket until its width
+//!    is at most `tolerance`·|x_met| (the reported crossing x_met is the met end of the
+//!    bracket, so m ≥ target at x_met and the crossing lies within a relative `tolerance`
+//!    below it).
+//!
+//! Status: `met_at_min` (every presample point met: answer = min), `none_in_range` (none met,
+//! not even at max: no answer), `found` (exactly one crossing, from not met to met), or
+//! `not_monotone` (any other pattern: answer = min when met there, else the smallest
+//! not-met-to-met crossing; every refined crossing is listed). A dip narrower than the
+//! presample spacing cannot be seen.
+//!
+//! Outputs:
+//! - `min_vsa.csv`: one row per grid point: `<grid variables…>,answer,status,crossings,
+//!   metric_at_answer,ride_frequency_hz,simulations,grid_equivalent` (`answer` empty when
+//!   none; `crossings` separated by `;`; `ride_frequency_hz` of the case at the answer;
+//!   `simulations` used at this grid point; `grid_equivalent` = ceil((max − min)/(tolerance ·
+//!   answer)) + 1, the points of a uniform grid of the same precision, empty when the answer
+//!   is missing or 0);
+//! - `min_vsa_samples.csv`: `grid_point,x,metric,status`, every evaluation in evaluation
+//!   order;
+//! - `report.json` gains `"min_vsa"` (settings and the rows); `evaluations.csv` and
+//!   `evaluations.jsonl` hold every evaluation as case `grid_point·10000 + n` (n-th evaluation
+//!   of the grid point).
+//!
+//! **Resume** works at evaluation granularity: the search is deterministic, so a resumed run
+//! replays it and takes every evaluation already stored instead of simulating it again.
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::cli::{Finished, RunArgs, finish_search};
+use super::objective::Objective;
+use super::output::csv_line;
+use super::runner::{evaluate_point, pool};
+use super::sampling::Domain;
+use super::search::{search_settings, spec_error};
+use super::store::{Appender, Record, read_records};
+use super::validate::{Case, Study};
+use crate::error::{Error, Result};
+use crate::numerics::{RootSettings, find_root};
+
+/// Case indices of grid point g are g·STRIDE + n.
+pub const STRIDE: u64 = 10_000;
+/// Most Brent restarts per crossing.
+const ROUNDS: usize = 12;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SearchSpec {
+    #[serde(default)]
+    variable: Option<String>,
+    #[serde(default = "default_metric")]
+    metric: String,
+    #[serde(default)]
+    target: f64,
+    #[serde(default = "default_presample")]
+    presample: usize,
+    #[serde(default = "default_tolerance")]
+    tolerance: f64,
+    #[serde(default = "default_max_iterations")]
+    max_iterations: u64,
+}
+
+fn default_metric() -> String {
+    "wheel_lift_margin".into()
+}
+fn default_presample() -> usize {
+    9
+}
+fn default_tolerance() -> f64 {
+    1e-4
+}
+fn default_max_iterations() -> u64 {
+    100
+}
+
+/// Resolved settings of a `min_vsa` study.
+#[derive(Debug, Clone, Serialize)]
+pub struct Settings {
+    /// Name of the searched variable.
+    pub variable: String,
+    /// Its index among the study's variables.
+    #[serde(skip)]
+    pub index: usize,
+    /// Its range.
+    pub min: f64,
+    /// Its range.
+    pub max: f64,
+    /// The metric that must reach the target.
+    pub metric: String,
+    /// The target.
+    pub target: f64,
+    /// Presample points.
+    pub presample: usize,
+    /// Relative tolerance on the answer.
+    pub tolerance: f64,
+    /// Iteration cap of each Brent solve.
+    pub max_iterations: u64,
+    /// Names of the grid variables.
+    pub grid_variables: Vec<String>,
+    /// (variable index, values) of the grid axes.
+    #[serde(skip)]
+    axes: Vec<(usize, Vec<f64>)>,
+}
+
+impl Settings {
+    /// Read and check the `search` object of a `min_vsa` study (after `check_with`).
+    pub fn of(study: &Study) -> Result<Settings> {
+        let spec: SearchSpec = search_settings(study, &[])?;
+        let vars = study.variables();
+        let index = match &spec.variable {
+            Some(name) => vars.iter().position(|v| &v.name == name).ok_or_else(|| {
+                spec_error(
+                    study,
+                    "/search/variable",
+                    format!("expected the name of a variable, found '{name}'"),
+                )
+            })?,
+            None => vars
+                .iter()
+                .position(|v| v.path == "/vsa/spring_rate_n_per_m")
+                .ok_or_else(|| {
+                    spec_error(
+                        study,
+                        "/search/variable",
+                        "expected a variable name, or a variable with path \
+                         /vsa/spring_rate_n_per_m to search by default, found neither",
+                    )
+                })?,
+        };
+        let (min, max) = match vars[index].domain {
+            Domain::Range { min, max } if min < max => (min, max),
+            _ => {
+                return Err(spec_error(
+                    study,
+                    &format!("/variables/{index}"),
+                    "the searched variable needs \"min\" < \"max\"",
+                ));
+            }
+        };
+        let mut problems = Vec::new();
+        if !study.metrics().contains(&spec.metric) {
+            problems.push(spec_error(
+                study,
+                "/search/metric",
+                format!(
+                    "expected a stored metric ({}), found '{}'",
+                    study.metrics().join(", "),
+                    spec.metric
+                ),
+            ));
+        }
+        if !spec.target.is_finite() {
+            problems.push(spec_error(study, "/search/target", "expected a finite number"));
+        }
+        if !(2..=1000).contains(&spec.presample) {
+            problems.push(spec_error(
+                study,
+                "/search/presample",
+                format!("expected 2 to 1000 points, found {}", spec.presample),
+            ));
+        }
+        if !(spec.tolerance > 1e-12 && spec.tolerance <= 0.1) {
+            problems.push(spec_error(
+                study,
+                "/search/tolerance",
+                format!("expected a relative tolerance in (1e-12, 0.1], found {}", spec.tolerance),
+            ));
+        }
+        if !(1..=1000).contains(&spec.max_iterations) {
+            problems.push(spec_error(
+                study,
+                "/search/max_iterations",
+                format!("expected 1 to 1000, found {}", spec.max_iterations),
+            ));
+        }
+        let mut axes = Vec::new();
+        for (i, v) in vars.iter().enumerate().filter(|(i, _)| *i != index) {
+            match &v.domain {
+                Domain::List(values) => axes.push((i, values.clone())),
+                Domain::Range { .. } => problems.push(spec_error(
+                    study,
+                    &format!("/variables/{i}"),
+                    "a grid variable of kind \"min_vsa\" lists its \"values\"; found a range",
+                )),
+            }
+        }
+        let points = axes.iter().map(|(_, l)| l.len() as u64).product::<u64>();
+        if points > 100_000 {
+            problems.push(spec_error(
+                study,
+                "/variables",
+                format!("expected at most 100000 grid points, found {points}"),
+            ));
+        }
+        if !problems.is_empty() {
+            return Err(Error::from_list(
+                problems.iter().flat_map(Error::input_errors).collect(),
+            ));
+        }
+        Ok(Settings {
+            variable: vars[index].name.clone(),
+            index,
+            min,
+            max,
+            metric: spec.metric,
+            target: spec.target,
+            presample: spec.presample,
+            tolerance: spec.tolerance,
+            max_iterations: spec.max_iterations,
+            grid_variables: axes.iter().map(|(i, _)| vars[*i].name.clone()).collect(),
+            axes,
+        })
+    }
+
+    /// Number of grid points.
+    pub fn grid_points(&self) -> u64 {
+        self.axes.iter().map(|(_, l)| l.len() as u64).product()
+    }
+
+    /// The grid variables' values at grid point `g` (last axis fastest).
+    pub fn grid_values(&self, g: u64) -> Vec<f64> {
+        let mut rest = g;
+        let mut out = vec![0.0; self.axes.len()];
+        for (k, (_, values)) in self.axes.iter().enumerate().rev() {
+            let n = values.len() as u64;
+            out[k] = values[(rest % n) as usize];
+            rest /= n;
+        }
+        out
+    }
+
+    /// The study's variable values at grid point `g` with the searched variable at `x`.
+    fn case_values(&self, grid: &[f64], x: f64, n_vars: usize) -> Vec<f64> {
+        let mut values = vec![0.0; n_vars];
+        values[self.index] = x;
+        for ((i, _), &v) in self.axes.iter().zip(grid) {
+            values[*i] = v;
+        }
+        values
+    }
+}
+
+/// `validate`'s description of a min_vsa study.
+pub fn describe(study: &Study, _objective: &dyn Objective) -> Result<String> {
+    let s = Settings::of(study)?;
+    Ok(format!(
+        "least '{}' in [{}, {}] with {} ≥ {} at {} grid points ({} presample simulations \
+         each, then Brent)",
+        s.variable,
+        s.min,
+        s.max,
+        s.metric,
+        s.target,
+        s.grid_points(),
+        s.presample
+    ))
+}
+
+/// The answer at one grid point.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// Grid point index.
+    pub grid_point: u64,
+    /// Grid variable values by name.
+    pub grid: BTreeMap<String, f64>,
+    /// The least value reaching the target (None when there is none).
+    pub answer: Option<f64>,
+    /// `found`, `none_in_range`, `met_at_min` or `not_monotone`.
+    pub status: &'static str,
+    /// Every refined crossing in increasing x.
+    pub crossings: Vec<f64>,
+    /// The metric at the answer.
+    pub metric_at_answer: Option<f64>,
+    /// The ride frequency at the answer (Hz).
+    pub ride_frequency_hz: Option<f64>,
+    /// Simulations used at this grid point.
+    pub simulations: u64,
+    /// Simulations of a uniform grid of the same precision.
+    pub grid_equivalent: Option<u64>,
+}
+
+/// The evaluations of one grid point: a cache by x, stored records taken on resume.
+struct Point<'a> {
+    study: &'a Study,
+    objective: &'a dyn Objective,
+    settings: &'a Settings,
+    g: u64,
+    grid: Vec<f64>,
+    stored: &'a BTreeMap<u64, Record>,
+    sink: &'a (dyn Fn(&Record) -> Result<()> + Sync),
+    log: Vec<Record>,
+    by_x: BTreeMap<u64, usize>,
+    error: Option<Error>,
+}
+
+impl Point<'_> {
+    /// f(x) = metric − target, or −1 for a non-ok case (see the module docs).
+    fn f(&mut self, x: f64) -> f64 {
+        let n = match self.by_x.get(&x.to_bits()) {
+            Some(&n) => n,
+            None => match self.evaluate(x) {
+                Ok(n) => n,
+                Err(e) => {
+                    self.error.get_or_insert(e);
+                    return -1.0;
+                }
+            },
+        };
+        match metric_of(&self.log[n], &self.settings.metric) {
+            Some(m) => m - self.settings.target,
+            None => -1.0,
+        }
+    }
+
+    fn evaluate(&mut self, x: f64) -> Result<usize> {
+        let n = self.log.len();
+        let case = Case {
+            index: self.g * STRIDE + n as u64,
+            name: None,
+            values: self
+                .settings
+                .case_values(&self.grid, x, self.study.variables().len()),
+        };
+        if n as u64 >= STRIDE {
+            return Err(Error::Usage(format!(
+                "min_vsa: more than {STRIDE} evaluations at grid point {}",
+                self.g
+            )));
+        }
+        let record = match self.stored.get(&case.index) {
+            Some(r) if r.key == self.study.case_key(&case) => r.clone(),
+            Some(r) => {
+                return Err(Error::Usage(format!(
+                    "evaluations.jsonl: case {} (key {}) was not written by this spec; use \
+                     --force",
+                    r.case, r.key
+                )));
+            }
+            None => {
+                let r = evaluate_point(self.study, self.objective, case)?;
+                (self.sink)(&r)?;
+                // What a resumed run reads back.
+                serde_json::from_str(&serde_json::to_string(&r).expect("serialisable"))
+                    .expect("round trip")
+            }
+        };
+        self.log.push(record);
+        self.by_x.insert(x.to_bits(), n);
+        Ok(n)
+    }
+
+    /// Refine a crossing between `below` (not met) and `met`; returns the met end of the
+    /// final bracket.
+    fn refine(&mut self, mut below: f64, mut met: f64) -> f64 {
+        let tol = self.settings.tolerance;
+        for _ in 0..ROUNDS {
+            if (met - below).abs() <= tol * met.abs() || self.f(met) == 0.0 {
+                break;
+            }
+            let scale = below.abs().min(met.abs()).max(0.5 * met.abs());
+            let settings = RootSettings {
+                tol: 0.5 * tol * scale,
+                max_iters: self.settings.max_iterations,
+            };
+            let cell = RefCell::new(&mut *self);
+            // A failure (no convergence within the cap) still leaves evaluations that
+            // tighten the bracket; the bracket is read from them below.
+            let _ = find_root(|x| cell.borrow_mut().f(x), below.min(met), below.max(met), &settings);
+            let (b, m) = self.tightest(below, met);
+            if (b, m) == (below, met) {
+                break;
+            }
+            (below, met) = (b, m);
+        }
+        met
+    }
+
+    /// The tightest bracket of evaluated points inside [below, met] (either order).
+    fn tightest(&mut self, below: f64, met: f64) -> (f64, f64) {
+        let t = |x: f64| (x - below) / (met - below);
+        let points: Vec<(f64, bool)> = self
+            .log
+            .iter()
+            .map(|r| r.values[&self.settings.variable])
+            .filter(|&x| (0.0..=1.0).contains(&t(x)))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .map(|x| (x, self.f(x) >= 0.0))
+            .collect();
+        let b = points
+            .iter()
+            .filter(|p| !p.1)
+            .map(|p| p.0)
+            .fold(below, |a, x| if t(x) > t(a) { x } else { a });
+        let m = points
+            .iter()
+            .filter(|p| p.1 && t(p.0) > t(b))
+            .map(|p| p.0)
+            .fold(met, |a, x| if t(x) < t(a) { x } else { a });
+        (b, m)
+    }
+
+    fn search(&mut self) -> Result<Row> {
+        let s = self.settings;
+        let n = s.presample;
+        let xs: Vec<f64> = (0..n)
+            .map(|i| {
+                if i + 1 == n {
+                    s.max
+                } else {
+                    s.min + (s.max - s.min) * i as f64 / (n - 1) as f64
+                }
+            })
+            .collect();
+        let met: Vec<bool> = xs.iter().map(|&x| self.f(x) >= 0.0).collect();
+        let mut crossings = Vec::new();
+        let mut upward = Vec::new();
+        for i in 0..n - 1 {
+            if met[i] != met[i + 1] {
+                let (below, up) = if met[i + 1] {
+                    (xs[i], xs[i + 1])
+                } else {
+                    (xs[i + 1], xs[i])
+                };
+                let x = self.refine(below, up);
+                crossings.push(x);
+                if met[i + 1] {
+                    upward.push(x);
+                }
+            }
+        }
+        let (status, answer) = match (crossings.len(), met[0]) {
+            (0, true) => ("met_at_min", Some(s.min)),
+            (0, false) => ("none_in_range", None),
+            (1, false) => ("found", Some(upward[0])),
+            (_, true) => ("not_monotone", Some(s.min)),
+            (_, false) => ("not_monotone", upward.first().copied()),
+        };
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        let at = answer.map(|x| &self.log[self.by_x[&x.to_bits()]]);
+        Ok(Row {
+            grid_point: self.g,
+            grid: s
+                .grid_variables
+                .iter()
+                .cloned()
+                .zip(self.grid.iter().copied())
+                .collect(),
+            answer,
+            status,
+            crossings,
+            metric_at_answer: at.and_then(|r| metric_of(r, &s.metric)),
+            ride_frequency_hz: at.and_then(|r| r.metrics.get("ride_frequency_hz").copied().flatten()),
+            simulations: self.log.len() as u64,
+            grid_equivalent: answer
+                .filter(|&a| a > 0.0)
+                .map(|a| ((s.max - s.min) / (s.tolerance * a)).ceil() as u64 + 1),
+        })
+    }
+}
+
+/// The metric of an ok record (None for non-ok or missing).
+fn metric_of(r: &Record, metric: &str) -> Option<f64> {
+    if r.status != "ok" {
+        return None;
+    }
+    r.metrics.get(metric).copied().flatten()
+}
+
+/// Search every grid point in parallel; `stored` holds records of an interrupted run.
+pub fn search_all(
+    study: &Study,
+    objective: &dyn Objective,
+    settings: &Settings,
+    threads: usize,
+    stored: &BTreeMap<u64, Record>,
+    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
+) -> Result<(Vec<Row>, Vec<Record>)> {
+    let grid: Vec<u64> = (0..settings.grid_points()).collect();
+    let results: Vec<(Row, Vec<Record>)> = pool(threads)?.install(|| {
+        grid.par_iter()
+            .map(|&g| {
+                let mut point = Point {
+                    study,
+                    objective,
+                    settings,
+                    g,
+                    grid: settings.grid_values(g),
+                    stored,
+                    sink,
+                    log: Vec::new(),
+                    by_x: BTreeMap::new(),
+                    error: None,
+                };
+                let row = point.search()?;
+                Ok((row, point.log))
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    let mut rows = Vec::new();
+    let mut records = Vec::new();
+    for (row, log) in results {
+        rows.push(row);
+        records.extend(log);
+    }
+    Ok((rows, records))
+}
+
+fn number(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| x.to_string())
+}
+
+/// `min_vsa.csv` text.
+pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
+    let mut header = settings.grid_variables.clone();
+    for h in [
+        "answer",
+        "status",
+        "crossings",
+        "metric_at_answer",
+        "ride_frequency_hz",
+        "simulations",
+        "grid_equivalent",
+    ] {
+        header.push(h.into());
+    }
+    let mut out = csv_line(&header);
+    for r in rows {
+        let mut line: Vec<String> = settings
+            .grid_variables
+            .iter()
+            .map(|n| r.grid[n].to_string())
+            .collect();
+        line.push(number(r.answer));
+        line.push(r.status.into());
+        line.push(
+            r.crossings
+                .iter()
+                .map(f64::to_string)
+                .collect::<Vec<_>>()
+                .join(";"),
+        );
+        line.push(number(r.metric_at_answer));
+        line.push(number(r.ride_frequency_hz));
+        line.push(r.simulations.to_string());
+        line.push(r.grid_equivalent.map_or(String::new(), |n| n.to_string()));
+        out.push_str(&csv_line(&line));
+    }
+    out
+}
+
+/// `min_vsa_samples.csv` text for records sorted by case.
+pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
+    let mut out = csv_line(&["grid_point", "x", "metric", "status"].map(String::from));
+    for r in records {
+        out.push_str(&csv_line(&[
+            (r.case / STRIDE).to_string(),
+            r.values[&settings.variable].to_string(),
+            number(r.metrics.get(&settings.metric).copied().flatten()),
+            r.status.clone(),
+        ]));
+    }
+    out
+}
+
+/// Run a min_vsa study into `dir` (see the module docs).
+pub fn run(
+    study: &Study,
+    objective: &dyn Objective,
+    args: &RunArgs,
+    threads: usize,
+    dir: &Path,
+) -> Result<ExitCode> {
+    let settings = Settings::of(study)?;
+    let start = Instant::now();
+    let records_path = dir.join("evaluations.jsonl");
+    let mut stored = BTreeMap::new();
+    if records_path.exists() {
+        for r in read_records(&records_path)?.0 {
+            stored.entry(r.case).or_insert(r);
+        }
+    }
+    let appender = Appender::open(&records_path)?;
+    let (rows, mut records) = search_all(study, objective, &settings, threads, &stored, &|r| {
+        appender.append(r)
+    })?;
+    drop(appender);
+    records.sort_by_key(|r| r.case);
+    let resumed = records.iter().filter(|r| stored.contains_key(&r.case)).count() as u64;
+    for (name, text) in [
+        ("min_vsa.csv", rows_csv(&settings, &rows)),
+        ("min_vsa_samples.csv", samples_csv(&settings, &records)),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+    }
+    let mut section = json!(settings);
+    section["rows"] = json!(rows);
+    let mut extra = serde_json::Map::new();
+    extra.insert("min_vsa".into(), section);
+    finish_search(
+        study,
+        objective,
+        args,
+        threads,
+        dir,
+        Finished {
+            evaluated: records.len() as u64 - resumed,
+            resumed,
+            records,
+            extra,
+            wall_s: start.elapsed().as_secs_f64(),
+        },
+    )
+}

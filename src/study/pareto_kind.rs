@@ -1,0 +1,335 @@
+//! Kind `pareto`: NSGA-II over the study's continuous variables.
+//!
+//! `"search": {"method": "nsga2", "population": 64, "generations": 40, "seed": 1}` plus any
+//! other [`Nsga2Settings`] field (`crossover_probability`, `crossover_eta`,
+//! `mutation_probability`, `mutation_eta`). The genes are the variables with `min < max`;
+//! a variable with `min == max` or a one-entry `values` list is a fixed setting. The spec
+//! needs two or more `objectives` (and may have `constraints`, see `study::search`).
+//!
+//! Generation `g` (from 0) is one batch of `population` cases with indices
+//! `g·population + i`, evaluated in parallel through the runner and appended to
+//! `evaluations.jsonl`; the batch is then told to the optimiser (through the same
+//! [`candidate`](super::search::candidate) mapping as `pareto.csv`) and the optimiser state is
+//! written atomically to `nsga2_state.json`. `--resume` reloads that state, reuses the stored
+//! records of the generation in flight and continues, so the final outputs equal those of an
+//! uninterrupted run (which also continues from the state as read back, so that a
+//! float that does not survive a JSON round trip cannot make the two differ). A run is a
+//! pure function of the spec and the seed, whatever the thread count.
+//!
+//! Outputs besides those of a sweep (`evaluations.csv`, `pareto.csv` over all evaluated
+//! cases, `report.json`): `generations.csv` (`generation,evaluations,hypervolume,
+//! front_size`: the front of all cases evaluated up to and including each generation and
+//! its hypervolume with the final reference point), also in `report.json` as
+//! `"generations"`, next to `"nsga2"` (the settings in use).
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::cli::RunArgs;
+use super::objective::Objective;
+use super::cli::{Finished, finish_search};
+use super::output::csv_line;
+use super::runner::{RunOptions, run_points};
+use super::sampling::Domain;
+use super::search::{candidate, front_of, hypervolume, reference_point, search_settings, spec_error};
+use super::store::{Appender, Record, read_records, write_json_atomic};
+use super::validate::{Case, Study};
+use crate::error::{Error, Result};
+use crate::nsga2::{Nsga2, Nsga2Settings};
+use crate::pareto::Candidate;
+
+/// The stored optimiser state (`nsga2_state.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct State {
+    study_key: String,
+    nsga2: Nsga2,
+}
+
+/// How the variables map to genes: for each variable, its gene index or its fixed value.
+#[derive(Debug, Clone)]
+pub struct Genes {
+    slots: Vec<std::result::Result<usize, f64>>,
+    bounds: Vec<(f64, f64)>,
+}
+
+impl Genes {
+    /// The genes of a study: variables with `min < max`; others must be fixed.
+    pub fn of(study: &Study) -> Result<Genes> {
+        let mut slots = Vec::new();
+        let mut bounds = Vec::new();
+        let mut errors = Vec::new();
+        for (i, v) in study.variables().iter().enumerate() {
+            match &v.domain {
+                Domain::Range { min, max } if min < max => {
+                    slots.push(Ok(bounds.len()));
+                    bounds.push((*min, *max));
+                }
+                Domain::Range { min, .. } => slots.push(Err(*min)),
+                Domain::List(values) if values.len() == 1 => slots.push(Err(values[0])),
+                Domain::List(values) => errors.push(spec_error(
+                    study,
+                    &format!("/variables/{i}"),
+                    format!(
+                        "kind \"pareto\" searches ranges; expected \"min\" < \"max\" or one \
+                         fixed value, found a list of {} values",
+                        values.len()
+                    ),
+                )),
+            }
+        }
+        if bounds.is_empty() && errors.is_empty() {
+            errors.push(spec_error(
+                study,
+                "/variables",
+                "expected at least one variable with min < max for kind \"pareto\", found none",
+            ));
+        }
+        if !errors.is_empty() {
+            return Err(Error::from_list(
+                errors.iter().flat_map(Error::input_errors).collect(),
+            ));
+        }
+        Ok(Genes { slots, bounds })
+    }
+
+    /// All variable values (variable order) of a gene vector.
+    pub fn values(&self, x: &[f64]) -> Vec<f64> {
+        self.slots
+            .iter()
+            .map(|s| match s {
+                Ok(k) => x[*k],
+                Err(fixed) => *fixed,
+            })
+            .collect()
+    }
+}
+
+/// The NSGA-II settings of the spec (`method` must be `"nsga2"`), checked.
+pub fn settings(study: &Study) -> Result<(Genes, Nsga2Settings)> {
+    let method = study
+        .spec()
+        .search
+        .as_ref()
+        .and_then(|s| s.get("method"))
+        .cloned();
+    if method != Some(json!("nsga2")) {
+        return Err(spec_error(
+            study,
+            "/search/method",
+            format!(
+                "expected \"nsga2\", found {}",
+                method.map_or("nothing".into(), |m| m.to_string())
+            ),
+        ));
+    }
+    if study.objective_terms().len() < 2 {
+        return Err(spec_error(
+            study,
+            "/objectives",
+            format!(
+                "expected at least two objectives for kind \"pareto\", found {}",
+                study.objective_terms().len()
+            ),
+        ));
+    }
+    let settings: Nsga2Settings = search_settings(study, &["method"])?;
+    let genes = Genes::of(study)?;
+    Nsga2::new(genes.bounds.clone(), settings.clone())
+        .map_err(|m| spec_error(study, "/search", m))?;
+    Ok((genes, settings))
+}
+
+/// `validate`'s description of a pareto study.
+pub fn describe(study: &Study) -> Result<String> {
+    let (genes, s) = settings(study)?;
+    Ok(format!(
+        "NSGA-II over {} genes: {} generations of {} = {} simulations",
+        genes.bounds.len(),
+        s.generations,
+        s.population,
+        s.generations * s.population
+    ))
+}
+
+/// A value after a JSON round trip (what a resumed run reads back).
+fn round_trip<T: Serialize + serde::de::DeserializeOwned>(value: &T) -> T {
+    let text = serde_json::to_string(value).expect("serialisable");
+    serde_json::from_str(&text).expect("round trip")
+}
+
+/// Run a pareto study into `dir` (see the module docs).
+pub fn run(
+    study: &Study,
+    objective: &dyn Objective,
+    args: &RunArgs,
+    threads: usize,
+    dir: &Path,
+) -> Result<ExitCode> {
+    let (genes, nsga2_settings) = settings(study)?;
+    let start = Instant::now();
+    let records_path = dir.join("evaluations.jsonl");
+    let state_path = dir.join("nsga2_state.json");
+    let mut opt = match args.resume && state_path.exists() {
+        true => {
+            let value = crate::json::read_value(&state_path)?;
+            let state: State =
+                crate::json::from_value(&value, &state_path.display().to_string())?;
+            if state.study_key != study.study_key() || state.nsga2.settings() != &nsga2_settings
+            {
+                return Err(Error::Usage(format!(
+                    "{}: holds the state of another spec; use --force",
+                    state_path.display()
+                )));
+            }
+            state.nsga2
+        }
+        false => Nsga2::new(genes.bounds.clone(), nsga2_settings.clone())
+            .map_err(|m| spec_error(study, "/search", m))?,
+    };
+    let mut stored: BTreeMap<u64, Record> = BTreeMap::new();
+    if records_path.exists() {
+        for r in read_records(&records_path)?.0 {
+            stored.entry(r.case).or_insert(r);
+        }
+    }
+    let appender = Appender::open(&records_path)?;
+    let options = RunOptions {
+        threads,
+        progress: !args.quiet && std::io::stderr().is_terminal(),
+    };
+    let population = nsga2_settings.population as u64;
+    let (mut evaluated, mut resumed) = (0u64, 0u64);
+    while !opt.finished() {
+        let g = opt.generation() as u64;
+        let cases: Vec<Case> = opt
+            .ask()
+            .iter()
+            .enumerate()
+            .map(|(i, x)| Case {
+                index: g * population + i as u64,
+                name: None,
+                values: genes.values(x),
+            })
+            .collect();
+        let mut batch: BTreeMap<u64, Record> = BTreeMap::new();
+        for case in &cases {
+            if let Some(r) = stored.remove(&case.index) {
+                if r.key != study.case_key(case) {
+                    return Err(Error::Usage(format!(
+                        "{}: case {} (key {}) was not written by this spec and state; use \
+                         --force",
+                        records_path.display(),
+                        r.case,
+                        r.key
+                    )));
+                }
+                batch.insert(r.case, r);
+            }
+        }
+        let pending: Vec<Case> = cases
+            .iter()
+            .filter(|c| !batch.contains_key(&c.index))
+            .cloned()
+            .collect();
+        resumed += (cases.len() - pending.len()) as u64;
+        evaluated += pending.len() as u64;
+        let fresh = Mutex::new(Vec::new());
+        run_points(study, objective, &pending, &options, &|r| {
+            appender.append(r)?;
+            fresh.lock().unwrap_or_else(|p| p.into_inner()).push(r.clone());
+            Ok(())
+        })?;
+        for r in fresh.into_inner().unwrap_or_else(|p| p.into_inner()) {
+            batch.insert(r.case, round_trip(&r));
+        }
+        let told: Vec<Candidate> = batch.values().map(|r| candidate(study, r)).collect();
+        opt.tell(told);
+        let state = State {
+            study_key: study.study_key(),
+            nsga2: opt,
+        };
+        write_json_atomic(&state_path, &state, "nsga2")?;
+        opt = round_trip(&state).nsga2;
+    }
+    drop(appender);
+
+    let mut records: Vec<Record> = read_records(&records_path)?.0;
+    records.sort_by_key(|r| r.case);
+    records.dedup_by_key(|r| r.case);
+    let expected = population * nsga2_settings.generations as u64;
+    if records.len() as u64 != expected {
+        return Err(Error::Usage(format!(
+            "{}: expected {expected} records after the run, found {}",
+            records_path.display(),
+            records.len()
+        )));
+    }
+    let log = generation_log(study, &records, population as usize);
+    let mut csv = csv_line(&["generation", "evaluations", "hypervolume", "front_size"].map(String::from));
+    for row in &log {
+        csv.push_str(&csv_line(&[
+            row.generation.to_string(),
+            row.evaluations.to_string(),
+            row.hypervolume.map_or(String::new(), |h| h.to_string()),
+            row.front_size.to_string(),
+        ]));
+    }
+    let path = dir.join("generations.csv");
+    std::fs::write(&path, csv).map_err(|e| Error::io(&path, e))?;
+    let mut extra = serde_json::Map::new();
+    extra.insert("nsga2".into(), json!(nsga2_settings));
+    extra.insert("generations".into(), json!(log));
+    finish_search(
+        study,
+        objective,
+        args,
+        threads,
+        dir,
+        Finished {
+            records,
+            extra,
+            wall_s: start.elapsed().as_secs_f64(),
+            evaluated,
+            resumed,
+        },
+    )
+}
+
+/// One line of `generations.csv`.
+#[derive(Debug, Clone, Serialize)]
+pub struct GenerationRow {
+    /// Generation, from 0.
+    pub generation: u64,
+    /// Cases evaluated up to and including it.
+    pub evaluations: u64,
+    /// Hypervolume of their front with the final reference point (null beyond 3 objectives).
+    pub hypervolume: Option<f64>,
+    /// Size of their front.
+    pub front_size: u64,
+}
+
+/// The hypervolume log of the records (sorted by case, `population` per generation).
+pub fn generation_log(study: &Study, records: &[Record], population: usize) -> Vec<GenerationRow> {
+    let candidates: Vec<Candidate> = records.iter().map(|r| candidate(study, r)).collect();
+    let reference = reference_point(study, &candidates);
+    (0..records.len().div_ceil(population))
+        .map(|g| {
+            let upto = ((g + 1) * population).min(records.len());
+            let front = front_of(&candidates[..upto]);
+            let members: Vec<&Candidate> = front.iter().map(|&i| &candidates[i]).collect();
+            GenerationRow {
+                generation: g as u64,
+                evaluations: upto as u64,
+                hypervolume: hypervolume(&members, &reference),
+                front_size: front.len() as u64,
+            }
+        })
+        .collect()
+}
