@@ -82,7 +82,11 @@ impl Study {
     /// Read and resolve a spec file (without the objective's checks: see [`prepare`]).
     pub fn load(spec_path: &Path) -> Result<Study> {
         let value = read_value(spec_path)?;
-        let dir = spec_path.parent().unwrap_or(Path::new("")).to_path_buf();
+        let dir = spec_path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
         Study::from_value(value, &spec_path.display().to_string(), &dir)
     }
 
