@@ -57,9 +57,7 @@ fn margin(objective: &dyn Objective, study: &Study, kv: f64, ks: f64) -> Option<
     pushrod::json::set_number(&mut doc, "/vsa/spring_rate_n_per_m", kv).unwrap();
     pushrod::json::set_number(&mut doc, "/spring/rate_n_per_m", ks).unwrap();
     let r = objective.evaluate(&doc);
-    r.is_ok()
-        .then(|| r.metrics["wheel_lift_margin"])
-        .flatten()
+    r.is_ok().then(|| r.metrics["wheel_lift_margin"]).flatten()
 }
 
 #[test]
@@ -170,7 +168,11 @@ fn a_non_monotone_metric_lists_every_crossing() {
     assert_eq!(row.answer, Some(0.0));
     assert_eq!(row.crossings.len(), 1);
     let exact = 0.25 * 0.8;
-    assert!((row.crossings[0] - exact).abs() <= 1e-4 * exact, "{:?}", row.crossings);
+    assert!(
+        (row.crossings[0] - exact).abs() <= 1e-4 * exact,
+        "{:?}",
+        row.crossings
+    );
     assert!(row.crossings[0] <= exact, "the met side of the crossing");
     assert_eq!(study.variables().len(), 2);
 }
@@ -208,10 +210,16 @@ fn records_map_to_minimised_candidates_with_relative_violations() {
     // g = 1.5 is 0.5 below 2 (0.25 relative); f2 = 0.25 above 0 (bound 0: scale 1).
     assert_eq!(c.objectives, vec![-0.5, 0.25]);
     assert!((c.violation - (0.25 + 0.25)).abs() < 1e-15);
-    let ok = candidate(&study, &record("ok", &[("f1", 0.1), ("f2", -1.0), ("g", 4.0)]));
+    let ok = candidate(
+        &study,
+        &record("ok", &[("f1", 0.1), ("f2", -1.0), ("g", 4.0)]),
+    );
     assert_eq!(ok.violation, 0.0);
     assert_eq!(
-        candidate(&study, &record("travel_limit", &[("f1", 0.5), ("f2", 0.0), ("g", 3.0)])),
+        candidate(
+            &study,
+            &record("travel_limit", &[("f1", 0.5), ("f2", 0.0), ("g", 3.0)])
+        ),
         Candidate::failed(2)
     );
     let mut missing = record("ok", &[("f1", 0.5), ("g", 3.0)]);

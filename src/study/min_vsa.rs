@@ -177,7 +177,11 @@ impl Settings {
             ));
         }
         if !spec.target.is_finite() {
-            problems.push(spec_error(study, "/search/target", "expected a finite number"));
+            problems.push(spec_error(
+                study,
+                "/search/target",
+                "expected a finite number",
+            ));
         }
         if !(2..=1000).contains(&spec.presample) {
             problems.push(spec_error(
@@ -190,7 +194,10 @@ impl Settings {
             problems.push(spec_error(
                 study,
                 "/search/tolerance",
-                format!("expected a relative tolerance in (1e-12, 0.1], found {}", spec.tolerance),
+                format!(
+                    "expected a relative tolerance in (1e-12, 0.1], found {}",
+                    spec.tolerance
+                ),
             ));
         }
         if !(1..=1000).contains(&spec.max_iterations) {
@@ -392,7 +399,12 @@ impl Point<'_> {
             let cell = RefCell::new(&mut *self);
             // A failure (no convergence within the cap) still leaves evaluations that
             // tighten the bracket; the bracket is read from them below.
-            let _ = find_root(|x| cell.borrow_mut().f(x), below.min(met), below.max(met), &settings);
+            let _ = find_root(
+                |x| cell.borrow_mut().f(x),
+                below.min(met),
+                below.max(met),
+                &settings,
+            );
             let (b, m) = self.tightest(below, met);
             if (b, m) == (below, met) {
                 break;
@@ -479,7 +491,8 @@ impl Point<'_> {
             status,
             crossings,
             metric_at_answer: at.and_then(|r| metric_of(r, &s.metric)),
-            ride_frequency_hz: at.and_then(|r| r.metrics.get("ride_frequency_hz").copied().flatten()),
+            ride_frequency_hz: at
+                .and_then(|r| r.metrics.get("ride_frequency_hz").copied().flatten()),
             simulations: self.log.len() as u64,
             grid_equivalent: answer
                 .filter(|&a| a > 0.0)
@@ -615,7 +628,10 @@ pub fn run(
     })?;
     drop(appender);
     records.sort_by_key(|r| r.case);
-    let resumed = records.iter().filter(|r| stored.contains_key(&r.case)).count() as u64;
+    let resumed = records
+        .iter()
+        .filter(|r| stored.contains_key(&r.case))
+        .count() as u64;
     for (name, text) in [
         ("min_vsa.csv", rows_csv(&settings, &rows)),
         ("min_vsa_samples.csv", samples_csv(&settings, &records)),

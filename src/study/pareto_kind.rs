@@ -33,12 +33,14 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::cli::RunArgs;
-use super::objective::Objective;
 use super::cli::{Finished, finish_search};
+use super::objective::Objective;
 use super::output::csv_line;
 use super::runner::{RunOptions, run_points};
 use super::sampling::Domain;
-use super::search::{candidate, front_of, hypervolume, reference_point, search_settings, spec_error};
+use super::search::{
+    candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
+};
 use super::store::{Appender, Record, read_records, write_json_atomic};
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
@@ -179,10 +181,8 @@ pub fn run(
     let mut opt = match args.resume && state_path.exists() {
         true => {
             let value = crate::json::read_value(&state_path)?;
-            let state: State =
-                crate::json::from_value(&value, &state_path.display().to_string())?;
-            if state.study_key != study.study_key() || state.nsga2.settings() != &nsga2_settings
-            {
+            let state: State = crate::json::from_value(&value, &state_path.display().to_string())?;
+            if state.study_key != study.study_key() || state.nsga2.settings() != &nsga2_settings {
                 return Err(Error::Usage(format!(
                     "{}: holds the state of another spec; use --force",
                     state_path.display()
@@ -205,7 +205,7 @@ pub fn run(
         progress: !args.quiet && std::io::stderr().is_terminal(),
     };
     let population = nsga2_settings.population as u64;
-    let (mut evaluated, mut resumed) = (0u64, 0u64);
+    let mut evaluated = 0u64;
     while !opt.finished() {
         let g = opt.generation() as u64;
         let cases: Vec<Case> = opt
@@ -238,12 +238,14 @@ pub fn run(
             .filter(|c| !batch.contains_key(&c.index))
             .cloned()
             .collect();
-        resumed += (cases.len() - pending.len()) as u64;
         evaluated += pending.len() as u64;
         let fresh = Mutex::new(Vec::new());
         run_points(study, objective, &pending, &options, &|r| {
             appender.append(r)?;
-            fresh.lock().unwrap_or_else(|p| p.into_inner()).push(r.clone());
+            fresh
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(r.clone());
             Ok(())
         })?;
         for r in fresh.into_inner().unwrap_or_else(|p| p.into_inner()) {
@@ -272,7 +274,8 @@ pub fn run(
         )));
     }
     let log = generation_log(study, &records, population as usize);
-    let mut csv = csv_line(&["generation", "evaluations", "hypervolume", "front_size"].map(String::from));
+    let mut csv =
+        csv_line(&["generation", "evaluations", "hypervolume", "front_size"].map(String::from));
     for row in &log {
         csv.push_str(&csv_line(&[
             row.generation.to_string(),
@@ -297,7 +300,7 @@ pub fn run(
             extra,
             wall_s: start.elapsed().as_secs_f64(),
             evaluated,
-            resumed,
+            resumed: expected - evaluated,
         },
     )
 }

@@ -124,7 +124,15 @@ pub fn run_cases(
     mode: Mode<'_>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<u64> {
-    run_each(indices, &|&i| study.case(i), study, objective, options, mode, sink)
+    run_each(
+        indices,
+        &|&i| study.case(i),
+        study,
+        objective,
+        options,
+        mode,
+        sink,
+    )
 }
 
 /// Evaluate explicit cases (a search's own design points; each case sets every variable) on

@@ -1,0 +1,379 @@
+//! The search kinds and the Pareto outputs as a user runs them: the binary on small specs in
+//! temporary folders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use pushrod::pareto::{Candidate, dominates, hypervolume_2d};
+use serde_json::{Value, json};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pushrod"))
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+/// `spec` written as `spec.json` in a temp folder, with the vehicle path made absolute.
+fn setup(spec: &Value) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = spec.clone();
+    if let Some(v) = spec["vehicle"].as_str() {
+        spec["vehicle"] = json!(root().join(v).display().to_string());
+    }
+    let path = dir.path().join("spec.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    (dir, path)
+}
+
+fn run(spec: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    let output = bin().args(&args).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn report(dir: &Path) -> Value {
+    serde_json::from_str(&read(&dir.join("report.json"))).unwrap()
+}
+
+/// pareto.csv rows as (case, minimised objectives, violation, rank, on_front), with the
+/// senses of the objectives.
+fn pareto_rows(dir: &Path, senses: &[f64]) -> Vec<(u64, Candidate, usize, bool)> {
+    let text = read(&dir.join("pareto.csv"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let n = header.len();
+    assert_eq!(&header[n - 3..], ["violation", "rank", "on_front"]);
+    assert_eq!(header[0], "case");
+    let m = senses.len();
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let objectives = (0..m)
+                .map(|k| senses[k] * f[n - 3 - m + k].parse::<f64>().unwrap())
+                .collect();
+            let c = Candidate {
+                objectives,
+                violation: f[n - 3].parse().unwrap(),
+            };
+            (
+                f[0].parse().unwrap(),
+                c,
+                f[n - 2].parse().unwrap(),
+                f[n - 1] == "true",
+            )
+        })
+        .collect()
+}
+
+/// No front member is dominated; every other row is dominated by a front member.
+fn assert_front_is_pareto(rows: &[(u64, Candidate, usize, bool)]) {
+    let front: Vec<&Candidate> = rows.iter().filter(|r| r.3).map(|r| &r.1).collect();
+    assert!(!front.is_empty());
+    for (case, c, rank, on_front) in rows {
+        let dominated = rows.iter().any(|o| dominates(&o.1, c));
+        if *on_front {
+            assert!(!dominated, "front case {case} is dominated");
+            assert_eq!(*rank, 0);
+        } else {
+            assert!(
+                front.iter().any(|f| dominates(f, c)),
+                "case {case} is off the front but no front member dominates it"
+            );
+        }
+    }
+}
+
+fn analytic_sweep() -> Value {
+    json!({
+        "schema_version": 1, "name": "s", "objective": {"analytic_test": {}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0, "max": 1},
+            {"name": "b", "path": "/b", "min": 0, "max": 1}
+        ],
+        "sampling": {"method": "lhs", "samples": 300, "seed": 3},
+        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}],
+        "constraints": [{"metric": "g", "max": 8.0}]
+    })
+}
+
+#[test]
+fn a_sweep_with_two_objectives_writes_its_pareto_front() {
+    let (dir, spec) = setup(&analytic_sweep());
+    let out = dir.path().join("out");
+    run(&spec, &out, &["--threads", "2"]);
+    let rows = pareto_rows(&out, &[1.0, 1.0]);
+    let report = report(&out);
+    // One row per ok case (f1 = a > 0.9 fails).
+    assert_eq!(
+        rows.len() as u64,
+        report["counts_by_status"]["ok"].as_u64().unwrap()
+    );
+    assert!(report["counts_by_status"]["failed"].as_u64().unwrap() > 0);
+    assert_front_is_pareto(&rows);
+    assert!(
+        rows.iter().any(|r| r.1.violation > 0.0),
+        "g > 8 is infeasible"
+    );
+    // Sorted by rank, then by the first objective.
+    assert!(
+        rows.windows(2)
+            .all(|w| (w[0].2, w[0].1.objectives[0]) <= (w[1].2, w[1].1.objectives[0]))
+    );
+    let section = &report["pareto"];
+    let front: Vec<u64> = rows.iter().filter(|r| r.3).map(|r| r.0).collect();
+    let listed: Vec<u64> = section["front"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .collect();
+    assert_eq!(listed, front);
+    // Default reference: worst + 10 % of the range over the ok cases.
+    let reference: Vec<f64> = section["reference"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for k in 0..2 {
+        let values = rows.iter().map(|r| r.1.objectives[k]);
+        let (lo, hi) = (
+            values.clone().fold(f64::MAX, f64::min),
+            values.fold(f64::MIN, f64::max),
+        );
+        assert!((reference[k] - (hi + 0.1 * (hi - lo))).abs() < 1e-12);
+    }
+    let points: Vec<[f64; 2]> = rows
+        .iter()
+        .filter(|r| r.3)
+        .map(|r| [r.1.objectives[0], r.1.objectives[1]])
+        .collect();
+    let h = hypervolume_2d(&points, [reference[0], reference[1]]);
+    assert!((section["hypervolume"].as_f64().unwrap() - h).abs() <= 1e-12 * h);
+}
+
+fn analytic_pareto(delay_ms: u64, population: u64, generations: u64) -> Value {
+    json!({
+        "schema_version": 1, "name": "p", "objective": {"analytic_test": {"delay_ms": delay_ms}},
+        "vehicle": {"a": 0.0, "b": [0.0, 0.0], "c": 0.5}, "kind": "pareto",
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0, "max": 1},
+            {"name": "b", "path": "/b/1", "min": 0, "max": 1},
+            {"name": "c", "path": "/c", "values": [0.25]}
+        ],
+        "objectives": [{"metric": "f1", "sense": "maximize"}, {"metric": "f2", "sense": "minimize"}],
+        "search": {"method": "nsga2", "population": population, "generations": generations,
+                   "seed": 5}
+    })
+}
+
+const OUTPUTS: [&str; 4] = [
+    "report.json",
+    "pareto.csv",
+    "generations.csv",
+    "evaluations.csv",
+];
+
+fn assert_same_outputs(a: &Path, b: &Path) {
+    for f in OUTPUTS {
+        assert!(read(&a.join(f)) == read(&b.join(f)), "{f} differs");
+    }
+}
+
+#[test]
+fn nsga2_study_is_identical_for_one_and_two_threads() {
+    let (dir, spec) = setup(&analytic_pareto(0, 20, 6));
+    let one = dir.path().join("one");
+    let two = dir.path().join("two");
+    run(&spec, &one, &["--threads", "1"]);
+    run(&spec, &two, &["--threads", "2"]);
+    assert_same_outputs(&one, &two);
+    let rows = pareto_rows(&one, &[-1.0, 1.0]);
+    assert_front_is_pareto(&rows);
+    let generations = read(&one.join("generations.csv"));
+    let lines: Vec<&str> = generations.lines().collect();
+    assert_eq!(lines[0], "generation,evaluations,hypervolume,front_size");
+    assert_eq!(lines.len(), 7);
+    let h: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        h.windows(2).all(|w| w[0] <= w[1]),
+        "cumulative fronts: {h:?}"
+    );
+    let report = report(&one);
+    assert_eq!(report["generations"].as_array().unwrap().len(), 6);
+    assert_eq!(report["nsga2"]["population"], 20);
+    assert_eq!(report["cases"], 120);
+}
+
+#[test]
+fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
+    // 10 generations of 8 cases at 20 ms each on 2 threads take about 0.8 s; the kill lands
+    // in the middle of the run.
+    let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
+    let full = dir.path().join("full");
+    run(&spec, &full, &["--threads", "2"]);
+    let cut = dir.path().join("cut");
+    let mut child = bin()
+        .args([
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            cut.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--threads", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !cut.join("nsga2_state.json").exists() && start.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(150));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !cut.join("report.json").exists(),
+        "the run finished before it was killed"
+    );
+    run(&spec, &cut, &["--threads", "1", "--resume"]);
+    assert_same_outputs(&full, &cut);
+    let info: Value = serde_json::from_str(&read(&cut.join("run.json"))).unwrap();
+    assert!(info["resumed"].as_u64().unwrap() >= 8, "{info}");
+}
+
+#[test]
+fn the_min_vsa_study_writes_its_tables() {
+    let spec = json!({
+        "schema_version": 1, "name": "m", "vehicle": "studies/base/peugeot307_paper.json",
+        "kind": "min_vsa",
+        "variables": [
+            {"name": "kv", "path": "/vsa/spring_rate_n_per_m", "min": 0, "max": 60000},
+            {"name": "ks", "path": "/spring/rate_n_per_m", "values": [40000, 80000]}
+        ],
+        "search": {"target": 0.07}
+    });
+    let (dir, spec) = setup(&spec);
+    let out = dir.path().join("out");
+    run(&spec, &out, &[]);
+    let table = read(&out.join("min_vsa.csv"));
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(
+        lines[0],
+        "ks,answer,status,crossings,metric_at_answer,ride_frequency_hz,simulations,\
+         grid_equivalent"
+    );
+    assert!(lines[1].starts_with("40000,") && lines[1].contains(",found,"));
+    assert!(lines[2].starts_with("80000,0,met_at_min,,"));
+    let samples = read(&out.join("min_vsa_samples.csv"));
+    assert!(samples.starts_with("grid_point,x,metric,status\n"));
+    let report = report(&out);
+    let rows = report["min_vsa"]["rows"].as_array().unwrap();
+    let sims: u64 = rows
+        .iter()
+        .map(|r| r["simulations"].as_u64().unwrap())
+        .sum();
+    assert_eq!(samples.lines().count() as u64 - 1, sims);
+    assert_eq!(report["cases"].as_u64(), Some(sims));
+    assert_eq!(report["min_vsa"]["variable"], "kv");
+    // A rerun with --resume takes every evaluation from the store.
+    std::fs::remove_file(out.join("report.json")).unwrap();
+    let before = read(&out.join("min_vsa.csv"));
+    run(&spec, &out, &["--resume"]);
+    assert_eq!(read(&out.join("min_vsa.csv")), before);
+    let info: Value = serde_json::from_str(&read(&out.join("run.json"))).unwrap();
+    assert_eq!(info["evaluated"], 0);
+}
+
+#[test]
+fn bad_search_settings_are_refused_with_their_pointer() {
+    for (patch, words) in [
+        (json!({"population": 1}), "/search: population"),
+        (json!({"method": "random"}), "/search/method"),
+        (json!({"populaton": 8}), "/search"),
+    ] {
+        let mut spec = analytic_pareto(0, 8, 2);
+        for (k, v) in patch.as_object().unwrap() {
+            spec["search"][k] = v.clone();
+        }
+        let (dir, path) = setup(&spec);
+        let out = bin()
+            .args(["validate", path.to_str().unwrap()])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(words), "expected '{words}' in '{stderr}'");
+    }
+    let mut one_objective = analytic_pareto(0, 8, 2);
+    one_objective["objectives"] = json!([{"metric": "f1", "sense": "maximize"}]);
+    let (_dir, path) = setup(&one_objective);
+    let out = bin()
+        .args(["validate", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least two objectives"));
+}
+
+/// The shipped vsa_pareto study, reduced for test time, and a Latin hypercube sweep of the
+/// same size over the same variables, with one reference point.
+#[test]
+fn nsga2_beats_a_latin_hypercube_of_the_same_size_on_the_shipped_study() {
+    let shipped: Value =
+        serde_json::from_str(&read(&root().join("studies/vsa_pareto.json"))).unwrap();
+    let mut spec = shipped.clone();
+    spec["vehicle"] = json!("studies/base/peugeot307_paper.json");
+    spec["search"]["population"] = json!(16);
+    spec["search"]["generations"] = json!(8);
+    spec["reference"] = json!([0.0, 2.5]);
+    let (dir, nsga) = setup(&spec);
+    let mut lhs = spec.clone();
+    lhs["kind"] = json!("sweep");
+    lhs.as_object_mut().unwrap().remove("search");
+    lhs["sampling"] = json!({"method": "lhs", "samples": 128, "seed": 1});
+    let lhs_path = dir.path().join("lhs.json");
+    let mut lhs_abs = lhs.clone();
+    lhs_abs["vehicle"] = json!(
+        root()
+            .join("studies/base/peugeot307_paper.json")
+            .display()
+            .to_string()
+    );
+    std::fs::write(&lhs_path, lhs_abs.to_string()).unwrap();
+    run(&nsga, &dir.path().join("nsga"), &[]);
+    run(&lhs_path, &dir.path().join("lhs"), &[]);
+    let h = |d: &str| {
+        report(&dir.path().join(d))["pareto"]["hypervolume"]
+            .as_f64()
+            .unwrap()
+    };
+    let (h_nsga, h_lhs) = (h("nsga"), h("lhs"));
+    assert!(h_nsga > h_lhs, "NSGA-II {h_nsga} vs LHS {h_lhs}");
+    assert_eq!(report(&dir.path().join("nsga"))["cases"], 128);
+}
