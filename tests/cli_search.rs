@@ -155,13 +155,13 @@ fn a_sweep_with_two_objectives_writes_its_pareto_front() {
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect();
-    for k in 0..2 {
+    for (k, r) in reference.iter().enumerate() {
         let values = rows.iter().map(|r| r.1.objectives[k]);
         let (lo, hi) = (
             values.clone().fold(f64::MAX, f64::min),
             values.fold(f64::MIN, f64::max),
         );
-        assert!((reference[k] - (hi + 0.1 * (hi - lo))).abs() < 1e-12);
+        assert!((r - (hi + 0.1 * (hi - lo))).abs() < 1e-12);
     }
     let points: Vec<[f64; 2]> = rows
         .iter()
