@@ -511,14 +511,14 @@ fn vehicle_objective_validates_the_base_document_as_a_vehicle() {
 }
 
 #[test]
-fn searches_are_refused_in_this_version() {
+fn a_search_without_its_method_is_refused() {
     let mut spec = sweep_spec();
     spec["kind"] = json!("pareto");
     spec.as_object_mut().unwrap().remove("sampling");
     spec["search"] = json!({"population": 40, "generations": 30});
     let (dir, spec_path) = setup(&spec);
     let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_refused(&out, "/kind: kind \"pareto\" is not implemented");
+    assert_refused(&out, "/search/method: expected \"nsga2\"");
 }
 
 #[test]
