@@ -223,7 +223,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     let tag = shard.map_or("all".to_string(), |s| s.stem());
     write_json_atomic(&snapshot_path, &snapshot, &tag)?;
     if search {
-        return super::search::run(&study, objective.as_ref(), &args, threads, &layout.dir);
+        return super::search::run(super::search::Context {
+            study: &study,
+            objective: objective.as_ref(),
+            args: &args,
+            threads,
+            dir: &layout.dir,
+        });
     }
 
     let total = study.case_count();
@@ -346,14 +352,8 @@ pub struct Finished {
 /// The outputs every search writes at its end: `run.json`, `evaluations.csv`, `pareto.csv`
 /// (two or more objectives) and `report.json` with the search's sections; then the summary
 /// line.
-pub fn finish_search(
-    study: &Study,
-    objective: &dyn Objective,
-    args: &RunArgs,
-    threads: usize,
-    dir: &Path,
-    done: Finished,
-) -> Result<ExitCode> {
+pub fn finish_search(context: super::search::Context<'_>, done: Finished) -> Result<ExitCode> {
+    let (study, dir, args) = (context.study, context.dir, context.args);
     let records = &done.records;
     let info = RunInfo {
         schema_version: 1,
@@ -361,7 +361,7 @@ pub fn finish_search(
         spec_file: study.file().to_string(),
         out_dir: dir.display().to_string(),
         shard: None,
-        threads,
+        threads: context.threads,
         host: host_name(),
         started_unix_s: SystemTime::now()
             .duration_since(UNIX_EPOCH)
@@ -378,7 +378,7 @@ pub fn finish_search(
         },
     };
     write_json(&dir.join("run.json"), &info)?;
-    super::output::write_results_with(study, objective, records, dir, done.extra)?;
+    super::output::write_results_with(study, context.objective, records, dir, done.extra)?;
     let failed = records.iter().filter(|r| r.status != "ok").count();
     if !args.quiet {
         println!(

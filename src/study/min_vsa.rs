@@ -46,7 +46,6 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -54,13 +53,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::cli::{Finished, RunArgs, finish_search};
+use super::cli::{Finished, finish_search};
 use super::objective::Objective;
 use super::output::csv_line;
 use super::runner::{evaluate_point, pool};
 use super::sampling::Domain;
-use super::search::{search_settings, spec_error};
-use super::store::{Appender, Record, read_records};
+use super::search::{Context, search_settings, spec_error};
+use super::store::{Appender, Record};
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
 use crate::numerics::{RootSettings, find_root};
@@ -606,22 +605,18 @@ pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
 }
 
 /// Run a min_vsa study into `dir` (see the module docs).
-pub fn run(
-    study: &Study,
-    objective: &dyn Objective,
-    args: &RunArgs,
-    threads: usize,
-    dir: &Path,
-) -> Result<ExitCode> {
+pub fn run(context: Context<'_>) -> Result<ExitCode> {
+    let Context {
+        study,
+        objective,
+        threads,
+        dir,
+        ..
+    } = context;
     let settings = Settings::of(study)?;
     let start = Instant::now();
-    let records_path = dir.join("evaluations.jsonl");
-    let mut stored = BTreeMap::new();
-    if records_path.exists() {
-        for r in read_records(&records_path)?.0 {
-            stored.entry(r.case).or_insert(r);
-        }
-    }
+    let records_path = context.records_path();
+    let stored = context.stored_records()?;
     let appender = Appender::open(&records_path)?;
     let (rows, mut records) = search_all(study, objective, &settings, threads, &stored, &|r| {
         appender.append(r)
@@ -644,11 +639,7 @@ pub fn run(
     let mut extra = serde_json::Map::new();
     extra.insert("min_vsa".into(), section);
     finish_search(
-        study,
-        objective,
-        args,
-        threads,
-        dir,
+        context,
         Finished {
             evaluated: records.len() as u64 - resumed,
             resumed,

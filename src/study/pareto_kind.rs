@@ -24,7 +24,6 @@
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -32,14 +31,12 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::cli::RunArgs;
 use super::cli::{Finished, finish_search};
-use super::objective::Objective;
 use super::output::csv_line;
 use super::runner::{RunOptions, run_points};
 use super::sampling::Domain;
 use super::search::{
-    candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
+    Context, candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
 };
 use super::store::{Appender, Record, read_records, write_json_atomic};
 use super::validate::{Case, Study};
@@ -167,16 +164,17 @@ fn round_trip<T: Serialize + serde::de::DeserializeOwned>(value: &T) -> T {
 }
 
 /// Run a pareto study into `dir` (see the module docs).
-pub fn run(
-    study: &Study,
-    objective: &dyn Objective,
-    args: &RunArgs,
-    threads: usize,
-    dir: &Path,
-) -> Result<ExitCode> {
+pub fn run(context: Context<'_>) -> Result<ExitCode> {
+    let Context {
+        study,
+        objective,
+        args,
+        threads,
+        dir,
+    } = context;
     let (genes, nsga2_settings) = settings(study)?;
     let start = Instant::now();
-    let records_path = dir.join("evaluations.jsonl");
+    let records_path = context.records_path();
     let state_path = dir.join("nsga2_state.json");
     let mut opt = match args.resume && state_path.exists() {
         true => {
@@ -193,12 +191,7 @@ pub fn run(
         false => Nsga2::new(genes.bounds.clone(), nsga2_settings.clone())
             .map_err(|m| spec_error(study, "/search", m))?,
     };
-    let mut stored: BTreeMap<u64, Record> = BTreeMap::new();
-    if records_path.exists() {
-        for r in read_records(&records_path)?.0 {
-            stored.entry(r.case).or_insert(r);
-        }
-    }
+    let mut stored = context.stored_records()?;
     let appender = Appender::open(&records_path)?;
     let options = RunOptions {
         threads,
@@ -290,11 +283,7 @@ pub fn run(
     extra.insert("nsga2".into(), json!(nsga2_settings));
     extra.insert("generations".into(), json!(log));
     finish_search(
-        study,
-        objective,
-        args,
-        threads,
-        dir,
+        context,
         Finished {
             records,
             extra,

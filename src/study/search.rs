@@ -27,6 +27,7 @@
 //! |worst| when the range is 0, or plus 1 when that is 0 too), so that every such case lies
 //! strictly inside it.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -245,18 +246,46 @@ pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
     }
 }
 
-/// `run` of a search kind into `dir` (prepared by the caller: snapshot written, stale files
-/// removed when forced).
-pub fn run(
-    study: &Study,
-    objective: &dyn Objective,
-    args: &RunArgs,
-    threads: usize,
-    dir: &Path,
-) -> Result<ExitCode> {
-    match study.spec().kind {
-        KindSpec::MinVsa => super::min_vsa::run(study, objective, args, threads, dir),
-        KindSpec::Pareto => super::pareto_kind::run(study, objective, args, threads, dir),
+/// What a search run works with.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    /// The study.
+    pub study: &'a Study,
+    /// Its objective.
+    pub objective: &'a dyn Objective,
+    /// The command line.
+    pub args: &'a RunArgs,
+    /// Worker threads.
+    pub threads: usize,
+    /// The output folder (prepared by the caller: snapshot written, stale files removed
+    /// when forced).
+    pub dir: &'a Path,
+}
+
+impl Context<'_> {
+    /// `evaluations.jsonl` of the output folder.
+    pub fn records_path(&self) -> std::path::PathBuf {
+        self.dir.join("evaluations.jsonl")
+    }
+
+    /// The records an interrupted run stored, by case (first copy of each).
+    pub fn stored_records(&self) -> Result<BTreeMap<u64, Record>> {
+        let mut stored = BTreeMap::new();
+        let path = self.records_path();
+        if path.exists() {
+            for r in super::store::read_records(&path)?.0 {
+                stored.entry(r.case).or_insert(r);
+            }
+        }
+        Ok(stored)
+    }
+}
+
+/// `run` of a search kind.
+pub fn run(context: Context<'_>) -> Result<ExitCode> {
+    match context.study.spec().kind {
+        KindSpec::MinVsa => super::min_vsa::run(context),
+        KindSpec::Pareto => super::pareto_kind::run(context),
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }
 }
