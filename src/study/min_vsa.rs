@@ -416,15 +416,14 @@ impl Point<'_> {
     /// The tightest bracket of evaluated points inside [below, met] (either order).
     fn tightest(&mut self, below: f64, met: f64) -> (f64, f64) {
         let t = |x: f64| (x - below) / (met - below);
-        let points: Vec<(f64, bool)> = self
-            .log
-            .iter()
-            .map(|r| r.values[&self.settings.variable])
+        // The x values as requested (not as read back from JSON), so they key `by_x`.
+        let inside: Vec<f64> = self
+            .by_x
+            .keys()
+            .map(|&bits| f64::from_bits(bits))
             .filter(|&x| (0.0..=1.0).contains(&t(x)))
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|x| (x, self.f(x) >= 0.0))
             .collect();
+        let points: Vec<(f64, bool)> = inside.into_iter().map(|x| (x, self.f(x) >= 0.0)).collect();
         let b = points
             .iter()
             .filter(|p| !p.1)
