@@ -228,20 +228,15 @@ fn nsga2_study_is_identical_for_one_and_two_threads() {
     assert_eq!(report["cases"], 120);
 }
 
-#[test]
-fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
-    // 10 generations of 8 cases at 20 ms each on 2 threads take about 0.8 s; the kill lands
-    // in the middle of the run.
-    let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
-    let full = dir.path().join("full");
-    run(&spec, &full, &["--threads", "2"]);
-    let cut = dir.path().join("cut");
+/// Start a run into `out`, kill it 150 ms after `marker` appears there, and check that it
+/// had not finished.
+fn kill_midway(spec: &Path, out: &Path, marker: &str) {
     let mut child = bin()
         .args([
             "run",
             spec.to_str().unwrap(),
             "--out",
-            cut.to_str().unwrap(),
+            out.to_str().unwrap(),
             "--quiet",
         ])
         .args(["--threads", "2"])
@@ -250,16 +245,27 @@ fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
         .spawn()
         .unwrap();
     let start = Instant::now();
-    while !cut.join("nsga2_state.json").exists() && start.elapsed() < Duration::from_secs(20) {
+    while !out.join(marker).exists() && start.elapsed() < Duration::from_secs(20) {
         std::thread::sleep(Duration::from_millis(5));
     }
     std::thread::sleep(Duration::from_millis(150));
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(
-        !cut.join("report.json").exists(),
+        !out.join("report.json").exists(),
         "the run finished before it was killed"
     );
+}
+
+#[test]
+fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
+    // 10 generations of 8 cases at 20 ms each on 2 threads take about 0.8 s; the kill lands
+    // in the middle of the run.
+    let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
+    let full = dir.path().join("full");
+    run(&spec, &full, &["--threads", "2"]);
+    let cut = dir.path().join("cut");
+    kill_midway(&spec, &cut, "nsga2_state.json");
     run(&spec, &cut, &["--threads", "1", "--resume"]);
     assert_same_outputs(&full, &cut);
     let info: Value = serde_json::from_str(&read(&cut.join("run.json"))).unwrap();
@@ -376,4 +382,35 @@ fn nsga2_beats_a_latin_hypercube_of_the_same_size_on_the_shipped_study() {
     let (h_nsga, h_lhs) = (h("nsga"), h("lhs"));
     assert!(h_nsga > h_lhs, "NSGA-II {h_nsga} vs LHS {h_lhs}");
     assert_eq!(report(&dir.path().join("nsga"))["cases"], 128);
+}
+
+#[test]
+fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
+    // 4 grid points of about 20 evaluations at 20 ms on 2 threads: about 0.8 s.
+    let spec = json!({
+        "schema_version": 1, "name": "m", "objective": {"analytic_test": {"delay_ms": 20}},
+        "vehicle": {"a": 0.0, "k": 0.0}, "kind": "min_vsa",
+        "variables": [
+            {"name": "a", "path": "/a", "values": [0.0, 0.2, 0.4, 0.6]},
+            {"name": "k", "path": "/k", "min": 100.0, "max": 200.0}
+        ],
+        "search": {"variable": "k", "metric": "f2", "target": 3.0}
+    });
+    let (dir, spec) = setup(&spec);
+    let full = dir.path().join("full");
+    run(&spec, &full, &["--threads", "2"]);
+    let cut = dir.path().join("cut");
+    kill_midway(&spec, &cut, "evaluations.jsonl");
+    run(&spec, &cut, &["--threads", "1", "--resume"]);
+    for f in [
+        "report.json",
+        "min_vsa.csv",
+        "min_vsa_samples.csv",
+        "evaluations.csv",
+    ] {
+        assert!(read(&full.join(f)) == read(&cut.join(f)), "{f} differs");
+    }
+    let info: Value = serde_json::from_str(&read(&cut.join("run.json"))).unwrap();
+    assert!(info["resumed"].as_u64().unwrap() > 0, "{info}");
+    assert!(info["evaluated"].as_u64().unwrap() > 0, "{info}");
 }
