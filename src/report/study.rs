@@ -431,10 +431,13 @@ fn min_vsa_section(
     let answer = rows.column("answer")?;
     let mut html = String::new();
     let mut md = String::new();
-    let searched = report["spec"]["search"]["variable"]
+    let section = &report["min_vsa"];
+    let searched = section["variable"]
         .as_str()
         .unwrap_or("searched variable")
         .to_string();
+    let metric = section["metric"].as_str().unwrap_or("metric").to_string();
+    let target = section["target"].as_f64().unwrap_or(0.0);
     if answer > 0 {
         // The first grid variable on the x axis.
         let points: Vec<(f64, f64)> = rows
@@ -443,7 +446,7 @@ fn min_vsa_section(
             .filter_map(|r| Some((Csv::number(r, 0)?, Csv::number(r, answer)?)))
             .collect();
         let chart = Chart {
-            title: format!("Minimum {searched} that avoids wheel lift"),
+            title: format!("Minimum {searched} for {metric} ≥ {target}"),
             x_label: rows.header[0].clone(),
             y_label: format!("minimum {searched}"),
             series: vec![Series::line("minimum", points, COLORS[0]).with_markers()],
@@ -452,24 +455,43 @@ fn min_vsa_section(
         html.push_str(&chart.to_svg());
     }
     if let Some(samples) = samples {
-        let first = samples.rows.first().and_then(|r| r.first()).cloned();
-        let points: Vec<(f64, f64)> = samples
+        // Every simulation of the first grid point that has an answer (else the first).
+        let found = rows
+            .column("status")
+            .and_then(|c| rows.rows.iter().position(|r| r[c] == "found"))
+            .unwrap_or(0)
+            .to_string();
+        let of_point: Vec<&Vec<String>> = samples
             .rows
             .iter()
-            .filter(|r| r.first() == first.as_ref())
-            .filter_map(|r| Some((Csv::number(r, 1)?, Csv::number(r, 2)?)))
+            .filter(|r| r.first() == Some(&found))
             .collect();
-        let mut sorted = points.clone();
-        sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let target = report["spec"]["search"]["target"].as_f64().unwrap_or(0.0);
+        let points = |ok: bool| {
+            let mut p: Vec<(f64, f64)> = of_point
+                .iter()
+                .filter(|r| (r.get(3).map(String::as_str) == Some("ok")) == ok)
+                .filter_map(|r| Some((Csv::number(r, 1)?, Csv::number(r, 2)?)))
+                .collect();
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            p
+        };
+        let grid = rows.rows.get(found.parse::<usize>().unwrap_or(0));
+        let label = grid
+            .map(|r| format!("{} = {}", rows.header[0], r[0]))
+            .unwrap_or_default();
         let chart = Chart {
-            title: format!(
-                "Margin against {searched}, grid point {}",
-                first.unwrap_or_default()
-            ),
-            x_label: samples.header.get(1).cloned().unwrap_or_default(),
-            y_label: samples.header.get(2).cloned().unwrap_or_default(),
-            series: vec![Series::line("simulations", sorted, COLORS[2]).with_markers()],
+            title: format!("{metric} against {searched} ({label})"),
+            x_label: searched.clone(),
+            y_label: metric.clone(),
+            series: vec![
+                Series::line("completed runs", points(true), COLORS[2]).with_markers(),
+                Series::scatter(
+                    "ended early (counts as below target)",
+                    points(false),
+                    COLORS[1],
+                    Marker::Triangle,
+                ),
+            ],
             horizontal_markers: vec![(target, format!("target {target}"))],
             ..Chart::default()
         };

@@ -340,7 +340,7 @@ impl Chart {
             .map(|s| s.label.chars().count())
             .max()
             .unwrap_or(0);
-        let box_width = 44.0 + 6.6 * longest as f64;
+        let box_width = 50.0 + 7.2 * longest as f64;
         let box_height = 8.0 + 18.0 * self.series.len() as f64;
         // The corner that hides the fewest data points.
         let corners = [

@@ -353,8 +353,8 @@ pub struct Finished {
 }
 
 /// The outputs every search writes at its end: `run.json`, `evaluations.csv`, `pareto.csv`
-/// (two or more objectives) and `report.json` with the search's sections; then the summary
-/// line.
+/// (two or more objectives), `report.json` with the search's sections, `report.html` and
+/// `report.md`; then the summary line.
 pub fn finish_search(context: super::search::Context<'_>, done: Finished) -> Result<ExitCode> {
     let (study, dir, args) = (context.study, context.dir, context.args);
     let records = &done.records;
@@ -382,6 +382,7 @@ pub fn finish_search(context: super::search::Context<'_>, done: Finished) -> Res
     };
     write_json(&dir.join("run.json"), &info)?;
     super::output::write_results_with(study, context.objective, records, dir, done.extra)?;
+    crate::report::study::write_study_report(dir)?;
     let failed = records.iter().filter(|r| r.status != "ok").count();
     if !args.quiet {
         println!(

@@ -1,0 +1,141 @@
+//! The study report as a reviewer opens it: `report.html` (self-contained: inline SVG, no
+//! scripts, no network) and `report.md`, written by every sweep and search run and rendered
+//! again by `pushrod report DIR` from the stored results alone.
+
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::json;
+
+fn pushrod() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pushrod"))
+}
+
+fn vehicle() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("studies/base/peugeot307_paper.json")
+        .display()
+        .to_string()
+}
+
+fn run_spec(spec: &serde_json::Value) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("spec.json");
+    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let out = dir.path().join("out");
+    let output = pushrod()
+        .args(["run", spec_path.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    (dir, out)
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn sweep_report_shows_the_pareto_set_and_rerenders_identically() {
+    let spec = json!({
+        "schema_version": 1, "name": "report_sweep", "kind": "sweep", "vehicle": vehicle(),
+        "variables": [
+            {"name": "spring", "path": "/spring/rate_n_per_m", "min": 30000, "max": 70000},
+            {"name": "rocker", "path": "/hardpoints/pushrod_rocker/0", "min": 0.38, "max": 0.42}
+        ],
+        "sampling": {"method": "grid", "counts": {"spring": 4, "rocker": 3}},
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"],
+        "objectives": [{"metric": "wheel_lift_margin", "sense": "maximize"},
+                       {"metric": "ride_frequency_hz", "sense": "minimize"}],
+        "constraints": [{"metric": "max_roll_deg", "max": 6.0}]
+    });
+    let (_dir, out) = run_spec(&spec);
+    let html = read(&out.join("report.html"));
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    // Self-contained: no scripts, no stylesheets or images fetched from anywhere (the only
+    // URL is the SVG namespace name, which is never fetched).
+    assert!(!html.contains("<script") && !html.contains("<link") && !html.contains("<img"));
+    assert_eq!(
+        html.matches("http").count(),
+        html.matches("http://www.w3.org/2000/svg").count()
+    );
+    for section in ["What was studied", "Cases by status", "Pareto set"] {
+        assert!(html.contains(&format!("<h2>{section}</h2>")), "{section}");
+    }
+    assert!(html.contains("<svg") && html.contains("Pareto front"));
+    assert!(html.contains("infeasible (constraint)") && html.contains("dominated"));
+    assert!(html.contains("Hypervolume of the front"));
+    let md = read(&out.join("report.md"));
+    assert!(md.contains("## Pareto set") && md.contains("designs on the front"));
+    // The front table lists the front's designs sorted by ride frequency.
+    let table: Vec<&str> = md
+        .lines()
+        .skip_while(|l| !l.contains("designs on the front"))
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| case"))
+        .collect();
+    assert!(!table.is_empty());
+    let frequencies: Vec<f64> = table
+        .iter()
+        .map(|l| l.split(" | ").nth(4).unwrap().trim().parse().unwrap())
+        .collect();
+    assert!(
+        frequencies.windows(2).all(|w| w[0] <= w[1]),
+        "{frequencies:?}"
+    );
+    // Re-rendering from the stored results gives the same files.
+    std::fs::remove_file(out.join("report.html")).unwrap();
+    let output = pushrod().arg("report").arg(&out).output().unwrap();
+    assert!(output.status.success());
+    assert_eq!(read(&out.join("report.html")), html);
+    assert_eq!(read(&out.join("report.md")), md);
+}
+
+#[test]
+fn report_of_a_folder_without_results_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = pushrod().arg("report").arg(dir.path()).output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("not a finished study folder"), "{stderr}");
+    assert!(
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "wrote nothing"
+    );
+}
+
+#[test]
+fn min_vsa_and_nsga2_reports_have_their_charts() {
+    let min_vsa = json!({
+        "schema_version": 1, "name": "report_min_vsa", "kind": "min_vsa", "vehicle": vehicle(),
+        "variables": [
+            {"name": "vsa", "path": "/vsa/spring_rate_n_per_m", "min": 0, "max": 60000},
+            {"name": "spring", "path": "/spring/rate_n_per_m", "values": [30000, 40000]}
+        ],
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz"],
+        "search": {"metric": "wheel_lift_margin", "target": 0.06, "presample": 5, "tolerance": 1e-3}
+    });
+    let (_dir, out) = run_spec(&min_vsa);
+    let html = read(&out.join("report.html"));
+    assert!(html.contains("<h2>Minimum VSA stiffness</h2>"));
+    assert!(html.contains("Minimum vsa for wheel_lift_margin ≥ 0.06"));
+    assert!(html.contains("wheel_lift_margin against vsa"));
+    let nsga2 = json!({
+        "schema_version": 1, "name": "report_nsga2", "kind": "pareto", "vehicle": vehicle(),
+        "variables": [
+            {"name": "spring", "path": "/spring/rate_n_per_m", "min": 30000, "max": 70000},
+            {"name": "rocker", "path": "/hardpoints/pushrod_rocker/0", "min": 0.38, "max": 0.42}
+        ],
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz"],
+        "objectives": [{"metric": "wheel_lift_margin", "sense": "maximize"},
+                       {"metric": "ride_frequency_hz", "sense": "minimize"}],
+        "search": {"method": "nsga2", "population": 8, "generations": 3, "seed": 3}
+    });
+    let (_dir, out) = run_spec(&nsga2);
+    let html = read(&out.join("report.html"));
+    assert!(html.contains("<h2>NSGA-II convergence</h2>") && html.contains("<h2>Pareto set</h2>"));
+}
