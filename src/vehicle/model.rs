@@ -1,6 +1,6 @@
 //! The validated, immutable vehicle model (SI units), built once from a vehicle file.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::Value;
 
@@ -165,14 +165,6 @@ impl VehicleModel {
         let tire_path = base_dir.join(&spec.tire.file);
         let tire = load_tire(&tire_path, file)?;
         Self::from_spec(&spec, tire, file).map_err(Error::from_list)
-    }
-
-    /// The tire file a vehicle document refers to, resolved against `base_dir`.
-    pub fn tire_path(document: &Value, base_dir: &Path) -> Option<PathBuf> {
-        document
-            .pointer("/tire/file")
-            .and_then(Value::as_str)
-            .map(|f| base_dir.join(f))
     }
 
     /// Validate a parsed spec with an already loaded tire, listing every problem.
@@ -437,11 +429,6 @@ impl VehicleModel {
             simulation: sim.clone(),
             duration_s,
         })
-    }
-
-    /// Static track t [m] (twice the contact hardpoint's y).
-    pub fn static_track_m(&self) -> f64 {
-        2.0 * self.corner.contact.x
     }
 }
 

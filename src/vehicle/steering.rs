@@ -109,14 +109,6 @@ impl Steering {
             Ackermann::Parallel => inside,
         }
     }
-
-    /// Largest |δ_i| over the profile [rad].
-    pub fn peak_angle(&self) -> f64 {
-        match &self.profile {
-            Profile::Sine { amplitude, .. } => amplitude.abs(),
-            Profile::Table { angles, .. } => angles.iter().fold(0.0, |m, a| m.max(a.abs())),
-        }
-    }
 }
 
 /// Linear interpolation in a strictly increasing table, clamped at both ends.
