@@ -266,3 +266,23 @@ fn vehicle_sweep_is_identical_on_1_and_2_threads() {
     };
     assert_eq!(run("1"), run("2"));
 }
+
+/// Every shipped study spec validates (spec, variable paths, vehicle and tire files).
+#[test]
+fn every_shipped_study_validates() {
+    let mut count = 0;
+    for entry in std::fs::read_dir(root().join("studies")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let output = pushrod().arg("validate").arg(&path).output().unwrap();
+            assert!(
+                output.status.success(),
+                "{}: {}",
+                path.display(),
+                String::from_utf8_lossy(&output.stderr)
+            );
+            count += 1;
+        }
+    }
+    assert!(count >= 6, "{count} studies");
+}
