@@ -108,8 +108,11 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let n = study.case_count();
+    // The middle case of the plan: the first one is a corner of the design space, where a
+    // run may end early and make the estimate too low.
+    let timed = n / 2;
     let doc = study
-        .document(&study.case(0))
+        .document(&study.case(timed))
         .map_err(|m| Error::input(study.file(), "", m))?;
     let start = Instant::now();
     let result = objective.evaluate(&doc);
@@ -121,7 +124,7 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
         study.name()
     );
     println!(
-        "one evaluation (case 0, status {}) took {}; estimated run time {} on {workers} threads",
+        "one evaluation (case {timed}, status {}) took {}; estimated run time {} on {workers} threads",
         result.status,
         duration(one),
         duration(one * n as f64 / workers as f64)
