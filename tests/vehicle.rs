@@ -437,3 +437,55 @@ mod robustness {
         }
     }
 }
+
+/// The switching VSA: soft (r_min) in a straight line, stiff (r_max) while steering, the
+/// springs never moved faster than the motor allows; the ride frequency is the soft one, and
+/// the margin lies between the fixed soft and fixed stiff designs, closer to stiff the faster
+/// the motor.
+#[test]
+fn switching_vsa_follows_its_schedule_at_the_motor_speed() {
+    let switching = |speed: f64| {
+        vehicle_with(&[
+            ("/vsa/schedule", json!("switching")),
+            ("/vsa/lever_position_m", json!([0.02, 0.1])),
+            ("/vsa/motor_speed_m_per_s", json!(speed)),
+            ("/steering/lead_in_s", json!(0.1)),
+        ])
+    };
+    let model = switching(0.5);
+    let (outcome, rows) = run(&model);
+    assert_eq!(outcome.status, RunStatus::Ok);
+    let (n_kv, l_out, dt) = (2.0 * 20_000.0, 0.1, 1e-3);
+    let r_of = |row: &Row| l_out * (row.outputs.vsa_stiffness_n_per_m / n_kv).sqrt();
+    assert!((r_of(&rows[0]) - 0.02).abs() < 1e-12, "soft while straight");
+    let mut reached_stiff = false;
+    for pair in rows.windows(2) {
+        let step = (r_of(&pair[1]) - r_of(&pair[0])).abs();
+        assert!(step <= 0.5 * dt + 1e-12, "moved {step} m in one step");
+        reached_stiff |= (r_of(&pair[1]) - 0.1).abs() < 1e-12;
+    }
+    assert!(reached_stiff);
+    let fixed = |r: f64| {
+        let m = vehicle_with(&[
+            ("/vsa/lever_position_m", json!(r)),
+            ("/steering/lead_in_s", json!(0.1)),
+        ]);
+        run(&m).0
+    };
+    let (soft, stiff) = (fixed(0.02), fixed(0.1));
+    assert_relative_eq!(
+        outcome.metrics.ride_frequency_hz,
+        soft.metrics.ride_frequency_hz,
+        max_relative = 1e-12
+    );
+    let slow = run(&switching(0.05)).0.metrics.wheel_lift_margin;
+    let fast = run(&switching(5.0)).0.metrics.wheel_lift_margin;
+    let (lo, hi) = (
+        soft.metrics.wheel_lift_margin,
+        stiff.metrics.wheel_lift_margin,
+    );
+    assert!(
+        lo < slow && slow < fast && fast <= hi + 1e-9,
+        "{lo} < {slow} < {fast} ≤ {hi}"
+    );
+}
