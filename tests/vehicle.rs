@@ -395,7 +395,8 @@ mod robustness {
         #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
 
         /// Any valid design, however extreme, ends with a status and finite metrics: never a
-        /// panic, never a NaN in the results (issue 4: "a run never panics").
+        /// panic, never a NaN among the metrics of the steps taken (issue 4: "a run never
+        /// panics").
         #[test]
         fn extreme_designs_end_with_a_status(
             spring in 0.0f64..1e8,
@@ -427,7 +428,8 @@ mod robustness {
             if let Ok(model) = VehicleModel::from_document(&doc, "fuzz", base.parent().unwrap()) {
                 let (outcome, _) = run(&model);
                 let m = &outcome.metrics;
-                prop_assert!(m.wheel_lift_margin.is_finite());
+                // Null (NaN) only for a run that failed before its first step.
+                prop_assert!(m.steps == 0 || m.wheel_lift_margin.is_finite());
                 prop_assert!(m.ride_frequency_hz.is_finite());
                 prop_assert!(m.max_roll_deg.is_finite());
                 if outcome.status == RunStatus::Ok {

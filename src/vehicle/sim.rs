@@ -103,10 +103,10 @@ impl Metrics {
     /// Numeric metrics by name, as study outputs (`None` for events that did not happen).
     pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
         vec![
-            ("wheel_lift_margin", Some(self.wheel_lift_margin)),
-            ("min_margin_time_s", Some(self.min_margin_time_s)),
+            ("wheel_lift_margin", finite(self.wheel_lift_margin)),
+            ("min_margin_time_s", finite(self.min_margin_time_s)),
             ("lift_time_s", self.lift_time_s),
-            ("min_normal_force_n", Some(self.min_normal_force_n)),
+            ("min_normal_force_n", finite(self.min_normal_force_n)),
             ("ride_frequency_hz", Some(self.ride_frequency_hz)),
             ("motion_ratio", Some(self.motion_ratio)),
             ("wheel_rate_n_per_m", Some(self.wheel_rate_n_per_m)),
@@ -128,6 +128,11 @@ impl Metrics {
             .map(|(n, _)| n)
             .collect()
     }
+}
+
+/// `Some(v)` for a finite value, `None` (JSON null) otherwise.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 /// One recorded row: the outputs plus the per-step flags.
@@ -326,10 +331,13 @@ fn extrapolate(history: [Option<f64>; 2]) -> Option<SlipHint> {
     }
 }
 
+/// Close the metrics: a run that failed before its first step has no normal-force metrics,
+/// which study outputs show as null (NaN), never as a made-up value.
 fn finish(mut metrics: Metrics) -> Metrics {
-    if !metrics.wheel_lift_margin.is_finite() {
-        metrics.wheel_lift_margin = 1.0;
-        metrics.min_normal_force_n = 0.0;
+    if metrics.wheel_lift_margin == f64::INFINITY {
+        metrics.wheel_lift_margin = f64::NAN;
+        metrics.min_normal_force_n = f64::NAN;
+        metrics.min_margin_time_s = f64::NAN;
     }
     metrics
 }
