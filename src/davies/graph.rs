@@ -242,9 +242,9 @@ pub struct Graph {
     pub branches: Vec<usize>,
     /// Chords (edge indices): circuit i belongs to chord i.
     pub chords: Vec<usize>,
-    /// Circuit matrix [B] (ν × e).
+    /// Circuit matrix \[B\] (ν × e).
     pub b: DMatrix<f64>,
-    /// Cut-set matrix [Q] (k × e), k = n − 1.
+    /// Cut-set matrix \[Q\] (k × e), k = n − 1.
     pub q: DMatrix<f64>,
     /// For cut-set i and body j: true when j is on the head side of branch i.
     pub head_side: Vec<Vec<bool>>,

@@ -221,7 +221,7 @@ impl Network {
         m
     }
 
-    /// The network unit action matrix [ÂN] (λk × C) of the passive constraints only.
+    /// The network unit action matrix \[ÂN\] (λk × C) of the passive constraints only.
     pub fn action_matrix(&self) -> DMatrix<f64> {
         let mut a = DMatrix::zeros(LAMBDA * self.graph.cuts(), self.n_constraints);
         let mut w = [Wrench::default(); LAMBDA];

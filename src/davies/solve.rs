@@ -654,7 +654,7 @@ pub struct Statics {
     pub actuators: Vec<f64>,
     /// Friction (tangential) actions, in the order of `StaticSpec::friction`.
     pub friction: Vec<f64>,
-    /// Rank of the unknowns' columns of [ÂN].
+    /// Rank of the unknowns' columns of \[ÂN\].
     pub rank: usize,
     /// The rule used.
     pub rule: Rule,
@@ -802,7 +802,7 @@ impl StaticSolver {
     }
 
     /// The general path, always taken when the fast one does not apply: rank-revealing QR of
-    /// the cut-set law [ÂN], then the redundancy rule.
+    /// the cut-set law \[ÂN\], then the redundancy rule.
     pub fn solve_ranked(&mut self, net: &Network, known: &[f64], loads: &[Load]) -> &Statics {
         let (m, n) = (self.rows, self.cols);
         let np = net.constraint_count();

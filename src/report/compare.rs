@@ -10,7 +10,7 @@ use super::svg::{COLORS, Chart, Series};
 use crate::error::{Error, Result};
 use crate::vehicle::GRAVITY;
 
-/// The time of the paper's lift event (paper §6) [s].
+/// The time of the paper's lift event (paper §6) \[s\].
 pub const PAPER_LIFT_TIME_S: f64 = 0.52;
 
 /// What the comparison needs of one case.

@@ -36,7 +36,7 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Output folder (default: results/<study name>/ under the current folder).
+    /// Output folder (default: `results/<study name>/` under the current folder).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Finish an interrupted run: skip the cases already stored.

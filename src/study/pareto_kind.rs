@@ -9,7 +9,7 @@
 //! Generation `g` (from 0) is one batch of `population` cases with indices
 //! `g·population + i`, evaluated in parallel through the runner and appended to
 //! `evaluations.jsonl`; the batch is then told to the optimiser (through the same
-//! [`candidate`](super::search::candidate) mapping as `pareto.csv`) and the optimiser state is
+//! [`candidate`](super::search::candidate()) mapping as `pareto.csv`) and the optimiser state is
 //! written atomically to `nsga2_state.json`. `--resume` reloads that state, reuses the stored
 //! records of the generation in flight and continues, so the final outputs equal those of an
 //! uninterrupted run (which also continues from the state as read back, so that a

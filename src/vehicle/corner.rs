@@ -100,23 +100,23 @@ pub struct Corner {
 /// Pose of a corner for one strut length, with its rates per unit strut rate.
 #[derive(Debug, Clone, Copy)]
 pub struct CornerPose {
-    /// Strut length ℓ [m].
+    /// Strut length ℓ \[m\].
     pub strut_length: f64,
-    /// Rocker rotation from static [rad].
+    /// Rocker rotation from static \[rad\].
     pub rocker_angle: f64,
-    /// LCA rotation from static [rad].
+    /// LCA rotation from static \[rad\].
     pub lca_angle: f64,
-    /// UCA rotation from static [rad].
+    /// UCA rotation from static \[rad\].
     pub uca_angle: f64,
-    /// Upright rotation from static [rad], relative to the chassis.
+    /// Upright rotation from static \[rad\], relative to the chassis.
     pub upright_angle: f64,
-    /// Contact point (chassis frame) [m].
+    /// Contact point (chassis frame) \[m\].
     pub contact: P2,
     /// d(contact)/dℓ [m/m].
     pub contact_rate: P2,
     /// d(upright angle)/dℓ [rad/m].
     pub upright_rate: f64,
-    /// VSA length [m].
+    /// VSA length \[m\].
     pub vsa_length: f64,
     /// dℓ_VSA/dℓ.
     pub vsa_rate: f64,
@@ -246,12 +246,12 @@ impl Corner {
         Ok(corner)
     }
 
-    /// Static strut length [m].
+    /// Static strut length \[m\].
     pub fn static_strut_length(&self) -> f64 {
         (self.strut_rocker - self.strut_chassis).norm()
     }
 
-    /// Static VSA length [m].
+    /// Static VSA length \[m\].
     pub fn static_vsa_length(&self) -> f64 {
         (self.vsa_rocker - self.vsa_chassis).norm()
     }
@@ -353,7 +353,7 @@ impl Corner {
         })
     }
 
-    /// Largest violation of the corner's rigid-link lengths at `pose` [m] (loop closure).
+    /// Largest violation of the corner's rigid-link lengths at `pose` \[m\] (loop closure).
     pub fn closure_error(&self, pose: &CornerPose) -> f64 {
         let j = &pose.joints;
         let pairs = [

@@ -24,17 +24,17 @@ const MAX_STEPS: f64 = 1e7;
 pub struct Vsa {
     /// n·k_v [N/m]: the springs' combined rate.
     pub springs_rate_n_per_m: f64,
-    /// ℓ_out [m].
+    /// ℓ_out \[m\].
     pub lever_length_m: f64,
-    /// r for `fixed`, r_min for `switching` [m].
+    /// r for `fixed`, r_min for `switching` \[m\].
     pub r_soft_m: f64,
-    /// r for `fixed`, r_max for `switching` [m].
+    /// r for `fixed`, r_max for `switching` \[m\].
     pub r_stiff_m: f64,
     /// Motor speed limit [m/s].
     pub motor_speed_m_per_s: f64,
     /// Schedule.
     pub schedule: VsaSchedule,
-    /// Steer magnitude above which `switching` goes stiff [rad].
+    /// Steer magnitude above which `switching` goes stiff \[rad\].
     pub steer_threshold_rad: f64,
 }
 
@@ -45,7 +45,7 @@ impl Vsa {
         self.springs_rate_n_per_m * (r / self.lever_length_m).powi(2)
     }
 
-    /// Lever position the schedule asks for at inside steer angle `steer` [m].
+    /// Lever position the schedule asks for at inside steer angle `steer` \[m\].
     pub fn target_position(&self, steer: f64) -> f64 {
         match self.schedule {
             VsaSchedule::Fixed => self.r_soft_m,
@@ -63,9 +63,9 @@ impl Vsa {
 /// Bump and rebound stops, resolved (None when disabled).
 #[derive(Debug, Clone, Copy)]
 pub struct Stops {
-    /// Compression from static at which the bump stop engages [m].
+    /// Compression from static at which the bump stop engages \[m\].
     pub compression_gap_m: f64,
-    /// Extension from static at which the rebound stop engages [m].
+    /// Extension from static at which the rebound stop engages \[m\].
     pub extension_gap_m: f64,
     /// Rate [N/m].
     pub rate_n_per_m: f64,
@@ -76,17 +76,17 @@ pub struct Stops {
 pub struct VehicleModel {
     /// Label.
     pub name: String,
-    /// Axle mass PT·m_s carried by the roll-plane model [kg].
+    /// Axle mass PT·m_s carried by the roll-plane model \[kg\].
     pub axle_mass_kg: f64,
-    /// Whole sprung mass m_s [kg].
+    /// Whole sprung mass m_s \[kg\].
     pub sprung_mass_kg: f64,
     /// PT.
     pub front_share: f64,
-    /// L [m].
+    /// L \[m\].
     pub wheelbase_m: f64,
-    /// VW [m].
+    /// VW \[m\].
     pub vehicle_width_m: f64,
-    /// CG in the chassis frame (y, z) [m].
+    /// CG in the chassis frame (y, z) \[m\].
     pub cg: [f64; 2],
     /// Forward speed [m/s].
     pub speed_m_per_s: f64,
@@ -112,7 +112,7 @@ pub struct VehicleModel {
     pub steering: Steering,
     /// Numerical settings.
     pub simulation: SimulationSpec,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration_s: f64,
 }
 

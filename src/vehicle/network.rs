@@ -39,9 +39,9 @@ pub struct RollPlaneNetwork {
 /// The statics of one pose by the generic network.
 #[derive(Debug, Clone, Copy)]
 pub struct NetworkStatics {
-    /// Strut forces (push-apart positive) [N].
+    /// Strut forces (push-apart positive) \[N\].
     pub strut_force_n: [f64; 2],
-    /// Normal forces [N].
+    /// Normal forces \[N\].
     pub normal_force_n: [f64; 2],
     /// Residual norm of the cut-set law.
     pub residual: f64,

@@ -24,14 +24,14 @@ pub enum RunStatus {
     Ok,
     /// The linkage could not reach a pose (no closure, a toggle).
     TravelLimit {
-        /// Time of the failed step [s].
+        /// Time of the failed step \[s\].
         t_s: f64,
         /// Step index and reason.
         reason: String,
     },
     /// A value became non-finite (e.g. an explicit integrator on a stiff design).
     NonFinite {
-        /// Time of the failed step [s].
+        /// Time of the failed step \[s\].
         t_s: f64,
         /// Step index and reason.
         reason: String,
@@ -65,15 +65,15 @@ impl RunStatus {
 pub struct Metrics {
     /// min over time and tires of F_N(t)/F_N,static: 1 no transfer, 0 lift, < 0 lifted.
     pub wheel_lift_margin: f64,
-    /// Time at which the margin was smallest [s].
+    /// Time at which the margin was smallest \[s\].
     pub min_margin_time_s: f64,
-    /// First time a normal force crossed zero (linear interpolation between steps) [s].
+    /// First time a normal force crossed zero (linear interpolation between steps) \[s\].
     pub lift_time_s: Option<f64>,
     /// The tire that lifted first (`left` = the paper's inside tire).
     pub lift_tire: Option<&'static str>,
-    /// Smallest normal force of either tire [N].
+    /// Smallest normal force of either tire \[N\].
     pub min_normal_force_n: f64,
-    /// Ride natural frequency, eqs. (3)–(4) [Hz].
+    /// Ride natural frequency, eqs. (3)–(4) \[Hz\].
     pub ride_frequency_hz: f64,
     /// Static motion ratio MR = |dℓ/dz| of the strut.
     pub motion_ratio: f64,
@@ -83,17 +83,17 @@ pub struct Metrics {
     pub wheel_rate_n_per_m: f64,
     /// VSA output stiffness at the soft (straight-line) setting [N/m].
     pub vsa_stiffness_n_per_m: f64,
-    /// Largest |roll| [deg].
+    /// Largest |roll| \[deg\].
     pub max_roll_deg: f64,
     /// Largest |a_y| [m/s²].
     pub max_abs_ay_mps2: f64,
-    /// Largest |α| of either tire [deg].
+    /// Largest |α| of either tire \[deg\].
     pub max_abs_alpha_deg: f64,
     /// Steps whose slip solve fell back to least squares.
     pub least_squares_steps: u64,
     /// Steps with a tire past the peak of its curve.
     pub saturated_steps: u64,
-    /// Largest loop-closure error over the run [m].
+    /// Largest loop-closure error over the run \[m\].
     pub max_closure_error_m: f64,
     /// Time steps taken.
     pub steps: u64,

@@ -19,13 +19,13 @@ pub struct VehicleSpec {
     /// A label for reports.
     #[serde(default)]
     pub name: String,
-    /// Sprung mass of the whole vehicle [kg] (paper Table 1: 1400).
+    /// Sprung mass of the whole vehicle \[kg\] (paper Table 1: 1400).
     pub sprung_mass_kg: f64,
     /// Front-axle share PT of the sprung mass (paper Table 1: 0.60).
     pub front_share: f64,
-    /// Wheelbase L [m] (paper Table 1: 2.600).
+    /// Wheelbase L \[m\] (paper Table 1: 2.600).
     pub wheelbase_m: f64,
-    /// Vehicle width VW [m] (paper Table 1: 1.762); used for the ISO 3888-2 lane widths.
+    /// Vehicle width VW \[m\] (paper Table 1: 1.762); used for the ISO 3888-2 lane widths.
     pub vehicle_width_m: f64,
     /// Centre of gravity of the sprung mass.
     pub cg: CgSpec,
@@ -57,10 +57,10 @@ pub struct VehicleSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CgSpec {
-    /// Height above the road [m]. The paper's "Y = 0.8; Z = 0.3" is ambiguous: 0.80 is the
+    /// Height above the road \[m\]. The paper's "Y = 0.8; Z = 0.3" is ambiguous: 0.80 is the
     /// default reading, 0.30 the alternative (see the README).
     pub height_m: f64,
-    /// Lateral offset from the centreline [m], positive to the left.
+    /// Lateral offset from the centreline \[m\], positive to the left.
     pub lateral_m: f64,
 }
 
@@ -105,9 +105,9 @@ pub struct DamperSpec {
 pub struct BumpStopsSpec {
     /// Whether the stops act (the paper's vehicle: off).
     pub enabled: bool,
-    /// Strut compression from static at which the bump stop engages [m].
+    /// Strut compression from static at which the bump stop engages \[m\].
     pub compression_gap_m: f64,
-    /// Strut extension from static at which the rebound stop engages [m].
+    /// Strut extension from static at which the rebound stop engages \[m\].
     pub extension_gap_m: f64,
     /// Linear rate of either stop [N/m].
     pub rate_n_per_m: f64,
@@ -147,16 +147,16 @@ pub struct VsaSpec {
     pub spring_rate_n_per_m: f64,
     /// Number n of VSA springs (0: no VSA).
     pub springs: f64,
-    /// Spring position r on the lever [m]: one number for `fixed`, [r_min, r_max] for
+    /// Spring position r on the lever \[m\]: one number for `fixed`, \[r_min, r_max\] for
     /// `switching`.
     pub lever_position_m: LeverPosition,
-    /// Output arm ℓ_out [m]; K_VSA(r) = n·k_v·(r/ℓ_out)².
+    /// Output arm ℓ_out \[m\]; K_VSA(r) = n·k_v·(r/ℓ_out)².
     pub lever_length_m: f64,
     /// Speed limit of the linear motor moving the springs [m/s].
     pub motor_speed_m_per_s: f64,
     /// `fixed` or `switching`.
     pub schedule: VsaSchedule,
-    /// `switching`: steer magnitude above which the VSA goes stiff [deg] (default 0.5).
+    /// `switching`: steer magnitude above which the VSA goes stiff \[deg\] (default 0.5).
     #[serde(default = "default_steer_threshold_deg")]
     pub steer_threshold_deg: f64,
 }
@@ -202,10 +202,10 @@ pub enum RideFrequencyMass {
 pub struct SteeringSpec {
     /// The profile.
     pub profile: ProfileSpec,
-    /// Straight running before the profile [s] (default 0).
+    /// Straight running before the profile \[s\] (default 0).
     #[serde(default)]
     pub lead_in_s: f64,
-    /// Straight running after the profile [s] (default 0).
+    /// Straight running after the profile \[s\] (default 0).
     #[serde(default)]
     pub lead_out_s: f64,
     /// Outside-tire angle rule (default `geometric`).
@@ -219,15 +219,15 @@ pub struct SteeringSpec {
 pub enum ProfileSpec {
     /// The paper's: one full sine for the lane departure, then the return.
     Sine {
-        /// Peak inside-tire angle [deg] (paper: 10.8).
+        /// Peak inside-tire angle \[deg\] (paper: 10.8).
         amplitude_deg: f64,
-        /// Duration of one full sine [s] (paper: 0.7).
+        /// Duration of one full sine \[s\] (paper: 0.7).
         period_s: f64,
         /// The lane return: `mirrored` (default) or `repeated`.
         #[serde(default)]
         lane_return: LaneReturn,
     },
-    /// A user table of (time [s], inside-tire angle [deg]), linearly interpolated.
+    /// A user table of (time \[s\], inside-tire angle \[deg\]), linearly interpolated.
     Table {
         /// Strictly increasing times with their angles.
         points: Vec<[f64; 2]>,
@@ -263,13 +263,13 @@ pub enum Ackermann {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
-    /// Time step [s] (default 1 ms).
+    /// Time step \[s\] (default 1 ms).
     pub dt_s: f64,
     /// Integrator (default `exponential`).
     pub integrator: Integrator,
-    /// Simulated time [s]; default: lead-in + profile + lead-out.
+    /// Simulated time \[s\]; default: lead-in + profile + lead-out.
     pub duration_s: Option<f64>,
-    /// Tolerance of the slip-angle root solve [rad] (default 1e-10).
+    /// Tolerance of the slip-angle root solve \[rad\] (default 1e-10).
     pub slip_tolerance_rad: f64,
 }
 

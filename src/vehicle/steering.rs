@@ -60,7 +60,7 @@ impl Steering {
         }
     }
 
-    /// Total manoeuvre time: lead-in, the profile, lead-out [s].
+    /// Total manoeuvre time: lead-in, the profile, lead-out \[s\].
     pub fn duration(&self) -> f64 {
         let profile = match &self.profile {
             Profile::Sine { period, .. } => 2.0 * period,
@@ -69,7 +69,7 @@ impl Steering {
         self.lead_in_s + profile + self.lead_out_s
     }
 
-    /// Inside (left) tire steer angle δ_i(t) [rad]; positive steers left.
+    /// Inside (left) tire steer angle δ_i(t) \[rad\]; positive steers left.
     pub fn inside_angle(&self, t: f64) -> f64 {
         let tau = t - self.lead_in_s;
         match &self.profile {
@@ -94,7 +94,7 @@ impl Steering {
         }
     }
 
-    /// Outside (right) tire steer angle for the inside angle `inside` [rad].
+    /// Outside (right) tire steer angle for the inside angle `inside` \[rad\].
     ///
     /// `geometric`: cot δ_o = cot δ_i + t/L, written as tan δ_o = tan δ_i/(1 + (t/L)·tan δ_i)
     /// so it is regular at δ_i = 0 and holds for both turn directions (the wheel on the inside

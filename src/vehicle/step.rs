@@ -30,73 +30,73 @@ use crate::tire::slip;
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
-    /// Strut lengths (left, right) [m].
+    /// Strut lengths (left, right) \[m\].
     pub strut_m: [f64; 2],
-    /// Lateral position of the left contact relative to its start [m] (it changes no force).
+    /// Lateral position of the left contact relative to its start \[m\] (it changes no force).
     pub drift_m: f64,
 }
 
 /// Strut-force preloads and static references of one design.
 #[derive(Debug, Clone, Copy)]
 pub struct Statics {
-    /// Static strut lengths (left, right) [m].
+    /// Static strut lengths (left, right) \[m\].
     pub strut_m: [f64; 2],
-    /// Static VSA lengths [m].
+    /// Static VSA lengths \[m\].
     pub vsa_m: [f64; 2],
-    /// Spring preloads that hold the static load (push-apart positive) [N].
+    /// Spring preloads that hold the static load (push-apart positive) \[N\].
     pub preload_n: [f64; 2],
-    /// Static normal force per tire [N].
+    /// Static normal force per tire \[N\].
     pub normal_force_n: [f64; 2],
 }
 
 /// Everything computed in one evaluation (one row of the time series).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StepOutputs {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
-    /// Steer angle (left = inside, right = outside) [rad].
+    /// Steer angle (left = inside, right = outside) \[rad\].
     pub steer_rad: [f64; 2],
     /// Path curvature κ = 1/R_ar [1/m].
     pub curvature_per_m: f64,
     /// Lateral acceleration a_y = V²·κ [m/s²].
     pub ay_mps2: f64,
-    /// Slip angles, positive toward the turn [rad].
+    /// Slip angles, positive toward the turn \[rad\].
     pub alpha_rad: [f64; 2],
-    /// Normal forces [N] (negative: the bilateral contact pulls, the tire has lifted).
+    /// Normal forces \[N\] (negative: the bilateral contact pulls, the tire has lifted).
     pub normal_force_n: [f64; 2],
-    /// Lateral forces, +y (left) positive [N].
+    /// Lateral forces, +y (left) positive \[N\].
     pub lateral_force_n: [f64; 2],
-    /// Strut lengths [m].
+    /// Strut lengths \[m\].
     pub strut_length_m: [f64; 2],
     /// Strut length rates [m/s].
     pub strut_rate_mps: [f64; 2],
-    /// Spring force (push-apart positive) [N].
+    /// Spring force (push-apart positive) \[N\].
     pub spring_force_n: [f64; 2],
-    /// Damper force [N].
+    /// Damper force \[N\].
     pub damper_force_n: [f64; 2],
-    /// VSA force along its own line [N].
+    /// VSA force along its own line \[N\].
     pub vsa_force_n: [f64; 2],
-    /// Bump/rebound stop force [N].
+    /// Bump/rebound stop force \[N\].
     pub stop_force_n: [f64; 2],
-    /// Total strut force the linkage needs [N].
+    /// Total strut force the linkage needs \[N\].
     pub strut_force_n: [f64; 2],
-    /// Chassis roll, positive lifting the left side [rad].
+    /// Chassis roll, positive lifting the left side \[rad\].
     pub roll_rad: f64,
     /// Roll rate [rad/s].
     pub roll_rate_rad_s: f64,
-    /// Wheel inclination (ISO, rotation about +x from the static position) [rad].
+    /// Wheel inclination (ISO, rotation about +x from the static position) \[rad\].
     pub inclination_rad: [f64; 2],
-    /// Distance between the contacts [m].
+    /// Distance between the contacts \[m\].
     pub track_m: f64,
-    /// Road-frame y of the contacts (left, right) [m].
+    /// Road-frame y of the contacts (left, right) \[m\].
     pub contact_y_m: [f64; 2],
-    /// CG position in the road frame [m] (y from the initial centreline, z above the road).
+    /// CG position in the road frame \[m\] (y from the initial centreline, z above the road).
     pub cg_m: [f64; 2],
     /// VSA output stiffness in use [N/m].
     pub vsa_stiffness_n_per_m: f64,
     /// Whether the slip solve fell back to least squares.
     pub least_squares: bool,
-    /// Largest loop-closure error of the two corners [m].
+    /// Largest loop-closure error of the two corners \[m\].
     pub closure_error_m: f64,
 }
 
@@ -251,7 +251,7 @@ impl TurnSetup<'_> {
 /// changes sign (tire offsets or a lateral CG put the root just outside it).
 const BRACKET_WIDENING_RAD: [f64; 4] = [0.0, 0.02, 0.1, 0.5];
 
-/// A predicted inside slip angle and the half-width of the bracket to try around it [rad].
+/// A predicted inside slip angle and the half-width of the bracket to try around it \[rad\].
 #[derive(Debug, Clone, Copy)]
 pub struct SlipHint {
     /// Predicted α_i (e.g. extrapolated from the previous steps).
@@ -304,9 +304,9 @@ fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> 
 /// What one evaluation needs besides the state.
 #[derive(Debug, Clone, Copy)]
 pub struct Inputs {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Steer angles (left, right) [rad].
+    /// Steer angles (left, right) \[rad\].
     pub steer: [f64; 2],
     /// VSA output stiffness [N/m].
     pub vsa_stiffness: f64,
