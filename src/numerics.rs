@@ -15,7 +15,10 @@
 
 use std::fmt;
 
-use argmin::core::{CostFunction, Error as ArgminError, Executor, State, TerminationReason};
+use argmin::core::{
+    CostFunction, Error as ArgminError, IterState, Problem, Solver, State, TerminationReason,
+    TerminationStatus,
+};
 use argmin::solver::brent::{BrentOpt, BrentRoot};
 
 /// Settings of [`find_root`].
@@ -172,6 +175,40 @@ impl<F: Fn(f64) -> f64> CostFunction for Bracketed<F> {
     }
 }
 
+/// The state type of argmin's scalar Brent solvers.
+type ScalarState = IterState<f64, (), (), (), (), f64>;
+
+/// Run an argmin solver to termination the way argmin's `Executor` does (init, then
+/// `terminate_internal` / `next_iter` until terminated or `max_iters`), without the
+/// executor's per-run and per-iteration bookkeeping (interrupt flag, timers, observers,
+/// checkpoints, and the function-count map copied into the state with a fresh `String` per
+/// iteration), which costs more than the iterations themselves on the simulation's hot path:
+/// measured, the tire inverse drops from 0.50 to 0.41 µs and a paper run by 11 %.
+fn drive<P, S>(problem: P, mut solver: S, max_iters: u64) -> Result<ScalarState, NumericsFailure>
+where
+    S: Solver<P, ScalarState>,
+{
+    let fail = |e: ArgminError| NumericsFailure::Solver(e.to_string());
+    let mut problem = Problem::new(problem);
+    let state = IterState::new().max_iters(max_iters);
+    let (mut state, _) = solver.init(&mut problem, state).map_err(fail)?;
+    state.update();
+    loop {
+        if !state.terminated()
+            && let TerminationStatus::Terminated(reason) = solver.terminate_internal(&state)
+        {
+            state = state.terminate_with(reason);
+        }
+        if state.terminated() {
+            return Ok(state);
+        }
+        let (next, _) = solver.next_iter(&mut problem, state).map_err(fail)?;
+        state = next;
+        state.update();
+        state.increment_iter();
+    }
+}
+
 /// A root of `f` in the bracket `[lo, hi]` by Brent's method (argmin `BrentRoot`).
 ///
 /// `f(lo)` and `f(hi)` must have opposite signs (or one of them be exactly zero, which is then
@@ -217,11 +254,7 @@ pub fn find_root(
         f: &f,
         ends: [(lo, f_lo), (hi, f_hi)],
     };
-    let outcome = Executor::new(problem, solver)
-        .configure(|state| state.max_iters(settings.max_iters))
-        .run()
-        .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
-    let state = outcome.state();
+    let state = drive(problem, solver, settings.max_iters)?;
     let x = state.get_param().copied().unwrap_or(f64::NAN);
     // argmin keeps only |f(x)|; reuse an end value when the answer is an end of the bracket.
     let fx = if x == lo {
@@ -233,7 +266,7 @@ pub fn find_root(
     } else {
         f64::NAN
     };
-    let (x, fx, iterations) = conclude(x, fx, state)?;
+    let (x, fx, iterations) = conclude(x, fx, &state)?;
     Ok(Root { x, fx, iterations })
 }
 
@@ -293,13 +326,9 @@ pub fn minimize_bounded(
         });
     }
     let solver = BrentOpt::new(lo, hi).set_tolerance(settings.rel_tol, settings.abs_tol);
-    let outcome = Executor::new(Scalar(&f), solver)
-        .configure(|state| state.max_iters(settings.max_iters))
-        .run()
-        .map_err(|e| NumericsFailure::Solver(e.to_string()))?;
-    let state = outcome.state();
+    let state = drive(Scalar(&f), solver, settings.max_iters)?;
     let x = state.get_param().copied().unwrap_or(f64::NAN);
-    let (x, fx, iterations) = conclude(x, state.get_cost(), state)?;
+    let (x, fx, iterations) = conclude(x, state.get_cost(), &state)?;
     Ok(Minimum { x, fx, iterations })
 }
 
