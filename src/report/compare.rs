@@ -5,9 +5,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::csv::Csv;
 use super::run::{create_dir, write_file};
 use super::svg::{COLORS, Chart, Series};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::vehicle::GRAVITY;
 
 /// The time of the paper's lift event (paper §6) \[s\].
@@ -31,45 +32,6 @@ pub struct CaseSummary {
 impl CaseSummary {
     fn metric(&self, name: &str) -> Option<f64> {
         self.metrics.get(name).copied().flatten()
-    }
-}
-
-/// Columns of a stored time series.
-struct Table {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Result<Self> {
-        let text = crate::json::read_text(path)?;
-        let mut lines = text.lines();
-        let header: Vec<String> = lines
-            .next()
-            .unwrap_or_default()
-            .split(',')
-            .map(str::to_string)
-            .collect();
-        let mut rows = Vec::new();
-        for (i, line) in lines.enumerate() {
-            let row: std::result::Result<Vec<f64>, _> =
-                line.split(',').map(str::parse::<f64>).collect();
-            rows.push(row.map_err(|_| {
-                Error::input(
-                    path.display().to_string(),
-                    format!("line {}", i + 2),
-                    "expected comma-separated numbers",
-                )
-            })?);
-        }
-        Ok(Self { header, rows })
-    }
-
-    fn series(&self, column: &str) -> Vec<(f64, f64)> {
-        match self.header.iter().position(|h| h == column) {
-            Some(j) => self.rows.iter().map(|r| (r[0], r[j])).collect(),
-            None => Vec::new(),
-        }
     }
 }
 
@@ -119,7 +81,7 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
     create_dir(out_dir)?;
     let tables = cases
         .iter()
-        .map(|c| Table::read(&out_dir.join(&c.name).join("timeseries.csv")))
+        .map(|c| Csv::read(&out_dir.join(&c.name).join("timeseries.csv")))
         .collect::<Result<Vec<_>>>()?;
     for (file, fig_title, column, y_label) in FIGURES {
         let series = cases

@@ -1,6 +1,7 @@
 //! Output writers: SVG charts, CSV and Markdown for single runs and comparisons.
 
 pub mod compare;
+pub mod csv;
 pub mod run;
 pub mod study;
 pub mod svg;

@@ -10,61 +10,11 @@ use std::path::Path;
 
 use serde_json::Value;
 
+use super::csv::Csv;
 use super::run::write_file;
 use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::{Error, Result};
 use crate::study::store::{Record, read_records};
-
-/// A CSV file read as a header and rows of text cells.
-struct Csv {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Csv {
-    /// Read `path` if it exists.
-    fn read_optional(path: &Path) -> Result<Option<Self>> {
-        if !path.is_file() {
-            return Ok(None);
-        }
-        let text = crate::json::read_text(path)?;
-        let mut lines = text.lines();
-        let header = split_csv_line(lines.next().unwrap_or_default());
-        let rows = lines.map(split_csv_line).collect();
-        Ok(Some(Self { header, rows }))
-    }
-
-    fn column(&self, name: &str) -> Option<usize> {
-        self.header
-            .iter()
-            .position(|h| h == name || h.split(" [").next() == Some(name))
-    }
-
-    fn number(row: &[String], index: usize) -> Option<f64> {
-        row.get(index).and_then(|c| c.parse::<f64>().ok())
-    }
-}
-
-/// Split one CSV line, honouring double-quoted cells.
-fn split_csv_line(line: &str) -> Vec<String> {
-    let mut cells = Vec::new();
-    let mut cell = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cell.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => cells.push(std::mem::take(&mut cell)),
-            _ => cell.push(c),
-        }
-    }
-    cells.push(cell);
-    cells
-}
 
 fn html_escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -566,18 +516,4 @@ pub fn write_study_report(dir: &Path) -> Result<()> {
     let title = format!("Study report: {name}");
     write_file(&dir.join("report.html"), &doc.html(&title))?;
     write_file(&dir.join("report.md"), &doc.markdown(&title))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn csv_lines_split_with_quotes() {
-        assert_eq!(
-            split_csv_line("a,\"b,c\",\"d\"\"e\""),
-            vec!["a", "b,c", "d\"e"]
-        );
-        assert_eq!(split_csv_line(""), vec![""]);
-    }
 }

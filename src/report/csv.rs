@@ -1,0 +1,94 @@
+//! Reading the CSV files the tool itself writes (time series, study tables), for reports
+//! that are rendered from stored results.
+
+use std::path::Path;
+
+use crate::error::Result;
+
+/// A CSV file read as a header and rows of text cells.
+pub struct Csv {
+    /// Column names.
+    pub header: Vec<String>,
+    /// Rows of cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    /// Read `path` if it exists.
+    pub fn read_optional(path: &Path) -> Result<Option<Self>> {
+        if !path.is_file() {
+            return Ok(None);
+        }
+        Self::read(path).map(Some)
+    }
+
+    /// Read `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = crate::json::read_text(path)?;
+        let mut lines = text.lines();
+        let header = split_csv_line(lines.next().unwrap_or_default());
+        let rows = lines.map(split_csv_line).collect();
+        Ok(Self { header, rows })
+    }
+
+    /// Index of the column `name` (a header may add a unit: `name [unit]`).
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.header
+            .iter()
+            .position(|h| h == name || h.split(" [").next() == Some(name))
+    }
+
+    /// The cell at `index` as a number.
+    pub fn number(row: &[String], index: usize) -> Option<f64> {
+        row.get(index).and_then(|c| c.parse::<f64>().ok())
+    }
+}
+
+/// Split one CSV line, honouring double-quoted cells.
+fn split_csv_line(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cell = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cell.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(std::mem::take(&mut cell)),
+            _ => cell.push(c),
+        }
+    }
+    cells.push(cell);
+    cells
+}
+
+impl Csv {
+    /// Column `name` against the first column, as numbers (rows that do not parse skipped).
+    pub fn series(&self, name: &str) -> Vec<(f64, f64)> {
+        match self.column(name) {
+            Some(j) => self
+                .rows
+                .iter()
+                .filter_map(|r| Some((Self::number(r, 0)?, Self::number(r, j)?)))
+                .collect(),
+            None => Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_lines_split_with_quotes() {
+        assert_eq!(
+            split_csv_line("a,\"b,c\",\"d\"\"e\""),
+            vec!["a", "b,c", "d\"e"]
+        );
+        assert_eq!(split_csv_line(""), vec![""]);
+    }
+}
