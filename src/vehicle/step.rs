@@ -270,12 +270,17 @@ const HINT_FALLBACK_RAD: f64 = 2e-3;
 /// bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique there
 /// (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so the
 /// hint changes the answer only within the solver tolerance.
-fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> (f64, bool) {
+fn solve_slip(
+    residual: impl Fn(f64) -> f64,
+    steer_inside: f64,
+    tolerance: f64,
+    hint: Option<SlipHint>,
+) -> (f64, bool) {
     let settings = RootSettings {
         tol: tolerance,
         max_iters: 200,
     };
-    let residual = |a: f64| setup.residual(a);
+    let residual = &residual;
     if let Some(h) = hint {
         for width in [h.half_width, HINT_FALLBACK_RAD] {
             if let Ok(root) =
@@ -285,7 +290,7 @@ fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> 
             }
         }
     }
-    let (lo0, hi0) = (setup.steer[0].min(0.0), setup.steer[0].max(0.0));
+    let (lo0, hi0) = (steer_inside.min(0.0), steer_inside.max(0.0));
     for widen in BRACKET_WIDENING_RAD {
         if let Ok(root) = numerics::find_root(residual, lo0 - widen, hi0 + widen, &settings) {
             return (root.x, false);
@@ -295,7 +300,7 @@ fn solve_slip(setup: &TurnSetup<'_>, tolerance: f64, hint: Option<SlipHint>) -> 
     // failed minimisation (non-finite residuals) gives NaN, which ends the run as
     // `non_finite`.
     let (lo, hi) = (lo0 - 0.5, hi0 + 0.5);
-    let squared = |a: f64| setup.residual(a).powi(2);
+    let squared = |a: f64| residual(a).powi(2);
     let best = numerics::minimize_bounded(squared, lo, hi, &MinimizeSettings::default())
         .map_or(f64::NAN, |m| m.x);
     (best, true)
@@ -364,8 +369,12 @@ pub fn evaluate(
         normal_b: -m * g.cg.y / track,
         inclination,
     };
-    let (alpha_left, least_squares) =
-        solve_slip(&setup, model.simulation.slip_tolerance_rad, slip_hint);
+    let (alpha_left, least_squares) = solve_slip(
+        |a| setup.residual(a),
+        steer[0],
+        model.simulation.slip_tolerance_rad,
+        slip_hint,
+    );
     let turn = setup.turn(alpha_left);
 
     // Strut forces by virtual power on each corner (chassis frame).
@@ -485,4 +494,37 @@ pub fn statics(model: &VehicleModel) -> Result<Statics, StepFailure> {
         normal_force_n: straight.outputs.normal_force_n,
         ..zero
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slip_solve_finds_the_root_with_or_without_a_hint() {
+        let residual = |a: f64| 1e5 * (0.07 - a);
+        let (a, ls) = solve_slip(residual, 0.15, 1e-12, None);
+        assert!((a - 0.07).abs() < 1e-11 && !ls);
+        // A hint that misses the root falls back to the wider brackets.
+        let hint = SlipHint {
+            center: 0.2,
+            half_width: 1e-4,
+        };
+        let (a, ls) = solve_slip(residual, 0.15, 1e-12, Some(hint));
+        assert!((a - 0.07).abs() < 1e-11 && !ls);
+        // A root just outside [0, δ] (tire offsets, lateral CG) is found by widening.
+        let (a, ls) = solve_slip(|a: f64| 1e5 * (-0.01 - a), 0.15, 1e-12, None);
+        assert!((a + 0.01).abs() < 1e-11 && !ls);
+    }
+
+    #[test]
+    fn slip_solve_falls_back_to_least_squares_without_a_sign_change() {
+        // (a − 0.1)² + 1 never vanishes: the least-squares answer is its minimum, flagged.
+        let (a, ls) = solve_slip(|a: f64| (a - 0.1).powi(2) + 1.0, 0.15, 1e-12, None);
+        assert!(ls);
+        assert!((a - 0.1).abs() < 1e-6, "{a}");
+        // Non-finite residuals give NaN (the run then ends as non_finite).
+        let (a, ls) = solve_slip(|_| f64::NAN, 0.15, 1e-12, None);
+        assert!(ls && a.is_nan());
+    }
 }
