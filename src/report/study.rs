@@ -22,6 +22,9 @@ fn html_escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// Most rows of the front table; longer fronts are sampled evenly along the front.
+const FRONT_TABLE_ROWS: usize = 40;
+
 /// A simple table: header and rows, rendered to HTML and Markdown alike.
 struct Table {
     header: Vec<String>,
@@ -330,15 +333,37 @@ fn pareto_section(
         let _ = write!(html, "<p>{}</p>", html_escape(&line));
         let _ = writeln!(md, "{line}\n");
     }
+    // A long front is shown by evenly spaced designs along it (both ends included); all of
+    // them are in pareto.csv.
+    let shown: Vec<usize> = if front.len() <= FRONT_TABLE_ROWS {
+        (0..front.len()).collect()
+    } else {
+        let last = front.len() - 1;
+        let mut picks: Vec<usize> = (0..FRONT_TABLE_ROWS)
+            .map(|i| i * last / (FRONT_TABLE_ROWS - 1))
+            .collect();
+        picks.dedup();
+        picks
+    };
     let table = Table {
         header: pareto.header.clone(),
-        rows: front.iter().map(|f| f.1.clone()).collect(),
+        rows: shown.iter().map(|&i| front[i].1.clone()).collect(),
     };
-    let caption = format!(
-        "{} designs on the front, sorted by {} (rank column: 0 = front):",
-        front.len(),
-        pareto.header[x_col]
-    );
+    let caption = if shown.len() == front.len() {
+        format!(
+            "{} designs on the front, sorted by {} (rank column: 0 = front):",
+            front.len(),
+            pareto.header[x_col]
+        )
+    } else {
+        format!(
+            "{} designs on the front, sorted by {}; {} evenly spaced along it are shown \
+             (all are in pareto.csv):",
+            front.len(),
+            pareto.header[x_col],
+            shown.len()
+        )
+    };
     let _ = write!(html, "<p>{}</p>{}", html_escape(&caption), table.html());
     let _ = writeln!(md, "{caption}\n\n{}", table.markdown());
     doc.section("Pareto set", html, md);
