@@ -29,6 +29,7 @@ pub mod rng;
 pub mod screw;
 pub mod study;
 pub mod tire;
+pub mod units;
 pub mod vehicle;
 
 pub use error::{Error, InputError, Result};

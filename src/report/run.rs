@@ -7,109 +7,27 @@ use serde_json::json;
 
 use super::svg::{COLORS, Chart, Series};
 use crate::error::{Error, Result};
+use crate::vehicle::columns::{self, COLUMNS, ColumnKind};
 use crate::vehicle::sim::{Recorder, Row};
 use crate::vehicle::{RunOutcome, VehicleModel};
 
-/// Time-series columns, units in their names. Camber uses the automotive sign (negative:
-/// the top of the wheel leans toward the car); the tire's ISO inclination γ is −camber on the
-/// left and +camber on the right.
-pub const COLUMNS: [&str; 36] = [
-    "t_s",
-    "steer_inside_deg",
-    "steer_outside_deg",
-    "curvature_per_m",
-    "ay_mps2",
-    "alpha_left_deg",
-    "alpha_right_deg",
-    "fn_left_n",
-    "fn_right_n",
-    "fl_left_n",
-    "fl_right_n",
-    "strut_length_left_m",
-    "strut_length_right_m",
-    "strut_rate_left_mps",
-    "strut_rate_right_mps",
-    "spring_force_left_n",
-    "spring_force_right_n",
-    "damper_force_left_n",
-    "damper_force_right_n",
-    "vsa_force_left_n",
-    "vsa_force_right_n",
-    "stop_force_left_n",
-    "stop_force_right_n",
-    "roll_deg",
-    "roll_rate_deg_s",
-    "camber_left_deg",
-    "camber_right_deg",
-    "track_m",
-    "cg_y_m",
-    "cg_z_m",
-    "vsa_stiffness_n_per_m",
-    "lifted_left",
-    "lifted_right",
-    "least_squares",
-    "saturated_left",
-    "saturated_right",
-];
-
-/// One row's values in [`COLUMNS`] order.
-pub fn row_values(row: &Row) -> [f64; 36] {
-    let o = &row.outputs;
-    let flag = |b: bool| if b { 1.0 } else { 0.0 };
-    [
-        o.t_s,
-        o.steer_rad[0].to_degrees(),
-        o.steer_rad[1].to_degrees(),
-        o.curvature_per_m,
-        o.ay_mps2,
-        o.alpha_rad[0].to_degrees(),
-        o.alpha_rad[1].to_degrees(),
-        o.normal_force_n[0],
-        o.normal_force_n[1],
-        o.lateral_force_n[0],
-        o.lateral_force_n[1],
-        o.strut_length_m[0],
-        o.strut_length_m[1],
-        o.strut_rate_mps[0],
-        o.strut_rate_mps[1],
-        o.spring_force_n[0],
-        o.spring_force_n[1],
-        o.damper_force_n[0],
-        o.damper_force_n[1],
-        o.vsa_force_n[0],
-        o.vsa_force_n[1],
-        o.stop_force_n[0],
-        o.stop_force_n[1],
-        o.roll_rad.to_degrees(),
-        o.roll_rate_rad_s.to_degrees(),
-        -o.inclination_rad[0].to_degrees(),
-        o.inclination_rad[1].to_degrees(),
-        o.track_m,
-        o.cg_m[0],
-        o.cg_m[1],
-        o.vsa_stiffness_n_per_m,
-        flag(row.lifted[0]),
-        flag(row.lifted[1]),
-        flag(o.least_squares),
-        flag(row.saturated[0]),
-        flag(row.saturated[1]),
-    ]
-}
-
-/// The time series as CSV text.
+/// The time series as CSV text, columns from [`COLUMNS`].
 pub fn timeseries_csv(rows: &[Row]) -> String {
-    let mut out = COLUMNS.join(",");
+    let mut out = COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
     out.push('\n');
     for row in rows {
-        let values = row_values(row);
-        for (i, v) in values.iter().enumerate() {
+        for (i, c) in COLUMNS.iter().enumerate() {
             if i > 0 {
                 out.push(',');
             }
-            if i >= 31 {
-                let _ = write!(out, "{}", *v as u8);
-            } else {
-                let _ = write!(out, "{v}");
+            let v = (c.get)(row);
+            match c.kind {
+                ColumnKind::Flag => {
+                    let _ = write!(out, "{}", v as u8);
+                }
+                ColumnKind::Real => {
+                    let _ = write!(out, "{v}");
+                }
             }
         }
         out.push('\n');
@@ -140,32 +58,17 @@ pub fn create_dir(path: &Path) -> Result<()> {
 }
 
 /// Column of the time series, as (t, value) points.
-fn column(rows: &[Row], index: usize) -> Vec<(f64, f64)> {
-    rows.iter()
-        .map(|r| {
-            let v = row_values(r);
-            (v[0], v[index])
-        })
-        .collect()
-}
-
-fn column_index(name: &str) -> usize {
-    COLUMNS
-        .iter()
-        .position(|c| *c == name)
-        .expect("chart columns are in COLUMNS")
+fn column(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
+    let c = columns::column(name).expect("chart columns are in COLUMNS");
+    rows.iter().map(|r| (r.outputs.t_s, (c.get)(r))).collect()
 }
 
 /// The charts of one run: (file name, chart).
 fn run_charts(rows: &[Row], title: &str) -> Vec<(&'static str, Chart)> {
     let pair = |left: &str, right: &str| {
         vec![
-            Series::line("left (inside)", column(rows, column_index(left)), COLORS[0]),
-            Series::line(
-                "right (outside)",
-                column(rows, column_index(right)),
-                COLORS[1],
-            ),
+            Series::line("left (inside)", column(rows, left), COLORS[0]),
+            Series::line("right (outside)", column(rows, right), COLORS[1]),
         ]
     };
     let chart = |name: &str, y_label: &str, series: Vec<Series>| Chart {
@@ -209,8 +112,12 @@ fn run_charts(rows: &[Row], title: &str) -> Vec<(&'static str, Chart)> {
                 "Steer angle",
                 "δ [deg]",
                 vec![
-                    Series::line("inside (left)", column(rows, 1), COLORS[0]),
-                    Series::line("outside (right)", column(rows, 2), COLORS[1]),
+                    Series::line("inside (left)", column(rows, "steer_inside_deg"), COLORS[0]),
+                    Series::line(
+                        "outside (right)",
+                        column(rows, "steer_outside_deg"),
+                        COLORS[1],
+                    ),
                 ],
             ),
         ),
@@ -220,14 +127,10 @@ fn run_charts(rows: &[Row], title: &str) -> Vec<(&'static str, Chart)> {
                 "Roll and lateral acceleration",
                 "roll [deg], a_y/g [-]",
                 vec![
-                    Series::line(
-                        "roll [deg]",
-                        column(rows, column_index("roll_deg")),
-                        COLORS[2],
-                    ),
+                    Series::line("roll [deg]", column(rows, "roll_deg"), COLORS[2]),
                     Series::line(
                         "a_y / g",
-                        column(rows, column_index("ay_mps2"))
+                        column(rows, "ay_mps2")
                             .into_iter()
                             .map(|(t, a)| (t, a / crate::vehicle::GRAVITY))
                             .collect(),

@@ -47,7 +47,6 @@ pub fn case_result(outcome: &RunOutcome) -> CaseResult {
         metrics: outcome
             .metrics
             .numeric()
-            .into_iter()
             .map(|(name, value)| (name.to_string(), value))
             .collect(),
     }
@@ -67,7 +66,7 @@ impl Objective for DoubleLaneChange {
     }
 
     fn metric_unit(&self, metric: &str) -> &'static str {
-        metric_unit(metric)
+        crate::units::of_metric(metric)
     }
 
     fn check(&self, document: &Value, file: &str) -> Vec<InputError> {
@@ -119,22 +118,4 @@ impl Objective for DoubleLaneChange {
             .collect();
         write_comparison(&summaries, out_dir, &self.title)
     }
-}
-
-/// Unit of a metric from its name's suffix (`1` for dimensionless counts and ratios).
-pub fn metric_unit(metric: &str) -> &'static str {
-    const SUFFIXES: [(&str, &str); 8] = [
-        ("_n_per_m", "N/m"),
-        ("_mps2", "m/s^2"),
-        ("_hz", "Hz"),
-        ("_deg", "deg"),
-        ("_s", "s"),
-        ("_n", "N"),
-        ("_m", "m"),
-        ("_steps", "1"),
-    ];
-    SUFFIXES
-        .iter()
-        .find(|(suffix, _)| metric.ends_with(suffix))
-        .map_or("1", |(_, unit)| unit)
 }

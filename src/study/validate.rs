@@ -203,7 +203,10 @@ impl Study {
                     name: v.name.clone(),
                     path: v.path.clone(),
                     domain,
-                    unit: v.unit.clone().unwrap_or_else(|| unit_of_pointer(&v.path)),
+                    unit: v
+                        .unit
+                        .clone()
+                        .unwrap_or_else(|| crate::units::of_pointer(&v.path).to_string()),
                 });
             }
         }
@@ -778,37 +781,6 @@ fn number_pointer_problem(doc: &Value, pointer: &str) -> Option<String> {
     }
 }
 
-/// The unit read from a pointer's last named key (`rate_n_per_m` → `N/m`); hardpoint
-/// coordinates are metres; empty when unknown.
-pub fn unit_of_pointer(pointer: &str) -> String {
-    const SUFFIXES: &[(&str, &str)] = &[
-        ("_ns_per_m", "N·s/m"),
-        ("_n_per_m", "N/m"),
-        ("_m_per_s", "m/s"),
-        ("_kg_m2", "kg·m²"),
-        ("_kph", "km/h"),
-        ("_deg", "deg"),
-        ("_rad", "rad"),
-        ("_hz", "Hz"),
-        ("_kg", "kg"),
-        ("_mm", "mm"),
-        ("_n", "N"),
-        ("_m", "m"),
-        ("_s", "s"),
-    ];
-    let key = pointer
-        .rsplit('/')
-        .find(|t| !t.is_empty() && !t.chars().all(|c| c.is_ascii_digit()))
-        .unwrap_or("");
-    if let Some((_, unit)) = SUFFIXES.iter().find(|(s, _)| key.ends_with(s)) {
-        return unit.to_string();
-    }
-    if pointer.starts_with("/hardpoints/") {
-        return "m".into();
-    }
-    String::new()
-}
-
 /// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.
 #[derive(Debug, Clone, Copy)]
 struct Fnv1a(u64);
@@ -843,14 +815,6 @@ mod tests {
         assert_eq!(hash(""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(hash("a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(hash("foobar"), 0x8594_4171_f739_67e8);
-    }
-
-    #[test]
-    fn units_come_from_key_suffixes() {
-        assert_eq!(unit_of_pointer("/spring/rate_n_per_m"), "N/m");
-        assert_eq!(unit_of_pointer("/hardpoints/pushrod_rocker/0"), "m");
-        assert_eq!(unit_of_pointer("/speed_kph"), "km/h");
-        assert_eq!(unit_of_pointer("/vsa/springs"), "");
     }
 
     #[test]

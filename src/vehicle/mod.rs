@@ -1,7 +1,9 @@
 //! The roll-plane vehicle: file format, validated model, corner linkage, steering, the
 //! quasi-static step and the double-lane-change run.
 
+pub mod columns;
 pub mod corner;
+pub mod metrics;
 pub mod model;
 pub mod network;
 pub mod sim;

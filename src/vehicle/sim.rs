@@ -12,6 +12,7 @@
 
 use serde::Serialize;
 
+pub use super::metrics::Metrics;
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
 use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
@@ -57,82 +58,6 @@ impl RunStatus {
             }
         }
     }
-}
-
-/// Scalar results of one run (MODEL.md §8). Times and tires of events are `None` when the
-/// event did not happen.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Metrics {
-    /// min over time and tires of F_N(t)/F_N,static: 1 no transfer, 0 lift, < 0 lifted.
-    pub wheel_lift_margin: f64,
-    /// Time at which the margin was smallest \[s\].
-    pub min_margin_time_s: f64,
-    /// First time a normal force crossed zero (linear interpolation between steps) \[s\].
-    pub lift_time_s: Option<f64>,
-    /// The tire that lifted first (`left` = the paper's inside tire).
-    pub lift_tire: Option<&'static str>,
-    /// Smallest normal force of either tire \[N\].
-    pub min_normal_force_n: f64,
-    /// Ride natural frequency, eqs. (3)–(4) \[Hz\].
-    pub ride_frequency_hz: f64,
-    /// Static motion ratio MR = |dℓ/dz| of the strut.
-    pub motion_ratio: f64,
-    /// Static motion ratio of the VSA line.
-    pub vsa_motion_ratio: f64,
-    /// Wheel rate K_s·MR² + K_VSA·MR_VSA² at the soft setting [N/m].
-    pub wheel_rate_n_per_m: f64,
-    /// VSA output stiffness at the soft (straight-line) setting [N/m].
-    pub vsa_stiffness_n_per_m: f64,
-    /// Largest |roll| \[deg\].
-    pub max_roll_deg: f64,
-    /// Largest |a_y| [m/s²].
-    pub max_abs_ay_mps2: f64,
-    /// Largest |α| of either tire \[deg\].
-    pub max_abs_alpha_deg: f64,
-    /// Steps whose slip solve fell back to least squares.
-    pub least_squares_steps: u64,
-    /// Steps with a tire past the peak of its curve.
-    pub saturated_steps: u64,
-    /// Largest loop-closure error over the run \[m\].
-    pub max_closure_error_m: f64,
-    /// Time steps taken.
-    pub steps: u64,
-}
-
-impl Metrics {
-    /// Numeric metrics by name, as study outputs (`None` for events that did not happen).
-    pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
-        vec![
-            ("wheel_lift_margin", finite(self.wheel_lift_margin)),
-            ("min_margin_time_s", finite(self.min_margin_time_s)),
-            ("lift_time_s", self.lift_time_s),
-            ("min_normal_force_n", finite(self.min_normal_force_n)),
-            ("ride_frequency_hz", Some(self.ride_frequency_hz)),
-            ("motion_ratio", Some(self.motion_ratio)),
-            ("wheel_rate_n_per_m", Some(self.wheel_rate_n_per_m)),
-            ("vsa_stiffness_n_per_m", Some(self.vsa_stiffness_n_per_m)),
-            ("max_roll_deg", Some(self.max_roll_deg)),
-            ("max_abs_ay_mps2", Some(self.max_abs_ay_mps2)),
-            ("max_abs_alpha_deg", Some(self.max_abs_alpha_deg)),
-            ("least_squares_steps", Some(self.least_squares_steps as f64)),
-            ("saturated_steps", Some(self.saturated_steps as f64)),
-            ("max_closure_error_m", Some(self.max_closure_error_m)),
-        ]
-    }
-
-    /// The names of [`Metrics::numeric`].
-    pub fn names() -> Vec<&'static str> {
-        Metrics::default()
-            .numeric()
-            .into_iter()
-            .map(|(n, _)| n)
-            .collect()
-    }
-}
-
-/// `Some(v)` for a finite value, `None` (JSON null) otherwise.
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
 }
 
 /// One recorded row: the outputs plus the per-step flags.

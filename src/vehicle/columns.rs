@@ -1,0 +1,123 @@
+//! [`COLUMNS`], the one table of the time series: name (unit as suffix), kind and getter of
+//! every column of `timeseries.csv`. The CSV writer and the charts read it; adding a column
+//! is one entry here.
+//!
+//! Camber uses the automotive sign (negative: the top of the wheel leans toward the car); the
+//! tire's ISO inclination γ is −camber on the left and +camber on the right.
+
+use super::sim::Row;
+
+/// How a column's values are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// A real number.
+    Real,
+    /// A 0/1 flag.
+    Flag,
+}
+
+/// One time-series column.
+#[derive(Clone, Copy)]
+pub struct Column {
+    /// Header name, unit as suffix.
+    pub name: &'static str,
+    /// Real or flag.
+    pub kind: ColumnKind,
+    /// The value of a row (a flag is 0 or 1).
+    pub get: fn(&Row) -> f64,
+}
+
+impl std::fmt::Debug for Column {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Column")
+            .field("name", &self.name)
+            .field("kind", &self.kind)
+            .finish()
+    }
+}
+
+const fn real(name: &'static str, get: fn(&Row) -> f64) -> Column {
+    Column {
+        name,
+        kind: ColumnKind::Real,
+        get,
+    }
+}
+
+const fn flag(name: &'static str, get: fn(&Row) -> f64) -> Column {
+    Column {
+        name,
+        kind: ColumnKind::Flag,
+        get,
+    }
+}
+
+fn bit(b: bool) -> f64 {
+    if b { 1.0 } else { 0.0 }
+}
+
+/// Every column, in file order.
+pub const COLUMNS: &[Column] = &[
+    real("t_s", |r| r.outputs.t_s),
+    real("steer_inside_deg", |r| r.outputs.steer_rad[0].to_degrees()),
+    real("steer_outside_deg", |r| r.outputs.steer_rad[1].to_degrees()),
+    real("curvature_per_m", |r| r.outputs.curvature_per_m),
+    real("ay_mps2", |r| r.outputs.ay_mps2),
+    real("alpha_left_deg", |r| r.outputs.alpha_rad[0].to_degrees()),
+    real("alpha_right_deg", |r| r.outputs.alpha_rad[1].to_degrees()),
+    real("fn_left_n", |r| r.outputs.normal_force_n[0]),
+    real("fn_right_n", |r| r.outputs.normal_force_n[1]),
+    real("fl_left_n", |r| r.outputs.lateral_force_n[0]),
+    real("fl_right_n", |r| r.outputs.lateral_force_n[1]),
+    real("strut_length_left_m", |r| r.outputs.strut_length_m[0]),
+    real("strut_length_right_m", |r| r.outputs.strut_length_m[1]),
+    real("strut_rate_left_mps", |r| r.outputs.strut_rate_mps[0]),
+    real("strut_rate_right_mps", |r| r.outputs.strut_rate_mps[1]),
+    real("spring_force_left_n", |r| r.outputs.spring_force_n[0]),
+    real("spring_force_right_n", |r| r.outputs.spring_force_n[1]),
+    real("damper_force_left_n", |r| r.outputs.damper_force_n[0]),
+    real("damper_force_right_n", |r| r.outputs.damper_force_n[1]),
+    real("vsa_force_left_n", |r| r.outputs.vsa_force_n[0]),
+    real("vsa_force_right_n", |r| r.outputs.vsa_force_n[1]),
+    real("stop_force_left_n", |r| r.outputs.stop_force_n[0]),
+    real("stop_force_right_n", |r| r.outputs.stop_force_n[1]),
+    real("roll_deg", |r| r.outputs.roll_rad.to_degrees()),
+    real("roll_rate_deg_s", |r| {
+        r.outputs.roll_rate_rad_s.to_degrees()
+    }),
+    real("camber_left_deg", |r| {
+        -r.outputs.inclination_rad[0].to_degrees()
+    }),
+    real("camber_right_deg", |r| {
+        r.outputs.inclination_rad[1].to_degrees()
+    }),
+    real("track_m", |r| r.outputs.track_m),
+    real("cg_y_m", |r| r.outputs.cg_m[0]),
+    real("cg_z_m", |r| r.outputs.cg_m[1]),
+    real("vsa_stiffness_n_per_m", |r| r.outputs.vsa_stiffness_n_per_m),
+    flag("lifted_left", |r| bit(r.lifted[0])),
+    flag("lifted_right", |r| bit(r.lifted[1])),
+    flag("least_squares", |r| bit(r.outputs.least_squares)),
+    flag("saturated_left", |r| bit(r.saturated[0])),
+    flag("saturated_right", |r| bit(r.saturated[1])),
+];
+
+/// The column of a name.
+pub fn column(name: &str) -> Option<&'static Column> {
+    COLUMNS.iter().find(|c| c.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique() {
+        let mut names: Vec<_> = COLUMNS.iter().map(|c| c.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), COLUMNS.len());
+        assert_eq!(column("t_s").unwrap().kind, ColumnKind::Real);
+        assert_eq!(column("lifted_left").unwrap().kind, ColumnKind::Flag);
+    }
+}

@@ -1,0 +1,204 @@
+//! The scalar results of one run (MODEL.md §8) and [`METRICS`], the one table that names
+//! them: it drives `metrics.json`, the metric names a study may ask for, and their units
+//! (from the name's suffix, see [`crate::units`]). Adding a metric is one field here and one
+//! entry of the table.
+
+use serde::ser::{Serialize, SerializeMap, Serializer};
+
+/// Scalar results of one run. Times and tires of events are `None` when the event did not
+/// happen.
+#[derive(Debug, Clone, Default)]
+pub struct Metrics {
+    /// min over time and tires of F_N(t)/F_N,static: 1 no transfer, 0 lift, < 0 lifted.
+    pub wheel_lift_margin: f64,
+    /// Time at which the margin was smallest \[s\].
+    pub min_margin_time_s: f64,
+    /// First time a normal force crossed zero (linear interpolation between steps) \[s\].
+    pub lift_time_s: Option<f64>,
+    /// The tire that lifted first (`left` = the paper's inside tire).
+    pub lift_tire: Option<&'static str>,
+    /// Smallest normal force of either tire \[N\].
+    pub min_normal_force_n: f64,
+    /// Ride natural frequency, eqs. (3)–(4) \[Hz\].
+    pub ride_frequency_hz: f64,
+    /// Static motion ratio MR = |dℓ/dz| of the strut.
+    pub motion_ratio: f64,
+    /// Static motion ratio of the VSA line.
+    pub vsa_motion_ratio: f64,
+    /// Wheel rate K_s·MR² + K_VSA·MR_VSA² at the soft setting \[N/m\].
+    pub wheel_rate_n_per_m: f64,
+    /// VSA output stiffness at the soft (straight-line) setting \[N/m\].
+    pub vsa_stiffness_n_per_m: f64,
+    /// Largest |roll| \[deg\].
+    pub max_roll_deg: f64,
+    /// Largest |a_y| \[m/s²\].
+    pub max_abs_ay_mps2: f64,
+    /// Largest |α| of either tire \[deg\].
+    pub max_abs_alpha_deg: f64,
+    /// Steps whose slip solve fell back to least squares.
+    pub least_squares_steps: u64,
+    /// Steps with a tire past the peak of its curve.
+    pub saturated_steps: u64,
+    /// Largest loop-closure error over the run \[m\].
+    pub max_closure_error_m: f64,
+    /// Time steps taken.
+    pub steps: u64,
+}
+
+/// How a metric's number is written in `metrics.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number (null when not finite or absent).
+    Real,
+    /// A count, written as an integer.
+    Count,
+}
+
+/// One numeric metric: its name (with its unit as suffix), kind and getter.
+#[derive(Clone, Copy)]
+pub struct MetricDef {
+    /// The name in files and specs.
+    pub name: &'static str,
+    /// Real or count.
+    pub kind: Kind,
+    /// The value of a run (`None`: the event did not happen, or not finite).
+    pub get: fn(&Metrics) -> Option<f64>,
+}
+
+impl MetricDef {
+    /// The unit, from the name's suffix (`1` when dimensionless).
+    pub fn unit(&self) -> &'static str {
+        crate::units::of_metric(self.name)
+    }
+}
+
+impl std::fmt::Debug for MetricDef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MetricDef")
+            .field("name", &self.name)
+            .field("kind", &self.kind)
+            .finish()
+    }
+}
+
+/// `Some(v)` for a finite value, `None` (JSON null) otherwise.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+macro_rules! real {
+    ($name:ident) => {
+        MetricDef {
+            name: stringify!($name),
+            kind: Kind::Real,
+            get: |m| finite(m.$name),
+        }
+    };
+}
+
+macro_rules! count {
+    ($name:ident) => {
+        MetricDef {
+            name: stringify!($name),
+            kind: Kind::Count,
+            get: |m| Some(m.$name as f64),
+        }
+    };
+}
+
+/// Every numeric metric, in the order studies list them.
+pub const METRICS: &[MetricDef] = &[
+    real!(wheel_lift_margin),
+    real!(min_margin_time_s),
+    MetricDef {
+        name: "lift_time_s",
+        kind: Kind::Real,
+        get: |m| m.lift_time_s.and_then(finite),
+    },
+    real!(min_normal_force_n),
+    real!(ride_frequency_hz),
+    real!(motion_ratio),
+    real!(vsa_motion_ratio),
+    real!(wheel_rate_n_per_m),
+    real!(vsa_stiffness_n_per_m),
+    real!(max_roll_deg),
+    real!(max_abs_ay_mps2),
+    real!(max_abs_alpha_deg),
+    count!(least_squares_steps),
+    count!(saturated_steps),
+    real!(max_closure_error_m),
+    count!(steps),
+];
+
+/// The table entry of a metric name.
+pub fn metric(name: &str) -> Option<&'static MetricDef> {
+    METRICS.iter().find(|d| d.name == name)
+}
+
+impl Metrics {
+    /// Numeric metrics by name, in [`METRICS`] order.
+    pub fn numeric(&self) -> impl Iterator<Item = (&'static str, Option<f64>)> + '_ {
+        METRICS.iter().map(|d| (d.name, (d.get)(self)))
+    }
+
+    /// The names of [`METRICS`].
+    pub fn names() -> Vec<&'static str> {
+        METRICS.iter().map(|d| d.name).collect()
+    }
+}
+
+/// `metrics.json`'s `metrics` object: every entry of [`METRICS`] (counts as integers) plus
+/// the text metric `lift_tire`, keys sorted.
+impl Serialize for Metrics {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut entries: Vec<(&str, serde_json::Value)> = METRICS
+            .iter()
+            .map(|d| {
+                let value = match ((d.get)(self), d.kind) {
+                    (None, _) => serde_json::Value::Null,
+                    (Some(x), Kind::Count) => (x as u64).into(),
+                    (Some(x), Kind::Real) => x.into(),
+                };
+                (d.name, value)
+            })
+            .collect();
+        entries.push(("lift_tire", self.lift_tire.into()));
+        entries.sort_by_key(|(name, _)| *name);
+        let mut map = serializer.serialize_map(Some(entries.len()))?;
+        for (name, value) in entries {
+            map.serialize_entry(name, &value)?;
+        }
+        map.end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_have_units() {
+        let mut names = Metrics::names();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), METRICS.len());
+        assert_eq!(metric("ride_frequency_hz").unwrap().unit(), "Hz");
+        assert_eq!(metric("steps").unwrap().unit(), "1");
+    }
+
+    #[test]
+    fn metrics_json_holds_every_metric() {
+        let m = Metrics {
+            steps: 3,
+            wheel_lift_margin: f64::INFINITY,
+            ..Metrics::default()
+        };
+        let value = serde_json::to_value(&m).unwrap();
+        for d in METRICS {
+            assert!(value.get(d.name).is_some(), "{}", d.name);
+        }
+        assert_eq!(value["steps"], 3);
+        assert!(value["wheel_lift_margin"].is_null());
+        assert!(value["lift_tire"].is_null());
+    }
+}
