@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use pushrod::study::runner::{Mode, RunOptions, run_cases};
-use pushrod::study::{Appender, CaseResult, Objective, Study, objective_for};
+use pushrod::study::{Appender, CaseResult, CaseStatus, Objective, Recorded, Study, objective_for};
 use pushrod::{InputError, Result};
 use serde_json::{Value, json};
 
@@ -26,16 +26,16 @@ impl Objective for Trivial {
     }
     fn evaluate(&self, _: &Value) -> CaseResult {
         CaseResult {
-            status: "ok".into(),
+            status: CaseStatus::Ok,
             reason: None,
             metrics: BTreeMap::from([("f1".into(), Some(1.0)), ("f2".into(), Some(2.0))]),
         }
     }
-    fn write_case(&self, d: &Value, _: &Path) -> Result<CaseResult> {
-        Ok(self.evaluate(d))
-    }
-    fn write_summary(&self, _: &[(String, CaseResult)], _: &Path) -> Result<()> {
-        Ok(())
+    fn evaluate_recorded(&self, d: &Value) -> Result<Recorded> {
+        Ok(Recorded::Document {
+            document: d.clone(),
+            result: self.evaluate(d),
+        })
     }
 }
 

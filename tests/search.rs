@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use pushrod::pareto::Candidate;
 use pushrod::study::min_vsa::{Row, STRIDE, Settings, search_all};
 use pushrod::study::search::{candidate, reference_point};
-use pushrod::study::{Objective, Record, Study, objective_for};
+use pushrod::study::{CaseStatus, Objective, Record, Study, objective_for};
 use serde_json::{Value, json};
 
 fn root() -> PathBuf {
@@ -177,13 +177,13 @@ fn a_non_monotone_metric_lists_every_crossing() {
     assert_eq!(study.variables().len(), 2);
 }
 
-fn record(status: &str, metrics: &[(&str, f64)]) -> Record {
+fn record(status: CaseStatus, metrics: &[(&str, f64)]) -> Record {
     Record {
         case: 0,
         key: String::new(),
         name: None,
         values: BTreeMap::new(),
-        status: status.into(),
+        status,
         reason: None,
         metrics: metrics
             .iter()
@@ -205,24 +205,27 @@ fn records_map_to_minimised_candidates_with_relative_violations() {
     }));
     let c = candidate(
         &study,
-        &record("ok", &[("f1", 0.5), ("f2", 0.25), ("g", 1.5)]),
+        &record(CaseStatus::Ok, &[("f1", 0.5), ("f2", 0.25), ("g", 1.5)]),
     );
     // g = 1.5 is 0.5 below 2 (0.25 relative); f2 = 0.25 above 0 (bound 0: scale 1).
     assert_eq!(c.objectives, vec![-0.5, 0.25]);
     assert!((c.violation - (0.25 + 0.25)).abs() < 1e-15);
     let ok = candidate(
         &study,
-        &record("ok", &[("f1", 0.1), ("f2", -1.0), ("g", 4.0)]),
+        &record(CaseStatus::Ok, &[("f1", 0.1), ("f2", -1.0), ("g", 4.0)]),
     );
     assert_eq!(ok.violation, 0.0);
     assert_eq!(
         candidate(
             &study,
-            &record("travel_limit", &[("f1", 0.5), ("f2", 0.0), ("g", 3.0)])
+            &record(
+                CaseStatus::TravelLimit,
+                &[("f1", 0.5), ("f2", 0.0), ("g", 3.0)]
+            )
         ),
         Candidate::failed(2)
     );
-    let mut missing = record("ok", &[("f1", 0.5), ("g", 3.0)]);
+    let mut missing = record(CaseStatus::Ok, &[("f1", 0.5), ("g", 3.0)]);
     missing.metrics.insert("f2".into(), None);
     assert_eq!(candidate(&study, &missing), Candidate::failed(2));
     // Default reference: worst + 10 % of the range in the minimised space.

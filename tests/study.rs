@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use pushrod::study::runner::{Mode, RunOptions, run_cases};
-use pushrod::study::{AnalyticTest, CaseResult, Objective, Study, objective_for};
+use pushrod::study::{
+    AnalyticTest, CaseResult, CaseStatus, Objective, Recorded, Study, objective_for,
+};
 use pushrod::{Error, InputError};
 use serde_json::{Value, json};
 
@@ -242,16 +244,20 @@ impl Objective for SumOfRates {
         let k = document["spring"]["rate_n_per_m"].as_f64().unwrap()
             + document["vsa"]["spring_rate_n_per_m"].as_f64().unwrap();
         CaseResult {
-            status: if k > 100_000.0 { "travel_limit" } else { "ok" }.into(),
+            status: if k > 100_000.0 {
+                CaseStatus::TravelLimit
+            } else {
+                CaseStatus::Ok
+            },
             reason: None,
             metrics: BTreeMap::from([("f1".into(), Some(k)), ("g".into(), Some(f64::NAN))]),
         }
     }
-    fn write_case(&self, d: &Value, _: &Path) -> pushrod::Result<CaseResult> {
-        Ok(self.evaluate(d))
-    }
-    fn write_summary(&self, _: &[(String, CaseResult)], _: &Path) -> pushrod::Result<()> {
-        Ok(())
+    fn evaluate_recorded(&self, d: &Value) -> pushrod::Result<Recorded> {
+        Ok(Recorded::Document {
+            document: d.clone(),
+            result: self.evaluate(d),
+        })
     }
 }
 

@@ -17,8 +17,6 @@
 //!   `constrained_qp`; `tree`: optional branch names.
 
 use std::collections::BTreeMap;
-use std::path::Path;
-use std::process::ExitCode;
 
 use serde::Deserialize;
 use serde_json::{Map, Value, json};
@@ -28,7 +26,7 @@ use super::{
     StaticSolver, StaticSpec, Status, primary_candidates, rank,
 };
 use crate::error::{Error, InputError, Result};
-use crate::json::{escape_pointer, from_value, read_value};
+use crate::json::{escape_pointer, from_value};
 use crate::screw::LAMBDA;
 
 #[derive(Debug, Deserialize)]
@@ -708,16 +706,4 @@ fn freedom_key(
             None
         }
     }
-}
-
-/// The `mechanism` command: analyse `path` and print the result JSON on stdout.
-pub fn run(path: &Path) -> Result<ExitCode> {
-    let value = read_value(path)?;
-    let mechanism = Mechanism::from_value(&value, &path.display().to_string())?;
-    let out = mechanism.analyse();
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&out).expect("a JSON value always serialises")
-    );
-    Ok(ExitCode::SUCCESS)
 }

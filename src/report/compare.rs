@@ -9,6 +9,10 @@ use super::csv::Csv;
 use super::run::{create_dir, write_file};
 use super::svg::{COLORS, Chart, Series};
 use crate::error::Result;
+use crate::fsio;
+use crate::study::spec::ObjectiveSpec;
+use crate::study::store::{Layout, RunFiles};
+use crate::study::{CaseResult, CaseStatus};
 use crate::vehicle::GRAVITY;
 
 /// The time of the paper's lift event (paper §6) \[s\].
@@ -19,8 +23,8 @@ pub const PAPER_LIFT_TIME_S: f64 = 0.52;
 pub struct CaseSummary {
     /// Case name (also its folder).
     pub name: String,
-    /// `ok`, `travel_limit`, …
-    pub status: String,
+    /// How the case ended.
+    pub status: CaseStatus,
     /// Failure reason, if any.
     pub reason: Option<String>,
     /// Metric values by name.
@@ -38,42 +42,102 @@ impl CaseSummary {
 /// (file, title, column, y label) of the paper's Figures 7–12.
 const FIGURES: [(&str, &str, &str, &str); 6] = [
     (
-        "fig07_normal_force_inside.svg",
+        Layout::PAPER_FIGURES[0],
         "Fig. 7: normal force, inside (left) tire",
         "fn_left_n",
         "F_N [N]",
     ),
     (
-        "fig08_lateral_force_inside.svg",
+        Layout::PAPER_FIGURES[1],
         "Fig. 8: lateral force, inside (left) tire",
         "fl_left_n",
         "F_L [N]",
     ),
     (
-        "fig09_slip_angle_inside.svg",
+        Layout::PAPER_FIGURES[2],
         "Fig. 9: slip angle, inside (left) tire",
         "alpha_left_deg",
         "α [deg]",
     ),
     (
-        "fig10_normal_force_outside.svg",
+        Layout::PAPER_FIGURES[3],
         "Fig. 10: normal force, outside (right) tire",
         "fn_right_n",
         "F_N [N]",
     ),
     (
-        "fig11_lateral_force_outside.svg",
+        Layout::PAPER_FIGURES[4],
         "Fig. 11: lateral force, outside (right) tire",
         "fl_right_n",
         "F_L [N]",
     ),
     (
-        "fig12_slip_angle_outside.svg",
+        Layout::PAPER_FIGURES[5],
         "Fig. 12: slip angle, outside (right) tire",
         "alpha_right_deg",
         "α [deg]",
     ),
 ];
+
+/// The comparison outputs of a finished `simulate` study in `out_dir`, from its case
+/// results and the case folders: for the lane-change objective the paper's figures,
+/// `metrics.csv` and `report.md`; for the analytic objective `summary.md`.
+pub fn write_summary(
+    objective: &ObjectiveSpec,
+    title: &str,
+    cases: &[(String, CaseResult)],
+    out_dir: &Path,
+) -> Result<()> {
+    match objective {
+        ObjectiveSpec::VehicleDlc => {
+            let summaries: Vec<CaseSummary> = cases
+                .iter()
+                .map(|(name, result)| {
+                    let metrics_file = out_dir.join(name).join(RunFiles::METRICS);
+                    let lift_tire = crate::json::read_value(&metrics_file)
+                        .ok()
+                        .and_then(|v| v.pointer("/metrics/lift_tire").cloned())
+                        .and_then(|v| v.as_str().map(str::to_string));
+                    CaseSummary {
+                        name: name.clone(),
+                        status: result.status,
+                        reason: result.reason.clone(),
+                        metrics: result.metrics.clone(),
+                        lift_tire,
+                    }
+                })
+                .collect();
+            write_comparison(&summaries, out_dir, title)
+        }
+        ObjectiveSpec::AnalyticTest(_) => write_analytic_summary(cases, out_dir),
+    }
+}
+
+/// `summary.md` of an analytic `simulate` study: one row per case.
+fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()> {
+    let names: Vec<&str> = cases
+        .first()
+        .map(|(_, r)| r.metrics.keys().map(String::as_str).collect())
+        .unwrap_or_default();
+    let mut text = String::from("# analytic_test summary\n\n| case | status |");
+    for n in &names {
+        text.push_str(&format!(" {n} |"));
+    }
+    text.push_str("\n|---|---|");
+    text.push_str(&"---|".repeat(names.len()));
+    text.push('\n');
+    for (name, result) in cases {
+        text.push_str(&format!("| {name} | {} |", result.status));
+        for n in &names {
+            match result.metrics.get(*n).copied().flatten() {
+                Some(v) => text.push_str(&format!(" {v} |")),
+                None => text.push_str(" - |"),
+            }
+        }
+        text.push('\n');
+    }
+    fsio::write_text(&out_dir.join(Layout::SUMMARY_MD), &text)
+}
 
 /// Write the comparison figures, `metrics.csv` and `report.md` into `out_dir`, reading each
 /// case's `timeseries.csv` from `out_dir/<case name>/`.
@@ -81,7 +145,7 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
     create_dir(out_dir)?;
     let tables = cases
         .iter()
-        .map(|c| Csv::read(&out_dir.join(&c.name).join("timeseries.csv")))
+        .map(|c| Csv::read(&out_dir.join(&c.name).join(RunFiles::TIMESERIES)))
         .collect::<Result<Vec<_>>>()?;
     for (file, fig_title, column, y_label) in FIGURES {
         let series = cases
@@ -110,8 +174,11 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
         }
         write_file(&out_dir.join(file), &chart.to_svg())?;
     }
-    write_file(&out_dir.join("metrics.csv"), &metrics_csv(cases))?;
-    write_file(&out_dir.join("report.md"), &report_markdown(cases, title))?;
+    write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(cases))?;
+    write_file(
+        &out_dir.join(Layout::REPORT_MD),
+        &report_markdown(cases, title),
+    )?;
     Ok(())
 }
 
@@ -157,8 +224,8 @@ fn verdict(without: &CaseSummary, with: &CaseSummary, others: &[&CaseSummary]) -
     let mut text = String::new();
     let lift_without = without.metric("lift_time_s");
     let lift_with = with.metric("lift_time_s");
-    let without_ok = without.status == "ok";
-    let with_ok = with.status == "ok";
+    let without_ok = without.status.is_ok();
+    let with_ok = with.status.is_ok();
     let reproduced = lift_without.is_some_and(|t| (t - PAPER_LIFT_TIME_S).abs() <= 0.05)
         && lift_with.is_none()
         && with_ok;

@@ -1,5 +1,6 @@
 //! Output writers: SVG charts, CSV and Markdown for single runs and comparisons.
 
+pub mod case;
 pub mod compare;
 pub mod csv;
 pub mod run;

@@ -6,9 +6,10 @@ use std::path::Path;
 use serde_json::json;
 
 use super::svg::{COLORS, Chart, Series};
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::study::store::RunFiles;
 use crate::vehicle::columns::{self, COLUMNS, ColumnKind};
-use crate::vehicle::sim::{Recorder, Row};
+use crate::vehicle::sim::Row;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
 /// The time series as CSV text, columns from [`COLUMNS`].
@@ -47,15 +48,7 @@ pub fn metrics_json(model: &VehicleModel, outcome: &RunOutcome) -> serde_json::V
     })
 }
 
-/// Write a file, naming it on failure.
-pub fn write_file(path: &Path, contents: &str) -> Result<()> {
-    std::fs::write(path, contents).map_err(|e| Error::io(path, e))
-}
-
-/// Create a folder (and parents), naming it on failure.
-pub fn create_dir(path: &Path) -> Result<()> {
-    std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))
-}
+pub use crate::fsio::{create_dir, write_text as write_file};
 
 /// Column of the time series, as (t, value) points.
 fn column(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
@@ -147,19 +140,19 @@ pub fn write_run(
     dir: &Path,
     model: &VehicleModel,
     outcome: &RunOutcome,
-    recorder: &Recorder,
+    rows: &[Row],
 ) -> Result<()> {
     create_dir(dir)?;
-    write_file(&dir.join("timeseries.csv"), &timeseries_csv(&recorder.rows))?;
+    write_file(&dir.join(RunFiles::TIMESERIES), &timeseries_csv(rows))?;
     let metrics =
         serde_json::to_string_pretty(&metrics_json(model, outcome)).expect("metrics serialise");
-    write_file(&dir.join("metrics.json"), &(metrics + "\n"))?;
+    write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))?;
     let title = if model.name.is_empty() {
         "run"
     } else {
         &model.name
     };
-    for (file, chart) in run_charts(&recorder.rows, short(title)) {
+    for (file, chart) in run_charts(rows, short(title)) {
         write_file(&dir.join(file), &chart.to_svg())?;
     }
     Ok(())
@@ -171,53 +164,4 @@ fn short(title: &str) -> &str {
         Some((i, _)) => &title[..i],
         None => title,
     }
-}
-
-/// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs.
-/// Returns the one-line summary to print.
-pub fn simulate_command(vehicle: &Path, out: Option<&Path>, sets: &[String]) -> Result<String> {
-    let mut document = crate::json::read_value(vehicle)?;
-    for assignment in sets {
-        let (pointer, value) = crate::json::parse_assignment(assignment)
-            .map_err(|m| Error::input("<command line>", format!("--set {assignment}"), m))?;
-        crate::json::set_pointer(&mut document, &pointer, value)
-            .map_err(|m| Error::input("<command line>", format!("--set {assignment}"), m))?;
-    }
-    let file = vehicle.display().to_string();
-    let base = vehicle.parent().unwrap_or(Path::new("."));
-    let model = VehicleModel::from_document(&document, &file, base)?;
-    let dir = match out {
-        Some(dir) => dir.to_path_buf(),
-        None => {
-            let stem = vehicle
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "vehicle".into());
-            Path::new("results").join(stem)
-        }
-    };
-    let mut recorder = Recorder::default();
-    let outcome = crate::vehicle::simulate(&model, &mut recorder);
-    write_run(&dir, &model, &outcome, &recorder)?;
-    Ok(summary_line(&outcome, &dir))
-}
-
-/// One line saying how a run went and where its outputs are.
-pub fn summary_line(outcome: &RunOutcome, dir: &Path) -> String {
-    let m = &outcome.metrics;
-    let lift = match (m.lift_time_s, m.lift_tire) {
-        (Some(t), Some(tire)) => format!("{tire} tire lifts at {t:.3} s"),
-        _ => "no wheel lift".to_string(),
-    };
-    let status = match outcome.status.reason() {
-        Some(reason) => format!("{} ({reason})", outcome.status.name()),
-        None => outcome.status.name().to_string(),
-    };
-    format!(
-        "{status}: wheel-lift margin {:.4}, {lift}, max roll {:.2}°, ride frequency {:.3} Hz; outputs in {}",
-        m.wheel_lift_margin,
-        m.max_roll_deg,
-        m.ride_frequency_hz,
-        dir.display()
-    )
 }

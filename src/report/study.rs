@@ -14,7 +14,9 @@ use super::csv::Csv;
 use super::run::write_file;
 use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::{Error, Result};
-use crate::study::store::{Record, read_records};
+use crate::study::CaseResult;
+use crate::study::spec::{KindSpec, ObjectiveSpec, StudySpec};
+use crate::study::store::{Layout, Record, read_records};
 
 fn html_escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -209,7 +211,7 @@ fn status_section(doc: &mut Document, report: &Value, records: &[Record]) {
     let mut md = counts.markdown();
     let failed: Vec<&Record> = records
         .iter()
-        .filter(|r| r.status != "ok")
+        .filter(|r| !r.status.is_ok())
         .take(20)
         .collect();
     if !failed.is_empty() {
@@ -220,7 +222,7 @@ fn status_section(doc: &mut Document, report: &Value, records: &[Record]) {
                 .map(|r| {
                     vec![
                         r.case.to_string(),
-                        r.status.clone(),
+                        r.status.to_string(),
                         r.reason.clone().unwrap_or_default(),
                     ]
                 })
@@ -282,7 +284,7 @@ fn pareto_section(
     front.sort_by(|a, b| a.0.0.total_cmp(&b.0.0));
     let failed: Vec<(f64, f64)> = records
         .iter()
-        .filter(|r| r.status != "ok")
+        .filter(|r| !r.status.is_ok())
         .filter_map(|r| {
             Some((
                 r.metrics.get(&objectives[x_index].0).copied().flatten()?,
@@ -494,16 +496,22 @@ pub fn rerender(dir: &Path) -> Result<()> {
             "not a finished study folder: report.json is missing or unreadable",
         )
     })?;
-    if report["spec"]["kind"] == "simulate" {
-        let (mut records, _) = read_records(&dir.join("evaluations.jsonl"))?;
+    let spec: StudySpec =
+        crate::json::from_value(&report["spec"], &report_path.display().to_string())?;
+    if spec.kind == KindSpec::Simulate {
+        let (mut records, _) = read_records(
+            &Layout {
+                dir: dir.to_path_buf(),
+            }
+            .evaluations(),
+        )?;
         records.sort_by_key(|r| r.case);
-        let cases: Vec<(String, crate::study::CaseResult)> = records
+        let cases: Vec<(String, CaseResult)> = records
             .iter()
             .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
             .collect();
-        let name = text_of(&report["spec"]["name"]);
-        use crate::study::Objective;
-        crate::study::DoubleLaneChange::new(dir, name).write_summary(&cases, dir)
+        let objective = spec.objective.clone().unwrap_or(ObjectiveSpec::VehicleDlc);
+        super::compare::write_summary(&objective, &spec.name, &cases, dir)
     } else {
         write_study_report(dir)
     }

@@ -46,22 +46,23 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::process::ExitCode;
-use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::cli::{Finished, finish_search};
 use super::objective::Objective;
 use super::output::csv_line;
+use super::runner::RunOptions;
 use super::runner::{evaluate_point, pool};
 use super::sampling::Domain;
-use super::search::{Context, search_settings, spec_error};
+use super::search::{search_settings, spec_error};
+use super::session::{Finished, Session};
+use super::store::Layout;
 use super::store::{Appender, Record};
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
+use crate::fsio;
 use crate::numerics::{RootSettings, find_root};
 
 /// Case indices of grid point g are g·STRIDE + n.
@@ -501,7 +502,7 @@ impl Point<'_> {
 
 /// The metric of an ok record (None for non-ok or missing).
 fn metric_of(r: &Record, metric: &str) -> Option<f64> {
-    if r.status != "ok" {
+    if !r.status.is_ok() {
         return None;
     }
     r.metrics.get(metric).copied().flatten()
@@ -597,54 +598,54 @@ pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
             (r.case / STRIDE).to_string(),
             r.values[&settings.variable].to_string(),
             number(r.metrics.get(&settings.metric).copied().flatten()),
-            r.status.clone(),
+            r.status.to_string(),
         ]));
     }
     out
 }
 
-/// Run a min_vsa study into `dir` (see the module docs).
-pub fn run(context: Context<'_>) -> Result<ExitCode> {
-    let Context {
+/// Run a min_vsa study in `session` (see the module docs); writes `min_vsa.csv` and
+/// `min_vsa_samples.csv` and returns the records with the `min_vsa` report section.
+pub fn run(
+    session: &Session<'_>,
+    objective: &dyn Objective,
+    options: &RunOptions,
+) -> Result<Finished> {
+    let study = session.study();
+    let settings = Settings::of(study)?;
+    let stored = session.stored_records()?;
+    let appender = Appender::open(&session.records_path())?;
+    let (rows, mut records) = search_all(
         study,
         objective,
-        threads,
-        dir,
-        ..
-    } = context;
-    let settings = Settings::of(study)?;
-    let start = Instant::now();
-    let records_path = context.records_path();
-    let stored = context.stored_records()?;
-    let appender = Appender::open(&records_path)?;
-    let (rows, mut records) = search_all(study, objective, &settings, threads, &stored, &|r| {
-        appender.append(r)
-    })?;
+        &settings,
+        options.threads,
+        &stored,
+        &|r| appender.append(r),
+    )?;
     drop(appender);
     records.sort_by_key(|r| r.case);
     let resumed = records
         .iter()
         .filter(|r| stored.contains_key(&r.case))
         .count() as u64;
-    for (name, text) in [
-        ("min_vsa.csv", rows_csv(&settings, &rows)),
-        ("min_vsa_samples.csv", samples_csv(&settings, &records)),
-    ] {
-        let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-    }
+    let layout = session.layout();
+    fsio::write_text(
+        &layout.file(Layout::MIN_VSA_CSV),
+        &rows_csv(&settings, &rows),
+    )?;
+    fsio::write_text(
+        &layout.file(Layout::MIN_VSA_SAMPLES_CSV),
+        &samples_csv(&settings, &records),
+    )?;
     let mut section = json!(settings);
     section["rows"] = json!(rows);
     let mut extra = serde_json::Map::new();
     extra.insert("min_vsa".into(), section);
-    finish_search(
-        context,
-        Finished {
-            evaluated: records.len() as u64 - resumed,
-            resumed,
-            records,
-            extra,
-            wall_s: start.elapsed().as_secs_f64(),
-        },
-    )
+    Ok(Finished {
+        evaluated: records.len() as u64 - resumed,
+        resumed,
+        records,
+        extra,
+    })
 }

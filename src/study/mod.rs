@@ -25,7 +25,6 @@
 //! assert_eq!(result.metrics["f1"], Some(0.25)); // (30000 − 20000)/(60000 − 20000)
 //! ```
 
-pub mod cli;
 pub mod dlc;
 pub mod min_vsa;
 pub mod objective;
@@ -34,12 +33,13 @@ pub mod pareto_kind;
 pub mod runner;
 pub mod sampling;
 pub mod search;
+pub mod session;
 pub mod spec;
 pub mod store;
 pub mod validate;
 
 pub use dlc::DoubleLaneChange;
-pub use objective::{AnalyticTest, CaseResult, Objective, objective_for};
+pub use objective::{AnalyticTest, CaseResult, CaseStatus, Objective, Recorded, objective_for};
 pub use runner::{Mode, RunOptions, run_cases};
 pub use spec::StudySpec;
 pub use store::{Appender, Record, Shard};

@@ -25,7 +25,9 @@ use serde_json::Value;
 use super::dlc::DoubleLaneChange;
 use super::spec::ObjectiveSpec;
 use super::validate::Study;
-use crate::error::{Error, InputError, Result};
+use crate::error::{InputError, Result};
+use crate::vehicle::sim::Row;
+use crate::vehicle::{RunOutcome, RunStatus, VehicleModel};
 
 /// What a study evaluates. Implementations are pure: same document, same result.
 pub trait Objective: Send + Sync {
@@ -40,20 +42,99 @@ pub trait Objective: Send + Sync {
     /// pointer (`file` is the file the document came from).
     fn check(&self, document: &Value, file: &str) -> Vec<InputError>;
     /// Evaluate one case. Never panics on a document that passed `check`; physics failures
-    /// are a non-"ok" status with a reason.
+    /// are a non-ok status with a reason.
     fn evaluate(&self, document: &Value) -> CaseResult;
-    /// kind "simulate": evaluate one named case and write its full outputs into `case_dir`.
-    fn write_case(&self, document: &Value, case_dir: &Path) -> Result<CaseResult>;
-    /// kind "simulate": after all cases, write comparison outputs (tables, figures, report)
-    /// into `out_dir`.
-    fn write_summary(&self, cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()>;
+    /// kind "simulate": evaluate one named case and keep everything a report shows of it
+    /// (the time series of a vehicle run). An error is bad input, not a physics failure.
+    fn evaluate_recorded(&self, document: &Value) -> Result<Recorded>;
+}
+
+/// A case evaluated with its full outputs (kind `simulate`), for `report` to write.
+#[derive(Debug)]
+pub enum Recorded {
+    /// A vehicle run with its time series.
+    Vehicle {
+        /// The validated vehicle.
+        model: Box<VehicleModel>,
+        /// How the run ended, and its metrics.
+        outcome: RunOutcome,
+        /// Every step.
+        rows: Vec<Row>,
+    },
+    /// A case without a time series: its document and result.
+    Document {
+        /// The patched case document.
+        document: Value,
+        /// Its result.
+        result: CaseResult,
+    },
+}
+
+impl Recorded {
+    /// The case result.
+    pub fn result(&self) -> CaseResult {
+        match self {
+            Recorded::Vehicle { outcome, .. } => CaseResult::of_run(outcome),
+            Recorded::Document { result, .. } => result.clone(),
+        }
+    }
+}
+
+/// How a case ended. Serialised as the words of earlier versions (`"ok"`, `"travel_limit"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseStatus {
+    /// Evaluated to the end.
+    Ok,
+    /// The case document is not a valid input (reason given).
+    Invalid,
+    /// The objective could not evaluate it (reason given).
+    Failed,
+    /// The vehicle's linkage could not reach a pose.
+    TravelLimit,
+    /// A value became non-finite.
+    NonFinite,
+}
+
+impl CaseStatus {
+    /// True for [`CaseStatus::Ok`].
+    pub fn is_ok(self) -> bool {
+        self == CaseStatus::Ok
+    }
+
+    /// The status word of files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            CaseStatus::Ok => "ok",
+            CaseStatus::Invalid => "invalid",
+            CaseStatus::Failed => "failed",
+            CaseStatus::TravelLimit => "travel_limit",
+            CaseStatus::NonFinite => "non_finite",
+        }
+    }
+}
+
+impl std::fmt::Display for CaseStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl From<&RunStatus> for CaseStatus {
+    fn from(status: &RunStatus) -> Self {
+        match status {
+            RunStatus::Ok => CaseStatus::Ok,
+            RunStatus::TravelLimit { .. } => CaseStatus::TravelLimit,
+            RunStatus::NonFinite { .. } => CaseStatus::NonFinite,
+        }
+    }
 }
 
 /// The outcome of one case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseResult {
-    /// `"ok"` or a failure kind such as `"travel_limit"`.
-    pub status: String,
+    /// How it ended.
+    pub status: CaseStatus,
     /// For failures: the step and the reason.
     pub reason: Option<String>,
     /// Metric values; `None` is written as JSON null, never NaN.
@@ -61,9 +142,31 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    /// True when the status is `"ok"`.
+    /// True when the status is ok.
     pub fn is_ok(&self) -> bool {
-        self.status == "ok"
+        self.status.is_ok()
+    }
+
+    /// A vehicle run's outcome as a case result: its status and every metric of the table.
+    pub fn of_run(outcome: &RunOutcome) -> CaseResult {
+        CaseResult {
+            status: CaseStatus::from(&outcome.status),
+            reason: outcome.status.reason().map(str::to_string),
+            metrics: outcome
+                .metrics
+                .numeric()
+                .map(|(name, value)| (name.to_string(), value))
+                .collect(),
+        }
+    }
+
+    /// An invalid case document.
+    pub fn invalid(message: String) -> CaseResult {
+        CaseResult {
+            status: CaseStatus::Invalid,
+            reason: Some(message),
+            metrics: BTreeMap::new(),
+        }
     }
 }
 
@@ -79,7 +182,7 @@ pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
                 .vehicle_path()
                 .and_then(Path::parent)
                 .unwrap_or_else(|| study.spec_dir());
-            Ok(Box::new(DoubleLaneChange::new(base, study.name())))
+            Ok(Box::new(DoubleLaneChange::new(base)))
         }
         ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
             study
@@ -181,7 +284,7 @@ impl Objective for AnalyticTest {
         let names = self.metric_names();
         match self.scaled(document).and_then(|x| Self::formula(&x)) {
             Ok(values) => CaseResult {
-                status: "ok".into(),
+                status: CaseStatus::Ok,
                 reason: None,
                 metrics: names
                     .iter()
@@ -190,49 +293,19 @@ impl Objective for AnalyticTest {
                     .collect(),
             },
             Err(reason) => CaseResult {
-                status: "failed".into(),
+                status: CaseStatus::Failed,
                 reason: Some(reason),
                 metrics: names.iter().map(|n| (n.to_string(), None)).collect(),
             },
         }
     }
 
-    fn write_case(&self, document: &Value, case_dir: &Path) -> Result<CaseResult> {
-        let result = self.evaluate(document);
-        let body = serde_json::json!({"document": document, "result": &result});
-        write_json(&case_dir.join("case.json"), &body)?;
-        Ok(result)
+    fn evaluate_recorded(&self, document: &Value) -> Result<Recorded> {
+        Ok(Recorded::Document {
+            document: document.clone(),
+            result: self.evaluate(document),
+        })
     }
-
-    fn write_summary(&self, cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()> {
-        let names = self.metric_names();
-        let mut text = String::from("# analytic_test summary\n\n| case | status |");
-        for n in &names {
-            text.push_str(&format!(" {n} |"));
-        }
-        text.push_str("\n|---|---|");
-        text.push_str(&"---|".repeat(names.len()));
-        text.push('\n');
-        for (name, result) in cases {
-            text.push_str(&format!("| {name} | {} |", result.status));
-            for n in &names {
-                match result.metrics.get(*n).copied().flatten() {
-                    Some(v) => text.push_str(&format!(" {v} |")),
-                    None => text.push_str(" - |"),
-                }
-            }
-            text.push('\n');
-        }
-        let path = out_dir.join("summary.md");
-        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))
-    }
-}
-
-/// Write a value as pretty JSON with a final newline.
-pub(crate) fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(value).expect("serialisable value");
-    text.push('\n');
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
 #[cfg(test)]
@@ -262,11 +335,11 @@ mod tests {
         );
         let doc = serde_json::json!({"a": 1.0, "b": [15.0]});
         let r = objective.evaluate(&doc);
-        assert_eq!(r.status, "ok");
+        assert_eq!(r.status, CaseStatus::Ok);
         assert_eq!(r.metrics["f1"], Some(0.25));
         assert_eq!(r.metrics["g"], Some(5.5));
         let failing = objective.evaluate(&serde_json::json!({"a": 3.9, "b": [15.0]}));
-        assert_eq!(failing.status, "failed");
+        assert_eq!(failing.status, CaseStatus::Failed);
         assert!(failing.reason.unwrap().contains("failure region"));
         assert_eq!(failing.metrics["f1"], None);
         let errors = objective.check(&serde_json::json!({"a": "x"}), "v.json");

@@ -48,7 +48,7 @@ pub fn csv_text(study: &Study, objective: &dyn Objective, records: &[Record]) ->
                     .map_or(String::new(), |x| x.to_string()),
             );
         }
-        row.push(r.status.clone());
+        row.push(r.status.to_string());
         row.push(r.reason.clone().unwrap_or_default());
         for m in study.metrics() {
             row.push(
@@ -104,7 +104,7 @@ struct MetricSummary {
 pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> Value {
     let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
     for r in records {
-        *counts.entry(r.status.as_str()).or_default() += 1;
+        *counts.entry(r.status.name()).or_default() += 1;
     }
     let mut metrics = BTreeMap::new();
     for m in study.metrics() {
@@ -136,7 +136,7 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
         metrics.insert(m.clone(), s);
     }
     let feasible =
-        |r: &Record| r.status == "ok" && study.constraints().iter().all(|c| satisfies(c, r));
+        |r: &Record| r.status.is_ok() && study.constraints().iter().all(|c| satisfies(c, r));
     let constraints: Vec<Value> = study
         .constraints()
         .iter()
@@ -173,7 +173,7 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
         .collect();
     let failures: Vec<Value> = records
         .iter()
-        .filter(|r| r.status != "ok")
+        .filter(|r| !r.status.is_ok())
         .take(LISTED_FAILURES)
         .map(|r| json!({"case": r.case, "name": r.name, "status": r.status, "reason": r.reason}))
         .collect();
@@ -236,7 +236,7 @@ pub fn write_results_with(
     }
     // Last, and atomically: a report.json marks a finished run.
     let report_path = dir.join("report.json");
-    super::store::write_json_atomic(&report_path, &report, "report")
+    crate::fsio::write_json_atomic(&report_path, &report, "report")
 }
 
 /// Facts about one run for `run.json`.

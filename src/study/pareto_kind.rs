@@ -23,24 +23,23 @@
 //! `"generations"`, next to `"nsga2"` (the settings in use).
 
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
-use std::process::ExitCode;
 use std::sync::Mutex;
-use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::cli::{Finished, finish_search};
+use super::objective::Objective;
 use super::output::csv_line;
 use super::runner::{RunOptions, run_points};
 use super::sampling::Domain;
 use super::search::{
-    Context, candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
+    candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
 };
-use super::store::{Appender, Record, read_records, write_json_atomic};
+use super::session::{Finished, Session};
+use super::store::{Appender, Layout, Record, read_records};
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
+use crate::fsio;
 use crate::nsga2::{Nsga2, Nsga2Settings};
 use crate::pareto::Candidate;
 
@@ -163,20 +162,20 @@ fn round_trip<T: Serialize + serde::de::DeserializeOwned>(value: &T) -> T {
     serde_json::from_str(&text).expect("round trip")
 }
 
-/// Run a pareto study into `dir` (see the module docs).
-pub fn run(context: Context<'_>) -> Result<ExitCode> {
-    let Context {
-        study,
-        objective,
-        args,
-        threads,
-        dir,
-    } = context;
+/// Run a pareto study in `session` (see the module docs); writes `generations.csv` and the
+/// NSGA-II state after each generation, and returns the records with the `nsga2` and
+/// `generations` report sections.
+pub fn run(
+    session: &Session<'_>,
+    objective: &dyn Objective,
+    options: &RunOptions,
+) -> Result<Finished> {
+    let study = session.study();
     let (genes, nsga2_settings) = settings(study)?;
-    let start = Instant::now();
-    let records_path = context.records_path();
-    let state_path = dir.join("nsga2_state.json");
-    let mut opt = match args.resume && state_path.exists() {
+    let records_path = session.records_path();
+    let layout = session.layout();
+    let state_path = layout.file(Layout::NSGA2_STATE);
+    let mut opt = match session.resume() && state_path.exists() {
         true => {
             let value = crate::json::read_value(&state_path)?;
             let state: State = crate::json::from_value(&value, &state_path.display().to_string())?;
@@ -191,12 +190,8 @@ pub fn run(context: Context<'_>) -> Result<ExitCode> {
         false => Nsga2::new(genes.bounds.clone(), nsga2_settings.clone())
             .map_err(|m| spec_error(study, "/search", m))?,
     };
-    let mut stored = context.stored_records()?;
+    let mut stored = session.stored_records()?;
     let appender = Appender::open(&records_path)?;
-    let options = RunOptions {
-        threads,
-        progress: !args.quiet && std::io::stderr().is_terminal(),
-    };
     let population = nsga2_settings.population as u64;
     let mut evaluated = 0u64;
     while !opt.finished() {
@@ -233,7 +228,7 @@ pub fn run(context: Context<'_>) -> Result<ExitCode> {
             .collect();
         evaluated += pending.len() as u64;
         let fresh = Mutex::new(Vec::new());
-        run_points(study, objective, &pending, &options, &|r| {
+        run_points(study, objective, &pending, options, &|r| {
             appender.append(r)?;
             fresh
                 .lock()
@@ -250,7 +245,7 @@ pub fn run(context: Context<'_>) -> Result<ExitCode> {
             study_key: study.study_key(),
             nsga2: opt,
         };
-        write_json_atomic(&state_path, &state, "nsga2")?;
+        fsio::write_json_atomic(&state_path, &state, "nsga2")?;
         opt = round_trip(&state).nsga2;
     }
     drop(appender);
@@ -277,21 +272,16 @@ pub fn run(context: Context<'_>) -> Result<ExitCode> {
             row.front_size.to_string(),
         ]));
     }
-    let path = dir.join("generations.csv");
-    std::fs::write(&path, csv).map_err(|e| Error::io(&path, e))?;
+    fsio::write_text(&layout.file(Layout::GENERATIONS_CSV), &csv)?;
     let mut extra = serde_json::Map::new();
     extra.insert("nsga2".into(), json!(nsga2_settings));
     extra.insert("generations".into(), json!(log));
-    finish_search(
-        context,
-        Finished {
-            records,
-            extra,
-            wall_s: start.elapsed().as_secs_f64(),
-            evaluated,
-            resumed: expected - evaluated,
-        },
-    )
+    Ok(Finished {
+        records,
+        extra,
+        evaluated,
+        resumed: expected - evaluated,
+    })
 }
 
 /// One line of `generations.csv`.

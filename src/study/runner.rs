@@ -5,14 +5,13 @@
 //! document, so results do not depend on the thread count or on scheduling. Nothing here
 //! reduces floats across threads.
 
-use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use super::objective::{CaseResult, Objective};
+use super::objective::{CaseResult, CaseStatus, Objective};
 use super::store::Record;
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
@@ -26,13 +25,17 @@ pub struct RunOptions {
     pub progress: bool,
 }
 
+/// Evaluates a named case and writes its full outputs: (case name, patched document) →
+/// its result. Supplied by the caller, so that the study never writes reports itself.
+pub type CaseWriter<'a> = dyn Fn(&str, &serde_json::Value) -> Result<CaseResult> + Sync + 'a;
+
 /// What to do with each case.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub enum Mode<'a> {
     /// `Objective::evaluate` (sweeps).
     Evaluate,
-    /// `Objective::write_case` into `<dir>/<case name>/` (simulate).
-    WriteCases(&'a Path),
+    /// Named cases (simulate) through the writer, which keeps their full outputs.
+    WriteCases(&'a CaseWriter<'a>),
 }
 
 /// Evaluate one case into a record (without writing it anywhere).
@@ -68,15 +71,11 @@ fn evaluate_in(
     }
     let result = match study.patch(doc, &case) {
         Ok(()) => match (mode, &case.name) {
-            (Mode::WriteCases(dir), Some(name)) => {
-                let case_dir = dir.join(name);
-                std::fs::create_dir_all(&case_dir).map_err(|e| Error::io(&case_dir, e))?;
-                objective.write_case(doc, &case_dir)?
-            }
+            (Mode::WriteCases(write), Some(name)) => write(name, doc)?,
             _ => objective.evaluate(doc),
         },
         Err(reason) => CaseResult {
-            status: "failed".into(),
+            status: CaseStatus::Failed,
             reason: Some(format!("patching the document: {reason}")),
             metrics: Default::default(),
         },
@@ -187,7 +186,7 @@ fn run_each<T: Sync>(
                 || study.base_document().clone(),
                 |doc, item| {
                     let record = evaluate_in(study, objective, to_case(item), mode, doc)?;
-                    if record.status != "ok" {
+                    if !record.status.is_ok() {
                         let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
                         bar.set_message(format!("{n} failed"));
                     }

@@ -27,16 +27,13 @@
 //! |worst| when the range is 0, or plus 1 when that is 0 too), so that every such case lies
 //! strictly inside it.
 
-use std::collections::BTreeMap;
-use std::path::Path;
-use std::process::ExitCode;
-
 use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
 
-use super::cli::RunArgs;
 use super::objective::Objective;
 use super::output::csv_line;
+use super::runner::RunOptions;
+use super::session::{Finished, Session};
 use super::spec::{KindSpec, Sense};
 use super::store::Record;
 use super::validate::Study;
@@ -54,7 +51,7 @@ pub fn candidate(study: &Study, record: &Record) -> Candidate {
             .flatten()
             .filter(|x| x.is_finite())
     };
-    if record.status != "ok" {
+    if !record.status.is_ok() {
         return Candidate::failed(n);
     }
     let mut objectives = Vec::with_capacity(n);
@@ -164,7 +161,7 @@ pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, Valu
     if terms.len() < 2 {
         return None;
     }
-    let ok: Vec<&Record> = records.iter().filter(|r| r.status == "ok").collect();
+    let ok: Vec<&Record> = records.iter().filter(|r| r.status.is_ok()).collect();
     let candidates: Vec<Candidate> = ok.iter().map(|r| candidate(study, r)).collect();
     let ranks = nondominated_ranks(&candidates);
     let failed = |c: &Candidate| c.violation >= crate::pareto::FAILED_VIOLATION;
@@ -246,46 +243,15 @@ pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
     }
 }
 
-/// What a search run works with.
-#[derive(Clone, Copy)]
-pub struct Context<'a> {
-    /// The study.
-    pub study: &'a Study,
-    /// Its objective.
-    pub objective: &'a dyn Objective,
-    /// The command line.
-    pub args: &'a RunArgs,
-    /// Worker threads.
-    pub threads: usize,
-    /// The output folder (prepared by the caller: snapshot written, stale files removed
-    /// when forced).
-    pub dir: &'a Path,
-}
-
-impl Context<'_> {
-    /// `evaluations.jsonl` of the output folder.
-    pub fn records_path(&self) -> std::path::PathBuf {
-        self.dir.join("evaluations.jsonl")
-    }
-
-    /// The records an interrupted run stored, by case (first copy of each).
-    pub fn stored_records(&self) -> Result<BTreeMap<u64, Record>> {
-        let mut stored = BTreeMap::new();
-        let path = self.records_path();
-        if path.exists() {
-            for r in super::store::read_records(&path)?.0 {
-                stored.entry(r.case).or_insert(r);
-            }
-        }
-        Ok(stored)
-    }
-}
-
-/// `run` of a search kind.
-pub fn run(context: Context<'_>) -> Result<ExitCode> {
-    match context.study.spec().kind {
-        KindSpec::MinVsa => super::min_vsa::run(context),
-        KindSpec::Pareto => super::pareto_kind::run(context),
+/// `run` of a search kind in an opened session: its records, for [`Session::finish`].
+pub fn run(
+    session: &Session<'_>,
+    objective: &dyn Objective,
+    options: &RunOptions,
+) -> Result<Finished> {
+    match session.study().spec().kind {
+        KindSpec::MinVsa => super::min_vsa::run(session, objective, options),
+        KindSpec::Pareto => super::pareto_kind::run(session, objective, options),
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }
 }

@@ -17,7 +17,7 @@ use std::sync::Mutex;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::objective::CaseResult;
+use super::objective::{CaseResult, CaseStatus};
 use crate::error::{Error, Result};
 
 /// One stored case.
@@ -33,8 +33,8 @@ pub struct Record {
     pub name: Option<String>,
     /// Variable values by variable name.
     pub values: BTreeMap<String, f64>,
-    /// `"ok"` or a failure kind.
-    pub status: String,
+    /// How the case ended.
+    pub status: CaseStatus,
     /// Failure reason.
     pub reason: Option<String>,
     /// The study's metrics (null when absent).
@@ -47,7 +47,7 @@ impl Record {
     /// The case result carried by this record.
     pub fn result(&self) -> CaseResult {
         CaseResult {
-            status: self.status.clone(),
+            status: self.status,
             reason: self.reason.clone(),
             metrics: self.metrics.clone(),
         }
@@ -115,7 +115,7 @@ impl Shard {
     }
 }
 
-/// Paths inside an output folder.
+/// Paths inside an output folder: the one owner of every file name a study run writes.
 #[derive(Debug, Clone)]
 pub struct Layout {
     /// The output folder.
@@ -123,21 +123,89 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The spec snapshot used by resume and merge.
+    pub const STUDY: &'static str = "study.json";
+    /// The case records (JSON lines).
+    pub const EVALUATIONS: &'static str = "evaluations.jsonl";
+    /// One row per case.
+    pub const EVALUATIONS_CSV: &'static str = "evaluations.csv";
+    /// The deterministic study report; its presence marks a finished run.
+    pub const REPORT: &'static str = "report.json";
+    /// Timings, threads, host (what legitimately differs between runs).
+    pub const RUN_INFO: &'static str = "run.json";
+    /// The Pareto table.
+    pub const PARETO_CSV: &'static str = "pareto.csv";
+    /// The Pareto chart.
+    pub const PARETO_SVG: &'static str = "pareto.svg";
+    /// NSGA-II convergence, one row per generation.
+    pub const GENERATIONS_CSV: &'static str = "generations.csv";
+    /// NSGA-II state after the last finished generation (resume).
+    pub const NSGA2_STATE: &'static str = "nsga2_state.json";
+    /// min_vsa answers, one row per grid point.
+    pub const MIN_VSA_CSV: &'static str = "min_vsa.csv";
+    /// Every simulation of a min_vsa search.
+    pub const MIN_VSA_SAMPLES_CSV: &'static str = "min_vsa_samples.csv";
+    /// The rendered report (HTML).
+    pub const REPORT_HTML: &'static str = "report.html";
+    /// The rendered report (Markdown).
+    pub const REPORT_MD: &'static str = "report.md";
+    /// Summary of an analytic `simulate` study.
+    pub const SUMMARY_MD: &'static str = "summary.md";
+    /// Metrics of the cases of a `simulate` study, one row per case.
+    pub const METRICS_CSV: &'static str = "metrics.csv";
+    /// The paper's Figures 7–12 of a `simulate` study.
+    pub const PAPER_FIGURES: [&'static str; 6] = [
+        "fig07_normal_force_inside.svg",
+        "fig08_lateral_force_inside.svg",
+        "fig09_slip_angle_inside.svg",
+        "fig10_normal_force_outside.svg",
+        "fig11_lateral_force_outside.svg",
+        "fig12_slip_angle_outside.svg",
+    ];
+    /// The shards' folder.
+    pub const SHARDS: &'static str = "shards";
+
+    /// Files a finished unsharded run may hold besides the records and the snapshot: what
+    /// `--force` removes before a new run.
+    pub fn outputs() -> impl Iterator<Item = &'static str> {
+        [
+            Self::EVALUATIONS_CSV,
+            Self::REPORT,
+            Self::RUN_INFO,
+            Self::PARETO_CSV,
+            Self::PARETO_SVG,
+            Self::GENERATIONS_CSV,
+            Self::NSGA2_STATE,
+            Self::MIN_VSA_CSV,
+            Self::MIN_VSA_SAMPLES_CSV,
+            Self::REPORT_HTML,
+            Self::REPORT_MD,
+            Self::SUMMARY_MD,
+            Self::METRICS_CSV,
+        ]
+        .into_iter()
+        .chain(Self::PAPER_FIGURES)
+    }
+
+    /// A file of the output folder.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
     /// `study.json`.
     pub fn study(&self) -> PathBuf {
-        self.dir.join("study.json")
+        self.file(Self::STUDY)
     }
     /// `evaluations.jsonl`.
     pub fn evaluations(&self) -> PathBuf {
-        self.dir.join("evaluations.jsonl")
+        self.file(Self::EVALUATIONS)
     }
     /// `report.json`.
     pub fn report(&self) -> PathBuf {
-        self.dir.join("report.json")
+        self.file(Self::REPORT)
     }
     /// `shards/`.
     pub fn shards(&self) -> PathBuf {
-        self.dir.join("shards")
+        self.file(Self::SHARDS)
     }
     /// The records file of a shard.
     pub fn shard_records(&self, shard: Shard) -> PathBuf {
@@ -147,6 +215,18 @@ impl Layout {
     pub fn shard_done(&self, shard: Shard) -> PathBuf {
         self.shards().join(format!("{}.json", shard.stem()))
     }
+}
+
+/// File names inside the folder of one run (`simulate`, or a named case of a study).
+pub struct RunFiles;
+
+impl RunFiles {
+    /// The time series.
+    pub const TIMESERIES: &'static str = "timeseries.csv";
+    /// The run's metrics.
+    pub const METRICS: &'static str = "metrics.json";
+    /// A named case of the analytic objective: its document and result.
+    pub const CASE: &'static str = "case.json";
 }
 
 /// The snapshot of the study kept in `study.json`.
@@ -234,14 +314,6 @@ pub fn read_records(path: &Path) -> Result<(Vec<Record>, u64)> {
     Ok((records, complete.len() as u64))
 }
 
-/// Write `value` as pretty JSON to `path` through a temporary file and a rename, so a
-/// reader never sees half a file (several shard processes may write the same snapshot).
-pub fn write_json_atomic(path: &Path, value: &impl Serialize, tag: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("json.tmp-{tag}-{}", std::process::id()));
-    super::objective::write_json(&tmp, value)?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
-}
-
 /// Read a `study.json` snapshot.
 pub fn read_snapshot(path: &Path) -> Result<Snapshot> {
     let value = crate::json::read_value(path)?;
@@ -286,7 +358,7 @@ mod tests {
             key: "k".into(),
             name: None,
             values: BTreeMap::from([("x".into(), 0.5)]),
-            status: "ok".into(),
+            status: CaseStatus::Ok,
             reason: None,
             metrics: BTreeMap::from([("f".into(), None)]),
             time_s: 0.0,

@@ -6,7 +6,6 @@
 //! vehicle's sign in one place. This module computes; it prints nothing (except the CLI
 //! handlers in `cli`).
 
-pub mod cli;
 mod inverse;
 mod magic_formula;
 mod random_search;

@@ -1,6 +1,11 @@
-//! Command-line interface: subcommands and their argument parsing.
-//!
-//! This module and `report` are the only places that print or write files.
+//! The command layer: every subcommand's arguments and handler. The only code that prints to
+//! the terminal; library modules return values and write files through `fsio`. Nothing
+//! imports this module but `main.rs`.
+
+mod mechanism;
+mod simulate;
+mod study;
+mod tire;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,20 +46,20 @@ enum Command {
         dir: PathBuf,
     },
     /// Check a study spec without running it.
-    Validate(crate::study::cli::ValidateArgs),
+    Validate(study::ValidateArgs),
     /// Run a study (or one shard of it).
-    Run(crate::study::cli::RunArgs),
+    Run(study::RunArgs),
     /// Merge the shards of a study run.
-    Merge(crate::study::cli::MergeArgs),
+    Merge(study::MergeArgs),
     /// Evaluate design points from a CSV file; prints a metrics CSV.
-    Eval(crate::study::cli::EvalArgs),
+    Eval(study::EvalArgs),
     /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
     Mechanism {
         /// The mechanism file (JSON).
         file: std::path::PathBuf,
     },
     /// Magic Formula tire: force curves and slip-angle inversion from a .tir file.
-    Tire(crate::tire::cli::TireArgs),
+    Tire(tire::TireArgs),
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -69,7 +74,7 @@ pub fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate { vehicle, out, set } => {
-            let line = crate::report::run::simulate_command(&vehicle, out.as_deref(), &set)?;
+            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set)?;
             println!("{line}");
             Ok(ExitCode::SUCCESS)
         }
@@ -78,11 +83,11 @@ pub fn run() -> Result<ExitCode> {
             println!("reports written in {}", dir.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Validate(args) => crate::study::cli::validate(args),
-        Command::Run(args) => crate::study::cli::run(args),
-        Command::Merge(args) => crate::study::cli::merge(args),
-        Command::Eval(args) => crate::study::cli::eval(args),
-        Command::Mechanism { file } => crate::davies::mechanism::run(&file),
-        Command::Tire(args) => crate::tire::cli::run(args),
+        Command::Validate(args) => study::validate(args),
+        Command::Run(args) => study::run(args),
+        Command::Merge(args) => study::merge(args),
+        Command::Eval(args) => study::eval(args),
+        Command::Mechanism { file } => mechanism::run(&file),
+        Command::Tire(args) => tire::run(args),
     }
 }

@@ -1,0 +1,363 @@
+//! Study commands: `validate`, `run`, `merge` and `eval`. They check everything before
+//! writing anything, and write only inside the output folder.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use crate::error::{Error, InputError, Result};
+use crate::study::output::csv_line;
+use crate::study::runner::{Mode, RunOptions, collect_cases};
+use crate::study::search;
+use crate::study::session::{OpenOptions, Session, Summary};
+use crate::study::store::Shard;
+use crate::study::validate::{Cases, Study, prepare};
+use crate::study::{CaseResult, Objective};
+
+/// `pushrod validate SPEC`.
+#[derive(Debug, clap::Args)]
+pub struct ValidateArgs {
+    /// The study spec (JSON).
+    pub spec: PathBuf,
+    /// Allow more than 10 million cases.
+    #[arg(long)]
+    pub allow_large: bool,
+}
+
+/// `pushrod run SPEC`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The study spec (JSON).
+    pub spec: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder (default: `results/<study name>/` under the current folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Finish an interrupted run: skip the cases already stored.
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Replace an existing run in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Evaluate only slice I of N (cases with index % N == I), into shards/; then `merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// No progress bar and no summary line.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Exit 1 when any case failed.
+    #[arg(long)]
+    pub strict: bool,
+    /// Allow more than 10 million cases.
+    #[arg(long)]
+    pub allow_large: bool,
+}
+
+/// `pushrod merge DIR`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The output folder the shards wrote into.
+    pub dir: PathBuf,
+}
+
+/// `pushrod eval SPEC --points FILE.csv`.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// The study spec (JSON): its variables name the columns of the points file.
+    pub spec: PathBuf,
+    /// Design points: a CSV file with a header naming the variables.
+    #[arg(long)]
+    pub points: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+fn threads(requested: Option<usize>) -> Result<usize> {
+    match requested {
+        Some(0) => Err(Error::Usage(
+            "--threads: expected at least 1, found 0".into(),
+        )),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
+/// A duration in readable units.
+fn duration(seconds: f64) -> String {
+    match seconds {
+        s if s < 1e-3 => format!("{:.1} µs", s * 1e6),
+        s if s < 1.0 => format!("{:.1} ms", s * 1e3),
+        s if s < 3600.0 => format!("{s:.1} s"),
+        s => format!("{:.1} h", s / 3600.0),
+    }
+}
+
+/// `validate`: check everything, time one evaluation, print the case count and an estimate.
+pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
+    let (study, objective) = prepare(&args.spec, args.allow_large)?;
+    if let Cases::Search(_) = study.cases() {
+        let size = search::describe(&study, objective.as_ref())?;
+        println!("{}: valid: study '{}': {size}", study.file(), study.name());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let n = study.case_count();
+    // The middle case of the plan: the first one is a corner of the design space, where a
+    // run may end early and make the estimate too low.
+    let timed = n / 2;
+    let doc = study
+        .document(&study.case(timed))
+        .map_err(|m| Error::input(study.file(), "", m))?;
+    let start = Instant::now();
+    let result = objective.evaluate(&doc);
+    let one = start.elapsed().as_secs_f64();
+    let workers = threads(None)?;
+    println!(
+        "{}: valid: study '{}' with {n} cases",
+        study.file(),
+        study.name()
+    );
+    println!(
+        "one evaluation (case {timed}, status {}) took {}; estimated run time {} on {workers} threads",
+        result.status,
+        duration(one),
+        duration(one * n as f64 / workers as f64)
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `run`: evaluate the study (or one shard of it) into the output folder, then render its
+/// reports.
+pub fn run(args: RunArgs) -> Result<ExitCode> {
+    let (study, objective) = prepare(&args.spec, args.allow_large)?;
+    if let Cases::Search(_) = study.cases() {
+        search::describe(&study, objective.as_ref())?;
+    }
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    let threads = threads(args.threads)?;
+    let session = Session::open(
+        &study,
+        &OpenOptions {
+            out: args.out.clone(),
+            resume: args.resume,
+            force: args.force,
+            shard,
+        },
+    )?;
+    let options = RunOptions {
+        threads,
+        progress: !args.quiet && std::io::stderr().is_terminal(),
+    };
+    let dir = session.layout().dir.clone();
+    let finished = match study.cases() {
+        Cases::Search(_) => search::run(&session, objective.as_ref(), &options)?,
+        Cases::Named(_) => {
+            let write = |name: &str, document: &serde_json::Value| {
+                let recorded = objective.evaluate_recorded(document)?;
+                crate::report::case::write_case(&dir.join(name), &recorded)?;
+                Ok(recorded.result())
+            };
+            session.evaluate_planned(objective.as_ref(), &options, Mode::WriteCases(&write))?
+        }
+        Cases::Sampled(_) => {
+            session.evaluate_planned(objective.as_ref(), &options, Mode::Evaluate)?
+        }
+    };
+    let named = matches!(study.cases(), Cases::Named(_));
+    let cases: Vec<(String, CaseResult)> = finished
+        .records
+        .iter()
+        .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
+        .collect();
+    let summary = session.finish(objective.as_ref(), threads, finished)?;
+    if summary.shard.is_none() {
+        if named {
+            crate::report::compare::write_summary(study.objective(), study.name(), &cases, &dir)?;
+        } else {
+            crate::report::study::write_study_report(&dir)?;
+        }
+    }
+    if !args.quiet {
+        println!("{}", summary_line(&summary));
+    }
+    Ok(if args.strict && summary.failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The line `run` and `merge` print at the end.
+fn summary_line(s: &Summary) -> String {
+    format!(
+        "{}: {} cases ({} ok, {} failed; {} evaluated now, {} resumed) in {:.2} s -> {}",
+        s.study,
+        s.cases,
+        s.cases - s.failed,
+        s.failed,
+        s.evaluated,
+        s.resumed,
+        s.wall_s,
+        s.dir.display()
+    )
+}
+
+/// `merge`: combine the shards of a study run, then render its report.
+pub fn merge(args: MergeArgs) -> Result<ExitCode> {
+    let merged = crate::study::session::merge_shards(&args.dir)?;
+    crate::report::study::write_study_report(&args.dir)?;
+    println!(
+        "{}: merged {} shards: {} cases ({} failed) -> {}",
+        merged.study,
+        merged.shards,
+        merged.cases,
+        merged.failed,
+        args.dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `eval`: evaluate the design points of a CSV file and print a metrics CSV in row order.
+pub fn eval(args: EvalArgs) -> Result<ExitCode> {
+    let (study, objective) = prepare(&args.spec, true)?;
+    if study.variables().is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: eval needs a study with variables",
+            study.file()
+        )));
+    }
+    let points = read_points(&args.points, &study)?;
+    let file = args.points.display().to_string();
+    let mut documents = Vec::new();
+    let mut errors = Vec::new();
+    for (line, values) in &points {
+        let mut doc = study.base_document().clone();
+        for (v, &x) in study.variables().iter().zip(values) {
+            if let Err(m) = crate::json::set_number(&mut doc, &v.path, x) {
+                errors.push(InputError::new(&file, format!("line {line}"), m));
+            }
+        }
+        for e in objective.check(&doc, &study.vehicle_file()) {
+            errors.push(InputError::new(
+                &file,
+                format!("line {line}"),
+                format!("{}: {}", e.location, e.message),
+            ));
+        }
+        documents.push(doc);
+    }
+    if !errors.is_empty() {
+        return Err(Error::from_list(errors));
+    }
+    let options = RunOptions {
+        threads: threads(args.threads)?,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let results = collect_cases(objective.as_ref(), &documents, &options)?;
+    print!("{}", eval_csv(&study, objective.as_ref(), &results));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn eval_csv(study: &Study, objective: &dyn Objective, results: &[CaseResult]) -> String {
+    let mut header = vec!["point".to_string(), "status".into(), "reason".into()];
+    for m in study.metrics() {
+        let unit = objective.metric_unit(m);
+        header.push(if unit.is_empty() {
+            m.clone()
+        } else {
+            format!("{m} [{unit}]")
+        });
+    }
+    let mut out = csv_line(&header);
+    for (i, r) in results.iter().enumerate() {
+        let mut row = vec![
+            i.to_string(),
+            r.status.to_string(),
+            r.reason.clone().unwrap_or_default(),
+        ];
+        for m in study.metrics() {
+            let x = r
+                .metrics
+                .get(m)
+                .copied()
+                .flatten()
+                .filter(|x| x.is_finite());
+            row.push(x.map_or(String::new(), |x| x.to_string()));
+        }
+        out.push_str(&csv_line(&row));
+    }
+    out
+}
+
+/// Points of a CSV file: (line number, values in variable order).
+fn read_points(path: &Path, study: &Study) -> Result<Vec<(usize, Vec<f64>)>> {
+    let text = crate::json::read_text(path)?;
+    let file = path.display().to_string();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((_, header)) = lines.next() else {
+        return Err(Error::input(
+            &file,
+            "line 1",
+            "expected a header naming the variables, found an empty file",
+        ));
+    };
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut errors = Vec::new();
+    let mut order = Vec::new();
+    for v in study.variables() {
+        match columns.iter().position(|c| *c == v.name) {
+            Some(i) => order.push(i),
+            None => errors.push(InputError::new(
+                &file,
+                "line 1",
+                format!("expected a column named '{}', found none", v.name),
+            )),
+        }
+    }
+    for c in &columns {
+        if !study.variables().iter().any(|v| v.name == *c) {
+            errors.push(InputError::new(
+                &file,
+                "line 1",
+                format!("expected only variable names as columns, found '{c}'"),
+            ));
+        }
+    }
+    if !errors.is_empty() {
+        return Err(Error::from_list(errors));
+    }
+    let mut points = Vec::new();
+    for (n, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != columns.len() {
+            errors.push(InputError::new(
+                &file,
+                format!("line {}", n + 1),
+                format!("expected {} fields, found {}", columns.len(), fields.len()),
+            ));
+            continue;
+        }
+        let mut values = Vec::new();
+        for (v, &i) in study.variables().iter().zip(&order) {
+            match fields[i].parse::<f64>() {
+                Ok(x) if x.is_finite() => values.push(x),
+                _ => errors.push(InputError::new(
+                    &file,
+                    format!("line {}, column {}", n + 1, v.name),
+                    format!("expected a finite number, found '{}'", fields[i]),
+                )),
+            }
+        }
+        points.push((n + 1, values));
+    }
+    if !errors.is_empty() {
+        return Err(Error::from_list(errors));
+    }
+    Ok(points)
+}

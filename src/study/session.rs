@@ -1,0 +1,521 @@
+//! A study run's output folder as a library type: [`Session::open`] checks what the folder
+//! holds (finished, unfinished, another spec), applies `force` and `resume`, and writes the
+//! spec snapshot; the kinds evaluate into it; [`Session::finish`] writes the deterministic
+//! results (`evaluations.csv`, `pareto.csv`, `report.json`) and `run.json`, and returns a
+//! [`Summary`]. Rendering reports and printing are the caller's (`report`, `cli`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use serde::Serialize;
+
+use super::objective::{Objective, objective_for};
+use super::output::write_results_with;
+use super::runner::{Mode, RunOptions, run_cases};
+use super::store::{Appender, Layout, Record, Shard, Snapshot, read_records, read_snapshot};
+use super::validate::{Cases, Study};
+use crate::error::{Error, Result};
+use crate::fsio;
+
+/// How to open an output folder.
+#[derive(Debug, Clone, Default)]
+pub struct OpenOptions {
+    /// Output folder (default: `results/<study name>/`).
+    pub out: Option<PathBuf>,
+    /// Finish an interrupted run: keep the cases already stored.
+    pub resume: bool,
+    /// Replace an existing run.
+    pub force: bool,
+    /// Evaluate only this slice of the cases, into `shards/`.
+    pub shard: Option<Shard>,
+}
+
+/// An opened output folder of one study run.
+#[derive(Debug)]
+pub struct Session<'a> {
+    study: &'a Study,
+    layout: Layout,
+    shard: Option<Shard>,
+    resume: bool,
+    started: Instant,
+    started_unix_s: f64,
+}
+
+/// What a kind hands to [`Session::finish`].
+#[derive(Debug)]
+pub struct Finished {
+    /// Every stored record, sorted by case.
+    pub records: Vec<Record>,
+    /// The kind's own `report.json` sections.
+    pub extra: serde_json::Map<String, serde_json::Value>,
+    /// Cases evaluated by this invocation.
+    pub evaluated: u64,
+    /// Cases taken from an interrupted invocation.
+    pub resumed: u64,
+}
+
+/// The outcome of a finished run, for the summary line.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// The study's name.
+    pub study: String,
+    /// The output folder.
+    pub dir: PathBuf,
+    /// Records of the run (or shard).
+    pub cases: u64,
+    /// Of which not `ok`.
+    pub failed: u64,
+    /// Evaluated by this invocation.
+    pub evaluated: u64,
+    /// Taken from an interrupted invocation.
+    pub resumed: u64,
+    /// Wall time of this invocation (s).
+    pub wall_s: f64,
+    /// The run was one shard.
+    pub shard: Option<Shard>,
+}
+
+/// Facts about one run for `run.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunInfo {
+    /// Always 1.
+    pub schema_version: u32,
+    /// `CARGO_PKG_VERSION`.
+    pub tool_version: &'static str,
+    /// The spec file as given.
+    pub spec_file: String,
+    /// The output folder.
+    pub out_dir: String,
+    /// The shard (`I/N`) or null.
+    pub shard: Option<String>,
+    /// Worker threads.
+    pub threads: usize,
+    /// Host name (from `HOSTNAME` or `/etc/hostname`).
+    pub host: String,
+    /// Start time (seconds since the Unix epoch).
+    pub started_unix_s: f64,
+    /// Wall time of the run (s).
+    pub wall_s: f64,
+    /// Cases of this run (or shard).
+    pub cases: u64,
+    /// Cases evaluated by this invocation.
+    pub evaluated: u64,
+    /// Cases taken from an earlier, interrupted invocation.
+    pub resumed: u64,
+    /// Sum of the per-case evaluation times in the records (s).
+    pub case_time_total_s: f64,
+    /// Evaluated cases per second of wall time in this invocation.
+    pub cases_per_s: f64,
+}
+
+/// The host name, best effort.
+pub fn host_name() -> String {
+    std::env::var("HOSTNAME")
+        .ok()
+        .filter(|h| !h.is_empty())
+        .or_else(|| {
+            std::fs::read_to_string("/etc/hostname")
+                .ok()
+                .map(|h| h.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+fn usage(message: String) -> Error {
+    Error::Usage(message)
+}
+
+impl<'a> Session<'a> {
+    /// Open the output folder for `study`: refuse a finished run (without `force`), an
+    /// unfinished one (without `resume` or `force`) and a folder of another spec; with
+    /// `force`, remove the previous run's outputs; create the folder and write the snapshot.
+    pub fn open(study: &'a Study, options: &OpenOptions) -> Result<Session<'a>> {
+        let search = matches!(study.cases(), Cases::Search(_));
+        let named = matches!(study.cases(), Cases::Named(_));
+        if options.shard.is_some() {
+            if search {
+                return Err(usage(
+                    "--shard: a search (min_vsa, pareto) runs in one process".into(),
+                ));
+            }
+            if named {
+                return Err(usage(
+                    "--shard: kind \"simulate\" runs its named cases in one process".into(),
+                ));
+            }
+        }
+        let layout = Layout {
+            dir: options
+                .out
+                .clone()
+                .unwrap_or_else(|| Path::new("results").join(study.name())),
+        };
+        let shard = options.shard;
+        let session = Session {
+            study,
+            layout,
+            shard,
+            resume: options.resume,
+            started: Instant::now(),
+            started_unix_s: SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0.0, |d| d.as_secs_f64()),
+        };
+        let (records_path, finished_path) = (session.records_path(), session.finished_path());
+        if finished_path.exists() && !options.force {
+            return Err(usage(format!(
+                "{}: a finished run is there; use --force to replace it",
+                finished_path.display()
+            )));
+        }
+        if records_path.exists() && !options.resume && !options.force {
+            return Err(usage(format!(
+                "{}: an unfinished run is there; use --resume to finish it or --force to start \
+                 again",
+                records_path.display()
+            )));
+        }
+        let layout = &session.layout;
+        let snapshot_path = layout.study();
+        if snapshot_path.exists() && !options.force {
+            let old = read_snapshot(&snapshot_path)?;
+            if old.study_key != study.study_key() {
+                return Err(usage(format!(
+                    "{}: holds a run of another spec or vehicle (study key {} here, {} now); use \
+                     --force or another --out",
+                    layout.dir.display(),
+                    old.study_key,
+                    study.study_key()
+                )));
+            }
+        }
+        if options.force {
+            fsio::remove(&records_path)?;
+            fsio::remove(&finished_path)?;
+            if shard.is_none() {
+                for name in Layout::outputs() {
+                    fsio::remove(&layout.file(name))?;
+                }
+                if let Cases::Named(cases) = study.cases() {
+                    for case in cases {
+                        fsio::remove(&layout.file(&case.name))?;
+                    }
+                }
+            }
+        }
+        fsio::create_dir(&layout.dir)?;
+        if shard.is_some() {
+            fsio::create_dir(&layout.shards())?;
+        }
+        let spec_dir =
+            std::path::absolute(study.spec_dir()).map_err(|e| Error::io(study.spec_dir(), e))?;
+        let snapshot = Snapshot {
+            schema_version: 1,
+            study_key: study.study_key(),
+            cases: study.case_count(),
+            spec_file: study.file().to_string(),
+            spec_dir,
+            spec: study.spec_value().clone(),
+        };
+        fsio::write_json_atomic(&snapshot_path, &snapshot, &session.tag())?;
+        Ok(session)
+    }
+
+    /// The study.
+    pub fn study(&self) -> &'a Study {
+        self.study
+    }
+
+    /// The output folder.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Whether an interrupted run is being finished.
+    pub fn resume(&self) -> bool {
+        self.resume
+    }
+
+    /// The records file of this run (`evaluations.jsonl`, or the shard's).
+    pub fn records_path(&self) -> PathBuf {
+        self.shard
+            .map_or(self.layout.evaluations(), |s| self.layout.shard_records(s))
+    }
+
+    /// The file whose presence marks this run finished (`report.json`, or the shard's).
+    fn finished_path(&self) -> PathBuf {
+        self.shard
+            .map_or(self.layout.report(), |s| self.layout.shard_done(s))
+    }
+
+    fn tag(&self) -> String {
+        self.shard.map_or("all".to_string(), |s| s.stem())
+    }
+
+    /// The records an interrupted run stored, by case (first copy of each), unchecked: the
+    /// search kinds check them against the cases they regenerate.
+    pub fn stored_records(&self) -> Result<BTreeMap<u64, Record>> {
+        let mut stored = BTreeMap::new();
+        let path = self.records_path();
+        if path.exists() {
+            for r in read_records(&path)?.0 {
+                stored.entry(r.case).or_insert(r);
+            }
+        }
+        Ok(stored)
+    }
+
+    /// Evaluate the planned cases of a sweep or `simulate` study (or of this shard) that are
+    /// not stored yet. `mode` says whether each case also writes its full outputs.
+    pub fn evaluate_planned(
+        &self,
+        objective: &dyn Objective,
+        options: &RunOptions,
+        mode: Mode<'_>,
+    ) -> Result<Finished> {
+        let study = self.study;
+        let total = study.case_count();
+        let wanted: Vec<u64> = match self.shard {
+            Some(s) => s.indices(total).collect(),
+            None => (0..total).collect(),
+        };
+        let records_path = self.records_path();
+        let stored = if records_path.exists() {
+            checked_records(study, &records_path)?
+        } else {
+            BTreeMap::new()
+        };
+        let pending: Vec<u64> = wanted
+            .iter()
+            .copied()
+            .filter(|i| !stored.contains_key(i))
+            .collect();
+        let resumed = (wanted.len() - pending.len()) as u64;
+        let appender = Appender::open(&records_path)?;
+        run_cases(study, objective, &pending, options, mode, &|r| {
+            appender.append(r)
+        })?;
+        drop(appender);
+        let records: Vec<Record> = checked_records(study, &records_path)?
+            .into_values()
+            .collect();
+        if records.len() != wanted.len() {
+            return Err(usage(format!(
+                "{}: expected {} records after the run, found {}",
+                records_path.display(),
+                wanted.len(),
+                records.len()
+            )));
+        }
+        Ok(Finished {
+            records,
+            extra: serde_json::Map::new(),
+            evaluated: pending.len() as u64,
+            resumed,
+        })
+    }
+
+    /// Write `run.json` (or the shard's completion file) and, for a whole run, the
+    /// deterministic results; `report.json` last, as the finished marker.
+    pub fn finish(
+        &self,
+        objective: &dyn Objective,
+        threads: usize,
+        done: Finished,
+    ) -> Result<Summary> {
+        let study = self.study;
+        let wall_s = self.started.elapsed().as_secs_f64();
+        let records = &done.records;
+        let info = RunInfo {
+            schema_version: 1,
+            tool_version: env!("CARGO_PKG_VERSION"),
+            spec_file: study.file().to_string(),
+            out_dir: self.layout.dir.display().to_string(),
+            shard: self.shard.map(|s| format!("{}/{}", s.index, s.count)),
+            threads,
+            host: host_name(),
+            started_unix_s: self.started_unix_s,
+            wall_s,
+            cases: records.len() as u64,
+            evaluated: done.evaluated,
+            resumed: done.resumed,
+            case_time_total_s: records.iter().map(|r| r.time_s).sum(),
+            cases_per_s: if wall_s > 0.0 {
+                done.evaluated as f64 / wall_s
+            } else {
+                0.0
+            },
+        };
+        match self.shard {
+            Some(_) => fsio::write_json_atomic(&self.finished_path(), &info, &self.tag())?,
+            None => {
+                fsio::write_json(&self.layout.file(Layout::RUN_INFO), &info)?;
+                write_results_with(study, objective, records, &self.layout.dir, done.extra)?;
+            }
+        }
+        Ok(Summary {
+            study: study.name().to_string(),
+            dir: self.layout.dir.clone(),
+            cases: records.len() as u64,
+            failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
+            evaluated: done.evaluated,
+            resumed: done.resumed,
+            wall_s,
+            shard: self.shard,
+        })
+    }
+}
+
+/// Stored records by case index, each checked against the study (index in range, key of
+/// this spec and vehicle); duplicates of one case are dropped.
+pub fn checked_records(study: &Study, path: &Path) -> Result<BTreeMap<u64, Record>> {
+    let (records, _) = read_records(path)?;
+    let mut by_case = BTreeMap::new();
+    for r in records {
+        let matches = r.case < study.case_count() && study.case_key(&study.case(r.case)) == r.key;
+        if !matches {
+            return Err(usage(format!(
+                "{}: case {} (key {}) was not written by this spec and vehicle; use --force or \
+                 another --out",
+                path.display(),
+                r.case,
+                r.key
+            )));
+        }
+        by_case.entry(r.case).or_insert(r);
+    }
+    Ok(by_case)
+}
+
+/// The outcome of [`merge_shards`].
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// The study's name.
+    pub study: String,
+    /// Shards merged.
+    pub shards: u64,
+    /// Cases merged.
+    pub cases: u64,
+    /// Of which not `ok`.
+    pub failed: u64,
+}
+
+/// Check that every shard in `dir` is present and complete, deduplicate by key, and write the
+/// combined `evaluations.jsonl`, `evaluations.csv`, `report.json` and `run.json`.
+pub fn merge_shards(dir: &Path) -> Result<Merged> {
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    let snapshot = read_snapshot(&layout.study())?;
+    let mut study = Study::from_value(
+        snapshot.spec.clone(),
+        &snapshot.spec_file,
+        &snapshot.spec_dir,
+    )?;
+    if study.study_key() != snapshot.study_key {
+        return Err(usage(format!(
+            "{}: the spec or the vehicle changed since the shards ran (study key {} then, {} now)",
+            layout.study().display(),
+            snapshot.study_key,
+            study.study_key()
+        )));
+    }
+    let objective = objective_for(&study)?;
+    study.check_with(objective.as_ref())?;
+
+    let shards_dir = layout.shards();
+    let entries = std::fs::read_dir(&shards_dir).map_err(|e| Error::io(&shards_dir, e))?;
+    let mut counts = std::collections::BTreeSet::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(&shards_dir, e))?;
+        let file_name = entry.file_name().to_string_lossy().to_string();
+        if let Some(stem) = file_name.strip_suffix(".jsonl") {
+            if let Some(s) = Shard::from_stem(stem) {
+                counts.insert(s.count);
+            }
+        }
+    }
+    let count = match counts.len() {
+        1 => *counts.first().expect("one count"),
+        0 => {
+            return Err(usage(format!(
+                "{}: expected shard files shard-I-of-N.jsonl, found none",
+                shards_dir.display()
+            )));
+        }
+        _ => {
+            return Err(usage(format!(
+                "{}: expected shards of one split, found splits into {:?} shards",
+                shards_dir.display(),
+                counts
+            )));
+        }
+    };
+    let total = study.case_count();
+    let mut problems = Vec::new();
+    let mut merged: BTreeMap<u64, Record> = BTreeMap::new();
+    let mut infos = Vec::new();
+    for index in 0..count {
+        let shard = Shard { index, count };
+        let (records, done) = (layout.shard_records(shard), layout.shard_done(shard));
+        if !records.exists() || !done.exists() {
+            problems.push(format!(
+                "shard {index}/{count} is {} ({})",
+                if records.exists() {
+                    "incomplete"
+                } else {
+                    "missing"
+                },
+                records.display()
+            ));
+            continue;
+        }
+        let stored = checked_records(&study, &records)?;
+        let expected: Vec<u64> = shard.indices(total).collect();
+        if stored.keys().copied().collect::<Vec<_>>() != expected {
+            problems.push(format!(
+                "shard {index}/{count} holds {} of its {} cases ({})",
+                stored.len(),
+                expected.len(),
+                records.display()
+            ));
+        }
+        for (case, r) in stored {
+            merged.entry(case).or_insert(r);
+        }
+        infos.push(crate::json::read_value(&done)?);
+    }
+    if !problems.is_empty() {
+        return Err(usage(format!(
+            "{}: cannot merge: {}",
+            layout.dir.display(),
+            problems.join("; ")
+        )));
+    }
+    let records: Vec<Record> = merged.into_values().collect();
+    let mut text = String::new();
+    for r in &records {
+        text.push_str(&serde_json::to_string(r).expect("records serialise"));
+        text.push('\n');
+    }
+    fsio::write_text_atomic(&layout.evaluations(), &text, "merge")?;
+    fsio::write_json(
+        &layout.file(Layout::RUN_INFO),
+        &serde_json::json!({"schema_version": 1, "tool_version": env!("CARGO_PKG_VERSION"),
+                "merged_shards": count, "host": host_name(), "shards": infos}),
+    )?;
+    write_results_with(
+        &study,
+        objective.as_ref(),
+        &records,
+        &layout.dir,
+        serde_json::Map::new(),
+    )?;
+    Ok(Merged {
+        study: study.name().to_string(),
+        shards: count,
+        failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
+        cases: records.len() as u64,
+    })
+}
