@@ -1,5 +1,6 @@
-//! Davies engine against independent truths: the oracle cases of `oracles/davies.md`, closed
-//! forms, virtual power, and structural identities (Q·Bᵀ = 0, tree independence, edge reversal).
+//! Davies engine against independent truths: the oracle cases of `tests/data/davies.md`,
+//! closed forms, virtual power, and structural identities (Q·Bᵀ = 0, tree independence, edge
+//! reversal).
 
 mod common;
 

@@ -42,7 +42,7 @@ fn central_difference(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
     (f(x + h) - f(x - h)) / (2.0 * h)
 }
 
-/// Reference Fy [N] at γ = 0 from `shared/oracles/tire.md` (a third-party MF 5.2 evaluation
+/// Reference Fy [N] at γ = 0 from `tests/data/tire.md` (a third-party MF 5.2 evaluation
 /// of the 205/60R15 set of Pacejka 2006, Appendix 3): (α [rad], Fy at 2000 N, Fy at 4000 N).
 const ORACLE: [(f64, f64, f64); 13] = [
     (-0.21, 2228.79166, 4120.387869),

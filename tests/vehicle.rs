@@ -14,9 +14,10 @@ fn run(model: &VehicleModel) -> (pushrod::vehicle::RunOutcome, Vec<Row>) {
     (outcome, recorder.rows)
 }
 
-/// MODEL.md §5 "always-true check": at every step the chassis as a whole is in equilibrium,
-/// F_N,left + F_N,right = PT·m_s·g, F_L,left + F_L,right = PT·m_s·a_y, and the moment
-/// balance about the left contact holds with the recorded CG, track and contact positions.
+/// The "always-true check" of docs/model.md (*One time step*): at every step the chassis as
+/// a whole is in equilibrium, F_N,left + F_N,right = PT·m_s·g, F_L,left + F_L,right =
+/// PT·m_s·a_y, and the moment balance about the left contact holds with the recorded CG,
+/// track and contact positions.
 #[test]
 fn whole_vehicle_balance_at_every_step() {
     for patches in [
@@ -176,7 +177,7 @@ fn corner_rates_match_finite_differences_of_positions() {
         assert_relative_eq!(p.upright_rate, fd_up, epsilon = 1e-8, max_relative = TOL_FD);
         assert!(corner.closure_error(&p) < 1e-12);
     }
-    // MODEL.md §3: the default layout's motion ratio lies between 0.84 and 0.95.
+    // docs/model.md (*The linkage*): the default layout's motion ratio lies between 0.84 and 0.95.
     let mr = (1.0 / corner.pose(l0).unwrap().contact_rate.y).abs();
     assert!((0.84..=0.95).contains(&mr), "{mr}");
 }

@@ -1,5 +1,6 @@
 //! Shared fixtures and tolerances for the integration tests and benchmarks: the paper
-//! vehicle, the Davies oracle mechanisms and a two-sided roll-plane linkage like MODEL.md §3.
+//! vehicle, the Davies oracle mechanisms and a two-sided roll-plane linkage like docs/model.md
+//! (*The linkage*).
 
 #![allow(dead_code)]
 
@@ -44,7 +45,7 @@ pub fn vehicle_with(patches: &[(&str, Value)]) -> VehicleModel {
     .unwrap_or_else(|e| panic!("test vehicle is valid: {e}"))
 }
 
-/// Four-bar of `oracles/davies.md` at crank angle 60° (upper branch).
+/// Four-bar of `tests/data/davies.md` at crank angle 60° (upper branch).
 pub const B4: [f64; 2] = [1.0, 1.732_050_807_568_877_2];
 /// Coupler–rocker pivot of the four-bar.
 pub const C4: [f64; 2] = [4.830_950_434_138_013, 2.882_624_043_472_518];
@@ -127,7 +128,7 @@ pub fn fr(net: &Network, name: &str) -> FreedomRef {
     }
 }
 
-/// Left-side hardpoints of MODEL.md §3 (y, z in m).
+/// Left-side default hardpoints of docs/model.md, *The linkage* (y, z in m).
 pub const HARDPOINTS: [(&str, [f64; 2]); 10] = [
     ("lca_inner", [0.25, 0.13]),
     ("lca_outer", [0.66, 0.11]),
@@ -150,10 +151,11 @@ fn hp(name: &str, side: f64) -> [f64; 2] {
     [side * p[0], p[1]]
 }
 
-/// The roll-plane linkage of MODEL.md §3: chassis free, per side LCA, UCA, upright, push rod,
-/// rocker, strut cylinder and rod (prismatic), tire contact as revolute + lateral prismatic.
-/// 16 bodies, 22 couplings, 24 freedoms, mobility 3. With `one_side`, the chassis is the
-/// ground and only the left side without the tire is built: 8 bodies, 10 couplings.
+/// The roll-plane linkage of docs/model.md (*The linkage*): chassis free, per side LCA, UCA,
+/// upright, push rod, rocker, strut cylinder and rod (prismatic), tire contact as revolute +
+/// lateral prismatic. 16 bodies, 22 couplings, 24 freedoms, mobility 3. With `one_side`, the
+/// chassis is the ground and only the left side without the tire is built: 8 bodies, 10
+/// couplings.
 pub fn roll_plane(one_side: bool) -> Network {
     let mut b = NetworkBuilder::new().body("ground");
     let chassis = if one_side { "ground" } else { "chassis" };
