@@ -12,7 +12,7 @@
 //! - Magic Formula files use ISO slip; the vehicle's slip angle is positive toward the turn.
 //!
 //! ## Architecture
-//! See the README's *Architecture* section for one paragraph per module.
+//! See `ARCHITECTURE.md` for the module graph and its rule.
 
 #![warn(missing_docs)]
 

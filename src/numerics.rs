@@ -7,7 +7,7 @@
 //!
 //! They sit on the hot path of the vehicle simulation (thousands of calls per manoeuvre), so
 //! they allocate only what argmin's executor itself allocates (its evaluation-count map and an
-//! interrupt flag); the measured overhead is in the README's tire section.
+//! interrupt flag); the measured overhead is in docs/performance.md.
 //!
 //! # References
 //! - R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,

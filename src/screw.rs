@@ -2,7 +2,7 @@
 //!
 //! Plane coordinates are (u, v) with the rotation axis u × v: the same code serves mechanism
 //! files in (x, y) with axis z and the vehicle's roll plane in (y, z) with axis x.
-//! Screws are written at the origin O (MODEL.md §2):
+//! Screws are written at the origin O (docs/model.md, the Davies method):
 //! - twist `[ω; v_u; v_v]`, v the velocity of the body point momentarily at O;
 //! - wrench `[M; F_u; F_v]`, moment about O first;
 //! - power of a wrench on a twist is the plain dot product.

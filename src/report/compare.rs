@@ -13,7 +13,6 @@ use crate::fsio;
 use crate::study::spec::ObjectiveSpec;
 use crate::study::store::{Layout, RunFiles};
 use crate::study::{CaseResult, CaseStatus};
-use crate::vehicle::GRAVITY;
 
 /// The time of the paper's lift event (paper §6) \[s\].
 pub const PAPER_LIFT_TIME_S: f64 = 0.52;
@@ -275,7 +274,7 @@ fn verdict(without: &CaseSummary, with: &CaseSummary, others: &[&CaseSummary]) -
             text,
             "- Without the VSA the soft suspension (wheel rate {:.0} N/m, no anti-roll bar) rolls \
              {:.1}° and runs out of linkage travel at {:.3} s, before any tire lifts (reason above). \
-             The paper's vehicle has no bump stops (MODEL.md §3); with stops enabled the run \
+             The paper's vehicle has no bump stops (docs/model.md, travel limits); with stops enabled the run \
              continues (the `without_vsa_bump_stops` case, where present).",
             without.metric("wheel_rate_n_per_m").unwrap_or(f64::NAN),
             without.metric("max_roll_deg").unwrap_or(f64::NAN),
@@ -284,12 +283,12 @@ fn verdict(without: &CaseSummary, with: &CaseSummary, others: &[&CaseSummary]) -
     } else if lift_without.is_none() {
         let _ = writeln!(
             text,
-            "- Without the VSA no tire lifts: in this quasi-static roll-plane model the load transfer \
-             is set by a_y·h/t, and the tires' friction limits a_y to {:.2} m/s², below the \
-             rigid-axle lift threshold g·t/(2h) = {:.2} m/s² (h = 0.80 m, t = 1.40 m); roll only adds \
-             the CG's lateral shift.",
+            "- Without the VSA no tire lifts: in this quasi-static roll-plane model a_y (at most \
+             {:.2} m/s²) is set by the front axle's kinematic turn geometry at the given steer (the \
+             tires work below the peak of their curves), and the load transfer it causes, a_y·h/t \
+             plus the CG's lateral shift, stays below the static wheel load; roll has no inertia, \
+             so it never overshoots.",
             without.metric("max_abs_ay_mps2").unwrap_or(f64::NAN),
-            GRAVITY * 1.4 / 1.6
         );
     } else if let Some(t) = lift_without {
         let _ = writeln!(

@@ -13,7 +13,7 @@ use crate::error::{InputError, Result};
 use crate::vehicle::sim::{Discard, Recorder};
 use crate::vehicle::{Metrics, VehicleModel, simulate};
 
-/// The double lane change of MODEL.md §5 as an [`Objective`].
+/// The double lane change (docs/model.md) as an [`Objective`].
 #[derive(Debug, Clone)]
 pub struct DoubleLaneChange {
     /// Folder that relative paths in the vehicle document (the tire file) start from.

@@ -460,7 +460,7 @@ impl Side {
     /// h(x) = g(x) − tan ψ, x = |By|·t, to a few ulps around their limit. Brent's method ([`crate::numerics::find_root`]) then certifies the root
     /// by the sign change on that narrow bracket, or, should the narrowing have missed,
     /// solves on the full bracket. This keeps argmin's per-iteration overhead (tens of ns)
-    /// off the hot path: see the README's tire benchmarks.
+    /// off the hot path: see docs/performance.md.
     pub fn solve_g(&self, psi: f64) -> f64 {
         let phi = psi.tan();
         let (lo, hi) = self.bracket_of(phi);

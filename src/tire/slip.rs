@@ -5,7 +5,7 @@
 //!   direction of the contact point's velocity in the wheel frame (x forward, y left, z up),
 //!   positive counter-clockwise seen from above, and a usual tyre pushes to the right (Fy < 0)
 //!   at a positive ISO slip angle.
-//! - The vehicle model (MODEL.md §5) uses a slip angle positive **toward the turn**: in a left
+//! - The vehicle model (docs/model.md, one time step) uses a slip angle positive **toward the turn**: in a left
 //!   turn the wheel heads to the left of its velocity, α_vehicle > 0.
 //!
 //! So α_ISO = −α_vehicle, and the vehicle's lateral force F_L (+y = left, the chassis frame's
