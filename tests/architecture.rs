@@ -17,7 +17,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("qp", &["error"]),
     ("pareto", &[]),
     ("nsga2", &["pareto", "rng", "error"]),
-    ("davies", &["screw", "qp", "numerics", "error", "rng", "json"]),
+    (
+        "davies",
+        &["screw", "qp", "numerics", "error", "rng", "json"],
+    ),
     ("mechanism", &["davies", "screw", "qp", "json", "error"]),
     ("tire", &["numerics", "error", "json", "rng"]),
     (

@@ -15,6 +15,7 @@ use super::run::write_file;
 use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::{Error, Result};
 use crate::study::CaseResult;
+use crate::study::output::StudyReport;
 use crate::study::spec::{KindSpec, ObjectiveSpec, StudySpec};
 use crate::study::store::{Layout, Record, read_records};
 
@@ -108,6 +109,11 @@ fn fmt(value: f64) -> String {
     }
 }
 
+/// A typed value as JSON, for display.
+fn json_of(value: &impl serde::Serialize) -> Value {
+    serde_json::to_value(value).unwrap_or(Value::Null)
+}
+
 fn text_of(value: &Value) -> String {
     match value {
         Value::String(s) => s.clone(),
@@ -117,17 +123,16 @@ fn text_of(value: &Value) -> String {
 }
 
 /// What was studied: spec summary, vehicle, variables.
-fn summary_section(doc: &mut Document, report: &Value) {
-    let spec = &report["spec"];
+fn summary_section(doc: &mut Document, report: &StudyReport, spec: &StudySpec) {
     let mut facts = Table {
         header: vec!["item".into(), "value".into()],
         rows: Vec::new(),
     };
     let mut fact = |k: &str, v: String| facts.rows.push(vec![k.to_string(), v]);
-    fact("kind", text_of(&spec["kind"]));
+    fact("kind", text_of(&json_of(&spec.kind)));
     fact(
         "vehicle",
-        match &spec["vehicle"] {
+        match &spec.vehicle {
             Value::String(path) => path.clone(),
             Value::Object(_) => "inline document".into(),
             other => text_of(other),
@@ -135,33 +140,33 @@ fn summary_section(doc: &mut Document, report: &Value) {
     );
     fact(
         "objective",
-        match &spec["objective"] {
-            Value::Null => "vehicle_dlc (double lane change)".into(),
-            other => text_of(other),
+        match &spec.objective {
+            None => "vehicle_dlc (double lane change)".into(),
+            Some(o) => text_of(&json_of(o)),
         },
     );
-    fact("cases", text_of(&report["cases"]));
-    if !spec["sampling"].is_null() {
-        fact("sampling", text_of(&spec["sampling"]));
+    fact("cases", report.cases.to_string());
+    if let Some(sampling) = &spec.sampling {
+        fact("sampling", text_of(&json_of(sampling)));
     }
-    if !report["seed"].is_null() {
-        fact("seed", text_of(&report["seed"]));
+    if let Some(seed) = report.seed {
+        fact("seed", seed.to_string());
     }
-    if !spec["search"].is_null() {
-        fact("search", text_of(&spec["search"]));
+    if let Some(search) = &spec.search {
+        fact("search", text_of(&json_of(search)));
     }
-    for o in spec["objectives"].as_array().into_iter().flatten() {
+    for o in &spec.objectives {
         fact(
             "objective term",
-            format!("{} {}", text_of(&o["sense"]), text_of(&o["metric"])),
+            format!("{} {}", text_of(&json_of(&o.sense)), o.metric),
         );
     }
-    for c in spec["constraints"].as_array().into_iter().flatten() {
-        let bound = match (c["min"].as_f64(), c["max"].as_f64()) {
-            (Some(lo), Some(hi)) => format!("{lo} ≤ {} ≤ {hi}", text_of(&c["metric"])),
-            (Some(lo), None) => format!("{} ≥ {lo}", text_of(&c["metric"])),
-            (None, Some(hi)) => format!("{} ≤ {hi}", text_of(&c["metric"])),
-            _ => text_of(&c["metric"]),
+    for c in &spec.constraints {
+        let bound = match (c.min, c.max) {
+            (Some(lo), Some(hi)) => format!("{lo} ≤ {} ≤ {hi}", c.metric),
+            (Some(lo), None) => format!("{} ≥ {lo}", c.metric),
+            (None, Some(hi)) => format!("{} ≤ {hi}", c.metric),
+            _ => c.metric.clone(),
         };
         fact("constraint", bound);
     }
@@ -171,19 +176,20 @@ fn summary_section(doc: &mut Document, report: &Value) {
             "JSON pointer".into(),
             "range or values".into(),
         ],
-        rows: spec["variables"]
-            .as_array()
-            .into_iter()
-            .flatten()
+        rows: spec
+            .variables
+            .iter()
             .map(|v| {
-                let range = match (&v["min"], &v["max"], &v["values"]) {
-                    (Value::Number(lo), Value::Number(hi), _) => format!("{lo} … {hi}"),
-                    (_, _, Value::Array(values)) => {
-                        values.iter().map(text_of).collect::<Vec<_>>().join(", ")
-                    }
+                let range = match (v.min, v.max, &v.values) {
+                    (Some(lo), Some(hi), _) => format!("{lo} … {hi}"),
+                    (_, _, Some(values)) => values
+                        .iter()
+                        .map(f64::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     _ => "–".into(),
                 };
-                vec![text_of(&v["name"]), text_of(&v["path"]), range]
+                vec![v.name.clone(), v.path.clone(), range]
             })
             .collect(),
     };
@@ -197,14 +203,13 @@ fn summary_section(doc: &mut Document, report: &Value) {
     doc.section("What was studied", html, md);
 }
 
-fn status_section(doc: &mut Document, report: &Value, records: &[Record]) {
+fn status_section(doc: &mut Document, report: &StudyReport, records: &[Record]) {
     let counts = Table {
         header: vec!["status".into(), "cases".into()],
-        rows: report["counts_by_status"]
-            .as_object()
-            .into_iter()
-            .flatten()
-            .map(|(k, v)| vec![k.clone(), text_of(v)])
+        rows: report
+            .counts_by_status
+            .iter()
+            .map(|(k, v)| vec![k.clone(), v.to_string()])
             .collect(),
     };
     let mut html = counts.html();
@@ -242,14 +247,15 @@ fn status_section(doc: &mut Document, report: &Value, records: &[Record]) {
 /// rank, on_front) and the evaluations.
 fn pareto_section(
     doc: &mut Document,
-    report: &Value,
+    report: &StudyReport,
+    spec: &StudySpec,
     records: &[Record],
     pareto: &Csv,
 ) -> Option<String> {
-    let objectives: Vec<(String, String)> = report["spec"]["objectives"]
-        .as_array()?
+    let objectives: Vec<(String, String)> = spec
+        .objectives
         .iter()
-        .map(|o| (text_of(&o["metric"]), text_of(&o["sense"])))
+        .map(|o| (o.metric.clone(), text_of(&json_of(&o.sense))))
         .collect();
     if objectives.len() < 2 {
         return None;
@@ -322,15 +328,15 @@ fn pareto_section(
         ],
         ..Chart::default()
     };
-    let hypervolume = &report["pareto"]["hypervolume"];
+    let section = report.pareto.as_ref()?;
     let mut html = chart.to_svg();
     let mut md = "![Pareto set](pareto.svg)\n\n".to_string();
-    if let Some(h) = hypervolume.as_f64() {
+    if let Some(h) = section.hypervolume {
         let line = format!(
             "Hypervolume of the front: {} (reference point {}, in the objectives' own units; \
              maximised objectives negated).",
             fmt(h),
-            text_of(&report["pareto"]["reference"])
+            text_of(&json_of(&section.reference))
         );
         let _ = write!(html, "<p>{}</p>", html_escape(&line));
         let _ = writeln!(md, "{line}\n");
@@ -401,14 +407,14 @@ fn convergence_section(doc: &mut Document, generations: &Csv) -> Option<()> {
 
 fn min_vsa_section(
     doc: &mut Document,
-    report: &Value,
+    report: &StudyReport,
     rows: &Csv,
     samples: Option<&Csv>,
 ) -> Option<()> {
     let answer = rows.column("answer")?;
     let mut html = String::new();
     let mut md = String::new();
-    let section = &report["min_vsa"];
+    let section = report.min_vsa.as_ref()?;
     let searched = section["variable"]
         .as_str()
         .unwrap_or("searched variable")
@@ -484,29 +490,43 @@ fn min_vsa_section(
     Some(())
 }
 
-/// `pushrod report DIR`: re-render a finished study's reports from its stored results. A
-/// `simulate` study gets its comparison (figures, `report.md`) again from the stored time
-/// series; every other kind gets `report.html` and `report.md`.
-pub fn rerender(dir: &Path) -> Result<()> {
-    let report_path = dir.join("report.json");
-    let report = crate::json::read_value(&report_path).map_err(|_| {
+/// Read a finished study's `report.json` and its embedded spec.
+fn read_report(dir: &Path) -> Result<(StudyReport, StudySpec)> {
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    let path = layout.report();
+    let file = path.display().to_string();
+    let value = crate::json::read_value(&path).map_err(|_| {
         Error::input(
             dir.display().to_string(),
             "",
             "not a finished study folder: report.json is missing or unreadable",
         )
     })?;
-    let spec: StudySpec =
-        crate::json::from_value(&report["spec"], &report_path.display().to_string())?;
+    let report: StudyReport = crate::json::from_value(&value, &file)?;
+    let spec: StudySpec = crate::json::from_value(&report.spec, &file)
+        .map_err(|e| Error::input(&file, format!("/spec{}", e.location), e.message))?;
+    Ok((report, spec))
+}
+
+/// The stored records of the study in `dir`, sorted by case.
+fn sorted_records(dir: &Path) -> Result<Vec<Record>> {
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    let (mut records, _) = read_records(&layout.evaluations())?;
+    records.sort_by_key(|r| r.case);
+    Ok(records)
+}
+
+/// `pushrod report DIR`: re-render a finished study's reports from its stored results. A
+/// `simulate` study gets its comparison (figures, `report.md`) again from the stored time
+/// series; every other kind gets `report.html` and `report.md`.
+pub fn rerender(dir: &Path) -> Result<()> {
+    let (_, spec) = read_report(dir)?;
     if spec.kind == KindSpec::Simulate {
-        let (mut records, _) = read_records(
-            &Layout {
-                dir: dir.to_path_buf(),
-            }
-            .evaluations(),
-        )?;
-        records.sort_by_key(|r| r.case);
-        let cases: Vec<(String, CaseResult)> = records
+        let cases: Vec<(String, CaseResult)> = sorted_records(dir)?
             .iter()
             .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
             .collect();
@@ -519,34 +539,27 @@ pub fn rerender(dir: &Path) -> Result<()> {
 
 /// Render `report.html` and `report.md` for the finished study in `dir`.
 pub fn write_study_report(dir: &Path) -> Result<()> {
-    let report_path = dir.join("report.json");
-    if !report_path.is_file() {
-        return Err(Error::input(
-            dir.display().to_string(),
-            "",
-            "not a finished study folder: report.json is missing",
-        ));
-    }
-    let report = crate::json::read_value(&report_path)?;
-    let (mut records, _) = read_records(&dir.join("evaluations.jsonl"))?;
-    records.sort_by_key(|r| r.case);
-    let name = text_of(&report["spec"]["name"]);
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    let (report, spec) = read_report(dir)?;
+    let records = sorted_records(dir)?;
     let mut doc = Document::default();
-    summary_section(&mut doc, &report);
+    summary_section(&mut doc, &report, &spec);
     status_section(&mut doc, &report, &records);
-    if let Some(pareto) = Csv::read_optional(&dir.join("pareto.csv"))? {
-        if let Some(svg) = pareto_section(&mut doc, &report, &records, &pareto) {
-            write_file(&dir.join("pareto.svg"), &svg)?;
+    if let Some(pareto) = Csv::read_optional(&layout.file(Layout::PARETO_CSV))? {
+        if let Some(svg) = pareto_section(&mut doc, &report, &spec, &records, &pareto) {
+            write_file(&layout.file(Layout::PARETO_SVG), &svg)?;
         }
     }
-    if let Some(generations) = Csv::read_optional(&dir.join("generations.csv"))? {
+    if let Some(generations) = Csv::read_optional(&layout.file(Layout::GENERATIONS_CSV))? {
         convergence_section(&mut doc, &generations);
     }
-    if let Some(rows) = Csv::read_optional(&dir.join("min_vsa.csv"))? {
-        let samples = Csv::read_optional(&dir.join("min_vsa_samples.csv"))?;
+    if let Some(rows) = Csv::read_optional(&layout.file(Layout::MIN_VSA_CSV))? {
+        let samples = Csv::read_optional(&layout.file(Layout::MIN_VSA_SAMPLES_CSV))?;
         min_vsa_section(&mut doc, &report, &rows, samples.as_ref());
     }
-    let title = format!("Study report: {name}");
-    write_file(&dir.join("report.html"), &doc.html(&title))?;
-    write_file(&dir.join("report.md"), &doc.markdown(&title))
+    let title = format!("Study report: {}", spec.name);
+    write_file(&layout.file(Layout::REPORT_HTML), &doc.html(&title))?;
+    write_file(&layout.file(Layout::REPORT_MD), &doc.markdown(&title))
 }

@@ -52,6 +52,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::objective::Objective;
+use super::output::KindSections;
 use super::output::csv_line;
 use super::runner::RunOptions;
 use super::runner::{evaluate_point, pool};
@@ -640,12 +641,13 @@ pub fn run(
     )?;
     let mut section = json!(settings);
     section["rows"] = json!(rows);
-    let mut extra = serde_json::Map::new();
-    extra.insert("min_vsa".into(), section);
     Ok(Finished {
         evaluated: records.len() as u64 - resumed,
         resumed,
         records,
-        extra,
+        sections: KindSections {
+            min_vsa: Some(section),
+            ..KindSections::default()
+        },
     })
 }

@@ -1,21 +1,23 @@
 //! Final outputs of a run, built from the stored records only (so an uninterrupted run, a
 //! resumed one and merged shards give the same bytes):
 //! - `evaluations.csv`: one row per case in case order, header with units, no timings;
-//! - `report.json`: schema version, tool version, the spec embedded, counts by status, metric
-//!   summaries, constraint and objective summaries (no timings, paths or host);
-//! - `run.json`: what legitimately differs between runs (timings, threads, host, paths).
+//! - `report.json` ([`StudyReport`]): schema version, tool version, the spec embedded, counts
+//!   by status, metric summaries, constraint and objective summaries (no timings, paths or
+//!   host);
+//! - `run.json` (`session::RunInfo`): what legitimately differs between runs.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Serialize;
-use serde_json::{Value, json};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
-use super::objective::Objective;
-use super::spec::{ConstraintSpec, Sense};
-use super::store::Record;
+use super::objective::{CaseStatus, Objective};
+use super::spec::{ConstraintSpec, ObjectiveTermSpec, Sense};
+use super::store::{Layout, Record};
 use super::validate::Study;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::fsio;
 
 /// At most this many failed cases are listed by index in `report.json`.
 pub const LISTED_FAILURES: usize = 100;
@@ -89,27 +91,139 @@ pub fn csv_line(fields: &[String]) -> String {
     line
 }
 
-#[derive(Serialize)]
-struct MetricSummary {
-    unit: &'static str,
-    count: u64,
-    min: Option<f64>,
-    min_case: Option<u64>,
-    max: Option<f64>,
-    max_case: Option<u64>,
-    mean: Option<f64>,
+/// `report.json`: what a finished study found, deterministic (no timings, paths or host).
+/// Written by [`write_results_with`] with its keys sorted; read back by `report`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyReport {
+    /// Always 1.
+    pub schema_version: u32,
+    /// `pushrod`.
+    pub tool: String,
+    /// The version that wrote it.
+    pub tool_version: String,
+    /// The study's name.
+    pub study: String,
+    /// Key of spec + base document.
+    pub study_key: String,
+    /// Seed of a sampled plan.
+    pub seed: Option<u64>,
+    /// The spec exactly as read.
+    pub spec: Value,
+    /// Number of cases.
+    pub cases: u64,
+    /// Cases by status word.
+    pub counts_by_status: BTreeMap<String, u64>,
+    /// Summary of each study metric.
+    pub metrics: BTreeMap<String, MetricSummary>,
+    /// How many cases meet each constraint.
+    pub constraints: Vec<ConstraintSummary>,
+    /// Cases that are ok and meet every constraint.
+    pub feasible_cases: u64,
+    /// Best feasible case of each objective.
+    pub objectives: Vec<ObjectiveSummary>,
+    /// The first failed cases (at most [`LISTED_FAILURES`]).
+    pub failures_listed: Vec<FailureSummary>,
+    /// The Pareto front (two or more objectives).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<ParetoSection>,
+    /// The min_vsa search: its settings and one row per grid point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_vsa: Option<Value>,
+    /// The NSGA-II settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nsga2: Option<Value>,
+    /// NSGA-II convergence, one entry per generation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generations: Option<Value>,
+}
+
+/// One metric over the cases that have it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricSummary {
+    /// Its unit.
+    pub unit: String,
+    /// Cases with a value.
+    pub count: u64,
+    /// Smallest value.
+    pub min: Option<f64>,
+    /// Case of the smallest value (first in case order).
+    pub min_case: Option<u64>,
+    /// Largest value.
+    pub max: Option<f64>,
+    /// Case of the largest value.
+    pub max_case: Option<u64>,
+    /// Mean over the cases with a value.
+    pub mean: Option<f64>,
+}
+
+/// One constraint of the spec and how many cases meet it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintSummary {
+    /// Metric name.
+    pub metric: String,
+    /// Lower bound.
+    pub min: Option<f64>,
+    /// Upper bound.
+    pub max: Option<f64>,
+    /// Cases within the bounds.
+    pub satisfied: u64,
+}
+
+/// One objective of the spec and its best feasible case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSummary {
+    /// Metric name.
+    pub metric: String,
+    /// Direction.
+    pub sense: Sense,
+    /// Best feasible case (first in case order among equals).
+    pub best_feasible_case: Option<u64>,
+    /// Its value.
+    pub best_feasible_value: Option<f64>,
+}
+
+/// A failed case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FailureSummary {
+    /// Case index.
+    pub case: u64,
+    /// Name of a named case.
+    pub name: Option<String>,
+    /// Its status.
+    pub status: CaseStatus,
+    /// Why.
+    pub reason: Option<String>,
+}
+
+/// The Pareto front of a study with two or more objectives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoSection {
+    /// The objectives, in spec order.
+    pub objectives: Vec<ObjectiveTermSpec>,
+    /// Front members (case indices) in `pareto.csv` order.
+    pub front: Vec<u64>,
+    /// Exact hypervolume (2 or 3 objectives).
+    pub hypervolume: Option<f64>,
+    /// Reference point, in the objectives' own units and senses.
+    pub reference: Vec<f64>,
 }
 
 /// The `report.json` document for records sorted by case index (sequential reductions only).
-pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> Value {
-    let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
+pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> StudyReport {
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     for r in records {
-        *counts.entry(r.status.name()).or_default() += 1;
+        *counts.entry(r.status.name().to_string()).or_default() += 1;
     }
     let mut metrics = BTreeMap::new();
     for m in study.metrics() {
         let mut s = MetricSummary {
-            unit: objective.metric_unit(m),
+            unit: objective.metric_unit(m).to_string(),
             count: 0,
             min: None,
             min_case: None,
@@ -137,16 +251,18 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
     }
     let feasible =
         |r: &Record| r.status.is_ok() && study.constraints().iter().all(|c| satisfies(c, r));
-    let constraints: Vec<Value> = study
+    let constraints = study
         .constraints()
         .iter()
-        .map(|c| {
-            let satisfied = records.iter().filter(|r| satisfies(c, r)).count();
-            json!({"metric": c.metric, "min": c.min, "max": c.max, "satisfied": satisfied})
+        .map(|c| ConstraintSummary {
+            metric: c.metric.clone(),
+            min: c.min,
+            max: c.max,
+            satisfied: records.iter().filter(|r| satisfies(c, r)).count() as u64,
         })
         .collect();
-    let feasible_count = records.iter().filter(|r| feasible(r)).count();
-    let objectives: Vec<Value> = study
+    let feasible_cases = records.iter().filter(|r| feasible(r)).count() as u64;
+    let objectives = study
         .objective_terms()
         .iter()
         .map(|o| {
@@ -163,36 +279,45 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> V
                     }
                 }
             }
-            json!({
-                "metric": o.metric,
-                "sense": o.sense,
-                "best_feasible_case": best.map(|b| b.0),
-                "best_feasible_value": best.map(|b| b.1),
-            })
+            ObjectiveSummary {
+                metric: o.metric.clone(),
+                sense: o.sense,
+                best_feasible_case: best.map(|b| b.0),
+                best_feasible_value: best.map(|b| b.1),
+            }
         })
         .collect();
-    let failures: Vec<Value> = records
+    let failures_listed = records
         .iter()
         .filter(|r| !r.status.is_ok())
         .take(LISTED_FAILURES)
-        .map(|r| json!({"case": r.case, "name": r.name, "status": r.status, "reason": r.reason}))
+        .map(|r| FailureSummary {
+            case: r.case,
+            name: r.name.clone(),
+            status: r.status,
+            reason: r.reason.clone(),
+        })
         .collect();
-    json!({
-        "schema_version": 1,
-        "tool": "pushrod",
-        "tool_version": env!("CARGO_PKG_VERSION"),
-        "study": study.name(),
-        "study_key": study.study_key(),
-        "seed": study.seed(),
-        "spec": study.spec_value(),
-        "cases": records.len(),
-        "counts_by_status": counts,
-        "metrics": metrics,
-        "constraints": constraints,
-        "feasible_cases": feasible_count,
-        "objectives": objectives,
-        "failures_listed": failures,
-    })
+    StudyReport {
+        schema_version: 1,
+        tool: "pushrod".into(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+        study: study.name().to_string(),
+        study_key: study.study_key(),
+        seed: study.seed(),
+        spec: study.spec_value().clone(),
+        cases: records.len() as u64,
+        counts_by_status: counts,
+        metrics,
+        constraints,
+        feasible_cases,
+        objectives,
+        failures_listed,
+        pareto: None,
+        min_vsa: None,
+        nsga2: None,
+        generations: None,
+    }
 }
 
 /// True when the record's metric lies within the constraint's bounds (null never does).
@@ -204,83 +329,42 @@ fn satisfies(c: &ConstraintSpec, r: &Record) -> bool {
         .is_some_and(|x| c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi))
 }
 
-/// Write `evaluations.csv`, `pareto.csv` (two or more objectives) and `report.json` into
-/// `dir`.
-pub fn write_results(
-    study: &Study,
-    objective: &dyn Objective,
-    records: &[Record],
-    dir: &Path,
-) -> Result<()> {
-    write_results_with(study, objective, records, dir, serde_json::Map::new())
+/// The sections a search kind adds to `report.json`.
+#[derive(Debug, Clone, Default)]
+pub struct KindSections {
+    /// `min_vsa`: its settings and rows.
+    pub min_vsa: Option<Value>,
+    /// `pareto`: the NSGA-II settings.
+    pub nsga2: Option<Value>,
+    /// `pareto`: the generation log.
+    pub generations: Option<Value>,
 }
 
-/// [`write_results`] with extra top-level `report.json` sections (a search's own results).
+/// Write `evaluations.csv`, `pareto.csv` (two or more objectives) and, last and atomically
+/// (it marks a finished run), `report.json` with the kind's own sections into `dir`.
 pub fn write_results_with(
     study: &Study,
     objective: &dyn Objective,
     records: &[Record],
     dir: &Path,
-    extra: serde_json::Map<String, Value>,
+    sections: KindSections,
 ) -> Result<()> {
-    let csv = dir.join("evaluations.csv");
-    std::fs::write(&csv, csv_text(study, objective, records)).map_err(|e| Error::io(&csv, e))?;
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    fsio::write_text(
+        &layout.file(Layout::EVALUATIONS_CSV),
+        &csv_text(study, objective, records),
+    )?;
     let mut report = report(study, objective, records);
     if let Some((text, section)) = super::search::pareto_outputs(study, records) {
-        let path = dir.join("pareto.csv");
-        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-        report["pareto"] = section;
+        fsio::write_text(&layout.file(Layout::PARETO_CSV), &text)?;
+        report.pareto = Some(section);
     }
-    for (key, value) in extra {
-        report[key] = value;
-    }
-    // Last, and atomically: a report.json marks a finished run.
-    let report_path = dir.join("report.json");
-    crate::fsio::write_json_atomic(&report_path, &report, "report")
-}
-
-/// Facts about one run for `run.json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunInfo {
-    /// Always 1.
-    pub schema_version: u32,
-    /// `CARGO_PKG_VERSION`.
-    pub tool_version: &'static str,
-    /// The spec file as given.
-    pub spec_file: String,
-    /// The output folder.
-    pub out_dir: String,
-    /// The shard (`I/N`) or null.
-    pub shard: Option<String>,
-    /// Worker threads.
-    pub threads: usize,
-    /// Host name (from `HOSTNAME` or `/etc/hostname`).
-    pub host: String,
-    /// Start time (seconds since the Unix epoch).
-    pub started_unix_s: f64,
-    /// Wall time of the run (s).
-    pub wall_s: f64,
-    /// Cases of this run (or shard).
-    pub cases: u64,
-    /// Cases evaluated by this invocation.
-    pub evaluated: u64,
-    /// Cases taken from an earlier, interrupted invocation.
-    pub resumed: u64,
-    /// Sum of the per-case evaluation times in the records (s).
-    pub case_time_total_s: f64,
-    /// Evaluated cases per second of wall time in this invocation.
-    pub cases_per_s: f64,
-}
-
-/// The host name, best effort.
-pub fn host_name() -> String {
-    std::env::var("HOSTNAME")
-        .ok()
-        .filter(|h| !h.is_empty())
-        .or_else(|| {
-            std::fs::read_to_string("/etc/hostname")
-                .ok()
-                .map(|h| h.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
+    report.min_vsa = sections.min_vsa;
+    report.nsga2 = sections.nsga2;
+    report.generations = sections.generations;
+    // Keys sorted, as every earlier version wrote them.
+    let value = serde_json::to_value(&report).expect("a report serialises");
+    fsio::write_json_atomic(&layout.report(), &value, "report")
 }

@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::objective::Objective;
+use super::output::KindSections;
 use super::output::csv_line;
 use super::runner::{RunOptions, run_points};
 use super::sampling::Domain;
@@ -273,12 +274,14 @@ pub fn run(
         ]));
     }
     fsio::write_text(&layout.file(Layout::GENERATIONS_CSV), &csv)?;
-    let mut extra = serde_json::Map::new();
-    extra.insert("nsga2".into(), json!(nsga2_settings));
-    extra.insert("generations".into(), json!(log));
+    let sections = KindSections {
+        nsga2: Some(json!(nsga2_settings)),
+        generations: Some(json!(log)),
+        ..KindSections::default()
+    };
     Ok(Finished {
         records,
-        extra,
+        sections,
         evaluated,
         resumed: expected - evaluated,
     })

@@ -28,10 +28,10 @@
 //! strictly inside it.
 
 use serde::de::DeserializeOwned;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::objective::Objective;
-use super::output::csv_line;
+use super::output::{ParetoSection, csv_line};
 use super::runner::RunOptions;
 use super::session::{Finished, Session};
 use super::spec::{KindSpec, Sense};
@@ -156,7 +156,7 @@ pub fn front_of(candidates: &[Candidate]) -> Vec<usize> {
 
 /// `pareto.csv` text and the `report.json` `pareto` section for records sorted by case, or
 /// `None` when the study has fewer than two objectives.
-pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, Value)> {
+pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, ParetoSection)> {
     let terms = study.objective_terms();
     if terms.len() < 2 {
         return None;
@@ -203,14 +203,16 @@ pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, Valu
     let reference = reference_point(study, &candidates);
     let front: Vec<usize> = order.iter().copied().filter(|&i| on_front(i)).collect();
     let members: Vec<&Candidate> = front.iter().map(|&i| &candidates[i]).collect();
-    let section = json!({
-        "objectives": terms.iter().map(|o| json!({"metric": o.metric, "sense": o.sense}))
-            .collect::<Vec<_>>(),
-        "front": front.iter().map(|&i| ok[i].case).collect::<Vec<_>>(),
-        "hypervolume": hypervolume(&members, &reference),
-        "reference": terms.iter().zip(&reference).map(|(o, &x)| minimised(o.sense, x))
-            .collect::<Vec<_>>(),
-    });
+    let section = ParetoSection {
+        objectives: terms.to_vec(),
+        front: front.iter().map(|&i| ok[i].case).collect(),
+        hypervolume: hypervolume(&members, &reference),
+        reference: terms
+            .iter()
+            .zip(&reference)
+            .map(|(o, &x)| minimised(o.sense, x))
+            .collect(),
+    };
     Some((csv, section))
 }
 

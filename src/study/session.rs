@@ -11,7 +11,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use serde::Serialize;
 
 use super::objective::{Objective, objective_for};
-use super::output::write_results_with;
+use super::output::{KindSections, write_results_with};
 use super::runner::{Mode, RunOptions, run_cases};
 use super::store::{Appender, Layout, Record, Shard, Snapshot, read_records, read_snapshot};
 use super::validate::{Cases, Study};
@@ -48,7 +48,7 @@ pub struct Finished {
     /// Every stored record, sorted by case.
     pub records: Vec<Record>,
     /// The kind's own `report.json` sections.
-    pub extra: serde_json::Map<String, serde_json::Value>,
+    pub sections: KindSections,
     /// Cases evaluated by this invocation.
     pub evaluated: u64,
     /// Cases taken from an interrupted invocation.
@@ -310,7 +310,7 @@ impl<'a> Session<'a> {
         }
         Ok(Finished {
             records,
-            extra: serde_json::Map::new(),
+            sections: KindSections::default(),
             evaluated: pending.len() as u64,
             resumed,
         })
@@ -351,7 +351,7 @@ impl<'a> Session<'a> {
             Some(_) => fsio::write_json_atomic(&self.finished_path(), &info, &self.tag())?,
             None => {
                 fsio::write_json(&self.layout.file(Layout::RUN_INFO), &info)?;
-                write_results_with(study, objective, records, &self.layout.dir, done.extra)?;
+                write_results_with(study, objective, records, &self.layout.dir, done.sections)?;
             }
         }
         Ok(Summary {
@@ -510,7 +510,7 @@ pub fn merge_shards(dir: &Path) -> Result<Merged> {
         objective.as_ref(),
         &records,
         &layout.dir,
-        serde_json::Map::new(),
+        KindSections::default(),
     )?;
     Ok(Merged {
         study: study.name().to_string(),

@@ -143,7 +143,7 @@ pub enum SamplingSpec {
 }
 
 /// One optimisation objective.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveTermSpec {
     /// Metric name.
