@@ -91,253 +91,21 @@ impl Study {
     }
 
     /// Resolve a parsed spec; `file` names it in messages, `dir` resolves a vehicle path.
+    /// Every section is checked and every problem reported at once; a check whose input
+    /// already failed (a pointer into a vehicle file that could not be read) is skipped.
     pub fn from_value(value: Value, file: &str, dir: &Path) -> Result<Study> {
         let spec: StudySpec = from_value(&value, file)?;
-        let mut errors = Vec::new();
-        let at = |location: String, message: String| InputError::new(file, location, message);
-
-        if spec.schema_version != 1 {
-            errors.push(at(
-                "/schema_version".into(),
-                format!("expected 1, found {}", spec.schema_version),
-            ));
-        }
-        if let Some(message) = name_problem(&spec.name) {
-            errors.push(at("/name".into(), message));
-        }
-
-        // The base document.
-        let mut vehicle_path = None;
-        let base = match &spec.vehicle {
-            Value::String(relative) => {
-                let path = dir.join(relative);
-                vehicle_path = Some(path.clone());
-                match read_value(&path) {
-                    Ok(doc @ Value::Object(_)) => Some(doc),
-                    Ok(other) => {
-                        errors.push(InputError::new(
-                            path.display().to_string(),
-                            "/",
-                            format!("expected a JSON object, found a {}", kind_of(&other)),
-                        ));
-                        None
-                    }
-                    Err(Error::Io { source, .. }) => {
-                        errors.push(at(
-                            "/vehicle".into(),
-                            format!(
-                                "expected a readable vehicle file, found '{}' ({source})",
-                                path.display()
-                            ),
-                        ));
-                        None
-                    }
-                    Err(e) => {
-                        errors.extend(e.input_errors());
-                        None
-                    }
-                }
-            }
-            doc @ Value::Object(_) => Some(doc.clone()),
-            other => {
-                errors.push(at(
-                    "/vehicle".into(),
-                    format!(
-                        "expected a vehicle file path or an inline object, found a {}",
-                        kind_of(other)
-                    ),
-                ));
-                None
-            }
+        let mut p = Problems {
+            file,
+            list: Vec::new(),
         };
-
-        // Variables.
-        let mut variables = Vec::new();
-        let mut names = BTreeSet::new();
-        for (i, v) in spec.variables.iter().enumerate() {
-            let loc = format!("/variables/{i}");
-            if let Some(message) = name_problem(&v.name) {
-                errors.push(at(format!("{loc}/name"), message));
-            } else if !names.insert(v.name.clone()) {
-                errors.push(at(
-                    format!("{loc}/name"),
-                    format!("expected a unique variable name, found '{}' again", v.name),
-                ));
-            }
-            if let Some(base) = &base {
-                if let Some(message) = number_pointer_problem(base, &v.path) {
-                    errors.push(at(format!("{loc}/path"), message));
-                }
-            }
-            let domain = match (v.min, v.max, &v.values) {
-                (Some(min), Some(max), None) => {
-                    if min > max {
-                        errors.push(at(
-                            format!("{loc}/max"),
-                            format!("expected max ≥ min ({min}), found {max}"),
-                        ));
-                    }
-                    Some(Domain::Range { min, max })
-                }
-                (None, None, Some(values)) => {
-                    if values.is_empty() {
-                        errors.push(at(
-                            format!("{loc}/values"),
-                            "expected at least one value, found an empty list".into(),
-                        ));
-                        None
-                    } else {
-                        Some(Domain::List(values.clone()))
-                    }
-                }
-                _ => {
-                    errors.push(at(
-                        loc.clone(),
-                        "expected either \"min\" and \"max\" or \"values\"".into(),
-                    ));
-                    None
-                }
-            };
-            if let Some(domain) = domain {
-                variables.push(Variable {
-                    name: v.name.clone(),
-                    path: v.path.clone(),
-                    domain,
-                    unit: v
-                        .unit
-                        .clone()
-                        .unwrap_or_else(|| crate::units::of_pointer(&v.path).to_string()),
-                });
-            }
-        }
-
-        // Constraints (metric names are checked against the objective in `check_metrics`).
-        for (i, c) in spec.constraints.iter().enumerate() {
-            match (c.min, c.max) {
-                (None, None) => errors.push(at(
-                    format!("/constraints/{i}"),
-                    "expected \"min\" or \"max\", found neither".into(),
-                )),
-                (Some(min), Some(max)) if min > max => errors.push(at(
-                    format!("/constraints/{i}/max"),
-                    format!("expected max ≥ min ({min}), found {max}"),
-                )),
-                _ => {}
-            }
-        }
-
-        if let Some(reference) = &spec.reference {
-            if reference.len() != spec.objectives.len() || reference.iter().any(|r| !r.is_finite())
-            {
-                errors.push(at(
-                    "/reference".into(),
-                    format!(
-                        "expected {} finite numbers (one per objective), found {:?}",
-                        spec.objectives.len(),
-                        reference
-                    ),
-                ));
-            }
-        }
-        if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
-            errors.push(at(
-                "/search".into(),
-                "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
-                 one"
-                .into(),
-            ));
-        }
-
-        // Cases by kind.
-        let cases = match spec.kind {
-            KindSpec::Simulate => {
-                if !spec.variables.is_empty() || spec.sampling.is_some() {
-                    errors.push(at(
-                        "/variables".into(),
-                        "kind \"simulate\" evaluates \"cases\"; expected no variables or \
-                         sampling, found some"
-                            .into(),
-                    ));
-                }
-                if spec.cases.is_empty() {
-                    errors.push(at(
-                        "/cases".into(),
-                        "expected at least one named case for kind \"simulate\", found none".into(),
-                    ));
-                }
-                let mut seen = BTreeSet::new();
-                let mut named = Vec::new();
-                for (i, case) in spec.cases.iter().enumerate() {
-                    if let Some(message) = name_problem(&case.name) {
-                        errors.push(at(format!("/cases/{i}/name"), message));
-                    } else if !seen.insert(case.name.clone()) {
-                        errors.push(at(
-                            format!("/cases/{i}/name"),
-                            format!("expected a unique case name, found '{}' again", case.name),
-                        ));
-                    }
-                    if let Some(base) = &base {
-                        for pointer in case.set.keys() {
-                            if base.pointer(pointer).is_none() || !pointer.starts_with('/') {
-                                errors.push(at(
-                                    format!("/cases/{i}/set/{}", escape_pointer(pointer)),
-                                    format!(
-                                        "expected a JSON pointer to an entry of the vehicle \
-                                         document, found '{pointer}'"
-                                    ),
-                                ));
-                            }
-                        }
-                    }
-                    named.push(NamedCase {
-                        name: case.name.clone(),
-                        set: case.set.clone().into_iter().collect(),
-                    });
-                }
-                Some(Cases::Named(named))
-            }
-            KindSpec::Sweep => {
-                if !spec.cases.is_empty() {
-                    errors.push(at(
-                        "/cases".into(),
-                        "kind \"sweep\" samples \"variables\"; expected no cases, found some"
-                            .into(),
-                    ));
-                }
-                if spec.variables.is_empty() {
-                    errors.push(at(
-                        "/variables".into(),
-                        "expected at least one variable for kind \"sweep\", found none".into(),
-                    ));
-                }
-                match &spec.sampling {
-                    None => {
-                        errors.push(at(
-                            "/sampling".into(),
-                            "expected a sampling plan for kind \"sweep\", found none".into(),
-                        ));
-                        None
-                    }
-                    Some(sampling) if variables.len() == spec.variables.len() => {
-                        resolve_plan(sampling, &variables, &mut |l, m| errors.push(at(l, m)))
-                            .map(Cases::Sampled)
-                    }
-                    Some(_) => None,
-                }
-            }
-            kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
-                if spec.search.is_none() {
-                    errors.push(at(
-                        "/search".into(),
-                        "expected the search settings object, found none".into(),
-                    ));
-                }
-                Some(Cases::Search(kind))
-            }
-        };
-
-        if !errors.is_empty() {
-            return Err(Error::from_list(errors));
+        check_header(&spec, &mut p);
+        let (base, vehicle_path) = base_document(&spec, dir, &mut p);
+        let variables = resolve_variables(&spec, base.as_ref(), &mut p);
+        check_constraints_and_search(&spec, &mut p);
+        let cases = resolve_cases(&spec, base.as_ref(), &variables, &mut p);
+        if !p.list.is_empty() {
+            return Err(Error::from_list(p.list));
         }
         let base = base.expect("no errors means a base document");
         let cases = cases.expect("no errors means resolved cases");
@@ -778,6 +546,289 @@ fn number_pointer_problem(doc: &Value, pointer: &str) -> Option<String> {
             "expected a pointer to a number of the vehicle document, found '{pointer}', \
              which addresses no entry"
         )),
+    }
+}
+
+/// The problems found in one spec file.
+struct Problems<'a> {
+    file: &'a str,
+    list: Vec<InputError>,
+}
+
+impl Problems<'_> {
+    /// A problem at `location` of the spec.
+    fn at(&mut self, (location, message): (String, String)) {
+        self.list
+            .push(InputError::new(self.file, location, message));
+    }
+    fn push(&mut self, error: InputError) {
+        self.list.push(error);
+    }
+    fn extend(&mut self, errors: Vec<InputError>) {
+        self.list.extend(errors);
+    }
+}
+
+fn check_header(spec: &StudySpec, p: &mut Problems<'_>) {
+    if spec.schema_version != 1 {
+        p.at((
+            "/schema_version".into(),
+            format!("expected 1, found {}", spec.schema_version),
+        ));
+    }
+    if let Some(message) = name_problem(&spec.name) {
+        p.at(("/name".into(), message));
+    }
+}
+
+/// The base document (inline, or read from the vehicle path) and its path.
+fn base_document(
+    spec: &StudySpec,
+    dir: &Path,
+    p: &mut Problems<'_>,
+) -> (Option<Value>, Option<PathBuf>) {
+    let mut vehicle_path = None;
+    let base = match &spec.vehicle {
+        Value::String(relative) => {
+            let path = dir.join(relative);
+            vehicle_path = Some(path.clone());
+            match read_value(&path) {
+                Ok(doc @ Value::Object(_)) => Some(doc),
+                Ok(other) => {
+                    p.push(InputError::new(
+                        path.display().to_string(),
+                        "/",
+                        format!("expected a JSON object, found a {}", kind_of(&other)),
+                    ));
+                    None
+                }
+                Err(Error::Io { source, .. }) => {
+                    p.at((
+                        "/vehicle".into(),
+                        format!(
+                            "expected a readable vehicle file, found '{}' ({source})",
+                            path.display()
+                        ),
+                    ));
+                    None
+                }
+                Err(e) => {
+                    p.extend(e.input_errors());
+                    None
+                }
+            }
+        }
+        doc @ Value::Object(_) => Some(doc.clone()),
+        other => {
+            p.at((
+                "/vehicle".into(),
+                format!(
+                    "expected a vehicle file path or an inline object, found a {}",
+                    kind_of(other)
+                ),
+            ));
+            None
+        }
+    };
+    (base, vehicle_path)
+}
+
+/// The variables whose domain resolves; each problem is reported.
+fn resolve_variables(
+    spec: &StudySpec,
+    base: Option<&Value>,
+    p: &mut Problems<'_>,
+) -> Vec<Variable> {
+    let mut variables = Vec::new();
+    let mut names = BTreeSet::new();
+    for (i, v) in spec.variables.iter().enumerate() {
+        let loc = format!("/variables/{i}");
+        if let Some(message) = name_problem(&v.name) {
+            p.at((format!("{loc}/name"), message));
+        } else if !names.insert(v.name.clone()) {
+            p.at((
+                format!("{loc}/name"),
+                format!("expected a unique variable name, found '{}' again", v.name),
+            ));
+        }
+        if let Some(base) = base {
+            if let Some(message) = number_pointer_problem(base, &v.path) {
+                p.at((format!("{loc}/path"), message));
+            }
+        }
+        let domain = match (v.min, v.max, &v.values) {
+            (Some(min), Some(max), None) => {
+                if min > max {
+                    p.at((
+                        format!("{loc}/max"),
+                        format!("expected max ≥ min ({min}), found {max}"),
+                    ));
+                }
+                Some(Domain::Range { min, max })
+            }
+            (None, None, Some(values)) => {
+                if values.is_empty() {
+                    p.at((
+                        format!("{loc}/values"),
+                        "expected at least one value, found an empty list".into(),
+                    ));
+                    None
+                } else {
+                    Some(Domain::List(values.clone()))
+                }
+            }
+            _ => {
+                p.at((
+                    loc.clone(),
+                    "expected either \"min\" and \"max\" or \"values\"".into(),
+                ));
+                None
+            }
+        };
+        if let Some(domain) = domain {
+            variables.push(Variable {
+                name: v.name.clone(),
+                path: v.path.clone(),
+                domain,
+                unit: v
+                    .unit
+                    .clone()
+                    .unwrap_or_else(|| crate::units::of_pointer(&v.path).to_string()),
+            });
+        }
+    }
+    variables
+}
+
+/// Constraint bounds, the hypervolume reference and where `search` applies (metric names are
+/// checked against the objective in `check_metrics`).
+fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
+    for (i, c) in spec.constraints.iter().enumerate() {
+        match (c.min, c.max) {
+            (None, None) => p.at((
+                format!("/constraints/{i}"),
+                "expected \"min\" or \"max\", found neither".into(),
+            )),
+            (Some(min), Some(max)) if min > max => p.at((
+                format!("/constraints/{i}/max"),
+                format!("expected max ≥ min ({min}), found {max}"),
+            )),
+            _ => {}
+        }
+    }
+
+    if let Some(reference) = &spec.reference {
+        if reference.len() != spec.objectives.len() || reference.iter().any(|r| !r.is_finite()) {
+            p.at((
+                "/reference".into(),
+                format!(
+                    "expected {} finite numbers (one per objective), found {:?}",
+                    spec.objectives.len(),
+                    reference
+                ),
+            ));
+        }
+    }
+    if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
+        p.at((
+            "/search".into(),
+            "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
+             one"
+            .into(),
+        ));
+    }
+}
+
+/// The cases of the study's kind.
+fn resolve_cases(
+    spec: &StudySpec,
+    base: Option<&Value>,
+    variables: &[Variable],
+    p: &mut Problems<'_>,
+) -> Option<Cases> {
+    match spec.kind {
+        KindSpec::Simulate => {
+            if !spec.variables.is_empty() || spec.sampling.is_some() {
+                p.at((
+                    "/variables".into(),
+                    "kind \"simulate\" evaluates \"cases\"; expected no variables or \
+                     sampling, found some"
+                        .into(),
+                ));
+            }
+            if spec.cases.is_empty() {
+                p.at((
+                    "/cases".into(),
+                    "expected at least one named case for kind \"simulate\", found none".into(),
+                ));
+            }
+            let mut seen = BTreeSet::new();
+            let mut named = Vec::new();
+            for (i, case) in spec.cases.iter().enumerate() {
+                if let Some(message) = name_problem(&case.name) {
+                    p.at((format!("/cases/{i}/name"), message));
+                } else if !seen.insert(case.name.clone()) {
+                    p.at((
+                        format!("/cases/{i}/name"),
+                        format!("expected a unique case name, found '{}' again", case.name),
+                    ));
+                }
+                if let Some(base) = base {
+                    for pointer in case.set.keys() {
+                        if base.pointer(pointer).is_none() || !pointer.starts_with('/') {
+                            p.at((
+                                format!("/cases/{i}/set/{}", escape_pointer(pointer)),
+                                format!(
+                                    "expected a JSON pointer to an entry of the vehicle \
+                                     document, found '{pointer}'"
+                                ),
+                            ));
+                        }
+                    }
+                }
+                named.push(NamedCase {
+                    name: case.name.clone(),
+                    set: case.set.clone().into_iter().collect(),
+                });
+            }
+            Some(Cases::Named(named))
+        }
+        KindSpec::Sweep => {
+            if !spec.cases.is_empty() {
+                p.at((
+                    "/cases".into(),
+                    "kind \"sweep\" samples \"variables\"; expected no cases, found some".into(),
+                ));
+            }
+            if spec.variables.is_empty() {
+                p.at((
+                    "/variables".into(),
+                    "expected at least one variable for kind \"sweep\", found none".into(),
+                ));
+            }
+            match &spec.sampling {
+                None => {
+                    p.at((
+                        "/sampling".into(),
+                        "expected a sampling plan for kind \"sweep\", found none".into(),
+                    ));
+                    None
+                }
+                Some(sampling) if variables.len() == spec.variables.len() => {
+                    resolve_plan(sampling, &variables, &mut |l, m| p.at((l, m))).map(Cases::Sampled)
+                }
+                Some(_) => None,
+            }
+        }
+        kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
+            if spec.search.is_none() {
+                p.at((
+                    "/search".into(),
+                    "expected the search settings object, found none".into(),
+                ));
+            }
+            Some(Cases::Search(kind))
+        }
     }
 }
 
