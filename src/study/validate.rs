@@ -815,7 +815,7 @@ fn resolve_cases(
                     None
                 }
                 Some(sampling) if variables.len() == spec.variables.len() => {
-                    resolve_plan(sampling, &variables, &mut |l, m| p.at((l, m))).map(Cases::Sampled)
+                    resolve_plan(sampling, variables, &mut |l, m| p.at((l, m))).map(Cases::Sampled)
                 }
                 Some(_) => None,
             }
