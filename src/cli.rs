@@ -82,7 +82,11 @@ pub fn run() -> Result<ExitCode> {
         Command::Run(args) => crate::study::cli::run(args),
         Command::Merge(args) => crate::study::cli::merge(args),
         Command::Eval(args) => crate::study::cli::eval(args),
-        Command::Mechanism { file } => crate::davies::mechanism::run(&file),
+        Command::Mechanism { file } => {
+            let report = crate::mechanism::analyse_file(&file)?;
+            println!("{}", report.to_json());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Tire(args) => crate::tire::cli::run(args),
     }
 }

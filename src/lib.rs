@@ -20,6 +20,7 @@ pub mod cli;
 pub mod davies;
 pub mod error;
 pub mod json;
+pub mod mechanism;
 pub mod nsga2;
 pub mod numerics;
 pub mod pareto;

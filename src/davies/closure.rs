@@ -9,8 +9,10 @@
 //! held), drives the closure error below [`CLOSURE_TOL`].
 
 use super::graph::Freedom;
+use super::kinematics::{KinematicSolver, Kinematics, fill_secondary_columns};
 use super::network::{FreedomRef, Network};
-use super::solve::{KinematicSolver, Kinematics, Qr, Status, fill_secondary_columns};
+use super::qr::Qr;
+use super::status::Status;
 use crate::screw::{Displacement, LAMBDA, Twist};
 
 /// Target closure error (m): the largest loop gap at a chord joint plus angle × length scale.

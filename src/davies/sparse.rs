@@ -173,7 +173,7 @@ impl SparseLu {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::SplitMix64;
+    use crate::davies::testing::SplitMix64;
 
     #[test]
     fn fixed_pivot_lu_solves_a_sparse_system_and_rejects_a_lost_pivot() {
