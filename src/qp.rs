@@ -172,4 +172,25 @@ mod tests {
         };
         assert_eq!(solve(&qp).0, QpStatus::Infeasible);
     }
+
+    #[test]
+    fn a_solver_failure_names_clarabels_status() {
+        // A NaN friction coefficient: clarabel stops with a numerical error.
+        let qp = Qp {
+            weights: vec![1.0, 1.0],
+            eq_a: DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+            eq_b: vec![2.0],
+            lower: vec![(0, 0.0)],
+            upper: vec![],
+            cones: vec![SocPair {
+                normal: 0,
+                tangential: 1,
+                mu: f64::NAN,
+            }],
+        };
+        assert_eq!(
+            solve(&qp).0,
+            QpStatus::Failed("clarabel: NumericalError".to_string())
+        );
+    }
 }

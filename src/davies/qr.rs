@@ -188,8 +188,8 @@ impl Qr {
 
 #[cfg(test)]
 mod tests {
+    use super::super::testing::SplitMix64;
     use super::*;
-    use crate::davies::testing::SplitMix64;
 
     #[test]
     fn pivoted_qr_solves_and_finds_null_space() {

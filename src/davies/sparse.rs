@@ -172,8 +172,8 @@ impl SparseLu {
 
 #[cfg(test)]
 mod tests {
+    use super::super::testing::SplitMix64;
     use super::*;
-    use crate::davies::testing::SplitMix64;
 
     #[test]
     fn fixed_pivot_lu_solves_a_sparse_system_and_rejects_a_lost_pivot() {

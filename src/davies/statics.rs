@@ -543,3 +543,70 @@ impl StaticSolver {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::graph::NetworkBuilder;
+    use super::*;
+
+    /// A block on a flat contact (prismatic along x), an actuator and friction on the slide,
+    /// the contact unilateral, resolved by the constrained QP.
+    fn block(mu: f64, bound: f64) -> (Network, StaticSolver) {
+        let net = NetworkBuilder::new()
+            .body("ground")
+            .body("block")
+            .prismatic("slide", "ground", "block", [0.0, 0.0], [1.0, 0.0])
+            .build()
+            .expect("a valid network");
+        let slide = FreedomRef {
+            coupling: 0,
+            freedom: 0,
+        };
+        let normal = net.constraints_of(0).start;
+        let mut spec = StaticSpec::actuators(vec![slide]);
+        spec.bounds = vec![(-bound, bound)];
+        spec.friction = vec![Friction {
+            freedom: slide,
+            normal,
+            mu,
+        }];
+        spec.unilateral = vec![normal];
+        spec.redundancy = Redundancy::ConstrainedQp;
+        let st = StaticSolver::new(&net, spec);
+        (net, st)
+    }
+
+    /// Issue 9: a clarabel failure used to become `NotConverged { iterations: 0, error: NaN }`,
+    /// losing clarabel's reason. A NaN friction coefficient reaches clarabel (the mechanism
+    /// file validator refuses it, the library does not) and ends in a numerical error.
+    #[test]
+    fn issue_9_a_failed_constrained_qp_keeps_the_solver_reason() {
+        let (net, mut st) = block(f64::NAN, 1e6);
+        let s = st.solve(&net, &[], &[Load::force(1, [0.0, 0.0], [90.0, -100.0])]);
+        assert_eq!(s.rule, Rule::ConstrainedQp);
+        assert_eq!(
+            s.status,
+            Status::SolverFailed {
+                reason: "clarabel: NumericalError".to_string()
+            }
+        );
+        assert_eq!(s.status.name(), "solver_failed");
+        assert_eq!(s.status.message(), "clarabel: NumericalError");
+        // The values reported are the least-squares solution without limits.
+        assert!(s.residual < 1e-9 * 100.0, "residual {}", s.residual);
+        assert!((s.reactions[0] - 100.0).abs() < 1e-9, "{:?}", s.reactions);
+    }
+
+    /// An infeasible constrained QP (the actuator bound is too small for the push that
+    /// friction cannot hold) reports infeasibility with its reason, not a solver failure.
+    #[test]
+    fn an_infeasible_constrained_qp_reports_why() {
+        let (net, mut st) = block(0.6, 10.0);
+        let s = st.solve(&net, &[], &[Load::force(1, [0.0, 0.0], [200.0, -100.0])]);
+        assert_eq!(s.status.name(), "infeasible");
+        assert_eq!(
+            s.status.message(),
+            "no actions satisfy equilibrium with the limits, contacts and friction cones"
+        );
+    }
+}

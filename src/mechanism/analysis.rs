@@ -249,3 +249,33 @@ fn key_of(net: &Network, r: FreedomRef) -> String {
         format!("{}/{}", c.name, r.freedom)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_report_reads_back_from_its_json() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/mechanisms/four_bar.json");
+        let report = analyse_file(&path).expect("the shipped file is valid");
+        let back: MechanismReport =
+            serde_json::from_str(&report.to_json()).expect("the report reads back");
+        assert_eq!(back.mobility, 1);
+        assert_eq!(back.status, "ok");
+        assert_eq!(back.status_detail.kinematics, StatusEntry::Ok(OkMarker::Ok));
+        assert_eq!(
+            back.velocities.keys().collect::<Vec<_>>(),
+            ["a", "b", "c", "d"]
+        );
+        let failed: StatusEntry =
+            serde_json::from_str(r#"{"message": "m", "status": "unbalanced"}"#).unwrap();
+        assert_eq!(
+            failed,
+            StatusEntry::NotOk(StatusReport {
+                message: "m".to_string(),
+                status: "unbalanced".to_string(),
+                suggested_inputs: None,
+            })
+        );
+    }
+}
