@@ -255,7 +255,7 @@ impl Checker<'_> {
         inputs
     }
 
-    /// `actuators`: the freedoms with an unknown effort, without duplicates; false when an
+    /// `actuators`: the freedoms with an unknown effort (a duplicate is an error); false when an
     /// entry failed (the list is incomplete).
     fn actuators(&mut self, spec: &FileSpec) -> (Vec<FreedomRef>, bool) {
         let mut actuators = Vec::new();
