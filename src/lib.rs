@@ -21,6 +21,7 @@ pub mod davies;
 pub mod error;
 pub mod fsio;
 pub mod json;
+pub mod mechanism;
 pub mod nsga2;
 pub mod numerics;
 pub mod pareto;
