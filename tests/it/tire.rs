@@ -16,7 +16,7 @@ const FD_REL: f64 = 1e-6;
 /// Inverse ∘ forward: the accuracy bar for the slip angle [rad].
 const INVERSE_RAD: f64 = 1e-9;
 
-const TIR: &str = include_str!("../studies/base/tire_205_60R15.tir");
+const TIR: &str = include_str!("../../studies/base/tire_205_60R15.tir");
 
 fn book() -> MagicFormula {
     MagicFormula::pacejka_205_60r15()

@@ -2,9 +2,7 @@
 //! closed forms, virtual power, and structural identities (Q·Bᵀ = 0, tree independence, edge
 //! reversal).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nalgebra::DMatrix;
 use pushrod::davies::{
     Closure, FreedomRef, Friction, KinematicSolver, Load, NetworkBuilder, Redundancy, Rule,

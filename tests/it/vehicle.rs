@@ -1,9 +1,7 @@
 //! The double-lane-change simulation against independent truths (issue 4).
 
-mod common;
-
+use crate::common::*;
 use approx::assert_relative_eq;
-use common::*;
 use pushrod::vehicle::sim::{Recorder, Row};
 use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
 use serde_json::json;

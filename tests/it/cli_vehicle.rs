@@ -1,10 +1,8 @@
 //! The `simulate` command on the shipped vehicle and on broken vehicle files.
 
-mod common;
-
 use std::process::Command;
 
-use common::*;
+use crate::common::*;
 use serde_json::{Value, json};
 
 fn pushrod() -> Command {

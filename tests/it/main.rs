@@ -1,0 +1,20 @@
+//! The integration tests, one crate (one link) for all of them. `davies_alloc` stays its own
+//! crate: it installs a counting global allocator.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod architecture;
+mod cli_mechanism;
+mod cli_report;
+mod cli_search;
+mod cli_study;
+mod cli_tire;
+mod cli_vehicle;
+mod davies;
+mod nsga2;
+mod pareto;
+mod search;
+mod study;
+mod tire;
+mod vehicle;
