@@ -6,8 +6,10 @@
 //! value rather than a panic.
 //!
 //! They sit on the hot path of the vehicle simulation (thousands of calls per manoeuvre), so
-//! they allocate only what argmin's executor itself allocates (its evaluation-count map and an
-//! interrupt flag); the measured overhead is in docs/performance.md.
+//! they drive argmin's solvers directly (`drive`: `init`, then `next_iter` until the solver
+//! terminates or `max_iters`), without the `Executor`'s timer, observers, interrupt handler
+//! and checkpointing; what remains per solve is the `Problem` wrapper's evaluation-count map
+//! (one allocation). The measured cost is in docs/performance.md.
 //!
 //! # References
 //! - R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,

@@ -285,7 +285,33 @@ impl Appender {
         let mut file = self.file.lock().unwrap_or_else(|p| p.into_inner());
         file.write_all(line.as_bytes())
             .and_then(|()| file.flush())
-            .map_err(|e| Error::io(&self.path, e))
+            .map_err(|e| Error::io(&self.path, e))?;
+        abort_if_asked();
+        Ok(())
+    }
+}
+
+/// The environment variable of the deterministic interruption used by the kill-and-resume
+/// tests: with `PUSHROD_ABORT_AFTER_RECORDS=N`, the process aborts (no clean-up, like a
+/// SIGKILL) right after storing its N-th record. Not a user setting.
+pub const ABORT_AFTER_RECORDS: &str = "PUSHROD_ABORT_AFTER_RECORDS";
+
+/// Abort the process once this process has stored the records [`ABORT_AFTER_RECORDS`] asks
+/// for (called with the store's lock held, so the count is exact).
+fn abort_if_asked() {
+    use std::sync::OnceLock;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static LIMIT: OnceLock<Option<u64>> = OnceLock::new();
+    static STORED: AtomicU64 = AtomicU64::new(0);
+    let limit = LIMIT.get_or_init(|| {
+        std::env::var(ABORT_AFTER_RECORDS)
+            .ok()
+            .and_then(|v| v.parse().ok())
+    });
+    if let Some(limit) = *limit
+        && STORED.fetch_add(1, Ordering::SeqCst) + 1 >= limit
+    {
+        std::process::abort();
     }
 }
 

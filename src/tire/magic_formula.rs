@@ -20,8 +20,9 @@ use std::f64::consts::FRAC_PI_2;
 
 /// A tyre law for the lateral force, in the ISO sign of the tyre's property file.
 ///
-/// Implemented by [`MagicFormula`] and [`SimpleMagicFormula`]; the vehicle model holds any of
-/// them, shared read-only across threads.
+/// Implemented by [`MagicFormula`] and [`SimpleMagicFormula`]. The vehicle model holds a
+/// [`MagicFormula`] (shared read-only across threads); the trait lets the inversion and the
+/// tests use either.
 pub trait LateralTire: Send + Sync {
     /// Lateral force Fy \[N\] (ISO sign) at normal load `fz_n` \[N\], ISO slip angle
     /// `alpha_iso_rad` \[rad\] and inclination (camber) angle `gamma_rad` \[rad\]. Exactly 0.0 for

@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 use pushrod::pareto::{Candidate, dominates, hypervolume_2d};
+use pushrod::study::store::ABORT_AFTER_RECORDS;
 use serde_json::{Value, json};
 
 fn bin() -> Command {
@@ -228,10 +228,11 @@ fn nsga2_study_is_identical_for_one_and_two_threads() {
     assert_eq!(report["cases"], 120);
 }
 
-/// Start a run into `out`, kill it 150 ms after `marker` appears there, and check that it
-/// had not finished.
-fn kill_midway(spec: &Path, out: &Path, marker: &str) {
-    let mut child = bin()
+/// Run into `out` and interrupt the process right after it stored `records` records (the
+/// store's deterministic abort switch: no clean-up, like a SIGKILL); check that it had not
+/// finished.
+fn kill_midway(spec: &Path, out: &Path, records: u64) {
+    let status = bin()
         .args([
             "run",
             spec.to_str().unwrap(),
@@ -240,32 +241,26 @@ fn kill_midway(spec: &Path, out: &Path, marker: &str) {
             "--quiet",
         ])
         .args(["--threads", "2"])
+        .env(ABORT_AFTER_RECORDS, records.to_string())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .spawn()
+        .status()
         .unwrap();
-    let start = Instant::now();
-    while !out.join(marker).exists() && start.elapsed() < Duration::from_secs(20) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(Duration::from_millis(150));
-    child.kill().unwrap();
-    child.wait().unwrap();
+    assert!(!status.success(), "the run was not interrupted");
     assert!(
         !out.join("report.json").exists(),
-        "the run finished before it was killed"
+        "the run finished before it was interrupted"
     );
 }
 
 #[test]
 fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
-    // 10 generations of 8 cases at 20 ms each on 2 threads take about 0.8 s; the kill lands
-    // in the middle of the run.
-    let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
+    // 10 generations of 8 cases; the run is interrupted inside generation 4 (record 28).
+    let (dir, spec) = setup(&analytic_pareto(0, 8, 10));
     let full = dir.path().join("full");
     run(&spec, &full, &["--threads", "2"]);
     let cut = dir.path().join("cut");
-    kill_midway(&spec, &cut, "nsga2_state.json");
+    kill_midway(&spec, &cut, 28);
     run(&spec, &cut, &["--threads", "1", "--resume"]);
     assert_same_outputs(&full, &cut);
     let info: Value = serde_json::from_str(&read(&cut.join("run.json"))).unwrap();
@@ -347,48 +342,49 @@ fn bad_search_settings_are_refused_with_their_pointer() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("at least two objectives"));
 }
 
-/// The shipped vsa_pareto study, reduced for test time, and a Latin hypercube sweep of the
-/// same size over the same variables, with one reference point.
+/// NSGA-II against a Latin hypercube of the same size (128 evaluations) on the analytic ZDT1
+/// objective with five variables, for three seeds each: the front it finds has the larger
+/// hypervolume (one fixed reference point) every time.
 #[test]
-fn nsga2_beats_a_latin_hypercube_of_the_same_size_on_the_shipped_study() {
-    let shipped: Value =
-        serde_json::from_str(&read(&root().join("studies/vsa_pareto.json"))).unwrap();
-    let mut spec = shipped.clone();
-    spec["vehicle"] = json!("studies/base/peugeot307_paper.json");
-    spec["search"]["population"] = json!(16);
-    spec["search"]["generations"] = json!(8);
-    spec["reference"] = json!([0.0, 2.5]);
-    let (dir, nsga) = setup(&spec);
-    let mut lhs = spec.clone();
-    lhs["kind"] = json!("sweep");
-    lhs.as_object_mut().unwrap().remove("search");
-    lhs["sampling"] = json!({"method": "lhs", "samples": 128, "seed": 1});
-    let lhs_path = dir.path().join("lhs.json");
-    let mut lhs_abs = lhs.clone();
-    lhs_abs["vehicle"] = json!(
-        root()
-            .join("studies/base/peugeot307_paper.json")
-            .display()
-            .to_string()
-    );
-    std::fs::write(&lhs_path, lhs_abs.to_string()).unwrap();
-    run(&nsga, &dir.path().join("nsga"), &[]);
-    run(&lhs_path, &dir.path().join("lhs"), &[]);
-    let h = |d: &str| {
-        report(&dir.path().join(d))["pareto"]["hypervolume"]
-            .as_f64()
-            .unwrap()
-    };
-    let (h_nsga, h_lhs) = (h("nsga"), h("lhs"));
-    assert!(h_nsga > h_lhs, "NSGA-II {h_nsga} vs LHS {h_lhs}");
-    assert_eq!(report(&dir.path().join("nsga"))["cases"], 128);
+fn nsga2_beats_a_latin_hypercube_of_the_same_size_for_every_seed() {
+    let variables: Vec<Value> = (0..5)
+        .map(|i| json!({"name": format!("x{i}"), "path": format!("/x/{i}"), "min": 0, "max": 1}))
+        .collect();
+    let base = json!({
+        "schema_version": 1, "name": "zdt1", "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": {"x": [0.0, 0.0, 0.0, 0.0, 0.0]}, "variables": variables,
+        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}],
+        "reference": [1.0, 11.0]
+    });
+    for seed in [1, 2, 3] {
+        let mut nsga = base.clone();
+        nsga["kind"] = json!("pareto");
+        nsga["search"] = json!({"method": "nsga2", "population": 16, "generations": 8,
+                                "seed": seed});
+        let mut lhs = base.clone();
+        lhs["kind"] = json!("sweep");
+        lhs["sampling"] = json!({"method": "lhs", "samples": 128, "seed": seed});
+        let h = |spec: &Value| {
+            let (dir, path) = setup(spec);
+            let out = dir.path().join("out");
+            run(&path, &out, &[]);
+            let report = report(&out);
+            assert_eq!(report["cases"], 128);
+            report["pareto"]["hypervolume"].as_f64().unwrap()
+        };
+        let (h_nsga, h_lhs) = (h(&nsga), h(&lhs));
+        assert!(
+            h_nsga > h_lhs,
+            "seed {seed}: NSGA-II {h_nsga} vs LHS {h_lhs}"
+        );
+    }
 }
 
 #[test]
 fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
-    // 4 grid points of about 20 evaluations at 20 ms on 2 threads: about 0.8 s.
+    // 4 grid points of about 20 evaluations each; interrupted after 30 records.
     let spec = json!({
-        "schema_version": 1, "name": "m", "objective": {"analytic_test": {"delay_ms": 20}},
+        "schema_version": 1, "name": "m", "objective": {"analytic_test": {"delay_ms": 0}},
         "vehicle": {"a": 0.0, "k": 0.0}, "kind": "min_vsa",
         "variables": [
             {"name": "a", "path": "/a", "values": [0.0, 0.2, 0.4, 0.6]},
@@ -400,7 +396,7 @@ fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
     let full = dir.path().join("full");
     run(&spec, &full, &["--threads", "2"]);
     let cut = dir.path().join("cut");
-    kill_midway(&spec, &cut, "evaluations.jsonl");
+    kill_midway(&spec, &cut, 30);
     run(&spec, &cut, &["--threads", "1", "--resume"]);
     for f in [
         "report.json",

@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
+use pushrod::study::store::ABORT_AFTER_RECORDS;
 use serde_json::{Value, json};
 
 fn bin() -> Command {
@@ -158,13 +158,14 @@ fn count_lines(path: &Path) -> usize {
 #[test]
 fn a_run_killed_part_way_and_resumed_equals_an_uninterrupted_run() {
     let mut spec = sweep_spec();
-    spec["objective"] = json!({"analytic_test": {"delay_ms": 15}});
+    spec["objective"] = json!({"analytic_test": {"delay_ms": 0}});
     spec["sampling"]["counts"] = json!({"spring": 20, "rocker": 2});
     let (dir, spec_path) = setup(&spec);
     let spec_arg = spec_path.to_str().unwrap();
     let total = 20 * 3 * 2;
 
-    let mut child = bin()
+    // Interrupted right after the 37th stored record (no clean-up, like a SIGKILL).
+    let status = bin()
         .args([
             "run",
             spec_arg,
@@ -174,19 +175,18 @@ fn a_run_killed_part_way_and_resumed_equals_an_uninterrupted_run() {
             "2",
             "--quiet",
         ])
+        .env(ABORT_AFTER_RECORDS, "37")
         .current_dir(dir.path())
-        .spawn()
+        .stderr(std::process::Stdio::null())
+        .status()
         .unwrap();
+    assert!(!status.success());
     let jsonl = dir.path().join("killed/evaluations.jsonl");
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while count_lines(&jsonl) < 10 {
-        assert!(Instant::now() < deadline, "the run did not start");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
     let stored = count_lines(&jsonl);
-    assert!(stored < total, "the run finished before it was killed");
+    assert_eq!(
+        stored, 37,
+        "the run stops right after the record that trips the switch"
+    );
     assert!(!dir.path().join("killed/report.json").exists());
 
     // Without --resume the unfinished run is not touched.

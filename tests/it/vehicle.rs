@@ -12,12 +12,13 @@ fn run(model: &VehicleModel) -> (pushrod::vehicle::RunOutcome, Vec<Row>) {
     (outcome, recorder.rows)
 }
 
-/// The "always-true check" of docs/model.md (*One time step*): at every step the chassis as
-/// a whole is in equilibrium, F_N,left + F_N,right = PT·m_s·g, F_L,left + F_L,right =
-/// PT·m_s·a_y, and the moment balance about the left contact holds with the recorded CG,
-/// track and contact positions.
+/// The "always-true check" of docs/model.md (*One time step*): at every step the lateral
+/// forces balance the d'Alembert load, F_L,left + F_L,right = PT·m_s·a_y (what the slip
+/// solve must achieve), and the roll-moment balance about the left contact holds with the
+/// recorded CG, track and contact positions. (The vertical sum F_N,left + F_N,right =
+/// PT·m_s·g is checked too, but it holds by construction of the statics.)
 #[test]
-fn whole_vehicle_balance_at_every_step() {
+fn lateral_and_roll_moment_balance_at_every_step() {
     for patches in [
         vec![],
         vec![("/vsa/springs", json!(0))],
@@ -251,8 +252,12 @@ fn ride_frequency_by_hand() {
     );
 }
 
-/// A left turn gives leftward lateral force on both tires and positive roll; the paper's
-/// landmark: with the 40 kN/m VSA the smallest normal force is on the outside tire near 0.52 s.
+/// A left turn gives leftward lateral force on both tires and positive roll. The quasi-static
+/// load transfer follows a_y with only the strut's short lag, so the smallest normal force
+/// comes just after a steer peak (peaks of |δ| at 0.175 + 0.35·k s): with the 40 kN/m VSA at
+/// the third one, 0.875 s (the mirrored lane return makes 0.525 s and 0.875 s two right-hand
+/// peaks in a row; the second finds the struts already compressed). The paper's lift at
+/// 0.52 s is at the second peak.
 #[test]
 fn signs_and_the_paper_landmark() {
     let model = vehicle_with(&[]);
@@ -268,7 +273,8 @@ fn signs_and_the_paper_landmark() {
     assert!(first_turn.ay_mps2 > 0.0 && first_turn.roll_rad > 0.0);
     assert!(first_turn.normal_force_n[0] < first_turn.normal_force_n[1]);
     assert_eq!(outcome.status, RunStatus::Ok);
-    assert!((outcome.metrics.min_margin_time_s - 0.52).abs() < 0.4);
+    let t = outcome.metrics.min_margin_time_s;
+    assert!((0.875..=0.885).contains(&t), "smallest margin at {t} s");
 }
 
 /// Integrator order on the (non-stiff) paper vehicle: halving the step cuts the error of the
