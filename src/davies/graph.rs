@@ -325,18 +325,18 @@ impl Graph {
         for p in parent.iter().flatten() {
             in_tree[p.0] = true;
         }
-        if let Some(names) = tree {
-            if names.len() != n - 1 {
-                return Err(Error::input(
-                    file,
-                    "/tree",
-                    format!(
-                        "expected {} branches forming a tree, found {}",
-                        n - 1,
-                        names.len()
-                    ),
-                ));
-            }
+        if let Some(names) = tree
+            && names.len() != n - 1
+        {
+            return Err(Error::input(
+                file,
+                "/tree",
+                format!(
+                    "expected {} branches forming a tree, found {}",
+                    n - 1,
+                    names.len()
+                ),
+            ));
         }
         // Tree paths from the ground.
         let mut paths = vec![Vec::new(); n];

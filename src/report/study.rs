@@ -547,10 +547,10 @@ pub fn write_study_report(dir: &Path) -> Result<()> {
     let mut doc = Document::default();
     summary_section(&mut doc, &report, &spec);
     status_section(&mut doc, &report, &records);
-    if let Some(pareto) = Csv::read_optional(&layout.file(Layout::PARETO_CSV))? {
-        if let Some(svg) = pareto_section(&mut doc, &report, &spec, &records, &pareto) {
-            write_file(&layout.file(Layout::PARETO_SVG), &svg)?;
-        }
+    if let Some(pareto) = Csv::read_optional(&layout.file(Layout::PARETO_CSV))?
+        && let Some(svg) = pareto_section(&mut doc, &report, &spec, &records, &pareto)
+    {
+        write_file(&layout.file(Layout::PARETO_SVG), &svg)?;
     }
     if let Some(generations) = Csv::read_optional(&layout.file(Layout::GENERATIONS_CSV))? {
         convergence_section(&mut doc, &generations);

@@ -430,10 +430,10 @@ pub fn merge_shards(dir: &Path) -> Result<Merged> {
     for entry in entries {
         let entry = entry.map_err(|e| Error::io(&shards_dir, e))?;
         let file_name = entry.file_name().to_string_lossy().to_string();
-        if let Some(stem) = file_name.strip_suffix(".jsonl") {
-            if let Some(s) = Shard::from_stem(stem) {
-                counts.insert(s.count);
-            }
+        if let Some(stem) = file_name.strip_suffix(".jsonl")
+            && let Some(s) = Shard::from_stem(stem)
+        {
+            counts.insert(s.count);
         }
     }
     let count = match counts.len() {

@@ -651,10 +651,10 @@ fn resolve_variables(
                 format!("expected a unique variable name, found '{}' again", v.name),
             ));
         }
-        if let Some(base) = base {
-            if let Some(message) = number_pointer_problem(base, &v.path) {
-                p.at((format!("{loc}/path"), message));
-            }
+        if let Some(base) = base
+            && let Some(message) = number_pointer_problem(base, &v.path)
+        {
+            p.at((format!("{loc}/path"), message));
         }
         let domain = match (v.min, v.max, &v.values) {
             (Some(min), Some(max), None) => {
@@ -717,17 +717,17 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
         }
     }
 
-    if let Some(reference) = &spec.reference {
-        if reference.len() != spec.objectives.len() || reference.iter().any(|r| !r.is_finite()) {
-            p.at((
-                "/reference".into(),
-                format!(
-                    "expected {} finite numbers (one per objective), found {:?}",
-                    spec.objectives.len(),
-                    reference
-                ),
-            ));
-        }
+    if let Some(reference) = &spec.reference
+        && (reference.len() != spec.objectives.len() || reference.iter().any(|r| !r.is_finite()))
+    {
+        p.at((
+            "/reference".into(),
+            format!(
+                "expected {} finite numbers (one per objective), found {:?}",
+                spec.objectives.len(),
+                reference
+            ),
+        ));
     }
     if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
         p.at((
