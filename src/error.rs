@@ -39,12 +39,25 @@ impl InputError {
     }
 }
 
+/// The longest piece of an error line echoed from the input (a file name, a location, a
+/// message quoting a value) \[characters\]: a 200 MB name gives a short line, not a 200 MB one.
+pub const MAX_ECHO_CHARS: usize = 300;
+
+/// `text`, cut to [`MAX_ECHO_CHARS`] characters with an ellipsis.
+fn cut(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(MAX_ECHO_CHARS) {
+        Some((i, _)) => format!("{}… (cut)", &text[..i]).into(),
+        None => text.into(),
+    }
+}
+
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.location.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
+        let (file, location, message) = (cut(&self.file), cut(&self.location), cut(&self.message));
+        if location.is_empty() {
+            write!(f, "{file}: {message}")
         } else {
-            write!(f, "{}: {}: {}", self.file, self.location, self.message)
+            write!(f, "{file}: {location}: {message}")
         }
     }
 }

@@ -7,8 +7,22 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 
-/// Write a text file.
+/// Refuse a path that is a symbolic link: outputs are never written through one (a link
+/// planted in an output folder would redirect the write outside it).
+pub fn refuse_symlink(path: &Path) -> Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if meta.file_type().is_symlink() => Err(Error::Usage(format!(
+            "{}: is a symbolic link; pushrod does not write through links in its output \
+             folders",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Write a text file (never through a symbolic link).
 pub fn write_text(path: &Path, contents: &str) -> Result<()> {
+    refuse_symlink(path)?;
     std::fs::write(path, contents).map_err(|e| Error::io(path, e))
 }
 
@@ -40,14 +54,19 @@ pub fn write_text_atomic(path: &Path, contents: &str, tag: &str) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
-/// Create a folder and its parents.
+/// Create a folder and its parents (an existing folder must not be a symbolic link).
 pub fn create_dir(path: &Path) -> Result<()> {
+    refuse_symlink(path)?;
     std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))
 }
 
-/// Remove a file or a folder with its contents; nothing when absent.
+/// Remove a file or a folder with its contents; nothing when absent. A symbolic link is
+/// removed itself, never what it points to.
 pub fn remove(path: &Path) -> Result<()> {
-    let result = if path.is_dir() {
+    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    let result = if is_link {
+        std::fs::remove_file(path)
+    } else if path.is_dir() {
         std::fs::remove_dir_all(path)
     } else if path.exists() {
         std::fs::remove_file(path)

@@ -10,9 +10,47 @@ use serde_json::Value;
 
 use crate::error::{Error, InputError, Result};
 
-/// Read a file to a string, naming the file on failure.
+/// The largest input file read (specs, vehicles, `.tir` files, design points) \[bytes\]:
+/// far above any real one, small enough that a wrong path (`/dev/zero`) fails at once.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Read an input file to a string, naming the file on failure. Only regular files are read
+/// (a FIFO or a device would block or never end), and at most [`MAX_INPUT_BYTES`].
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    use std::io::Read;
+    let file_name = path.display().to_string();
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if !meta.is_file() {
+        return Err(Error::input(
+            file_name,
+            "",
+            "expected a regular file, found a folder, device or pipe",
+        ));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(Error::input(
+            file_name,
+            "",
+            format!(
+                "expected at most {} MiB, found a file of {} bytes",
+                MAX_INPUT_BYTES >> 20,
+                meta.len()
+            ),
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut text = String::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| Error::io(path, e))?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(Error::input(
+            file_name,
+            "",
+            format!("expected at most {} MiB", MAX_INPUT_BYTES >> 20),
+        ));
+    }
+    Ok(text)
 }
 
 /// Parse JSON text into an untyped document (syntax errors name line and column).

@@ -38,6 +38,9 @@ enum Command {
         /// Change one entry of the vehicle document: /json/pointer=value (repeatable).
         #[arg(long = "set", value_name = "POINTER=VALUE")]
         set: Vec<String>,
+        /// Replace an earlier run in the output folder.
+        #[arg(long)]
+        force: bool,
     },
     /// Re-render a finished study's reports (report.html, report.md, figures) from its
     /// stored results, without simulating.
@@ -73,8 +76,13 @@ pub fn run() -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Simulate { vehicle, out, set } => {
-            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set)?;
+        Command::Simulate {
+            vehicle,
+            out,
+            set,
+            force,
+        } => {
+            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force)?;
             println!("{line}");
             Ok(ExitCode::SUCCESS)
         }

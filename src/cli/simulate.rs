@@ -2,24 +2,41 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
-use crate::report::run::write_run;
+use crate::error::{Error, InputError, Result};
+use crate::report::run::write_run_with;
+use crate::study::store::RunFiles;
 use crate::vehicle::sim::Recorder;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
-/// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs.
+/// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs
+/// (refusing a folder that holds a run unless `force`, and one pushrod did not write).
 /// Returns the one-line summary to print.
-pub fn simulate_command(vehicle: &Path, out: Option<&Path>, sets: &[String]) -> Result<String> {
+pub fn simulate_command(
+    vehicle: &Path,
+    out: Option<&Path>,
+    sets: &[String],
+    force: bool,
+) -> Result<String> {
     let mut document = crate::json::read_value(vehicle)?;
+    let mut problems = Vec::new();
     for assignment in sets {
-        let (pointer, value) = crate::json::parse_assignment(assignment)
-            .map_err(|m| Error::input("<command line>", format!("--set {assignment}"), m))?;
-        crate::json::set_pointer(&mut document, &pointer, value)
-            .map_err(|m| Error::input("<command line>", format!("--set {assignment}"), m))?;
+        let at = |m: String| InputError::new("<command line>", format!("--set {assignment}"), m);
+        match crate::json::parse_assignment(assignment) {
+            Ok((pointer, value)) => {
+                if let Err(m) = crate::json::set_pointer(&mut document, &pointer, value) {
+                    problems.push(at(m));
+                }
+            }
+            Err(m) => problems.push(at(m)),
+        }
+    }
+    if !problems.is_empty() {
+        return Err(Error::from_list(problems));
     }
     let file = vehicle.display().to_string();
     let base = vehicle.parent().unwrap_or(Path::new("."));
-    let model = VehicleModel::from_document(&document, &file, base)?;
+    let model = VehicleModel::from_document(&document, &file, base)
+        .map_err(|e| blame_overrides(e, sets))?;
     let dir = match out {
         Some(dir) => dir.to_path_buf(),
         None => {
@@ -30,10 +47,52 @@ pub fn simulate_command(vehicle: &Path, out: Option<&Path>, sets: &[String]) -> 
             Path::new("results").join(stem)
         }
     };
+    if dir.exists() {
+        let empty = std::fs::read_dir(&dir).is_ok_and(|mut d| d.next().is_none());
+        if !empty && !RunFiles::is_run_folder(&dir) {
+            return Err(Error::Usage(format!(
+                "{}: exists and was not written by pushrod; choose another --out",
+                dir.display()
+            )));
+        }
+        if !empty && !force {
+            return Err(Error::Usage(format!(
+                "{}: holds an earlier run; use --force to replace it or another --out",
+                dir.display()
+            )));
+        }
+    }
     let mut recorder = Recorder::default();
     let outcome = crate::vehicle::simulate(&model, &mut recorder);
-    write_run(&dir, &model, &outcome, &recorder.rows)?;
+    write_run_with(&dir, &model, &outcome, &recorder.rows, sets)?;
     Ok(summary_line(&outcome, &dir))
+}
+
+/// Problems of the patched vehicle document at an entry a `--set` changed are the flag's,
+/// not the file's.
+fn blame_overrides(error: Error, sets: &[String]) -> Error {
+    let list = error.input_errors();
+    if list.is_empty() || sets.is_empty() {
+        return error;
+    }
+    let flag_of = |location: &str| {
+        sets.iter().find(|a| {
+            let pointer = a.split_once('=').map_or(a.as_str(), |(p, _)| p);
+            location == pointer || location.starts_with(&format!("{pointer}/"))
+        })
+    };
+    Error::from_list(
+        list.into_iter()
+            .map(|e| match flag_of(&e.location) {
+                Some(a) => InputError::new(
+                    "<command line>",
+                    format!("--set {a}"),
+                    format!("{}: {}", e.location, e.message),
+                ),
+                None => e,
+            })
+            .collect(),
+    )
 }
 
 /// One line saying how a run went and where its outputs are.

@@ -10,8 +10,8 @@ use crate::error::{Error, InputError, Result};
 use crate::study::output::csv_line;
 use crate::study::runner::{Mode, RunOptions, collect_cases};
 use crate::study::search;
-use crate::study::session::{OpenOptions, Session, Summary};
-use crate::study::store::Shard;
+use crate::study::session::{OpenOptions, Opened, Session, Summary};
+use crate::study::store::{Layout, Shard};
 use crate::study::validate::{Cases, Study, prepare};
 use crate::study::{CaseResult, Objective};
 
@@ -61,6 +61,9 @@ pub struct RunArgs {
 pub struct MergeArgs {
     /// The output folder the shards wrote into.
     pub dir: PathBuf,
+    /// Replace a merged run made from other shard results.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `pushrod eval SPEC --points FILE.csv`.
@@ -138,7 +141,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     }
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let threads = threads(args.threads)?;
-    let session = Session::open(
+    let session = match Session::open(
         &study,
         &OpenOptions {
             out: args.out.clone(),
@@ -146,7 +149,22 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             force: args.force,
             shard,
         },
-    )?;
+    )? {
+        Opened::Ready(session) => session,
+        Opened::AlreadyFinished(layout) => {
+            if shard.is_none() && !reports_present(&study, &layout) {
+                crate::report::study::rerender(&layout.dir)?;
+            }
+            if !args.quiet {
+                println!(
+                    "{}: the run in {} is already finished; nothing to do",
+                    study.name(),
+                    layout.dir.display()
+                );
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
+    };
     let options = RunOptions {
         threads,
         progress: !args.quiet && std::io::stderr().is_terminal(),
@@ -166,19 +184,20 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             session.evaluate_planned(objective.as_ref(), &options, Mode::Evaluate)?
         }
     };
-    let named = matches!(study.cases(), Cases::Named(_));
     let cases: Vec<(String, CaseResult)> = finished
         .records
         .iter()
         .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
         .collect();
-    let summary = session.finish(objective.as_ref(), threads, finished)?;
-    if summary.shard.is_none() {
-        if named {
+    let (summary, report) = session.finish(objective.as_ref(), threads, finished)?;
+    if let Some(report) = report {
+        // The rendered reports first, report.json (the finished marker) last.
+        if let Cases::Named(_) = study.cases() {
             crate::report::compare::write_summary(study.objective(), study.name(), &cases, &dir)?;
         } else {
-            crate::report::study::write_study_report(&dir)?;
+            crate::report::study::render_study_report(&dir, &report)?;
         }
+        session.commit(&report)?;
     }
     if !args.quiet {
         println!("{}", summary_line(&summary));
@@ -190,7 +209,16 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     })
 }
 
-/// The line `run` and `merge` print at the end.
+/// Whether the rendered reports of a finished run are all there.
+fn reports_present(study: &Study, layout: &Layout) -> bool {
+    let files: &[&str] = match study.cases() {
+        Cases::Named(_) => &[Layout::REPORT_MD],
+        _ => &[Layout::REPORT_HTML, Layout::REPORT_MD],
+    };
+    files.iter().all(|f| layout.file(f).is_file())
+}
+
+/// The line `run` prints at the end.
 fn summary_line(s: &Summary) -> String {
     format!(
         "{}: {} cases ({} ok, {} failed; {} evaluated now, {} resumed) in {:.2} s -> {}",
@@ -207,8 +235,18 @@ fn summary_line(s: &Summary) -> String {
 
 /// `merge`: combine the shards of a study run, then render its report.
 pub fn merge(args: MergeArgs) -> Result<ExitCode> {
-    let merged = crate::study::session::merge_shards(&args.dir)?;
-    crate::report::study::write_study_report(&args.dir)?;
+    let merged = crate::study::session::merge_shards(&args.dir, args.force)?;
+    if merged.already {
+        println!(
+            "{}: already merged from these {} shards ({} cases); nothing to do",
+            merged.study, merged.shards, merged.cases
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(report) = &merged.report {
+        crate::report::study::render_study_report(&args.dir, report)?;
+        crate::study::output::commit_report(&args.dir, report)?;
+    }
     println!(
         "{}: merged {} shards: {} cases ({} failed) -> {}",
         merged.study,

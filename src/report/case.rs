@@ -18,6 +18,7 @@ pub fn write_case(dir: &Path, recorded: &Recorded) -> Result<()> {
         } => super::run::write_run(dir, model, outcome, rows),
         Recorded::Document { document, result } => {
             fsio::create_dir(dir)?;
+            fsio::write_text(&dir.join(RunFiles::MARKER), "")?;
             let body = serde_json::json!({"document": document, "result": result});
             fsio::write_json(&dir.join(RunFiles::CASE), &body)
         }

@@ -37,10 +37,15 @@ pub fn timeseries_csv(rows: &[Row]) -> String {
 }
 
 /// The metrics document of one run.
-pub fn metrics_json(model: &VehicleModel, outcome: &RunOutcome) -> serde_json::Value {
+pub fn metrics_json(
+    model: &VehicleModel,
+    outcome: &RunOutcome,
+    overrides: &[String],
+) -> serde_json::Value {
     json!({
         "schema_version": 1,
         "tool_version": env!("CARGO_PKG_VERSION"),
+        "overrides": overrides,
         "vehicle": model.name,
         "status": outcome.status.name(),
         "reason": outcome.status.reason(),
@@ -142,10 +147,23 @@ pub fn write_run(
     outcome: &RunOutcome,
     rows: &[Row],
 ) -> Result<()> {
+    write_run_with(dir, model, outcome, rows, &[])
+}
+
+/// [`write_run`], recording the `--set` overrides the vehicle document was run with in
+/// `metrics.json`.
+pub fn write_run_with(
+    dir: &Path,
+    model: &VehicleModel,
+    outcome: &RunOutcome,
+    rows: &[Row],
+    overrides: &[String],
+) -> Result<()> {
     create_dir(dir)?;
+    write_file(&dir.join(RunFiles::MARKER), "")?;
     write_file(&dir.join(RunFiles::TIMESERIES), &timeseries_csv(rows))?;
-    let metrics =
-        serde_json::to_string_pretty(&metrics_json(model, outcome)).expect("metrics serialise");
+    let metrics = serde_json::to_string_pretty(&metrics_json(model, outcome, overrides))
+        .expect("metrics serialise");
     write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))?;
     let title = if model.name.is_empty() {
         "run"

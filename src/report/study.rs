@@ -539,16 +539,34 @@ pub fn rerender(dir: &Path) -> Result<()> {
 
 /// Render `report.html` and `report.md` for the finished study in `dir`.
 pub fn write_study_report(dir: &Path) -> Result<()> {
+    let (report, spec) = read_report(dir)?;
+    render(dir, &report, &spec)
+}
+
+/// Render `report.html` and `report.md` of the study in `dir` from its report (not yet
+/// committed to `report.json`) and its stored records.
+pub fn render_study_report(dir: &Path, report: &StudyReport) -> Result<()> {
+    let file = Layout {
+        dir: dir.to_path_buf(),
+    }
+    .report()
+    .display()
+    .to_string();
+    let spec: StudySpec = crate::json::from_value(&report.spec, &file)
+        .map_err(|e| Error::input(&file, format!("/spec{}", e.location), e.message))?;
+    render(dir, report, &spec)
+}
+
+fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
     let layout = Layout {
         dir: dir.to_path_buf(),
     };
-    let (report, spec) = read_report(dir)?;
     let records = sorted_records(dir)?;
     let mut doc = Document::default();
-    summary_section(&mut doc, &report, &spec);
-    status_section(&mut doc, &report, &records);
+    summary_section(&mut doc, report, spec);
+    status_section(&mut doc, report, &records);
     if let Some(pareto) = Csv::read_optional(&layout.file(Layout::PARETO_CSV))?
-        && let Some(svg) = pareto_section(&mut doc, &report, &spec, &records, &pareto)
+        && let Some(svg) = pareto_section(&mut doc, report, spec, &records, &pareto)
     {
         write_file(&layout.file(Layout::PARETO_SVG), &svg)?;
     }
@@ -557,7 +575,7 @@ pub fn write_study_report(dir: &Path) -> Result<()> {
     }
     if let Some(rows) = Csv::read_optional(&layout.file(Layout::MIN_VSA_CSV))? {
         let samples = Csv::read_optional(&layout.file(Layout::MIN_VSA_SAMPLES_CSV))?;
-        min_vsa_section(&mut doc, &report, &rows, samples.as_ref());
+        min_vsa_section(&mut doc, report, &rows, samples.as_ref());
     }
     let title = format!("Study report: {}", spec.name);
     write_file(&layout.file(Layout::REPORT_HTML), &doc.html(&title))?;

@@ -148,10 +148,23 @@ impl CaseResult {
     }
 
     /// A vehicle run's outcome as a case result: its status and every metric of the table.
+    /// A run that completed with a non-finite metric is [`CaseStatus::NonFinite`].
     pub fn of_run(outcome: &RunOutcome) -> CaseResult {
+        let (status, reason) = match (&outcome.status, outcome.metrics.non_finite()) {
+            (RunStatus::Ok, Some(name)) => (
+                CaseStatus::NonFinite,
+                Some(format!(
+                    "the run completed, but its metric {name} is not finite"
+                )),
+            ),
+            (status, _) => (
+                CaseStatus::from(status),
+                status.reason().map(str::to_string),
+            ),
+        };
         CaseResult {
-            status: CaseStatus::from(&outcome.status),
-            reason: outcome.status.reason().map(str::to_string),
+            status,
+            reason,
             metrics: outcome
                 .metrics
                 .numeric()

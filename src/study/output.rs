@@ -340,15 +340,16 @@ pub struct KindSections {
     pub generations: Option<Value>,
 }
 
-/// Write `evaluations.csv`, `pareto.csv` (two or more objectives) and, last and atomically
-/// (it marks a finished run), `report.json` with the kind's own sections into `dir`.
-pub fn write_results_with(
+/// Write `evaluations.csv` and `pareto.csv` (two or more objectives) into `dir`, and return
+/// the study report with the kind's own sections. The caller writes it with
+/// [`commit_report`] once everything else is in place: `report.json` marks a finished run.
+pub fn write_results(
     study: &Study,
     objective: &dyn Objective,
     records: &[Record],
     dir: &Path,
     sections: KindSections,
-) -> Result<()> {
+) -> Result<StudyReport> {
     let layout = Layout {
         dir: dir.to_path_buf(),
     };
@@ -364,7 +365,14 @@ pub fn write_results_with(
     report.min_vsa = sections.min_vsa;
     report.nsga2 = sections.nsga2;
     report.generations = sections.generations;
-    // Keys sorted, as every earlier version wrote them.
-    let value = serde_json::to_value(&report).expect("a report serialises");
+    Ok(report)
+}
+
+/// Write `report.json` atomically, keys sorted (as every earlier version wrote them).
+pub fn commit_report(dir: &Path, report: &StudyReport) -> Result<()> {
+    let layout = Layout {
+        dir: dir.to_path_buf(),
+    };
+    let value = serde_json::to_value(report).expect("a report serialises");
     fsio::write_json_atomic(&layout.report(), &value, "report")
 }

@@ -102,6 +102,7 @@ fn evaluate_in(
         status: result.status,
         reason: result.reason,
         time_s,
+        check: None,
     })
 }
 

@@ -11,9 +11,11 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use serde::Serialize;
 
 use super::objective::{Objective, objective_for};
-use super::output::{KindSections, write_results_with};
+use super::output::{KindSections, StudyReport, commit_report, write_results};
 use super::runner::{Mode, RunOptions, run_cases};
-use super::store::{Appender, Layout, Record, Shard, Snapshot, read_records, read_snapshot};
+use super::store::{
+    Appender, Layout, Record, RunFiles, Shard, Snapshot, read_records, read_snapshot,
+};
 use super::validate::{Cases, Study};
 use crate::error::{Error, Result};
 use crate::fsio;
@@ -31,9 +33,20 @@ pub struct OpenOptions {
     pub shard: Option<Shard>,
 }
 
+/// What [`Session::open`] found.
+#[derive(Debug)]
+pub enum Opened<'a> {
+    /// A session to evaluate into.
+    Ready(Session<'a>),
+    /// `resume` of a run (or shard) that had already finished: nothing to evaluate.
+    AlreadyFinished(Layout),
+}
+
 /// An opened output folder of one study run.
 #[derive(Debug)]
 pub struct Session<'a> {
+    /// The exclusive lock on the folder, held for the session's life.
+    _lock: std::fs::File,
     study: &'a Study,
     layout: Layout,
     shard: Option<Shard>,
@@ -130,7 +143,7 @@ impl<'a> Session<'a> {
     /// Open the output folder for `study`: refuse a finished run (without `force`), an
     /// unfinished one (without `resume` or `force`) and a folder of another spec; with
     /// `force`, remove the previous run's outputs; create the folder and write the snapshot.
-    pub fn open(study: &'a Study, options: &OpenOptions) -> Result<Session<'a>> {
+    pub fn open(study: &'a Study, options: &OpenOptions) -> Result<Opened<'a>> {
         let search = matches!(study.cases(), Cases::Search(_));
         let named = matches!(study.cases(), Cases::Named(_));
         if options.shard.is_some() {
@@ -152,7 +165,26 @@ impl<'a> Session<'a> {
                 .unwrap_or_else(|| Path::new("results").join(study.name())),
         };
         let shard = options.shard;
+        if let Some(s) = shard
+            && s.count > study.case_count()
+        {
+            return Err(usage(format!(
+                "--shard {}/{}: expected at most as many shards as cases ({}), found {}",
+                s.index,
+                s.count,
+                study.case_count(),
+                s.count
+            )));
+        }
+        let lock = match shard {
+            None => lock_folder(&layout)?,
+            Some(s) => {
+                fsio::create_dir(&layout.shards())?;
+                lock_file(&layout, &layout.shard_lock(s))?
+            }
+        };
         let session = Session {
+            _lock: lock,
             study,
             layout,
             shard,
@@ -163,6 +195,9 @@ impl<'a> Session<'a> {
                 .map_or(0.0, |d| d.as_secs_f64()),
         };
         let (records_path, finished_path) = (session.records_path(), session.finished_path());
+        if finished_path.exists() && options.resume {
+            return Ok(Opened::AlreadyFinished(session.layout));
+        }
         if finished_path.exists() && !options.force {
             return Err(usage(format!(
                 "{}: a finished run is there; use --force to replace it",
@@ -188,6 +223,32 @@ impl<'a> Session<'a> {
                     old.study_key,
                     study.study_key()
                 )));
+            }
+        }
+        let holds_a_run =
+            layout.study().is_file() || records_path.exists() || finished_path.exists();
+        let empty = std::fs::read_dir(&layout.dir).map_or(true, |entries| {
+            entries
+                .flatten()
+                .all(|e| e.file_name() == std::ffi::OsStr::new(Layout::LOCK))
+        });
+        if options.force && !holds_a_run && !empty {
+            return Err(usage(format!(
+                "{}: holds no pushrod run (no {}); --force only replaces a run, so nothing was \
+                 removed",
+                layout.dir.display(),
+                Layout::STUDY
+            )));
+        }
+        if let Cases::Named(cases) = study.cases() {
+            for case in cases {
+                let dir = layout.file(&case.name);
+                if dir.exists() && !RunFiles::is_run_folder(&dir) {
+                    return Err(usage(format!(
+                        "{}: exists and was not written by pushrod; move it or use another --out",
+                        dir.display()
+                    )));
+                }
             }
         }
         if options.force {
@@ -219,7 +280,7 @@ impl<'a> Session<'a> {
             spec: study.spec_value().clone(),
         };
         fsio::write_json_atomic(&snapshot_path, &snapshot, &session.tag())?;
-        Ok(session)
+        Ok(Opened::Ready(session))
     }
 
     /// The study.
@@ -317,13 +378,14 @@ impl<'a> Session<'a> {
     }
 
     /// Write `run.json` (or the shard's completion file) and, for a whole run, the
-    /// deterministic results; `report.json` last, as the finished marker.
+    /// deterministic results but `report.json`; returns the summary and, for a whole run, the
+    /// report to render and then [`Session::commit`].
     pub fn finish(
         &self,
         objective: &dyn Objective,
         threads: usize,
         done: Finished,
-    ) -> Result<Summary> {
+    ) -> Result<(Summary, Option<StudyReport>)> {
         let study = self.study;
         let wall_s = self.started.elapsed().as_secs_f64();
         let records = &done.records;
@@ -347,14 +409,23 @@ impl<'a> Session<'a> {
                 0.0
             },
         };
-        match self.shard {
-            Some(_) => fsio::write_json_atomic(&self.finished_path(), &info, &self.tag())?,
+        let report = match self.shard {
+            Some(_) => {
+                fsio::write_json_atomic(&self.finished_path(), &info, &self.tag())?;
+                None
+            }
             None => {
                 fsio::write_json(&self.layout.file(Layout::RUN_INFO), &info)?;
-                write_results_with(study, objective, records, &self.layout.dir, done.sections)?;
+                Some(write_results(
+                    study,
+                    objective,
+                    records,
+                    &self.layout.dir,
+                    done.sections,
+                )?)
             }
-        }
-        Ok(Summary {
+        };
+        let summary = Summary {
             study: study.name().to_string(),
             dir: self.layout.dir.clone(),
             cases: records.len() as u64,
@@ -363,7 +434,45 @@ impl<'a> Session<'a> {
             resumed: done.resumed,
             wall_s,
             shard: self.shard,
-        })
+        };
+        Ok((summary, report))
+    }
+
+    /// Write `report.json`, the finished marker: the last file of a run.
+    pub fn commit(&self, report: &StudyReport) -> Result<()> {
+        commit_report(&self.layout.dir, report)
+    }
+}
+
+/// Create the output folder and take the exclusive lock on it (`.lock`), so that two runs
+/// (or a run and a resume, or a merge) never write one folder at once; a shard's run locks
+/// its shard instead. The operating system
+/// releases it when the process ends, however it ends.
+pub fn lock_folder(layout: &Layout) -> Result<std::fs::File> {
+    fsio::create_dir(&layout.dir)?;
+    lock_file(layout, &layout.file(Layout::LOCK))
+}
+
+/// Take the exclusive lock `path` of the folder (a shard's run locks only its own shard, so
+/// that the shards of one study can run at once into one folder).
+fn lock_file(layout: &Layout, path: &Path) -> Result<std::fs::File> {
+    let path = path.to_path_buf();
+    fsio::refuse_symlink(&path)?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| Error::io(&path, e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(usage(format!(
+            "{}: another pushrod process is writing this folder (it holds {}); wait for it to \
+             end or use another --out",
+            layout.dir.display(),
+            path.display()
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io(&path, e)),
     }
 }
 
@@ -373,7 +482,16 @@ pub fn checked_records(study: &Study, path: &Path) -> Result<BTreeMap<u64, Recor
     let (records, _) = read_records(path)?;
     let mut by_case = BTreeMap::new();
     for r in records {
-        let matches = r.case < study.case_count() && study.case_key(&study.case(r.case)) == r.key;
+        let matches = r.case < study.case_count() && {
+            let case = study.case(r.case);
+            let values_match = study
+                .variables()
+                .iter()
+                .zip(&case.values)
+                .all(|(v, x)| r.values.get(&v.name) == Some(x))
+                && r.values.len() == case.values.len();
+            study.case_key(&case) == r.key && values_match && r.name == case.name
+        };
         if !matches {
             return Err(usage(format!(
                 "{}: case {} (key {}) was not written by this spec and vehicle; use --force or \
@@ -389,7 +507,7 @@ pub fn checked_records(study: &Study, path: &Path) -> Result<BTreeMap<u64, Recor
 }
 
 /// The outcome of [`merge_shards`].
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Merged {
     /// The study's name.
     pub study: String,
@@ -399,14 +517,25 @@ pub struct Merged {
     pub cases: u64,
     /// Of which not `ok`.
     pub failed: u64,
+    /// The folder already held this merge; nothing was written.
+    pub already: bool,
+    /// The merged report, to render and then commit with [`commit_report`].
+    pub report: Option<StudyReport>,
+    /// The folder's lock, held until the report is committed.
+    pub lock: Option<std::fs::File>,
 }
 
 /// Check that every shard in `dir` is present and complete, deduplicate by key, and write the
 /// combined `evaluations.jsonl`, `evaluations.csv`, `report.json` and `run.json`.
-pub fn merge_shards(dir: &Path) -> Result<Merged> {
+///
+/// A folder that is already merged is not overwritten without `force`: merging it again
+/// from the same shards is a no-op that succeeds (a re-queued Slurm task and its merge job
+/// may run twice), merging different shards into it is refused.
+pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     let layout = Layout {
         dir: dir.to_path_buf(),
     };
+    let _lock = lock_folder(&layout)?;
     let snapshot = read_snapshot(&layout.study())?;
     let mut study = Study::from_value(
         snapshot.spec.clone(),
@@ -499,13 +628,35 @@ pub fn merge_shards(dir: &Path) -> Result<Merged> {
         text.push_str(&serde_json::to_string(r).expect("records serialise"));
         text.push('\n');
     }
+    let summary = Merged {
+        study: study.name().to_string(),
+        shards: count,
+        failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
+        cases: records.len() as u64,
+        already: false,
+        report: None,
+        lock: None,
+    };
+    if layout.report().exists() && !force {
+        let same = std::fs::read_to_string(layout.evaluations()).is_ok_and(|old| old == text);
+        if same {
+            return Ok(Merged {
+                already: true,
+                ..summary
+            });
+        }
+        return Err(usage(format!(
+            "{}: holds a merged run of other shard results; use --force to replace it",
+            layout.dir.display()
+        )));
+    }
     fsio::write_text_atomic(&layout.evaluations(), &text, "merge")?;
     fsio::write_json(
         &layout.file(Layout::RUN_INFO),
         &serde_json::json!({"schema_version": 1, "tool_version": env!("CARGO_PKG_VERSION"),
                 "merged_shards": count, "host": host_name(), "shards": infos}),
     )?;
-    write_results_with(
+    let report = write_results(
         &study,
         objective.as_ref(),
         &records,
@@ -513,9 +664,8 @@ pub fn merge_shards(dir: &Path) -> Result<Merged> {
         KindSections::default(),
     )?;
     Ok(Merged {
-        study: study.name().to_string(),
-        shards: count,
-        failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
-        cases: records.len() as u64,
+        report: Some(report),
+        lock: Some(_lock),
+        ..summary
     })
 }

@@ -41,9 +41,28 @@ pub struct Record {
     pub metrics: BTreeMap<String, Option<f64>>,
     /// Wall time of the evaluation (s); the only field that differs between runs.
     pub time_s: f64,
+    /// FNV-1a of the record's JSON line without this field, set when it is stored: an edited
+    /// or damaged record is detected when it is read back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<String>,
 }
 
 impl Record {
+    /// The checksum of this record's content (its JSON without `check`).
+    pub fn checksum(&self) -> String {
+        let unchecked = Record {
+            check: None,
+            ..self.clone()
+        };
+        let mut hash = super::validate::Fnv1a::new();
+        hash.write(
+            serde_json::to_string(&unchecked)
+                .expect("records serialise")
+                .as_bytes(),
+        );
+        format!("{:016x}", hash.finish())
+    }
+
     /// The case result carried by this record.
     pub fn result(&self) -> CaseResult {
         CaseResult {
@@ -164,6 +183,8 @@ impl Layout {
     ];
     /// The shards' folder.
     pub const SHARDS: &'static str = "shards";
+    /// The lock file a run holds for its life.
+    pub const LOCK: &'static str = ".lock";
 
     /// Files a finished unsharded run may hold besides the records and the snapshot: what
     /// `--force` removes before a new run.
@@ -211,6 +232,10 @@ impl Layout {
     pub fn shard_records(&self, shard: Shard) -> PathBuf {
         self.shards().join(format!("{}.jsonl", shard.stem()))
     }
+    /// The lock file of a running shard.
+    pub fn shard_lock(&self, shard: Shard) -> PathBuf {
+        self.shards().join(format!("{}.lock", shard.stem()))
+    }
     /// The completion file of a shard.
     pub fn shard_done(&self, shard: Shard) -> PathBuf {
         self.shards().join(format!("{}.json", shard.stem()))
@@ -227,6 +252,13 @@ impl RunFiles {
     pub const METRICS: &'static str = "metrics.json";
     /// A named case of the analytic objective: its document and result.
     pub const CASE: &'static str = "case.json";
+    /// Marks a folder as one pushrod wrote (so `--force` may replace it).
+    pub const MARKER: &'static str = ".pushrod-run";
+
+    /// Whether `dir` is a run folder pushrod wrote.
+    pub fn is_run_folder(dir: &Path) -> bool {
+        dir.join(Self::MARKER).is_file()
+    }
 }
 
 /// The snapshot of the study kept in `study.json`.
@@ -259,6 +291,7 @@ impl Appender {
     /// Open `path` for appending (created if absent), after cutting any unterminated last
     /// line (the trace of a killed writer) so new records start on a line of their own.
     pub fn open(path: &Path) -> Result<Appender> {
+        crate::fsio::refuse_symlink(path)?;
         if path.exists() {
             let (_, valid_len) = read_records(path)?;
             let file = OpenOptions::new()
@@ -280,7 +313,11 @@ impl Appender {
 
     /// Append one record and hand it to the operating system at once.
     pub fn append(&self, record: &Record) -> Result<()> {
-        let mut line = serde_json::to_string(record).expect("records serialise");
+        let checked = Record {
+            check: Some(record.checksum()),
+            ..record.clone()
+        };
+        let mut line = serde_json::to_string(&checked).expect("records serialise");
         line.push('\n');
         let mut file = self.file.lock().unwrap_or_else(|p| p.into_inner());
         file.write_all(line.as_bytes())
@@ -335,6 +372,19 @@ pub fn read_records(path: &Path) -> Result<(Vec<Record>, u64)> {
                 format!("expected a case record, found invalid data ({e})"),
             )
         })?;
+        if let Some(check) = &record.check
+            && *check != record.checksum()
+        {
+            return Err(Error::input(
+                path.display().to_string(),
+                format!("line {}", n + 1),
+                format!(
+                    "expected a record matching its checksum {check}, found an edited or \
+                     damaged record (case {}); use --force to start again",
+                    record.case
+                ),
+            ));
+        }
         records.push(record);
     }
     Ok((records, complete.len() as u64))
@@ -388,6 +438,7 @@ mod tests {
             reason: None,
             metrics: BTreeMap::from([("f".into(), None)]),
             time_s: 0.0,
+            check: None,
         };
         let appender = Appender::open(&path).unwrap();
         appender.append(&record).unwrap();
@@ -398,6 +449,20 @@ mod tests {
         let appender = Appender::open(&path).unwrap();
         appender.append(&record).unwrap();
         let (records, _) = read_records(&path).unwrap();
-        assert_eq!(records, vec![record.clone(), record]);
+        let stored = Record {
+            check: Some(record.checksum()),
+            ..record
+        };
+        assert_eq!(records, vec![stored.clone(), stored.clone()]);
+        // An edited record no longer matches its checksum.
+        let edited = std::fs::read_to_string(&path)
+            .unwrap()
+            .replacen("\"x\":0.5", "\"x\":0.6", 1);
+        std::fs::write(&path, edited).unwrap();
+        let error = read_records(&path).unwrap_err().to_string();
+        assert!(
+            error.contains("line 1") && error.contains("checksum"),
+            "{error}"
+        );
     }
 }

@@ -651,6 +651,15 @@ fn resolve_variables(
                 format!("expected a unique variable name, found '{}' again", v.name),
             ));
         }
+        if let Some(j) = spec.variables[..i].iter().position(|w| w.path == v.path) {
+            p.at((
+                format!("{loc}/path"),
+                format!(
+                    "expected each pointer once, found '{}' also at /variables/{j}/path",
+                    v.path
+                ),
+            ));
+        }
         if let Some(base) = base
             && let Some(message) = number_pointer_problem(base, &v.path)
         {
@@ -662,6 +671,14 @@ fn resolve_variables(
                     p.at((
                         format!("{loc}/max"),
                         format!("expected max ≥ min ({min}), found {max}"),
+                    ));
+                } else if !(max - min).is_finite() {
+                    p.at((
+                        format!("{loc}/max"),
+                        format!(
+                            "expected a range whose width max − min is a finite number, found \
+                             [{min}, {max}]"
+                        ),
                     ));
                 }
                 Some(Domain::Range { min, max })
@@ -834,19 +851,19 @@ fn resolve_cases(
 
 /// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.
 #[derive(Debug, Clone, Copy)]
-struct Fnv1a(u64);
+pub(crate) struct Fnv1a(u64);
 
 impl Fnv1a {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Fnv1a(0xcbf2_9ce4_8422_2325)
     }
-    fn write(&mut self, bytes: &[u8]) {
+    pub(crate) fn write(&mut self, bytes: &[u8]) {
         for &b in bytes {
             self.0 ^= b as u64;
             self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
         }
     }
-    fn finish(self) -> u64 {
+    pub(crate) fn finish(self) -> u64 {
         self.0
     }
 }

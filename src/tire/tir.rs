@@ -43,7 +43,7 @@ pub struct TireProperties {
 
 /// Read and validate a `.tir` file.
 pub fn read_tir(path: &Path) -> Result<TireProperties> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::json::read_text(path)?;
     parse_tir(&text, &path.display().to_string())
 }
 

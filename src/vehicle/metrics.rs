@@ -61,7 +61,8 @@ pub struct MetricDef {
     pub name: &'static str,
     /// Real or count.
     pub kind: Kind,
-    /// The value of a run (`None`: the event did not happen, or not finite).
+    /// The value of a run as computed (`None`: the event did not happen); may be non-finite,
+    /// which [`Metrics::numeric`] reports as `None` and [`Metrics::non_finite`] names.
     pub get: fn(&Metrics) -> Option<f64>,
 }
 
@@ -91,7 +92,7 @@ macro_rules! real {
         MetricDef {
             name: stringify!($name),
             kind: Kind::Real,
-            get: |m| finite(m.$name),
+            get: |m| Some(m.$name),
         }
     };
 }
@@ -113,7 +114,7 @@ pub const METRICS: &[MetricDef] = &[
     MetricDef {
         name: "lift_time_s",
         kind: Kind::Real,
-        get: |m| m.lift_time_s.and_then(finite),
+        get: |m| m.lift_time_s,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -136,9 +137,21 @@ pub fn metric(name: &str) -> Option<&'static MetricDef> {
 }
 
 impl Metrics {
-    /// Numeric metrics by name, in [`METRICS`] order.
+    /// Numeric metrics by name, in [`METRICS`] order; `None` for events that did not happen
+    /// and for non-finite values (JSON null).
     pub fn numeric(&self) -> impl Iterator<Item = (&'static str, Option<f64>)> + '_ {
-        METRICS.iter().map(|d| (d.name, (d.get)(self)))
+        METRICS
+            .iter()
+            .map(|d| (d.name, (d.get)(self).and_then(finite)))
+    }
+
+    /// The first metric whose value is not a finite number (e.g. the ride frequency of an
+    /// infinitely stiff spring), if any.
+    pub fn non_finite(&self) -> Option<&'static str> {
+        METRICS
+            .iter()
+            .find(|d| (d.get)(self).is_some_and(|x| !x.is_finite()))
+            .map(|d| d.name)
     }
 
     /// The names of [`METRICS`].
@@ -154,7 +167,7 @@ impl Serialize for Metrics {
         let mut entries: Vec<(&str, serde_json::Value)> = METRICS
             .iter()
             .map(|d| {
-                let value = match ((d.get)(self), d.kind) {
+                let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,
                     (Some(x), Kind::Count) => (x as u64).into(),
                     (Some(x), Kind::Real) => x.into(),

@@ -190,6 +190,7 @@ fn record(status: CaseStatus, metrics: &[(&str, f64)]) -> Record {
             .map(|(m, x)| (m.to_string(), Some(*x)))
             .collect(),
         time_s: 0.0,
+        check: None,
     }
 }
 
