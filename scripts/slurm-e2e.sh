@@ -46,18 +46,20 @@ if [[ $need_install == 1 ]]; then
         chmod 755 "$POLICY"
     fi
     export DEBIAN_FRONTEND=noninteractive
-    if ! { apt-get update -qq &&
-        apt-get install -y -qq --no-install-recommends slurm-wlm munge > /tmp/slurm-e2e-apt.log 2>&1; }; then
+    APTLOG=$(mktemp /tmp/slurm-e2e-apt.XXXXXX.log)
+    if ! { apt-get update -qq > "$APTLOG" 2>&1 &&
+        apt-get install -y -qq --no-install-recommends slurm-wlm munge >> "$APTLOG" 2>&1; }; then
         [[ -n $POLICY ]] && rm -f "$POLICY"
-        tail -n 30 /tmp/slurm-e2e-apt.log >&2 || true
-        die "apt-get install slurm-wlm munge failed (log above)"
+        tail -n 30 "$APTLOG" >&2 || true
+        die "apt-get install slurm-wlm munge failed (log above: $APTLOG)"
     fi
     [[ -n $POLICY ]] && rm -f "$POLICY"
+    rm -f "$APTLOG"
     for cmd in munged slurmctld slurmd sbatch squeue scontrol sinfo; do
         command -v "$cmd" > /dev/null 2>&1 || die "'$cmd' missing after installing slurm-wlm and munge"
     done
 fi
-log "$(slurmctld -V), munge $(munged --version 2>&1 | awk '{print $2; exit}')"
+log "$(slurmctld -V), $(munged --version 2>&1 | awk '{print $1; exit}')"
 
 # --- pushrod -----------------------------------------------------------------------------
 PUSHROD=${PUSHROD:-${CARGO_TARGET_DIR:-target}/release/pushrod}
@@ -71,17 +73,18 @@ export PUSHROD # run_array.sbatch reads it; the docs' --export=ALL passes it on
 
 # --- temporary cluster -------------------------------------------------------------------
 T=$(mktemp -d /tmp/slurm-e2e.XXXXXX)
-chmod 700 "$T"
+# munged wants its socket folder (and the folders above it) searchable by everyone.
+chmod 755 "$T"
 mkdir -p "$T/state" "$T/spool" "$T/munge" "$T/out" "$T/joblogs"
-chmod 700 "$T/munge"
+chmod 755 "$T/munge"
 
 MUNGED_PID=""
 stop_pid() { # stop_pid NAME PID
     local name=$1 pid=$2 i
     [[ -n $pid ]] && kill -0 "$pid" 2> /dev/null || return 0
     kill "$pid" 2> /dev/null || true
-    for ((i = 0; i < 50; i++)); do
-        kill -0 "$pid" 2> /dev/null || return 0
+    for ((i = 0; i < 100; i++)); do
+        kill -0 "$pid" 2> /dev/null || { log "$name stopped"; return 0; }
         sleep 0.1
     done
     log "$name ($pid) ignored SIGTERM; sending SIGKILL"
@@ -163,7 +166,7 @@ fi
 chmod 600 "$M/munge.key"
 munged --key-file="$M/munge.key" --socket="$M/munge.socket" --pid-file="$M/munged.pid" \
     --log-file="$M/munged.log" --seed-file="$M/munged.seed" > "$M/munged.stderr" 2>&1 ||
-    { cat "$M/munged.stderr" >> "$M/munged.log"; daemon_failed munged "$M/munged.log" "munged exited with $?"; }
+    daemon_failed munged "$M/munged.log" "munged exited with status $? at start: $(tail -n 3 "$M/munged.stderr")"
 for ((i = 0; ; i++)); do
     munge -n -S "$M/munge.socket" 2> /dev/null | unmunge -S "$M/munge.socket" > /dev/null 2>&1 && break
     ((i < 50)) || daemon_failed munged "$M/munged.log" "no credential round trip through $M/munge.socket in 5 s"
@@ -186,7 +189,8 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$M/munge.socket
+# cred_expire also delays a requeued job's restart (cred_expire + 1 s; default 120 s).
+AuthInfo=socket=$M/munge.socket,cred_expire=10
 StateSaveLocation=$T/state
 SlurmdSpoolDir=$T/spool
 SlurmctldPidFile=$T/slurmctld.pid
@@ -205,6 +209,9 @@ SwitchType=switch/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/backfill
+# A requeued job becomes eligible only later; then the scheduler must look again soon
+# (by default every 60 s, backfill every 30 s).
+SchedulerParameters=sched_interval=2,bf_interval=2
 ReturnToService=2
 MinJobAge=600
 InactiveLimit=0
@@ -214,7 +221,7 @@ PartitionName=e2e Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 EOF
 
 slurmctld -c > "$T/slurmctld.stderr" 2>&1 ||
-    { cat "$T/slurmctld.stderr" >> "$T/slurmctld.log"; daemon_failed slurmctld "$T/slurmctld.log" "slurmctld exited at start"; }
+    daemon_failed slurmctld "$T/slurmctld.log" "slurmctld exited with status $? at start: $(tail -n 3 "$T/slurmctld.stderr")"
 for ((i = 0; ; i++)); do
     scontrol ping 2> /dev/null | grep -q 'is UP' && break
     if ((i >= 100)) || { ((i > 10)) && ! kill -0 "$(pid_of "$T/slurmctld.pid")" 2> /dev/null; }; then
@@ -225,7 +232,7 @@ done
 log "slurmctld up ($HOST, port $PORT)"
 
 slurmd -N "$HOST" > "$T/slurmd.stderr" 2>&1 ||
-    { cat "$T/slurmd.stderr" >> "$T/slurmd.log"; daemon_failed slurmd "$T/slurmd.log" "slurmd exited at start"; }
+    daemon_failed slurmd "$T/slurmd.log" "slurmd exited with status $? at start: $(tail -n 3 "$T/slurmd.stderr")"
 for ((i = 0; ; i++)); do
     state=$(sinfo -h -n "$HOST" -o %T 2> /dev/null || true)
     [[ $state == idle ]] && break
