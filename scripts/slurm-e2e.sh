@@ -297,8 +297,10 @@ JOBID=$(sbatch --parsable --array=0-$((N - 1)) \
     --export=ALL,SPEC=$SPEC,OUT=$OUT,SHARDS=$N \
     studies/slurm/run_array.sbatch)
 JOBIDS="$JOBIDS $JOBID"
-MERGEID=$(sbatch --parsable --dependency=afterok:$JOBID --export=ALL,MERGE=1,OUT=$OUT \
+SUBMITTED=$(sbatch --dependency=afterok:$JOBID --export=ALL,MERGE=1,OUT=$OUT \
     studies/slurm/run_array.sbatch)
+MERGEID=${SUBMITTED##* } # "Submitted batch job ID"
+[[ $MERGEID =~ ^[0-9]+$ ]] || die "unexpected sbatch output: $SUBMITTED"
 JOBIDS="$JOBIDS $MERGEID"
 log "submitted array $JOBID (0-$((N - 1))) and merge $MERGEID (afterok:$JOBID)"
 wait_jobs "$JOBID"

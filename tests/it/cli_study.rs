@@ -560,4 +560,12 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
     let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
     assert!(whole.status.success());
     assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
+    // A requeued task whose shard is complete succeeds without work; the merge again.
+    job(&[
+        ("SPEC", spec_arg),
+        ("SHARDS", "4"),
+        ("SLURM_ARRAY_TASK_ID", "1"),
+    ]);
+    job(&[("MERGE", "1")]);
+    assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
 }
