@@ -214,6 +214,9 @@ SchedulerType=sched/backfill
 SchedulerParameters=sched_interval=2,bf_interval=2
 ReturnToService=2
 MinJobAge=600
+# Job output files (slurm-JOBID_TASK.out) go to the project folder: random ids keep two runs
+# in one checkout apart.
+FirstJobId=$((1000 + RANDOM * 1000))
 InactiveLimit=0
 KillWait=5
 NodeName=$HOST NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=$MEM_MB State=UNKNOWN
