@@ -79,16 +79,31 @@ mkdir -p "$T/state" "$T/spool" "$T/munge" "$T/out" "$T/joblogs"
 chmod 755 "$T/munge"
 
 MUNGED_PID=""
-stop_pid() { # stop_pid NAME PID
-    local name=$1 pid=$2 i
-    [[ -n $pid ]] && kill -0 "$pid" 2> /dev/null || return 0
-    kill "$pid" 2> /dev/null || true
+stop_pids() { # stop_pids NAME=PID...: SIGTERM to all, wait up to 10 s, then SIGKILL
+    local arg name pid i left
+    for arg in "$@"; do
+        pid=${arg#*=}
+        [[ -n $pid ]] && kill "$pid" 2> /dev/null
+    done
     for ((i = 0; i < 100; i++)); do
-        kill -0 "$pid" 2> /dev/null || { log "$name stopped"; return 0; }
+        left=0
+        for arg in "$@"; do
+            pid=${arg#*=}
+            [[ -n $pid ]] && kill -0 "$pid" 2> /dev/null && left=1
+        done
+        ((left)) || break
         sleep 0.1
     done
-    log "$name ($pid) ignored SIGTERM; sending SIGKILL"
-    kill -9 "$pid" 2> /dev/null || true
+    for arg in "$@"; do
+        name=${arg%%=*} pid=${arg#*=}
+        if [[ -n $pid ]] && kill -0 "$pid" 2> /dev/null; then
+            log "$name ($pid) ignored SIGTERM; sending SIGKILL"
+            kill -9 "$pid" 2> /dev/null
+        elif [[ -n $pid ]]; then
+            log "$name stopped"
+        fi
+    done
+    return 0
 }
 pid_of() { [[ -s $1 ]] && cat "$1" || true; }
 cleanup() {
@@ -99,10 +114,6 @@ cleanup() {
             [[ -e $f ]] && { echo "--- ${f##*/}"; tail -n 20 "$f"; }
         done >&2
     fi
-    # Job output files the docs' commands write into the project folder.
-    for id in ${JOBIDS:-}; do
-        rm -f "$ROOT"/slurm-"${id}"_*.out
-    done
     if [[ -n ${SLURM_CONF:-} ]]; then
         local ctld slurmd_pid i
         if [[ -n ${JOBIDS:-} ]]; then
@@ -115,10 +126,13 @@ cleanup() {
         fi
         ctld=$(pid_of "$T/slurmctld.pid")
         slurmd_pid=$(pid_of "$T/slurmd.pid")
-        stop_pid slurmd "$slurmd_pid"
-        stop_pid slurmctld "$ctld"
+        stop_pids slurmd="$slurmd_pid" slurmctld="$ctld"
     fi
-    stop_pid munged "$(pid_of "$T/munge/munged.pid")"
+    stop_pids munged="$(pid_of "$T/munge/munged.pid")"
+    # Job output files the docs' commands write into the project folder.
+    for id in ${JOBIDS:-}; do
+        rm -f "$ROOT"/slurm-"${id}"_*.out
+    done
     if [[ ${SLURM_E2E_KEEP:-0} == 1 ]]; then
         echo "[slurm-e2e] kept $T" >&2
     else
