@@ -1,8 +1,11 @@
 //! The per-pose solves allocate nothing once the solvers are built (counting allocator).
+//! Only the test's own thread is counted: the test harness's threads may allocate at any
+//! time (output capture, reporting), which made a process-wide count flaky.
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
@@ -12,9 +15,16 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted (const-initialised: no allocation).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if COUNTED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -48,6 +58,7 @@ fn velocity_and_static_solves_do_not_allocate() {
     ];
     let known = [1200.0, 2300.0];
     let eye = fr(&net, "rk_cyl_l");
+    COUNTED.with(|c| c.set(true));
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let mut sum = 0.0;
     for i in 0..100 {
@@ -62,6 +73,7 @@ fn velocity_and_static_solves_do_not_allocate() {
         sum += s.actuators[0];
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTED.with(|c| c.set(false));
     assert!(sum.is_finite());
     assert_eq!(after - before, 0, "allocations during 200 solves");
 }
