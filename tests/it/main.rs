@@ -7,6 +7,7 @@ mod common;
 mod architecture;
 mod cli_mechanism;
 mod cli_report;
+mod cli_safety;
 mod cli_search;
 mod cli_study;
 mod cli_tire;
