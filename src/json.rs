@@ -53,15 +53,80 @@ pub fn read_text(path: &Path) -> Result<String> {
     Ok(text)
 }
 
-/// Parse JSON text into an untyped document (syntax errors name line and column).
+/// Parse JSON text into an untyped document (syntax errors name line and column). A key
+/// given twice in one object is refused, naming both (serde_json would keep the last one
+/// silently).
 pub fn parse_value(text: &str, file: &str) -> Result<Value> {
-    serde_json::from_str(text).map_err(|e| {
+    let value: Value = serde_json::from_str(text).map_err(|e| {
         Error::input(
             file,
             format!("line {}, column {}", e.line(), e.column()),
             format!("invalid JSON: {e}"),
         )
-    })
+    })?;
+    let mut deserializer = serde_json::Deserializer::from_str(text);
+    if let Err(e) = serde_path_to_error::deserialize::<_, UniqueKeys>(&mut deserializer) {
+        let parent = pointer_of(e.path());
+        return Err(Error::input(
+            file,
+            parent,
+            strip_position(&e.inner().to_string()),
+        ));
+    }
+    Ok(value)
+}
+
+/// A JSON value whose objects have unique keys (checked while deserialising, nothing kept).
+struct UniqueKeys;
+
+impl<'de> serde::Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(UniqueKeysVisitor)
+    }
+}
+
+struct UniqueKeysVisitor;
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeysVisitor {
+    type Value = UniqueKeys;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("any JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_unit<E>(self) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<UniqueKeys, A::Error> {
+        while seq.next_element::<UniqueKeys>()?.is_some() {}
+        Ok(UniqueKeys)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<UniqueKeys, A::Error> {
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if !seen.insert(key.clone()) {
+                return Err(serde::de::Error::custom(format!(
+                    "expected each key once, found \"{key}\" twice in this object"
+                )));
+            }
+            map.next_value::<UniqueKeys>()?;
+        }
+        Ok(UniqueKeys)
+    }
 }
 
 /// Read a JSON file into an untyped document.
@@ -140,6 +205,18 @@ mod tests {
             "{}",
             err.message
         );
+    }
+
+    #[test]
+    fn duplicate_keys_are_refused_with_their_object() {
+        let err = parse_value(r#"{"a": {"b": 1, "b": 2}}"#, "d.json").unwrap_err();
+        let text = err.to_string();
+        assert!(
+            text.starts_with("d.json: /a: expected each key once"),
+            "{text}"
+        );
+        assert!(text.contains("\"b\" twice"), "{text}");
+        assert!(parse_value(r#"{"a": [{"b": 1}, {"b": 2}]}"#, "d.json").is_ok());
     }
 
     #[test]

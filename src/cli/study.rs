@@ -347,6 +347,19 @@ fn read_points(path: &Path, study: &Study) -> Result<Vec<(usize, Vec<f64>)>> {
     };
     let columns: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut errors = Vec::new();
+    for (i, c) in columns.iter().enumerate() {
+        if let Some(j) = columns[..i].iter().position(|d| d == c) {
+            errors.push(InputError::new(
+                &file,
+                "line 1",
+                format!(
+                    "expected each column once, found '{c}' as columns {} and {}",
+                    j + 1,
+                    i + 1
+                ),
+            ));
+        }
+    }
     let mut order = Vec::new();
     for v in study.variables() {
         match columns.iter().position(|c| *c == v.name) {

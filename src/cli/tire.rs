@@ -17,6 +17,25 @@ use crate::tire::{invert_lateral_force, read_tir};
 /// Largest number of grid values one flag may expand to (an accidental `0:1e9:1` is an error).
 const MAX_GRID_VALUES: usize = 100_000;
 
+/// Physical ranges of the arguments (a passenger-car tire; far beyond any real operating
+/// point, so only nonsense is refused): normal load \[N\], lateral force \[N\], slip and
+/// inclination angles \[deg\].
+const FZ_RANGE_N: (f64, f64) = (0.0, 1e5);
+const FY_RANGE_N: (f64, f64) = (-1e5, 1e5);
+const ALPHA_RANGE_DEG: (f64, f64) = (-90.0, 90.0);
+const CAMBER_RANGE_DEG: (f64, f64) = (-30.0, 30.0);
+
+/// `value` when it lies in `[lo, hi]`, else an error naming the flag.
+fn in_range(flag: &str, value: f64, (lo, hi): (f64, f64)) -> Result<f64> {
+    if (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::Usage(format!(
+            "{flag}: expected a value in [{lo}, {hi}], found {value}"
+        )))
+    }
+}
+
 /// Arguments of `pushrod tire`.
 #[derive(Debug, Args)]
 pub struct TireArgs {
@@ -147,6 +166,15 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
             let loads = parse_values("--fz", &fz)?;
             let alphas = parse_values("--alpha-deg", &alpha_deg)?;
             let cambers = parse_values("--camber-deg", &camber_deg)?;
+            for &x in &loads {
+                in_range("--fz", x, FZ_RANGE_N)?;
+            }
+            for &x in &alphas {
+                in_range("--alpha-deg", x, ALPHA_RANGE_DEG)?;
+            }
+            for &x in &cambers {
+                in_range("--camber-deg", x, CAMBER_RANGE_DEG)?;
+            }
             let rows = loads.len() * alphas.len() * cambers.len();
             if rows > MAX_GRID_VALUES * 10 {
                 return Err(Error::Usage(format!(
@@ -175,9 +203,14 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
             camber_deg,
             json,
         } => {
-            let fz_n = parse_number("--fz", &fz)?;
-            let fy_n = parse_number("--fy", &fy)?;
-            let gamma = parse_number("--camber-deg", &camber_deg)?.to_radians();
+            let fz_n = in_range("--fz", parse_number("--fz", &fz)?, FZ_RANGE_N)?;
+            let fy_n = in_range("--fy", parse_number("--fy", &fy)?, FY_RANGE_N)?;
+            let gamma = in_range(
+                "--camber-deg",
+                parse_number("--camber-deg", &camber_deg)?,
+                CAMBER_RANGE_DEG,
+            )?
+            .to_radians();
             let tire = read_tir(&file)?.magic_formula;
             let inv = invert_lateral_force(&tire, fz_n, gamma, fy_n);
             let report = InvertReport {

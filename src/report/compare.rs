@@ -144,7 +144,10 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
     create_dir(out_dir)?;
     let tables = cases
         .iter()
-        .map(|c| Csv::read(&out_dir.join(&c.name).join(RunFiles::TIMESERIES)))
+        .map(|c| {
+            let columns: Vec<&str> = FIGURES.iter().map(|f| f.2).collect();
+            Csv::read_numbers(&out_dir.join(&c.name).join(RunFiles::TIMESERIES), &columns)
+        })
         .collect::<Result<Vec<_>>>()?;
     for (file, fig_title, column, y_label) in FIGURES {
         let series = cases

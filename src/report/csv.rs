@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// A CSV file read as a header and rows of text cells.
 pub struct Csv {
@@ -22,13 +22,47 @@ impl Csv {
         Self::read(path).map(Some)
     }
 
-    /// Read `path`.
+    /// Read `path`; every row must have as many cells as the header (the tool writes
+    /// rectangular tables, so anything else is a damaged file).
     pub fn read(path: &Path) -> Result<Self> {
         let text = crate::json::read_text(path)?;
         let mut lines = text.lines();
         let header = split_csv_line(lines.next().unwrap_or_default());
-        let rows = lines.map(split_csv_line).collect();
+        let mut rows = Vec::new();
+        for (i, line) in lines.enumerate() {
+            let row = split_csv_line(line);
+            if row.len() != header.len() {
+                return Err(damaged(
+                    path,
+                    i + 2,
+                    format!("{} cells", row.len()),
+                    header.len(),
+                ));
+            }
+            rows.push(row);
+        }
         Ok(Self { header, rows })
+    }
+
+    /// Read a table of numbers (a time series): [`Csv::read`], every cell a number, and the
+    /// columns `required` present.
+    pub fn read_numbers(path: &Path, required: &[&str]) -> Result<Self> {
+        let table = Self::read(path)?;
+        for name in required {
+            if table.column(name).is_none() {
+                return Err(Error::input(
+                    path.display().to_string(),
+                    "line 1",
+                    format!("expected a column '{name}', found none (a damaged file?)"),
+                ));
+            }
+        }
+        for (i, row) in table.rows.iter().enumerate() {
+            if let Some(cell) = row.iter().find(|c| c.parse::<f64>().is_err()) {
+                return Err(damaged(path, i + 2, format!("the cell '{cell}'"), 0));
+            }
+        }
+        Ok(table)
     }
 
     /// Index of the column `name` (a header may add a unit: `name [unit]`).
@@ -42,6 +76,20 @@ impl Csv {
     pub fn number(row: &[String], index: usize) -> Option<f64> {
         row.get(index).and_then(|c| c.parse::<f64>().ok())
     }
+}
+
+/// The error for a damaged line of a table the tool wrote.
+fn damaged(path: &Path, line: usize, found: String, cells: usize) -> Error {
+    let expected = if cells > 0 {
+        format!("{cells} cells")
+    } else {
+        "numbers".to_string()
+    };
+    Error::input(
+        path.display().to_string(),
+        format!("line {line}"),
+        format!("expected {expected}, found {found} (a damaged file; run the study again)"),
+    )
 }
 
 /// Split one CSV line, honouring double-quoted cells.

@@ -565,6 +565,17 @@ fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
     let mut doc = Document::default();
     summary_section(&mut doc, report, spec);
     status_section(&mut doc, report, &records);
+    if spec.objectives.len() >= 2 && !layout.file(Layout::PARETO_CSV).is_file() {
+        return Err(Error::input(
+            dir.display().to_string(),
+            "",
+            format!(
+                "expected {} (the study has {} objectives), found none",
+                Layout::PARETO_CSV,
+                spec.objectives.len()
+            ),
+        ));
+    }
     if let Some(pareto) = Csv::read_optional(&layout.file(Layout::PARETO_CSV))?
         && let Some(svg) = pareto_section(&mut doc, report, spec, &records, &pareto)
     {

@@ -126,6 +126,19 @@ impl<'a> Document<'a> {
                     line,
                 }
             };
+            let earlier = entries
+                .get(&(section.clone(), key.clone()))
+                .map(|e: &Entry| e.line);
+            if let Some(earlier) = earlier {
+                errors.push(InputError::new(
+                    file,
+                    format!("line {line}, {key}"),
+                    format!(
+                        "expected each key once in [{section}], found {key} also on line {earlier}"
+                    ),
+                ));
+                continue;
+            }
             entries.insert((section.clone(), key), entry);
         }
         if errors.is_empty() {
