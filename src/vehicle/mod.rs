@@ -2,6 +2,7 @@
 //! quasi-static step and the double-lane-change run.
 
 pub mod corner;
+pub mod dynamic;
 pub mod model;
 pub mod network;
 pub mod sim;

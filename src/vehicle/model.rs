@@ -5,6 +5,7 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::corner::Corner;
+use super::dynamic::{DynamicModel, ModelKind};
 use super::spec::{
     LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec, VehicleSpec,
     VsaSchedule,
@@ -114,6 +115,9 @@ pub struct VehicleModel {
     pub simulation: SimulationSpec,
     /// Simulated time \[s\].
     pub duration_s: f64,
+    /// The dynamic model's own parameters (`"model": "dynamic"`); `None` for the
+    /// quasi-static model.
+    pub dynamic: Option<DynamicModel>,
 }
 
 /// Collects validation problems with their JSON pointers.
@@ -164,13 +168,30 @@ impl VehicleModel {
         let spec: VehicleSpec = crate::json::from_value(document, file)?;
         let tire_path = base_dir.join(&spec.tire.file);
         let tire = load_tire(&tire_path, file)?;
-        Self::from_spec(&spec, tire, file).map_err(Error::from_list)
+        let rear_tire = match spec.dynamic.as_ref().and_then(|d| d.rear_tire_file.as_ref()) {
+            Some(rear) if spec.model == ModelKind::Dynamic => {
+                Some(load_tire(&base_dir.join(rear), file)?)
+            }
+            _ => None,
+        };
+        Self::from_spec_with_rear_tire(&spec, tire, rear_tire, file).map_err(Error::from_list)
     }
 
-    /// Validate a parsed spec with an already loaded tire, listing every problem.
+    /// Validate a parsed spec with an already loaded tire, listing every problem (a dynamic
+    /// vehicle's rear tires are then the front tire).
     pub fn from_spec(
         spec: &VehicleSpec,
         tire: MagicFormula,
+        file: &str,
+    ) -> std::result::Result<Self, Vec<InputError>> {
+        Self::from_spec_with_rear_tire(spec, tire, None, file)
+    }
+
+    /// [`VehicleModel::from_spec`] with the dynamic model's rear tire (`None`: the front one).
+    pub fn from_spec_with_rear_tire(
+        spec: &VehicleSpec,
+        tire: MagicFormula,
+        rear_tire: Option<MagicFormula>,
         file: &str,
     ) -> std::result::Result<Self, Vec<InputError>> {
         let mut c = Checker {
@@ -392,6 +413,21 @@ impl VehicleModel {
         if duration_s <= 0.0 {
             c.fail("/simulation/duration_s", "the manoeuvre has zero duration");
         }
+        let dynamic = match spec.model {
+            ModelKind::QuasiStatic => None,
+            ModelKind::Dynamic => {
+                let dynamic_spec = spec.dynamic.clone().unwrap_or_default();
+                DynamicModel::from_spec(
+                    &dynamic_spec,
+                    rear_tire.unwrap_or_else(|| tire.clone()),
+                    spec.sprung_mass_kg,
+                    spec.front_share,
+                    spec.wheelbase_m,
+                    file,
+                    &mut c.errors,
+                )
+            }
+        };
         if !c.errors.is_empty() {
             return Err(c.errors);
         }
@@ -428,6 +464,7 @@ impl VehicleModel {
             steering: steering_model,
             simulation: sim.clone(),
             duration_s,
+            dynamic,
         })
     }
 }

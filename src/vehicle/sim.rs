@@ -12,6 +12,7 @@
 
 use serde::Serialize;
 
+use super::dynamic::{DynOutputs, DynamicMetrics};
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
 use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
@@ -36,6 +37,20 @@ pub enum RunStatus {
         /// Step index and reason.
         reason: String,
     },
+    /// Dynamic model: a strut (or the rear suspension) reached the end of its stroke.
+    StrokeLimit {
+        /// Time of the failed step \[s\].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
+    /// Dynamic model: the chassis rolled past 30° (it is tipping over).
+    Rollover {
+        /// Time of the failed step \[s\].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
 }
 
 impl RunStatus {
@@ -45,6 +60,8 @@ impl RunStatus {
             RunStatus::Ok => "ok",
             RunStatus::TravelLimit { .. } => "travel_limit",
             RunStatus::NonFinite { .. } => "non_finite",
+            RunStatus::StrokeLimit { .. } => "stroke_limit",
+            RunStatus::Rollover { .. } => "rollover",
         }
     }
 
@@ -52,9 +69,10 @@ impl RunStatus {
     pub fn reason(&self) -> Option<&str> {
         match self {
             RunStatus::Ok => None,
-            RunStatus::TravelLimit { reason, .. } | RunStatus::NonFinite { reason, .. } => {
-                Some(reason)
-            }
+            RunStatus::TravelLimit { reason, .. }
+            | RunStatus::NonFinite { reason, .. }
+            | RunStatus::StrokeLimit { reason, .. }
+            | RunStatus::Rollover { reason, .. } => Some(reason),
         }
     }
 }
@@ -97,6 +115,9 @@ pub struct Metrics {
     pub max_closure_error_m: f64,
     /// Time steps taken.
     pub steps: u64,
+    /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dynamic: Option<DynamicMetrics>,
 }
 
 impl Metrics {
@@ -118,6 +139,17 @@ impl Metrics {
             ("saturated_steps", Some(self.saturated_steps as f64)),
             ("max_closure_error_m", Some(self.max_closure_error_m)),
         ]
+    }
+
+    /// [`Metrics::numeric`] followed by the dynamic model's metrics (`None` for a
+    /// quasi-static run).
+    pub fn numeric_with_dynamic(&self) -> Vec<(&'static str, Option<f64>)> {
+        let mut out = self.numeric();
+        match &self.dynamic {
+            Some(d) => out.extend(d.numeric()),
+            None => out.extend(DynamicMetrics::names().into_iter().map(|n| (n, None))),
+        }
+        out
     }
 
     /// The names of [`Metrics::numeric`].
@@ -144,6 +176,9 @@ pub struct Row {
     pub saturated: [bool; 2],
     /// Normal force below zero (left, right).
     pub lifted: [bool; 2],
+    /// The dynamic model's full row (all four wheels and the chassis states); `None` for the
+    /// quasi-static model.
+    pub dynamic: Option<DynOutputs>,
 }
 
 /// Receives every recorded row of a run.
@@ -223,6 +258,9 @@ fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
 /// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
 /// of the steps taken.
 pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
+    if let Some(dynamic) = &model.dynamic {
+        return super::dynamic::simulate(model, dynamic, observer);
+    }
     let mut metrics = Metrics {
         wheel_lift_margin: f64::INFINITY,
         min_normal_force_n: f64::INFINITY,
@@ -397,6 +435,7 @@ fn record(
         outputs: *out,
         saturated,
         lifted,
+        dynamic: None,
     });
 }
 

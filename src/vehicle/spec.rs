@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::dynamic::spec::{DynamicSpec, ModelKind};
+
 /// A planar point [y, z] in metres, vehicle frame at the static position (left side).
 pub type Point = [f64; 2];
 
@@ -16,6 +18,14 @@ pub type Point = [f64; 2];
 pub struct VehicleSpec {
     /// Must be 1.
     pub schema_version: u32,
+    /// Which model runs: `quasi_static` (default: the paper's, MODEL.md §3–8) or `dynamic`
+    /// (MODEL.md §9, with the `dynamic` section).
+    #[serde(default, skip_serializing_if = "ModelKind::is_quasi_static")]
+    pub model: ModelKind,
+    /// Parameters of the dynamic model (read only when `model` is `dynamic`; every key has a
+    /// documented default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamic: Option<DynamicSpec>,
     /// A label for reports.
     #[serde(default)]
     pub name: String,

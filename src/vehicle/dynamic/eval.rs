@@ -1,0 +1,870 @@
+//! One evaluation of the dynamic vehicle (MODEL.md §9): from (t, state) to the state rates,
+//! the stiff part of their Jacobian and every output of a time-series row.
+//!
+//! Coordinates (all in the yaw frame, which moves forward at the constant speed V and turns
+//! with the yaw rate r): the reference point P is the chassis point on the road under the
+//! whole vehicle's CG at the static position. The chassis pose is P's heave z and the roll φ
+//! about P's x axis; lateral velocity v and yaw rate r are P's. Roll-plane vectors are
+//! (lateral, vertical) pairs, lateral origin at P, vertical origin on the road.
+//!
+//! Order of one evaluation:
+//! 1. Front corners: exact pose of each push-rod linkage for its strut length (`Corner::pose`),
+//!    moved into the yaw frame by the roll and heave; rear wheels: vertical position from the
+//!    suspension travel s and the body's motion at the wheel station.
+//! 2. Tires: compression δ from the pose, elastic-plus-damping normal force
+//!    F* = K_p·δ + c_p·δ̇ (δ̇ without the suspension's own rate), lateral force from the tire law
+//!    at load max(0, F*), the wheel's inclination and its slip (or the relaxed slip α′).
+//! 3. Suspension rates: each front corner is massless, so virtual power on its one freedom ℓ
+//!    gives the strut force the linkage needs, S = q·F_N − F_L·p′_y − F_u·p′_wc − S_VSA·ℓ′_VSA
+//!    + (ARB term); the damper takes what the spring and stops do not,
+//!    ℓ̇ = −(S − S_spring − S_stop)/C (MODEL.md §5.5), with F_N = F* + c_p·q·ℓ̇ solved with it.
+//!    An airborne wheel (F_N would be ≤ 0) has F_N = 0 and no lateral force. Rear: the massless
+//!    wheel's vertical balance F_N = F_s + c_r·ṡ + m_u·g + (roll-centre link share of the
+//!    lateral force).
+//! 4. Chassis: Newton–Euler of the sprung mass (lateral, vertical, roll about its CG) with the
+//!    contact forces at the contact points and the unsprung masses' d'Alembert loads at the
+//!    wheel centres, and the whole vehicle's yaw.
+
+use nalgebra::{Matrix2, SMatrix, Vector2};
+
+use super::model::DynamicModel;
+use super::spec::{LateralTireModel, VsaAxles};
+use crate::tire::{MagicFormula, slip};
+use crate::vehicle::corner::{CornerPose, P2, PoseFailure, perp, rotate};
+use crate::vehicle::model::{GRAVITY, VehicleModel};
+use crate::vehicle::spec::RightTire;
+use crate::vehicle::step::StepFailure;
+
+/// Number of states.
+pub const N: usize = 16;
+/// Lateral velocity v of P [m/s].
+pub const V: usize = 0;
+/// Yaw rate r [rad/s].
+pub const R: usize = 1;
+/// Heading ψ \[rad\].
+pub const PSI: usize = 2;
+/// Lateral position of P on the road \[m\].
+pub const Y: usize = 3;
+/// Heave z of P from static \[m\], up positive.
+pub const Z: usize = 4;
+/// Heave rate [m/s].
+pub const W: usize = 5;
+/// Roll φ \[rad\], left side up positive.
+pub const PHI: usize = 6;
+/// Roll rate p [rad/s].
+pub const P: usize = 7;
+/// Front strut lengths (left, right) \[m\].
+pub const STRUT: usize = 8;
+/// Rear suspension compression from static (left, right) \[m\].
+pub const REAR: usize = 10;
+/// Relaxed slip angles α′ (FL, FR, RL, RR) \[rad\].
+pub const ALPHA: usize = 12;
+/// First state of the stiff vertical block (z, w, φ, p, ℓ_L, ℓ_R, s_L, s_R).
+pub const BLOCK: usize = Z;
+/// Size of the stiff vertical block.
+pub const BLOCK_LEN: usize = 8;
+
+/// The state vector.
+pub type DynState = [f64; N];
+
+/// The Jacobian of the vertical block's rates with respect to its states (stiff part).
+pub type BlockJacobian = SMatrix<f64, BLOCK_LEN, BLOCK_LEN>;
+
+/// Wheel names, in the order of every per-wheel array.
+pub const WHEELS: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];
+
+/// Static references of one design.
+#[derive(Debug, Clone, Copy)]
+pub struct DynStatics {
+    /// Static strut length \[m\].
+    pub strut_m: f64,
+    /// Static VSA length \[m\].
+    pub vsa_m: f64,
+    /// Front spring preloads (push-apart positive) \[N\].
+    pub preload_n: [f64; 2],
+    /// Static normal forces (FL, FR, RL, RR) \[N\].
+    pub normal_force_n: [f64; 4],
+    /// Rear spring preloads (pushing the body up) \[N\].
+    pub rear_preload_n: [f64; 2],
+    /// Static tire compressions \[m\].
+    pub deflection_m: [f64; 4],
+    /// Static height of the front wheel centres \[m\].
+    pub wheel_centre_z_m: f64,
+    /// Static VSA motion ratio |dℓ_VSA/dz| and strut motion ratio |dℓ/dz| at the front.
+    pub motion_ratios: [f64; 2],
+}
+
+/// Everything one evaluation computes (one row of the dynamic time series). Per-wheel arrays
+/// are (FL, FR, RL, RR); front-axle pairs are (left, right).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DynOutputs {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// Front steer angles (left, right) \[rad\].
+    pub steer_rad: [f64; 2],
+    /// Lateral velocity of P [m/s].
+    pub lateral_velocity_m_per_s: f64,
+    /// Yaw rate [rad/s].
+    pub yaw_rate_rad_per_s: f64,
+    /// Sideslip β = atan(v/V) at P \[rad\].
+    pub sideslip_rad: f64,
+    /// Lateral acceleration of P, v̇ + V·r [m/s²].
+    pub ay_mps2: f64,
+    /// Heading \[rad\].
+    pub heading_rad: f64,
+    /// Lateral position of P on the road \[m\].
+    pub path_y_m: f64,
+    /// Heave of P \[m\] and its rate [m/s].
+    pub heave_m: f64,
+    /// Heave rate [m/s].
+    pub heave_rate_m_per_s: f64,
+    /// Roll \[rad\].
+    pub roll_rad: f64,
+    /// Roll rate [rad/s].
+    pub roll_rate_rad_s: f64,
+    /// Normal forces (unilateral) \[N\].
+    pub normal_force_n: [f64; 4],
+    /// Unclipped compliant-tire force K_p·δ + c_p·δ̇ \[N\]: equals F_N on the ground, negative
+    /// in proportion to the lift height in the air.
+    pub virtual_normal_force_n: [f64; 4],
+    /// Lateral forces in the wheel frame, +y (left) for zero steer \[N\].
+    pub lateral_force_n: [f64; 4],
+    /// Kinematic slip angles, positive toward the turn \[rad\].
+    pub alpha_rad: [f64; 4],
+    /// Slip angles the tire law uses (relaxed, or kinematic without relaxation) \[rad\].
+    pub alpha_used_rad: [f64; 4],
+    /// Tire compression δ \[m\] (negative: airborne).
+    pub deflection_m: [f64; 4],
+    /// Lift height max(0, −δ) \[m\].
+    pub lift_height_m: [f64; 4],
+    /// Inclination (ISO, as the tire law gets it) \[rad\].
+    pub inclination_rad: [f64; 4],
+    /// Lateral position of the contacts relative to P \[m\].
+    pub contact_y_m: [f64; 4],
+    /// Front strut lengths \[m\].
+    pub strut_length_m: [f64; 2],
+    /// Front strut rates [m/s].
+    pub strut_rate_mps: [f64; 2],
+    /// Front spring forces \[N\].
+    pub spring_force_n: [f64; 2],
+    /// Front damper forces \[N\].
+    pub damper_force_n: [f64; 2],
+    /// Front VSA forces along their lines \[N\].
+    pub vsa_force_n: [f64; 2],
+    /// Front stop forces \[N\].
+    pub stop_force_n: [f64; 2],
+    /// Strut force the linkage needs \[N\].
+    pub strut_force_n: [f64; 2],
+    /// Front ARB torque k_t·(θ_L − θ_R) \[N·m\].
+    pub arb_torque_n_m: f64,
+    /// Rear suspension compression from static \[m\].
+    pub rear_travel_m: [f64; 2],
+    /// Rear suspension compression rate [m/s].
+    pub rear_travel_rate_mps: [f64; 2],
+    /// Rear suspension force on the body (springs and anti-roll part, no damper) \[N\].
+    pub rear_spring_force_n: [f64; 2],
+    /// VSA output stiffness in use [N/m].
+    pub vsa_stiffness_n_per_m: f64,
+    /// Front track (distance between the front contacts) \[m\].
+    pub track_m: f64,
+    /// Sprung CG relative to the front contacts' midpoint (lateral) and above the road \[m\].
+    pub cg_m: [f64; 2],
+    /// Load-transfer ratio (F_N,R − F_N,L)/(F_N,R + F_N,L), front and rear.
+    pub ltr: [f64; 2],
+    /// Largest loop-closure error of the front corners \[m\] (with `detail`).
+    pub closure_error_m: f64,
+    /// Kinetic energy \[J\].
+    pub kinetic_energy_j: f64,
+    /// Potential energy (gravity and every elastic element) relative to static \[J\].
+    pub potential_energy_j: f64,
+    /// Power dissipated by the dampers and the tires' vertical damping \[W\].
+    pub dissipation_w: f64,
+    /// Power of the tires' lateral forces on the contact points' motion \[W\].
+    pub tire_power_w: f64,
+}
+
+/// The rates and outputs at one (t, state).
+#[derive(Debug, Clone, Copy)]
+pub struct DynEval {
+    /// d/dt of the state.
+    pub rate: DynState,
+    /// Stiff part of ∂(block rates)/∂(block states).
+    pub jacobian: BlockJacobian,
+    /// ∂α̇′/∂α′ = −V/σ per wheel (0 without relaxation) [1/s].
+    pub relaxation_rate: f64,
+    /// The outputs.
+    pub outputs: DynOutputs,
+}
+
+#[inline]
+fn mirror(v: P2) -> P2 {
+    P2::new(-v.x, v.y)
+}
+
+/// Lateral force in the vehicle convention (+y, slip positive toward the turn) of the tire
+/// `tire` on side `side` (0 left, 1 right; the right tire mirrored unless told otherwise).
+#[inline]
+fn lateral_force(
+    model: &VehicleModel,
+    law: LateralTireModel,
+    tire: &MagicFormula,
+    side: usize,
+    fz: f64,
+    alpha: f64,
+    gamma: f64,
+) -> f64 {
+    if fz <= 0.0 {
+        return 0.0;
+    }
+    match law {
+        LateralTireModel::Linear => -tire.cornering_stiffness(fz, 0.0) * alpha,
+        LateralTireModel::MagicFormula => {
+            if side == 1 && model.right_tire == RightTire::Mirrored {
+                -slip::vehicle_lateral_force(tire, fz, -alpha, -gamma)
+            } else {
+                slip::vehicle_lateral_force(tire, fz, alpha, gamma)
+            }
+        }
+    }
+}
+
+/// Front corner quantities that do not depend on the forces.
+struct FrontCorner {
+    pose: CornerPose,
+    /// Contact point, yaw frame relative to P (lateral) and the road (vertical).
+    contact: P2,
+    /// R·c: the contact relative to P, rotated.
+    rc: P2,
+    /// d(contact)/dℓ, yaw frame.
+    rc_rate: P2,
+    /// Wheel centre, yaw frame.
+    wheel_centre: P2,
+    /// d(wheel centre)/dℓ, yaw frame.
+    wc_rate: P2,
+    /// ∂δ/∂ℓ = −(dp/dℓ)_z.
+    q: f64,
+    /// Rocker rate dθ/dℓ [rad/m].
+    rocker_rate: f64,
+    deflection: f64,
+    /// δ̇ without the strut's own rate.
+    deflection_rate_body: f64,
+    gamma: f64,
+}
+
+/// Wheel-level results.
+#[derive(Clone, Copy, Default)]
+struct WheelForces {
+    normal: f64,
+    virtual_normal: f64,
+    lateral: f64,
+    airborne: bool,
+}
+
+/// The stop force of the progressive stops (and its stiffness) for a strut extension.
+#[inline]
+fn stop(dm: &DynamicModel, extension: f64) -> (f64, f64) {
+    dm.stops.map_or((0.0, 0.0), |s| s.force(extension))
+}
+
+/// Rear VSA wheel rate per wheel [N/m] for VSA output stiffness `k_vsa`.
+#[inline]
+pub fn rear_vsa_rate(dm: &DynamicModel, statics: &DynStatics, k_vsa: f64) -> f64 {
+    match dm.vsa_axles {
+        VsaAxles::Front => 0.0,
+        VsaAxles::FrontAndRear => k_vsa * statics.motion_ratios[0].powi(2),
+    }
+}
+
+/// Evaluate the dynamic vehicle at `x`; `k_vsa` is the VSA output stiffness in use [N/m].
+pub fn evaluate(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    t: f64,
+    k_vsa: f64,
+    x: &DynState,
+    detail: bool,
+) -> Result<DynEval, StepFailure> {
+    let speed = model.speed_m_per_s;
+    let (v, r, phi, p, z, w) = (x[V], x[R], x[PHI], x[P], x[Z], x[W]);
+    let kp = model.tire_vertical_stiffness_n_per_m;
+    let cp = dm.tire_damping;
+    let c_front = model.damping_n_s_per_m;
+    let h_wc = dm.wheel_centre_height_m;
+    let steer_left = model.steering.inside_angle(t);
+    let steer = [steer_left, model.steering.outside_angle(steer_left)];
+    let steer_all = [steer[0], steer[1], 0.0, 0.0];
+    let heave = P2::new(0.0, z);
+
+    // 1. Front corners.
+    let corner = &model.corner;
+    let front_corner = |side: usize| -> Result<FrontCorner, StepFailure> {
+        let l = x[STRUT + side];
+        let pose = corner.pose(l).map_err(|e: PoseFailure| {
+            let name = ["left", "right"][side];
+            StepFailure::TravelLimit(format!("{name} corner at strut length {l:.4} m: {e}"))
+        })?;
+        let mir = |q: P2| if side == 1 { mirror(q) } else { q };
+        let c = mir(pose.contact);
+        let c_rate = mir(pose.contact_rate);
+        let arm = rotate(P2::new(0.0, h_wc), pose.upright_angle);
+        let wc_local = mir(pose.contact + arm);
+        let wc_rate_local = mir(pose.contact_rate + perp(arm) * pose.upright_rate);
+        let rc = rotate(c, phi);
+        let rc_rate = rotate(c_rate, phi);
+        let contact = rc + heave;
+        let sr = pose.joints.strut_rocker;
+        let strut_dir = (sr - corner.strut_chassis) / l;
+        let rocker_rate = 1.0 / strut_dir.dot(&perp(sr - corner.rocker_pivot));
+        let gamma = if side == 0 {
+            phi + pose.upright_angle
+        } else {
+            phi - pose.upright_angle
+        };
+        Ok(FrontCorner {
+            pose,
+            contact,
+            rc,
+            rc_rate,
+            wheel_centre: rotate(wc_local, phi) + heave,
+            wc_rate: rotate(wc_rate_local, phi),
+            q: -rc_rate.y,
+            rocker_rate,
+            deflection: statics.deflection_m[side] - contact.y,
+            deflection_rate_body: -(p * rc.x + w),
+            gamma,
+        })
+    };
+    let front = [front_corner(0)?, front_corner(1)?];
+
+    // Rear wheels: stations, travel, compression.
+    let t_r = dm.rear_track_m;
+    let h_rc = dm.rear_roll_centre_m;
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    let mut rear_contact = [P2::zeros(); 2];
+    let mut rear_deflection = [0.0; 2];
+    let mut rear_deflection_rate_body = [0.0; 2];
+    let mut rear_station_dphi = [0.0; 2];
+    for j in 0..2 {
+        let ys = if j == 0 { 0.5 * t_r } else { -0.5 * t_r };
+        let dz_body = z + ys * sin_phi + h_wc * (cos_phi - 1.0);
+        rear_station_dphi[j] = ys * cos_phi - h_wc * sin_phi;
+        let dz_body_rate = w + rear_station_dphi[j] * p;
+        let wheel = x[REAR + j] + dz_body;
+        rear_contact[j] = P2::new(ys - h_rc * sin_phi, wheel);
+        rear_deflection[j] = statics.deflection_m[2 + j] - wheel;
+        rear_deflection_rate_body[j] = -dz_body_rate;
+    }
+    let deflection = [
+        front[0].deflection,
+        front[1].deflection,
+        rear_deflection[0],
+        rear_deflection[1],
+    ];
+    let deflection_rate_body = [
+        front[0].deflection_rate_body,
+        front[1].deflection_rate_body,
+        rear_deflection_rate_body[0],
+        rear_deflection_rate_body[1],
+    ];
+    let elastic: [f64; 4] = std::array::from_fn(|i| kp * deflection[i] + cp * deflection_rate_body[i]);
+    let load: [f64; 4] = std::array::from_fn(|i| elastic[i].max(0.0));
+    let gamma = [front[0].gamma, front[1].gamma, 0.0, 0.0];
+    let contact_y = [
+        front[0].contact.x,
+        front[1].contact.x,
+        rear_contact[0].x,
+        rear_contact[1].x,
+    ];
+    let x_wheel = [dm.a_m, dm.a_m, -dm.b_m, -dm.b_m];
+
+    // Slip angles from the planar motion of the contact points.
+    let slip = |strut_rate: [f64; 2]| -> [f64; 4] {
+        std::array::from_fn(|i| {
+            let relative = if i < 2 {
+                p * -front[i].rc.y + strut_rate[i] * front[i].rc_rate.x
+            } else {
+                -h_rc * cos_phi * p
+            };
+            let uy = v + x_wheel[i] * r + relative;
+            let ux = speed - contact_y[i] * r;
+            steer_all[i] - uy.atan2(ux)
+        })
+    };
+
+    // Front strut balance pieces independent of the normal and lateral forces.
+    let k_s = model.spring_rate_n_per_m;
+    let twist = front[0].pose.rocker_angle - front[1].pose.rocker_angle;
+    let arb_torque = dm.front_arb * twist;
+    let m_uf = dm.front_unsprung_kg;
+    let m_ur = dm.rear_unsprung_kg;
+    let mut spring = [0.0; 2];
+    let mut stop_f = [0.0; 2];
+    let mut stop_k = [0.0; 2];
+    let mut vsa_force = [0.0; 2];
+    for s in 0..2 {
+        let l = x[STRUT + s];
+        spring[s] = statics.preload_n[s] + k_s * (statics.strut_m - l);
+        (stop_f[s], stop_k[s]) = stop(dm, l - statics.strut_m);
+        vsa_force[s] = k_vsa * (statics.vsa_m - front[s].pose.vsa_length);
+    }
+    let arb_sign = [1.0, -1.0];
+    // Rear springs.
+    let k_rear = dm.rear_wheel_rate + rear_vsa_rate(dm, statics, k_vsa);
+    let rear_roll_travel = (x[REAR + 1] - x[REAR]) / (t_r * t_r);
+    let rear_spring = [
+        statics.rear_preload_n[0] + k_rear * x[REAR] - dm.rear_anti_roll * rear_roll_travel,
+        statics.rear_preload_n[1] + k_rear * x[REAR + 1] + dm.rear_anti_roll * rear_roll_travel,
+    ];
+    let c_rear = dm.rear_damping_per_wheel;
+
+    let relaxed = dm.relaxation_length_m.is_some();
+    let law = dm.lateral_tire_model;
+    let mut strut_rate = [0.0; 2];
+    let mut rear_rate = [0.0; 2];
+    let mut forces = [WheelForces::default(); 4];
+    let mut needed = [0.0; 2];
+    let mut alpha;
+    let mut alpha_used = [0.0; 4];
+    let passes = if relaxed { 1 } else { 2 };
+    for _ in 0..passes {
+        alpha = slip(strut_rate);
+        alpha_used = if relaxed {
+            std::array::from_fn(|i| x[ALPHA + i])
+        } else {
+            alpha
+        };
+        let mut lateral = [0.0; 4];
+        for i in 0..4 {
+            let tire = if i < 2 { &model.tire } else { &dm.rear_tire };
+            lateral[i] = lateral_force(model, law, tire, i % 2, load[i], alpha_used[i], gamma[i]);
+        }
+        let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_all[i].cos()).sum();
+        let a_estimate = lateral_yaw / dm.total_mass_kg;
+        // Front corners.
+        for s in 0..2 {
+            let fc = &front[s];
+            let f_lat = lateral[s] * steer[s].cos();
+            let rest_without_lateral = m_uf * a_estimate * fc.wc_rate.x
+                + m_uf * GRAVITY * fc.wc_rate.y
+                - vsa_force[s] * fc.pose.vsa_rate
+                + arb_sign[s] * arb_torque * fc.rocker_rate;
+            let rest = rest_without_lateral - f_lat * fc.rc_rate.x;
+            let s_el = spring[s] + stop_f[s];
+            let c_eff = c_front + cp * fc.q * fc.q;
+            let rate = -(fc.q * elastic[s] + rest - s_el) / c_eff;
+            let normal = elastic[s] + cp * fc.q * rate;
+            if elastic[s] > 0.0 && normal > 0.0 {
+                strut_rate[s] = rate;
+                needed[s] = fc.q * normal + rest;
+                forces[s] = WheelForces {
+                    normal,
+                    virtual_normal: normal,
+                    lateral: lateral[s],
+                    airborne: false,
+                };
+            } else {
+                strut_rate[s] = -(rest_without_lateral - s_el) / c_front;
+                needed[s] = rest_without_lateral;
+                forces[s] = WheelForces {
+                    normal: 0.0,
+                    virtual_normal: elastic[s] + cp * fc.q * strut_rate[s],
+                    lateral: 0.0,
+                    airborne: true,
+                };
+            }
+        }
+        // Rear wheels: the roll-centre links carry F_y,rear·h_rc/t_r between the wheels.
+        let rear_lateral = lateral[2] + lateral[3];
+        for j in 0..2 {
+            let link = if j == 0 { -1.0 } else { 1.0 } * rear_lateral * h_rc / t_r;
+            let rest = m_ur * GRAVITY + rear_spring[j] + link;
+            let rate = (elastic[2 + j] - rest) / (c_rear + cp);
+            let normal = elastic[2 + j] - cp * rate;
+            let i = 2 + j;
+            if elastic[i] > 0.0 && normal > 0.0 {
+                rear_rate[j] = rate;
+                forces[i] = WheelForces {
+                    normal,
+                    virtual_normal: normal,
+                    lateral: lateral[i],
+                    airborne: false,
+                };
+            } else {
+                rear_rate[j] = -rest / c_rear;
+                forces[i] = WheelForces {
+                    normal: 0.0,
+                    virtual_normal: elastic[i] - cp * rear_rate[j],
+                    lateral: 0.0,
+                    airborne: true,
+                };
+            }
+        }
+    }
+    // The kinematic slip with the final strut rates (for the outputs and the relaxation).
+    alpha = slip(strut_rate);
+
+    // 4. Chassis.
+    let m_s = model.sprung_mass_kg;
+    let m = dm.total_mass_kg;
+    let rg = rotate(P2::new(model.cg[0], model.cg[1]), phi);
+    let cg = rg + heave;
+    let (y_rel, c1) = (rg.x, rg.y);
+    let points = [
+        front[0].contact,
+        front[1].contact,
+        rear_contact[0],
+        rear_contact[1],
+    ];
+    let wheel_centres = [
+        front[0].wheel_centre,
+        front[1].wheel_centre,
+        rear_contact[0] + P2::new(0.0, h_wc),
+        rear_contact[1] + P2::new(0.0, h_wc),
+    ];
+    let m_u = [m_uf, m_uf, m_ur, m_ur];
+    let mut sum_fy = 0.0;
+    let mut sum_fn = 0.0;
+    let mut roll_moment = 0.0;
+    let mut yaw_moment = 0.0;
+    let mut unsprung_arm = 0.0;
+    let mut unsprung_known = 0.0;
+    let mut sum_mu_x = 0.0;
+    for i in 0..4 {
+        let (sd, cd) = steer_all[i].sin_cos();
+        let fy = forces[i].lateral * cd;
+        let fz = forces[i].normal;
+        let d = points[i] - cg;
+        sum_fy += fy;
+        sum_fn += fz;
+        roll_moment += d.x * fz - d.y * fy;
+        yaw_moment += x_wheel[i] * fy + contact_y[i] * forces[i].lateral * sd;
+        let du = wheel_centres[i] - cg;
+        roll_moment -= du.x * m_u[i] * GRAVITY;
+        unsprung_arm += m_u[i] * du.y;
+        sum_mu_x += m_u[i] * x_wheel[i];
+        unsprung_known += m_u[i] * du.y * (speed * r);
+    }
+    let r_dot = yaw_moment / dm.yaw_inertia;
+    for i in 0..4 {
+        unsprung_known += m_u[i] * (wheel_centres[i] - cg).y * x_wheel[i] * r_dot;
+    }
+    let rhs1 = sum_fy - m * speed * r - (m_s * dm.sprung_cg_x_m + sum_mu_x) * r_dot
+        + m_s * y_rel * (p * p + r * r);
+    let rhs2 = roll_moment + unsprung_known;
+    let mass = Matrix2::new(m, -m_s * c1, -unsprung_arm, dm.roll_inertia);
+    let acc = mass
+        .lu()
+        .solve(&Vector2::new(rhs1, rhs2))
+        .ok_or(StepFailure::NonFinite("chassis mass matrix"))?;
+    let (v_dot, p_dot) = (acc[0], acc[1]);
+    let weight = (m_s + 2.0 * m_uf + 2.0 * m_ur) * GRAVITY;
+    let w_dot = (sum_fn - weight) / m_s - y_rel * p_dot + c1 * p * p;
+
+    let mut rate = [0.0; N];
+    rate[V] = v_dot;
+    rate[R] = r_dot;
+    rate[PSI] = r;
+    let (sin_psi, cos_psi) = x[PSI].sin_cos();
+    rate[Y] = speed * sin_psi + v * cos_psi;
+    rate[Z] = w;
+    rate[W] = w_dot;
+    rate[PHI] = p;
+    rate[P] = p_dot;
+    rate[STRUT] = strut_rate[0];
+    rate[STRUT + 1] = strut_rate[1];
+    rate[REAR] = rear_rate[0];
+    rate[REAR + 1] = rear_rate[1];
+    let relaxation_rate = match dm.relaxation_length_m {
+        Some(sigma) => {
+            let k = speed / sigma;
+            for i in 0..4 {
+                rate[ALPHA + i] = k * (alpha[i] - x[ALPHA + i]);
+            }
+            -k
+        }
+        None => 0.0,
+    };
+    if !rate.iter().all(|q| q.is_finite()) {
+        return Err(StepFailure::NonFinite("state rates"));
+    }
+
+    // Stiff part of the vertical block's Jacobian (block order z, w, φ, p, ℓ_L, ℓ_R, s_L, s_R).
+    let mut jac = BlockJacobian::zeros();
+    jac[(0, 1)] = 1.0;
+    jac[(2, 3)] = 1.0;
+    for i in 0..4 {
+        if forces[i].airborne {
+            continue;
+        }
+        let mut grad = [0.0; BLOCK_LEN];
+        grad[0] = -1.0;
+        if i < 2 {
+            grad[2] = -front[i].rc.x;
+            grad[4 + i] = front[i].q;
+        } else {
+            grad[2] = -rear_station_dphi[i - 2];
+            grad[6 + i - 2] = -1.0;
+        }
+        let arm = (points[i] - cg).x;
+        let row_self = if i < 2 { 4 + i } else { 6 + i - 2 };
+        let self_gain = if i < 2 {
+            -front[i].q * kp / (c_front + cp * front[i].q * front[i].q)
+        } else {
+            kp / (c_rear + cp)
+        };
+        for (k, g) in grad.iter().enumerate() {
+            if *g == 0.0 {
+                continue;
+            }
+            jac[(1, k)] += kp * g / m_s;
+            jac[(3, k)] += arm * kp * g / dm.roll_inertia;
+            jac[(row_self, k)] += self_gain * g;
+        }
+    }
+    let mut c_eff = [c_front; 2];
+    for s in 0..2 {
+        if !forces[s].airborne {
+            c_eff[s] += cp * front[s].q * front[s].q;
+        }
+        let fc = &front[s];
+        jac[(4 + s, 4 + s)] -= (k_s
+            + k_vsa * fc.pose.vsa_rate * fc.pose.vsa_rate
+            + stop_k[s]
+            + dm.front_arb * fc.rocker_rate * fc.rocker_rate)
+            / c_eff[s];
+    }
+    let coupling = dm.front_arb * front[0].rocker_rate * front[1].rocker_rate;
+    jac[(4, 5)] += coupling / c_eff[0];
+    jac[(5, 4)] += coupling / c_eff[1];
+    let anti = dm.rear_anti_roll / (t_r * t_r);
+    for j in 0..2 {
+        let c = if forces[2 + j].airborne { c_rear } else { c_rear + cp };
+        jac[(6 + j, 6 + j)] -= (k_rear + anti) / c;
+        jac[(6 + j, 6 + 1 - j)] += anti / c;
+    }
+
+    // Outputs.
+    let mut out = DynOutputs {
+        t_s: t,
+        steer_rad: steer,
+        lateral_velocity_m_per_s: v,
+        yaw_rate_rad_per_s: r,
+        sideslip_rad: v.atan2(speed),
+        ay_mps2: v_dot + speed * r,
+        heading_rad: x[PSI],
+        path_y_m: x[Y],
+        heave_m: z,
+        heave_rate_m_per_s: w,
+        roll_rad: phi,
+        roll_rate_rad_s: p,
+        alpha_rad: alpha,
+        alpha_used_rad: alpha_used,
+        deflection_m: deflection,
+        inclination_rad: gamma,
+        contact_y_m: contact_y,
+        arb_torque_n_m: arb_torque,
+        vsa_stiffness_n_per_m: k_vsa,
+        track_m: front[0].contact.x - front[1].contact.x,
+        cg_m: [cg.x - 0.5 * (front[0].contact.x + front[1].contact.x), cg.y],
+        ..DynOutputs::default()
+    };
+    for i in 0..4 {
+        out.normal_force_n[i] = forces[i].normal;
+        out.virtual_normal_force_n[i] = forces[i].virtual_normal;
+        out.lateral_force_n[i] = forces[i].lateral;
+        out.lift_height_m[i] = (-deflection[i]).max(0.0);
+    }
+    for s in 0..2 {
+        out.strut_length_m[s] = x[STRUT + s];
+        out.strut_rate_mps[s] = strut_rate[s];
+        out.spring_force_n[s] = spring[s];
+        out.stop_force_n[s] = stop_f[s];
+        out.vsa_force_n[s] = vsa_force[s];
+        out.strut_force_n[s] = needed[s];
+        out.damper_force_n[s] = needed[s] - spring[s] - stop_f[s];
+        out.rear_travel_m[s] = x[REAR + s];
+        out.rear_travel_rate_mps[s] = rear_rate[s];
+        out.rear_spring_force_n[s] = rear_spring[s];
+        if detail {
+            out.closure_error_m = out.closure_error_m.max(corner.closure_error(&front[s].pose));
+        }
+    }
+    for (axle, k) in [(0, 0), (1, 2)] {
+        let sum = out.normal_force_n[k] + out.normal_force_n[k + 1];
+        out.ltr[axle] = if sum > 0.0 {
+            (out.normal_force_n[k + 1] - out.normal_force_n[k]) / sum
+        } else {
+            0.0
+        };
+    }
+    if detail {
+        energy(model, dm, statics, x, &front, &forces, &deflection, k_vsa, k_rear, &mut out);
+        let mut dissipation = 0.0;
+        for s in 0..2 {
+            dissipation += c_front * strut_rate[s] * strut_rate[s];
+            dissipation += c_rear * rear_rate[s] * rear_rate[s];
+        }
+        let delta_rate: [f64; 4] = std::array::from_fn(|i| {
+            if i < 2 {
+                deflection_rate_body[i] + front[i].q * strut_rate[i]
+            } else {
+                deflection_rate_body[i] - rear_rate[i - 2]
+            }
+        });
+        for i in 0..4 {
+            if !forces[i].airborne {
+                dissipation += cp * delta_rate[i] * delta_rate[i];
+            }
+        }
+        out.dissipation_w = dissipation;
+        let mut tire_power = 0.0;
+        for i in 0..4 {
+            let relative = if i < 2 {
+                p * -front[i].rc.y + strut_rate[i] * front[i].rc_rate.x
+            } else {
+                -h_rc * cos_phi * p
+            };
+            let uy = v + x_wheel[i] * r + relative;
+            let ux = speed - contact_y[i] * r;
+            let (sd, cd) = steer_all[i].sin_cos();
+            tire_power += forces[i].lateral * (cd * uy - sd * ux);
+        }
+        out.tire_power_w = tire_power;
+    }
+    Ok(DynEval {
+        rate,
+        jacobian: jac,
+        relaxation_rate,
+        outputs: out,
+    })
+}
+
+/// Kinetic and potential energy of the state (potential relative to static).
+#[allow(clippy::too_many_arguments)]
+fn energy(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    x: &DynState,
+    front: &[FrontCorner; 2],
+    forces: &[WheelForces; 4],
+    deflection: &[f64; 4],
+    k_vsa: f64,
+    k_rear: f64,
+    out: &mut DynOutputs,
+) {
+    let _ = forces;
+    let m_s = model.sprung_mass_kg;
+    let (v, r, phi, p, z, w) = (x[V], x[R], x[PHI], x[P], x[Z], x[W]);
+    let rg = rotate(P2::new(model.cg[0], model.cg[1]), phi);
+    let vgy = v + dm.sprung_cg_x_m * r - rg.y * p;
+    let vgz = w + rg.x * p;
+    let x_wheel = [dm.a_m, dm.a_m, -dm.b_m, -dm.b_m];
+    let m_u = [
+        dm.front_unsprung_kg,
+        dm.front_unsprung_kg,
+        dm.rear_unsprung_kg,
+        dm.rear_unsprung_kg,
+    ];
+    let mut kinetic =
+        0.5 * m_s * (vgy * vgy + vgz * vgz) + 0.5 * dm.roll_inertia * p * p + 0.5 * dm.yaw_inertia * r * r;
+    for i in 0..4 {
+        let u = v + x_wheel[i] * r;
+        kinetic += 0.5 * m_u[i] * u * u;
+    }
+    let mut potential = m_s * GRAVITY * (z + rg.y - model.cg[1]);
+    let kp = model.tire_vertical_stiffness_n_per_m;
+    for i in 0..4 {
+        let d = deflection[i].max(0.0);
+        let d0 = statics.deflection_m[i];
+        potential += 0.5 * kp * (d * d - d0 * d0);
+    }
+    for s in 0..2 {
+        let dl = x[STRUT + s] - statics.strut_m;
+        potential += -statics.preload_n[s] * dl + 0.5 * model.spring_rate_n_per_m * dl * dl;
+        if let Some(st) = dm.stops {
+            let bump = -dl - st.bump_gap_m;
+            let rebound = dl - st.rebound_gap_m;
+            for e in [bump, rebound] {
+                if e > 0.0 {
+                    potential += 0.5 * st.k1 * e * e + 0.25 * st.k3 * e.powi(4);
+                }
+            }
+        }
+        let dv = front[s].pose.vsa_length - statics.vsa_m;
+        potential += 0.5 * k_vsa * dv * dv;
+        potential += dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
+        let sj = x[REAR + s];
+        potential += statics.rear_preload_n[s] * sj + 0.5 * k_rear * sj * sj;
+        // Rear unsprung masses rise with the wheel.
+        let wheel = statics.deflection_m[2 + s] - deflection[2 + s];
+        potential += dm.rear_unsprung_kg * GRAVITY * wheel;
+    }
+    let twist = front[0].pose.rocker_angle - front[1].pose.rocker_angle;
+    potential += 0.5 * dm.front_arb * twist * twist;
+    let roll_travel = (x[REAR + 1] - x[REAR]) / dm.rear_track_m;
+    potential += 0.5 * dm.rear_anti_roll * roll_travel * roll_travel;
+    out.kinetic_energy_j = kinetic;
+    out.potential_energy_j = potential;
+}
+
+/// The static references: front strut preloads from the corner's virtual power at the static
+/// loads, rear preloads, static tire compressions. Static wheel loads split each axle's share
+/// of the sprung weight by the lever rule about its contacts (the sprung CG's lateral offset)
+/// and add the unsprung weight.
+pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, StepFailure> {
+    let corner = &model.corner;
+    let l0 = corner.static_strut_length();
+    let pose = corner
+        .pose(l0)
+        .map_err(|e| StepFailure::TravelLimit(format!("static pose: {e}")))?;
+    let half_track = corner.contact.x;
+    let y_g = model.cg[0];
+    let front_sprung = model.sprung_mass_kg * model.front_share * GRAVITY;
+    let rear_sprung = model.sprung_mass_kg * (1.0 - model.front_share) * GRAVITY;
+    let half_rear = 0.5 * dm.rear_track_m;
+    let uf = dm.front_unsprung_kg * GRAVITY;
+    let ur = dm.rear_unsprung_kg * GRAVITY;
+    let normal = [
+        front_sprung * (y_g + half_track) / (2.0 * half_track) + uf,
+        front_sprung * (half_track - y_g) / (2.0 * half_track) + uf,
+        rear_sprung * (y_g + half_rear) / (2.0 * half_rear) + ur,
+        rear_sprung * (half_rear - y_g) / (2.0 * half_rear) + ur,
+    ];
+    let kp = model.tire_vertical_stiffness_n_per_m;
+    let h_wc = dm.wheel_centre_height_m;
+    let arm = P2::new(0.0, h_wc);
+    let wc_rate = pose.contact_rate + perp(arm) * pose.upright_rate;
+    // S = q·F_N − F_L·(dp/dℓ)_y + m_u·g·(dp_wc/dℓ)_z with q = −(dp/dℓ)_z, at zero slip and
+    // inclination (a tire with offsets pushes sideways even there), no VSA load.
+    let preload = |side: usize, fz: f64| {
+        let lateral = lateral_force(
+            model,
+            dm.lateral_tire_model,
+            &model.tire,
+            side,
+            fz,
+            0.0,
+            0.0,
+        );
+        let rate_y = if side == 0 {
+            pose.contact_rate.x
+        } else {
+            -pose.contact_rate.x
+        };
+        -pose.contact_rate.y * fz - lateral * rate_y
+            + dm.front_unsprung_kg * GRAVITY * wc_rate.y
+    };
+    let dz = pose.contact_rate.y;
+    Ok(DynStatics {
+        strut_m: l0,
+        vsa_m: corner.static_vsa_length(),
+        preload_n: [preload(0, normal[0]), preload(1, normal[1])],
+        normal_force_n: normal,
+        rear_preload_n: [normal[2] - ur, normal[3] - ur],
+        deflection_m: std::array::from_fn(|i| normal[i] / kp),
+        wheel_centre_z_m: (pose.contact + arm).y,
+        motion_ratios: [(pose.vsa_rate / dz).abs(), (1.0 / dz).abs()],
+    })
+}

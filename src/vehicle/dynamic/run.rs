@@ -1,0 +1,570 @@
+//! Time stepping of the dynamic vehicle and its metrics (MODEL.md §9).
+//!
+//! **Integrator.** The state mixes slow rigid-body motion (v, r, roll and heave) with stiff
+//! first-order suspension equations: the massless front corners and rear wheels move through
+//! their dampers, ξ̇ = −(K/C)·ξ + …, with K the spring, VSA, stops, ARB and the tire in
+//! series (K·dt/C reaches 10² for stiff designs). The default is the two-stage linearly
+//! implicit Rosenbrock W-method ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999), with
+//! γ = 1 + 1/√2:
+//!
+//!   (I − γ·h·J)·k₁ = f(x), (I − γ·h·J)·k₂ = f(x + h·k₁) − 2·k₁, x₊ = x + h·(3/2·k₁ + 1/2·k₂).
+//!
+//! J is the analytic stiff part of the Jacobian: the vertical block (heave, roll, strut
+//! lengths and rear travels, 8×8, including the two struts' coupling through a front ARB, the
+//! rear wheels' through the axle's anti-roll part, and the tires' vertical stiffness) and the
+//! tires' relaxation (−V/σ). ROS2 is second order for any J (a W-method) and L-stable where J
+//! is exact, so the stiff elastic part is handled as the quasi-static model's exponential
+//! update handles it; the rigid-body rows (J = 0 there) reduce to Heun's explicit trapezoidal
+//! rule. `simulation.integrator`: `exponential` (default) selects ROS2, `rk4` classical RK4
+//! and `euler` explicit Euler, both explicit (for comparison and order tests).
+//!
+//! # References
+//! - J. G. Verwer, E. J. Spee, J. G. Blom, W. Hundsdorfer, "A second-order Rosenbrock method
+//!   applied to photochemical dispersion problems", SIAM J. Sci. Comput. 20 (1999) 1456–1480.
+//! - E. Hairer, G. Wanner, *Solving Ordinary Differential Equations II*, 2nd ed., Springer
+//!   1996, §IV.7 (Rosenbrock and W-methods).
+
+use nalgebra::SVector;
+use serde::Serialize;
+
+use super::eval::{
+    self, ALPHA, BLOCK, BLOCK_LEN, DynEval, DynOutputs, DynState, DynStatics, N, P, PHI, R, REAR,
+    STRUT, V, WHEELS, Z,
+};
+use super::linear::{self, LinearYawRoll};
+use super::model::DynamicModel;
+use crate::vehicle::model::VehicleModel;
+use crate::vehicle::sim::{Metrics, Observer, Row, RunOutcome, RunStatus};
+use crate::vehicle::spec::{Integrator, RideFrequencyMass, VsaSchedule};
+use crate::vehicle::step::{StepFailure, StepOutputs};
+
+/// NHTSA's wheel-lift threshold for the two-wheel-lift test: 2 in \[m\].
+pub const NHTSA_LIFT_M: f64 = 0.0508;
+
+/// ROS2's γ = 1 + 1/√2.
+const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+
+/// Per-wheel metrics (FL, FR, RL, RR).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct WheelMetrics {
+    /// Minimum F_N/F_N,static over the run (0 once the wheel is off the ground).
+    pub min_normal_ratio: f64,
+    /// First time the wheel left the ground \[s\].
+    pub lift_time_s: Option<f64>,
+    /// Total time off the ground \[s\].
+    pub airborne_time_s: f64,
+    /// Largest height of the wheel's lowest point above the road \[m\].
+    pub max_lift_height_m: f64,
+}
+
+/// Metrics of the dynamic model (MODEL.md §9 "Metrics added").
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct DynamicMetrics {
+    /// Per wheel, in the order `front_left`, `front_right`, `rear_left`, `rear_right`.
+    pub wheels: [WheelMetrics; 4],
+    /// Largest |LTR| of the front and rear axle, LTR = (F_N,R − F_N,L)/(F_N,R + F_N,L).
+    pub max_abs_ltr: [f64; 2],
+    /// 1 − max |LTR| over both axles and the run.
+    pub ltr_margin: f64,
+    /// Both wheels of one side lifted at least 50.8 mm at the same time (NHTSA).
+    pub two_wheel_lift: bool,
+    /// Peak |a_y| of P [m/s²].
+    pub peak_ay_mps2: f64,
+    /// Peak |r| \[deg/s\].
+    pub peak_yaw_rate_deg_s: f64,
+    /// Peak |β| \[deg\].
+    pub peak_sideslip_deg: f64,
+    /// The linearised design (static position, straight-line VSA setting).
+    #[serde(skip)]
+    pub linear: LinearYawRoll,
+    /// Coupled roll mode of the linear yaw–roll model: natural frequency \[Hz\].
+    pub roll_frequency_hz: f64,
+    /// Coupled roll mode: damping ratio.
+    pub roll_damping_ratio: f64,
+    /// Roll alone (the body on its roll springs and dampers): natural frequency \[Hz\].
+    pub roll_alone_frequency_hz: f64,
+    /// Roll alone: damping ratio.
+    pub roll_alone_damping_ratio: f64,
+    /// Heave (ride) natural frequency of each axle, front and rear \[Hz\].
+    pub heave_frequency_hz: [f64; 2],
+    /// Largest strut compression from static, left or right \[m\].
+    pub max_strut_compression_m: f64,
+}
+
+impl DynamicMetrics {
+    /// Numeric metrics by name, as study outputs.
+    pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
+        const NAMES: [[&str; 4]; 4] = [
+            [
+                "min_normal_ratio_front_left",
+                "lift_time_front_left_s",
+                "airborne_time_front_left_s",
+                "max_lift_height_front_left_m",
+            ],
+            [
+                "min_normal_ratio_front_right",
+                "lift_time_front_right_s",
+                "airborne_time_front_right_s",
+                "max_lift_height_front_right_m",
+            ],
+            [
+                "min_normal_ratio_rear_left",
+                "lift_time_rear_left_s",
+                "airborne_time_rear_left_s",
+                "max_lift_height_rear_left_m",
+            ],
+            [
+                "min_normal_ratio_rear_right",
+                "lift_time_rear_right_s",
+                "airborne_time_rear_right_s",
+                "max_lift_height_rear_right_m",
+            ],
+        ];
+        let mut out = Vec::with_capacity(32);
+        for (w, names) in self.wheels.iter().zip(NAMES) {
+            out.push((names[0], Some(w.min_normal_ratio)));
+            out.push((names[1], w.lift_time_s));
+            out.push((names[2], Some(w.airborne_time_s)));
+            out.push((names[3], Some(w.max_lift_height_m)));
+        }
+        out.extend([
+            ("max_abs_ltr_front", Some(self.max_abs_ltr[0])),
+            ("max_abs_ltr_rear", Some(self.max_abs_ltr[1])),
+            ("ltr_margin", Some(self.ltr_margin)),
+            ("two_wheel_lift", Some(f64::from(u8::from(self.two_wheel_lift)))),
+            ("peak_ay_mps2", Some(self.peak_ay_mps2)),
+            ("peak_yaw_rate_deg_s", Some(self.peak_yaw_rate_deg_s)),
+            ("peak_sideslip_deg", Some(self.peak_sideslip_deg)),
+            ("roll_frequency_hz", Some(self.roll_frequency_hz)),
+            ("roll_damping_ratio", Some(self.roll_damping_ratio)),
+            ("roll_alone_frequency_hz", Some(self.roll_alone_frequency_hz)),
+            ("roll_alone_damping_ratio", Some(self.roll_alone_damping_ratio)),
+            ("heave_frequency_front_hz", Some(self.heave_frequency_hz[0])),
+            ("heave_frequency_rear_hz", Some(self.heave_frequency_hz[1])),
+            ("max_strut_compression_m", Some(self.max_strut_compression_m)),
+        ]);
+        out
+    }
+
+    /// The names of [`DynamicMetrics::numeric`].
+    pub fn names() -> Vec<&'static str> {
+        DynamicMetrics::default()
+            .numeric()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
+    }
+}
+
+/// Why a dynamic step failed.
+enum Failure {
+    Step(StepFailure),
+    Stroke(String),
+    Rollover(String),
+}
+
+impl From<StepFailure> for Failure {
+    fn from(e: StepFailure) -> Self {
+        Failure::Step(e)
+    }
+}
+
+/// The initial state: static, straight running, plus the file's perturbation.
+pub fn initial_state(dm: &DynamicModel, statics: &DynStatics) -> DynState {
+    let mut x = [0.0; N];
+    x[STRUT] = statics.strut_m;
+    x[STRUT + 1] = statics.strut_m;
+    x[PHI] = dm.initial[0];
+    x[P] = dm.initial[1];
+    x[Z] = dm.initial[2];
+    x[V] = dm.initial[3];
+    x[R] = dm.initial[4];
+    x
+}
+
+/// Solve W·y = b with W = I − γ·h·J: the LU of the vertical block and the relaxation diagonal.
+struct WSolver {
+    lu: nalgebra::LU<f64, nalgebra::Const<BLOCK_LEN>, nalgebra::Const<BLOCK_LEN>>,
+    relax: f64,
+}
+
+impl WSolver {
+    fn new(e: &DynEval, h: f64) -> Self {
+        let w = nalgebra::SMatrix::<f64, BLOCK_LEN, BLOCK_LEN>::identity() - e.jacobian * (GAMMA * h);
+        Self {
+            lu: w.lu(),
+            relax: 1.0 - GAMMA * h * e.relaxation_rate,
+        }
+    }
+
+    fn solve(&self, b: &DynState) -> Option<DynState> {
+        let mut y = *b;
+        let block = SVector::<f64, BLOCK_LEN>::from_fn(|i, _| b[BLOCK + i]);
+        let sol = self.lu.solve(&block)?;
+        for i in 0..BLOCK_LEN {
+            y[BLOCK + i] = sol[i];
+        }
+        for v in y.iter_mut().skip(ALPHA).take(4) {
+            *v /= self.relax;
+        }
+        Some(y)
+    }
+}
+
+#[inline]
+fn axpy(x: &DynState, h: f64, k: &DynState) -> DynState {
+    std::array::from_fn(|i| x[i] + h * k[i])
+}
+
+/// The lever position for straight running, and its motion toward the schedule's target.
+fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
+    if model.vsa.schedule == VsaSchedule::Fixed {
+        return r;
+    }
+    let target = model.vsa.target_position(steer);
+    let max_move = model.vsa.motor_speed_m_per_s * dt;
+    r + (target - r).clamp(-max_move, max_move)
+}
+
+/// Advance one step of size `h` from (t, x) whose evaluation is `e0`.
+fn advance(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    k_vsa: f64,
+    t: f64,
+    x: &DynState,
+    e0: &DynEval,
+    h: f64,
+) -> Result<DynState, StepFailure> {
+    let f = |t: f64, x: &DynState| eval::evaluate(model, dm, statics, t, k_vsa, x, false);
+    match model.simulation.integrator {
+        Integrator::Euler => Ok(axpy(x, h, &e0.rate)),
+        Integrator::Rk4 => {
+            let k1 = e0.rate;
+            let k2 = f(t + 0.5 * h, &axpy(x, 0.5 * h, &k1))?.rate;
+            let k3 = f(t + 0.5 * h, &axpy(x, 0.5 * h, &k2))?.rate;
+            let k4 = f(t + h, &axpy(x, h, &k3))?.rate;
+            Ok(std::array::from_fn(|i| {
+                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            }))
+        }
+        Integrator::Exponential => {
+            let w = WSolver::new(e0, h);
+            let singular = StepFailure::NonFinite("Rosenbrock matrix");
+            let k1 = w.solve(&e0.rate).ok_or(singular.clone())?;
+            let f1 = f(t + h, &axpy(x, h, &k1))?.rate;
+            let b: DynState = std::array::from_fn(|i| f1[i] - 2.0 * k1[i]);
+            let k2 = w.solve(&b).ok_or(singular)?;
+            Ok(std::array::from_fn(|i| {
+                x[i] + h * (1.5 * k1[i] + 0.5 * k2[i])
+            }))
+        }
+    }
+}
+
+/// Stroke and rollover checks of an accepted state.
+fn check_state(dm: &DynamicModel, statics: &DynStatics, x: &DynState) -> Result<(), Failure> {
+    for s in 0..2 {
+        let ext = x[STRUT + s] - statics.strut_m;
+        let side = ["left", "right"][s];
+        if -ext > dm.stroke_m[0] {
+            return Err(Failure::Stroke(format!(
+                "front {side} strut compressed {:.4} m, beyond its stroke of {} m",
+                -ext, dm.stroke_m[0]
+            )));
+        }
+        if ext > dm.stroke_m[1] {
+            return Err(Failure::Stroke(format!(
+                "front {side} strut extended {ext:.4} m, beyond its stroke of {} m",
+                dm.stroke_m[1]
+            )));
+        }
+        if x[REAR + s].abs() > dm.stroke_m[2] {
+            return Err(Failure::Stroke(format!(
+                "rear {side} suspension travel {:.4} m beyond ±{} m",
+                x[REAR + s],
+                dm.stroke_m[2]
+            )));
+        }
+    }
+    if x[PHI].abs() > ROLLOVER_RAD {
+        return Err(Failure::Rollover(format!(
+            "roll {:.1}° beyond {:.0}°",
+            x[PHI].to_degrees(),
+            ROLLOVER_RAD.to_degrees()
+        )));
+    }
+    Ok(())
+}
+
+/// Roll beyond which the run ends as `rollover` \[rad\] (30°: far past any suspension's travel,
+/// the vehicle is tipping over).
+const ROLLOVER_RAD: f64 = 0.5236;
+
+/// The front-axle view of a dynamic row, in the quasi-static model's output structure.
+fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
+    let speed = model.speed_m_per_s;
+    StepOutputs {
+        t_s: out.t_s,
+        steer_rad: out.steer_rad,
+        curvature_per_m: out.ay_mps2 / (speed * speed),
+        ay_mps2: out.ay_mps2,
+        alpha_rad: [out.alpha_used_rad[0], out.alpha_used_rad[1]],
+        normal_force_n: [out.normal_force_n[0], out.normal_force_n[1]],
+        lateral_force_n: [out.lateral_force_n[0], out.lateral_force_n[1]],
+        strut_length_m: out.strut_length_m,
+        strut_rate_mps: out.strut_rate_mps,
+        spring_force_n: out.spring_force_n,
+        damper_force_n: out.damper_force_n,
+        vsa_force_n: out.vsa_force_n,
+        stop_force_n: out.stop_force_n,
+        strut_force_n: out.strut_force_n,
+        roll_rad: out.roll_rad,
+        roll_rate_rad_s: out.roll_rate_rad_s,
+        inclination_rad: [out.inclination_rad[0], out.inclination_rad[1]],
+        track_m: out.track_m,
+        contact_y_m: [out.contact_y_m[0], out.contact_y_m[1]],
+        cg_m: out.cg_m,
+        vsa_stiffness_n_per_m: out.vsa_stiffness_n_per_m,
+        least_squares: false,
+        closure_error_m: out.closure_error_m,
+    }
+}
+
+/// Whether each front tire works past the peak of its curve: F(α) is odd-like, so past the
+/// peak dF/dα < 0 on either side.
+fn saturation(model: &VehicleModel, dm: &DynamicModel, out: &DynOutputs) -> [bool; 2] {
+    let mut flags = [false; 2];
+    for (side, flag) in flags.iter_mut().enumerate() {
+        let fz = out.normal_force_n[side];
+        if fz <= 0.0 || dm.lateral_tire_model == super::spec::LateralTireModel::Linear {
+            continue;
+        }
+        let (a, g) = (out.alpha_used_rad[side], out.inclination_rad[side]);
+        let h = 1e-6;
+        let f = |alpha: f64| crate::vehicle::step::tire_force(model, side, fz, alpha, g);
+        *flag = (f(a + h) - f(a - h)) / (2.0 * h) < 0.0;
+    }
+    flags
+}
+
+/// Running metric state.
+struct Tracker {
+    metrics: Metrics,
+    dynamic: DynamicMetrics,
+    previous: Option<DynOutputs>,
+}
+
+impl Tracker {
+    fn record(
+        &mut self,
+        model: &VehicleModel,
+        dm: &DynamicModel,
+        statics: &DynStatics,
+        out: &DynOutputs,
+        dt: f64,
+        observer: &mut impl Observer,
+    ) {
+        let m = &mut self.metrics;
+        let d = &mut self.dynamic;
+        for i in 0..4 {
+            let f0 = statics.normal_force_n[i];
+            let virtual_ratio = out.virtual_normal_force_n[i] / f0;
+            if virtual_ratio < m.wheel_lift_margin {
+                m.wheel_lift_margin = virtual_ratio;
+                m.min_margin_time_s = out.t_s;
+            }
+            m.min_normal_force_n = m.min_normal_force_n.min(out.normal_force_n[i]);
+            let w = &mut d.wheels[i];
+            w.min_normal_ratio = w.min_normal_ratio.min(out.normal_force_n[i] / f0);
+            w.max_lift_height_m = w.max_lift_height_m.max(out.lift_height_m[i]);
+            let airborne = out.normal_force_n[i] <= 0.0;
+            if airborne {
+                w.airborne_time_s += dt;
+            }
+            if w.lift_time_s.is_none()
+                && airborne
+                && let Some(prev) = &self.previous
+            {
+                let v0 = prev.virtual_normal_force_n[i];
+                let v1 = out.virtual_normal_force_n[i];
+                let frac = if v0 > v1 { (v0 / (v0 - v1)).clamp(0.0, 1.0) } else { 1.0 };
+                let t = prev.t_s + frac * (out.t_s - prev.t_s);
+                w.lift_time_s = Some(t);
+                if m.lift_time_s.is_none_or(|t0| t < t0) {
+                    m.lift_time_s = Some(t);
+                    m.lift_tire = Some(WHEELS[i]);
+                }
+            }
+        }
+        for s in 0..2 {
+            m.max_abs_alpha_deg = m.max_abs_alpha_deg.max(out.alpha_used_rad[s].abs().to_degrees());
+            d.max_strut_compression_m = d
+                .max_strut_compression_m
+                .max(statics.strut_m - out.strut_length_m[s]);
+        }
+        for axle in 0..2 {
+            d.max_abs_ltr[axle] = d.max_abs_ltr[axle].max(out.ltr[axle].abs());
+        }
+        let lifted = |i: usize| out.lift_height_m[i] >= NHTSA_LIFT_M;
+        if (lifted(0) && lifted(2)) || (lifted(1) && lifted(3)) {
+            d.two_wheel_lift = true;
+        }
+        d.peak_ay_mps2 = d.peak_ay_mps2.max(out.ay_mps2.abs());
+        d.peak_yaw_rate_deg_s = d
+            .peak_yaw_rate_deg_s
+            .max(out.yaw_rate_rad_per_s.abs().to_degrees());
+        d.peak_sideslip_deg = d.peak_sideslip_deg.max(out.sideslip_rad.abs().to_degrees());
+        m.max_roll_deg = m.max_roll_deg.max(out.roll_rad.abs().to_degrees());
+        m.max_abs_ay_mps2 = m.max_abs_ay_mps2.max(out.ay_mps2.abs());
+        m.max_closure_error_m = m.max_closure_error_m.max(out.closure_error_m);
+        let saturated = saturation(model, dm, out);
+        m.saturated_steps += u64::from(saturated[0] || saturated[1]);
+        observer.on_row(&Row {
+            outputs: front_view(model, out),
+            saturated,
+            lifted: [out.normal_force_n[0] <= 0.0, out.normal_force_n[1] <= 0.0],
+            dynamic: Some(*out),
+        });
+        self.previous = Some(*out);
+    }
+
+    fn finish(mut self, status: RunStatus) -> RunOutcome {
+        if self.metrics.wheel_lift_margin == f64::INFINITY {
+            self.metrics.wheel_lift_margin = f64::NAN;
+            self.metrics.min_normal_force_n = f64::NAN;
+            self.metrics.min_margin_time_s = f64::NAN;
+        }
+        self.dynamic.ltr_margin = 1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
+        self.metrics.dynamic = Some(self.dynamic);
+        RunOutcome {
+            status,
+            metrics: self.metrics,
+        }
+    }
+}
+
+/// Run the manoeuvre with the dynamic vehicle. Never panics: failures end the run with a
+/// status, keeping the metrics of the steps taken.
+pub fn simulate(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    observer: &mut impl Observer,
+) -> RunOutcome {
+    let mut tracker = Tracker {
+        metrics: Metrics {
+            wheel_lift_margin: f64::INFINITY,
+            min_normal_force_n: f64::INFINITY,
+            ..Metrics::default()
+        },
+        dynamic: DynamicMetrics {
+            wheels: [WheelMetrics {
+                min_normal_ratio: f64::INFINITY,
+                ..WheelMetrics::default()
+            }; 4],
+            ..DynamicMetrics::default()
+        },
+        previous: None,
+    };
+    let fail = |tracker: Tracker, t: f64, step: u64, e: Failure| {
+        let status = match e {
+            Failure::Step(StepFailure::TravelLimit(r)) => RunStatus::TravelLimit {
+                t_s: t,
+                reason: format!("step {step} (t = {t:.4} s): {r}"),
+            },
+            Failure::Step(StepFailure::NonFinite(what)) => RunStatus::NonFinite {
+                t_s: t,
+                reason: format!("step {step} (t = {t:.4} s): non-finite {what}"),
+            },
+            Failure::Stroke(r) => RunStatus::StrokeLimit {
+                t_s: t,
+                reason: format!("step {step} (t = {t:.4} s): {r}"),
+            },
+            Failure::Rollover(r) => RunStatus::Rollover {
+                t_s: t,
+                reason: format!("step {step} (t = {t:.4} s): {r}"),
+            },
+        };
+        tracker.finish(status)
+    };
+    let statics = match eval::statics(model, dm) {
+        Ok(s) => s,
+        Err(e) => return fail(tracker, 0.0, 0, e.into()),
+    };
+    let mut r_lever = model.vsa.target_position(model.steering.inside_angle(0.0));
+    let k_soft = model.vsa.stiffness(r_lever);
+    fill_design_metrics(model, dm, &statics, k_soft, &mut tracker);
+    let dt = model.simulation.dt_s;
+    let steps = (model.duration_s / dt).round().max(1.0) as u64;
+    let mut x = initial_state(dm, &statics);
+    for n in 0..=steps {
+        let t = n as f64 * dt;
+        let k_vsa = model.vsa.stiffness(r_lever);
+        let e0 = match eval::evaluate(model, dm, &statics, t, k_vsa, &x, true) {
+            Ok(e) => e,
+            Err(e) => return fail(tracker, t, n, e.into()),
+        };
+        let step_time = if n == steps { 0.0 } else { dt };
+        tracker.record(model, dm, &statics, &e0.outputs, step_time, observer);
+        if n == steps {
+            break;
+        }
+        x = match advance(model, dm, &statics, k_vsa, t, &x, &e0, dt) {
+            Ok(next) if next.iter().all(|q| q.is_finite()) => next,
+            Ok(_) => return fail(tracker, t + dt, n + 1, StepFailure::NonFinite("state").into()),
+            Err(e) => return fail(tracker, t, n, e.into()),
+        };
+        if let Err(e) = check_state(dm, &statics, &x) {
+            return fail(tracker, t + dt, n + 1, e);
+        }
+        r_lever = move_lever(model, r_lever, model.steering.inside_angle(t + dt), dt);
+        tracker.metrics.steps = n + 1;
+    }
+    tracker.finish(RunStatus::Ok)
+}
+
+/// Design metrics that do not need the run: motion ratios, rates, ride and roll frequencies.
+fn fill_design_metrics(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    k_soft: f64,
+    tracker: &mut Tracker,
+) {
+    let lin = linear::yaw_roll(model, dm, statics, k_soft);
+    let m = &mut tracker.metrics;
+    m.motion_ratio = statics.motion_ratios[1];
+    m.vsa_motion_ratio = statics.motion_ratios[0];
+    m.wheel_rate_n_per_m = lin.wheel_rate_n_per_m[0];
+    m.vsa_stiffness_n_per_m = k_soft;
+    let kp = model.tire_vertical_stiffness_n_per_m;
+    let wheel = lin.wheel_rate_n_per_m[0];
+    let k_eq = kp * wheel / (kp + wheel);
+    let mass = match model.ride_frequency_mass {
+        RideFrequencyMass::Paper => model.axle_mass_kg,
+        RideFrequencyMass::PerCorner => 0.5 * model.axle_mass_kg,
+    };
+    m.ride_frequency_hz = (k_eq / mass).sqrt() / std::f64::consts::TAU;
+    let d = &mut tracker.dynamic;
+    d.roll_frequency_hz = lin.roll_mode[0];
+    d.roll_damping_ratio = lin.roll_mode[1];
+    d.roll_alone_frequency_hz = lin.roll_alone[0];
+    d.roll_alone_damping_ratio = lin.roll_alone[1];
+    d.heave_frequency_hz = lin.heave_frequency_hz;
+    d.linear = lin;
+}
+
+/// The state rates at (t, x) at VSA stiffness `k_vsa` (for linearisation in tests).
+pub fn rates(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    t: f64,
+    k_vsa: f64,
+    x: &DynState,
+) -> Option<DynState> {
+    let statics = eval::statics(model, dm).ok()?;
+    eval::evaluate(model, dm, &statics, t, k_vsa, x, false)
+        .ok()
+        .map(|e| e.rate)
+}
