@@ -92,6 +92,9 @@ pub struct DynStatics {
     pub wheel_centre_z_m: f64,
     /// Static VSA motion ratio |dℓ_VSA/dz| and strut motion ratio |dℓ/dz| at the front.
     pub motion_ratios: [f64; 2],
+    /// Cornering stiffness per unit load at the static load C_α(F_N,0)/F_N,0 per wheel
+    /// [1/rad], the `linear` tire law's F_L = (C_α/F_N,0)·F_N·α.
+    pub cornering_per_load: [f64; 4],
 }
 
 /// Everything one evaluation computes (one row of the dynamic time series). Per-wheel arrays
@@ -204,6 +207,7 @@ fn mirror(v: P2) -> P2 {
 /// Lateral force in the vehicle convention (+y, slip positive toward the turn) of the tire
 /// `tire` on side `side` (0 left, 1 right; the right tire mirrored unless told otherwise).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn lateral_force(
     model: &VehicleModel,
     law: LateralTireModel,
@@ -212,12 +216,13 @@ fn lateral_force(
     fz: f64,
     alpha: f64,
     gamma: f64,
+    cornering_per_load: f64,
 ) -> f64 {
     if fz <= 0.0 {
         return 0.0;
     }
     match law {
-        LateralTireModel::Linear => -tire.cornering_stiffness(fz, 0.0) * alpha,
+        LateralTireModel::Linear => cornering_per_load * fz * alpha,
         LateralTireModel::MagicFormula => {
             if side == 1 && model.right_tire == RightTire::Mirrored {
                 -slip::vehicle_lateral_force(tire, fz, -alpha, -gamma)
@@ -226,6 +231,18 @@ fn lateral_force(
             }
         }
     }
+}
+
+/// Cornering stiffness dF_L/dα at α = 0, γ = 0 in the vehicle sign [N/rad]: the Magic
+/// Formula's slope at zero slip by central difference (h = 1e-6 rad), which includes its
+/// horizontal shift (B·C·D is the slope at α + S_Hy = 0 instead).
+pub fn cornering_stiffness(tire: &MagicFormula, fz: f64) -> f64 {
+    if fz <= 0.0 {
+        return 0.0;
+    }
+    let h = 1e-6;
+    let f = tire.factors(fz, 0.0);
+    -(f.force(h) - f.force(-h)) / (2.0 * h)
 }
 
 /// Front corner quantities that do not depend on the forces.
@@ -437,7 +454,16 @@ pub fn evaluate(
         let mut lateral = [0.0; 4];
         for i in 0..4 {
             let tire = if i < 2 { &model.tire } else { &dm.rear_tire };
-            lateral[i] = lateral_force(model, law, tire, i % 2, load[i], alpha_used[i], gamma[i]);
+            lateral[i] = lateral_force(
+                model,
+                law,
+                tire,
+                i % 2,
+                load[i],
+                alpha_used[i],
+                gamma[i],
+                statics.cornering_per_load[i],
+            );
         }
         let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_all[i].cos()).sum();
         let a_estimate = lateral_yaw / dm.total_mass_kg;
@@ -809,6 +835,30 @@ fn energy(
     out.potential_energy_j = potential;
 }
 
+/// Quasi-static vertical force of a front wheel held at strut length `l` by the spring, the
+/// stops and the VSA (no lateral force, straight running), and the contact's height in the
+/// chassis frame: (F_N \[N\], z \[m\]). Its slope dF_N/dz at the static length is the wheel
+/// rate including the linkage's geometric stiffness (the motion ratio's change with travel
+/// under the static load), which K_s·MR² alone leaves out.
+pub fn front_wheel_force(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    k_vsa: f64,
+    l: f64,
+) -> Option<(f64, f64)> {
+    let pose = model.corner.pose(l).ok()?;
+    let arm = rotate(P2::new(0.0, dm.wheel_centre_height_m), pose.upright_angle);
+    let wc_rate = pose.contact_rate + perp(arm) * pose.upright_rate;
+    let spring = statics.preload_n[0] + model.spring_rate_n_per_m * (statics.strut_m - l);
+    let (stop_force, _) = stop(dm, l - statics.strut_m);
+    let vsa = k_vsa * (statics.vsa_m - pose.vsa_length) * pose.vsa_rate;
+    // q·F_N + m_u·g·(dp_wc/dℓ)_z − S_VSA·ℓ′_VSA = S_spring + S_stop, q = −(dp/dℓ)_z.
+    let rest = dm.front_unsprung_kg * GRAVITY * wc_rate.y - vsa;
+    let q = -pose.contact_rate.y;
+    Some(((spring + stop_force - rest) / q, pose.contact.y))
+}
+
 /// The static references: front strut preloads from the corner's virtual power at the static
 /// loads, rear preloads, static tire compressions. Static wheel loads split each axle's share
 /// of the sprung weight by the lever rule about its contacts (the sprung CG's lateral offset)
@@ -847,6 +897,7 @@ pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, St
             fz,
             0.0,
             0.0,
+            0.0,
         );
         let rate_y = if side == 0 {
             pose.contact_rate.x
@@ -866,5 +917,9 @@ pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, St
         deflection_m: std::array::from_fn(|i| normal[i] / kp),
         wheel_centre_z_m: (pose.contact + arm).y,
         motion_ratios: [(pose.vsa_rate / dz).abs(), (1.0 / dz).abs()],
+        cornering_per_load: std::array::from_fn(|i| {
+            let tire = if i < 2 { &model.tire } else { &dm.rear_tire };
+            cornering_stiffness(tire, normal[i]) / normal[i]
+        }),
     })
 }

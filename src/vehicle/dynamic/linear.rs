@@ -21,7 +21,7 @@
 
 use nalgebra::{Matrix4, Vector4};
 
-use super::eval::{DynStatics, rear_vsa_rate};
+use super::eval::{DynStatics, cornering_stiffness, front_wheel_force, rear_vsa_rate};
 use super::model::DynamicModel;
 use crate::tire::MagicFormula;
 use crate::vehicle::corner::perp;
@@ -46,17 +46,22 @@ pub struct LinearYawRoll {
     pub yaw_gain_per_s: f64,
     /// Roll gradient φ/a_y \[rad per m/s²\].
     pub roll_gradient_rad_per_mps2: f64,
-    /// Roll alone: natural frequency \[Hz\] and damping ratio.
+    /// Roll alone: undamped natural frequency √((K_φ − m_s·g·e)/(I_xx + m_s·e²))/2π \[Hz\] and
+    /// damping ratio.
     pub roll_alone: [f64; 2],
-    /// The coupled roll mode: natural frequency \[Hz\] and damping ratio.
+    /// The coupled roll mode: damped frequency Im λ/2π \[Hz\] (the frequency of its free
+    /// oscillation; the natural frequency is this over √(1 − ζ²)) and damping ratio ζ.
     pub roll_mode: [f64; 2],
-    /// The coupled lateral/yaw mode, if oscillatory: natural frequency \[Hz\] and damping ratio.
+    /// The coupled lateral/yaw mode, if oscillatory: damped frequency Im λ/2π \[Hz\] and
+    /// damping ratio.
     pub yaw_mode: Option<[f64; 2]>,
     /// Heave (ride) natural frequency of each axle's sprung share on its wheel rates in
     /// series with the tires \[Hz\].
     pub heave_frequency_hz: [f64; 2],
-    /// Wheel rate of the front and rear suspension [N/m].
+    /// Wheel rate of the front and rear suspension used [N/m].
     pub wheel_rate_n_per_m: [f64; 2],
+    /// K_s·MR² + K_VSA·MR_VSA² of the front suspension [N/m].
+    pub nominal_front_wheel_rate_n_per_m: f64,
 }
 
 /// Series combination of two stiffnesses.
@@ -68,12 +73,15 @@ fn series(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The linear model of the design at VSA output stiffness `k_vsa` [N/m].
+/// The linear model of the design at VSA output stiffness `k_vsa` [N/m]. With `geometric`,
+/// the front wheel rate is the linkage's dF_N/dz at the static load (it includes the motion
+/// ratio's change with travel); without, the textbook K_s·MR² + K_VSA·MR_VSA².
 pub fn yaw_roll(
     model: &VehicleModel,
     dm: &DynamicModel,
     statics: &DynStatics,
     k_vsa: f64,
+    geometric: bool,
 ) -> LinearYawRoll {
     let corner = &model.corner;
     let Ok(pose) = corner.pose(statics.strut_m) else {
@@ -88,7 +96,21 @@ pub fn yaw_roll(
     let t_f = 2.0 * corner.contact.x;
     let t_r = dm.rear_track_m;
     let kp = model.tire_vertical_stiffness_n_per_m;
-    let wheel_f = model.spring_rate_n_per_m * mr * mr + k_vsa * mr_vsa * mr_vsa;
+    let nominal_f = model.spring_rate_n_per_m * mr * mr + k_vsa * mr_vsa * mr_vsa;
+    let wheel_f = if geometric {
+        // dF_N/dz of the linkage at the static load, by central difference over ±0.1 mm of
+        // strut travel.
+        let h = 1e-4;
+        match (
+            front_wheel_force(model, dm, statics, k_vsa, statics.strut_m + h),
+            front_wheel_force(model, dm, statics, k_vsa, statics.strut_m - h),
+        ) {
+            (Some((f1, z1)), Some((f0, z0))) => (f1 - f0) / (z1 - z0),
+            _ => nominal_f,
+        }
+    } else {
+        nominal_f
+    };
     let wheel_r = dm.rear_wheel_rate + rear_vsa_rate(dm, statics, k_vsa);
     let k_front = wheel_f * t_f * t_f / 2.0 + dm.front_arb * (rocker_per_z * t_f).powi(2);
     let k_rear = dm.rear_roll_stiffness + dm.rear_arb + rear_vsa_rate(dm, statics, k_vsa) * t_r * t_r / 2.0;
@@ -106,7 +128,7 @@ pub fn yaw_roll(
     let rc_rear = dm.rear_roll_centre_m;
     let axis = rc_front + (rc_rear - rc_front) * (1.0 - model.front_share);
     let e = model.cg[1] - axis;
-    let stiffness = |tire: &MagicFormula, fz: f64| -tire.cornering_stiffness(fz, 0.0);
+    let stiffness = |tire: &MagicFormula, fz: f64| cornering_stiffness(tire, fz);
     let c_f = stiffness(&model.tire, statics.normal_force_n[0])
         + stiffness(&model.tire, statics.normal_force_n[1]);
     let c_r = stiffness(&dm.rear_tire, statics.normal_force_n[2])
@@ -134,44 +156,61 @@ pub fn yaw_roll(
     } else {
         [0.0, 0.0]
     };
-    // States (v, r, φ, φ̇): M·ẋ = A·x.
-    let mass = Matrix4::new(
-        m, 0.0, 0.0, -m_s * e, //
-        0.0, dm.yaw_inertia, 0.0, 0.0, //
-        0.0, 0.0, 1.0, 0.0, //
-        -m_s * e, 0.0, 0.0, i_roll,
-    );
+    // States (v, r, φ, φ̇): M·ẋ = A·x, with the roll–lateral coupling m_s·e scaled by `s`.
     let cs = c_f + c_r;
     let cm = c_f * a - c_r * b;
     let cq = c_f * a * a + c_r * b * b;
-    let a_mat = Matrix4::new(
-        -cs / speed, -cm / speed - m * speed, 0.0, 0.0, //
-        -cm / speed, -cq / speed, 0.0, 0.0, //
-        0.0, 0.0, 0.0, 1.0, //
-        0.0, m_s * e * speed, m_s * GRAVITY * e - k_phi, -c_phi,
-    );
+    let eigenvalues = |s: f64| -> Option<Vec<nalgebra::Complex<f64>>> {
+        let k = s * m_s * e;
+        let mass = Matrix4::new(
+            m, 0.0, 0.0, -k, //
+            0.0, dm.yaw_inertia, 0.0, 0.0, //
+            0.0, 0.0, 1.0, 0.0, //
+            -k, 0.0, 0.0, i_roll,
+        );
+        let a_mat = Matrix4::new(
+            -cs / speed, -cm / speed - m * speed, 0.0, 0.0, //
+            -cm / speed, -cq / speed, 0.0, 0.0, //
+            0.0, 0.0, 0.0, 1.0, //
+            0.0, k * speed, m_s * GRAVITY * e - k_phi, -c_phi,
+        );
+        let system = mass.try_inverse()? * a_mat;
+        let eig: Vector4<nalgebra::Complex<f64>> = system.complex_eigenvalues();
+        Some(eig.iter().copied().collect())
+    };
+    let mode = |z: nalgebra::Complex<f64>| [z.im.abs() / std::f64::consts::TAU, -z.re / z.norm()];
     let mut roll_mode = [0.0, 0.0];
     let mut yaw_mode = None;
-    if let Some(inv) = mass.try_inverse() {
-        let system = inv * a_mat;
-        let eig: Vector4<nalgebra::Complex<f64>> = system.complex_eigenvalues();
-        let mut pairs: Vec<[f64; 2]> = eig
-            .iter()
-            .filter(|z| z.im > 0.0)
-            .map(|z| {
-                let omega = z.norm();
-                [omega / std::f64::consts::TAU, -z.re / omega]
-            })
-            .collect();
-        pairs.sort_by(|p, q| p[0].total_cmp(&q[0]));
-        // The roll mode is the pair nearest roll alone; the other (if any) is lateral/yaw.
-        if let Some(best) = pairs
-            .iter()
-            .copied()
-            .min_by(|p, q| (p[0] - roll_alone[0]).abs().total_cmp(&(q[0] - roll_alone[0]).abs()))
-        {
-            roll_mode = best;
-            yaw_mode = pairs.iter().copied().find(|p| *p != best);
+    // Follow the roll eigenvalue from the decoupled model (s = 0: roll alone exactly) to the
+    // coupled one (s = 1) by continuation, so the roll mode is identified by what it is.
+    if net > 0.0 && c_phi * c_phi < 4.0 * net * i_roll {
+        let omega = (net / i_roll).sqrt();
+        let zeta = roll_alone[1];
+        let mut tracked = nalgebra::Complex::new(-zeta * omega, omega * (1.0 - zeta * zeta).sqrt());
+        let steps = 50;
+        let mut last = None;
+        for n in 1..=steps {
+            let Some(eig) = eigenvalues(n as f64 / steps as f64) else {
+                break;
+            };
+            if let Some(next) = eig
+                .iter()
+                .copied()
+                .filter(|z| z.im >= 0.0)
+                .min_by(|p, q| (p - tracked).norm().total_cmp(&(q - tracked).norm()))
+            {
+                tracked = next;
+            }
+            last = Some(eig);
+        }
+        if let Some(eig) = last {
+            roll_mode = mode(tracked);
+            yaw_mode = eig
+                .iter()
+                .copied()
+                .filter(|z| z.im > 0.0 && (z - tracked).norm() > 1e-9 * tracked.norm())
+                .map(mode)
+                .next();
         }
     }
     let heave = |k_wheel: f64, mass: f64| {
@@ -195,5 +234,6 @@ pub fn yaw_roll(
             heave(wheel_r, m_s * (1.0 - model.front_share)),
         ],
         wheel_rate_n_per_m: [wheel_f, wheel_r],
+        nominal_front_wheel_rate_n_per_m: nominal_f,
     }
 }

@@ -77,11 +77,11 @@ pub struct DynamicMetrics {
     /// The linearised design (static position, straight-line VSA setting).
     #[serde(skip)]
     pub linear: LinearYawRoll,
-    /// Coupled roll mode of the linear yaw–roll model: natural frequency \[Hz\].
+    /// Coupled roll mode of the linear yaw–roll model: damped frequency Im λ/2π \[Hz\].
     pub roll_frequency_hz: f64,
     /// Coupled roll mode: damping ratio.
     pub roll_damping_ratio: f64,
-    /// Roll alone (the body on its roll springs and dampers): natural frequency \[Hz\].
+    /// Roll alone (the body on its roll springs and dampers): undamped natural frequency \[Hz\].
     pub roll_alone_frequency_hz: f64,
     /// Roll alone: damping ratio.
     pub roll_alone_damping_ratio: f64,
@@ -532,14 +532,14 @@ fn fill_design_metrics(
     k_soft: f64,
     tracker: &mut Tracker,
 ) {
-    let lin = linear::yaw_roll(model, dm, statics, k_soft);
+    let lin = linear::yaw_roll(model, dm, statics, k_soft, true);
     let m = &mut tracker.metrics;
     m.motion_ratio = statics.motion_ratios[1];
     m.vsa_motion_ratio = statics.motion_ratios[0];
-    m.wheel_rate_n_per_m = lin.wheel_rate_n_per_m[0];
+    m.wheel_rate_n_per_m = lin.nominal_front_wheel_rate_n_per_m;
     m.vsa_stiffness_n_per_m = k_soft;
     let kp = model.tire_vertical_stiffness_n_per_m;
-    let wheel = lin.wheel_rate_n_per_m[0];
+    let wheel = lin.nominal_front_wheel_rate_n_per_m;
     let k_eq = kp * wheel / (kp + wheel);
     let mass = match model.ride_frequency_mass {
         RideFrequencyMass::Paper => model.axle_mass_kg,

@@ -45,8 +45,10 @@ pub enum LateralTireModel {
     /// (default).
     #[default]
     MagicFormula,
-    /// Linear: F_y = C_α(F_N)·α with C_α the Magic Formula's slope at α = 0, γ = 0 at the
-    /// current load (for tests against the linear yaw–roll model).
+    /// Linear in slip and load: F_y = (C_α,0/F_N,0)·F_N·α with C_α,0 the Magic Formula's slope
+    /// at α = 0, γ = 0 at the static load F_N,0 (an axle's cornering stiffness then does not
+    /// change with load transfer); no camber thrust. For tests against the linear yaw–roll
+    /// model.
     Linear,
 }
 
