@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DMatrix;
 use pushrod::vehicle::dynamic::{self, DynamicModel, eval};
-use pushrod::vehicle::sim::{Discard, Recorder};
+use pushrod::vehicle::sim::{Discard, Recorder, Row};
 use pushrod::vehicle::{RunStatus, VehicleModel, simulate};
 use serde_json::{Value, json};
 
@@ -119,7 +119,7 @@ fn linear_yaw_roll_parameters_match_the_reference() {
 fn linearised_modes(model: &VehicleModel) -> Vec<[f64; 2]> {
     let d = dm(model);
     let statics = eval::statics(model, d).expect("static pose");
-    let x0 = dynamic::run::initial_state(d, &statics);
+    let x0 = dynamic::run::initial_state(model, d, &statics);
     let k_vsa = model.vsa.stiffness(model.vsa.r_soft_m);
     let f = |x: &[f64; eval::N]| dynamic::run::rates(model, d, 0.0, k_vsa, x).expect("rates");
     let mut jac = DMatrix::zeros(eval::N, eval::N);
@@ -239,31 +239,382 @@ fn linear_tire_steady_turn_yaw_gain_and_roll_gradient() {
     }
 }
 
+/// The steady turn's load transfer splits between the axles as the roll-moment
+/// distribution says (Milliken, *Race Car Vehicle Dynamics*, §18.4): per axle,
+/// ΔF_N·t = K_φ,axle·φ + m_s,axle·a_y·h_rc + Σ m_u·a_y·h_wc, and the normal forces add up
+/// to the weight.
 #[test]
-#[ignore]
-fn debug_eigen() {
-    for (kp, mu, h, hr, kph) in [(1e7, 0.0, 0.3, 0.0645404, 70.0), (1e7, 0.0, 0.3, 0.0645404, 5000.0), (1e7, 0.0, 0.3, 0.0645404, 20.0)] {
-        let model = oracle_vehicle(0.0, kp, &[("/dynamic/front_unsprung_mass_kg", json!(mu)), ("/dynamic/rear_unsprung_mass_kg", json!(mu)), ("/dynamic/wheel_centre_height_m", json!(h)), ("/dynamic/lateral_tire_model", json!("linear")), ("/dynamic/rear_roll_centre_height_m", json!(hr)), ("/speed_kph", json!(kph))]);
-        let d = dm(&model);
-        let statics = eval::statics(&model, d).expect("static pose");
-        let x0 = dynamic::run::initial_state(d, &statics);
-        let f = |x: &[f64; eval::N]| dynamic::run::rates(&model, d, 0.0, 0.0, x).expect("rates");
-        let mut jac = DMatrix::zeros(eval::N, eval::N);
-        for j in 0..eval::N {
-            let h = 1e-7 * (1.0 + x0[j].abs());
-            let (mut xp, mut xm) = (x0, x0);
-            xp[j] += h;
-            xm[j] -= h;
-            let (fp, fm) = (f(&xp), f(&xm));
-            for i in 0..eval::N {
-                jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+fn steady_turn_roll_and_load_transfer_split() {
+    let model = oracle_vehicle(2.0, 1e7, &step_steer(0.5, 4.5));
+    let d = dm(&model);
+    let statics = eval::statics(&model, d).expect("static pose");
+    let lin = dynamic::yaw_roll(&model, d, &statics, 40_000.0, true);
+    let (status, row) = last_row(&model);
+    assert_eq!(status, RunStatus::Ok);
+    let ay = row.ay_mps2;
+    let weight = (1400.0 + 160.0) * 9.80665;
+    let sum: f64 = row.normal_force_n.iter().sum();
+    assert!(rel(sum, weight) < 1e-6, "{sum} vs {weight}");
+    let m_s = 1400.0;
+    let e = lin.e_m;
+    let k_phi = lin.roll_stiffness_n_m_per_rad[0] + lin.roll_stiffness_n_m_per_rad[1];
+    // The unsprung masses' lateral inertia acts on the corners at the wheel centres (0.3 m),
+    // above the roll centres, and reaches the springs too.
+    let axis = 0.6 * lin.roll_centre_m[0] + 0.4 * lin.roll_centre_m[1];
+    let roll = (m_s * e + 160.0 * (0.3 - axis)) * ay / (k_phi - m_s * 9.80665 * e);
+    assert!(rel(row.roll_rad, roll) < 0.02, "roll {} vs {roll}", row.roll_rad);
+    let tracks = [row.track_m, 1.45];
+    for axle in 0..2 {
+        let (l, r) = (row.normal_force_n[2 * axle], row.normal_force_n[2 * axle + 1]);
+        let transfer = 0.5 * (r - l);
+        // Spring part K_φ,axle·φ plus the geometric part F_y,axle·h_rc (the axle's tire
+        // lateral force through its roll centre).
+        let lateral = row.lateral_force_n[2 * axle] + row.lateral_force_n[2 * axle + 1];
+        let predicted = (lin.roll_stiffness_n_m_per_rad[axle] * row.roll_rad
+            + lateral * lin.roll_centre_m[axle])
+            / tracks[axle];
+        assert!(
+            rel(transfer, predicted) < 0.03,
+            "axle {axle}: transfer {transfer} vs {predicted}"
+        );
+    }
+}
+
+/// A free roll decay (straight running, 1° initial roll) follows the linear yaw–roll model's
+/// free response from the same initial state.
+#[test]
+fn free_roll_decay_follows_the_linear_prediction() {
+    let model = oracle_vehicle(
+        2.0,
+        1e7,
+        &[
+            ("/dynamic/lateral_tire_model", json!("linear")),
+            ("/steering/profile", json!({"table": {"points": [[0.0, 0.0], [2.0, 0.0]]}})),
+            ("/dynamic/initial/roll_deg", json!(1.0)),
+        ],
+    );
+    let d = dm(&model);
+    let statics = eval::statics(&model, d).expect("static pose");
+    let lin = dynamic::yaw_roll(&model, d, &statics, 40_000.0, true);
+    let mut rec = Recorder::default();
+    assert_eq!(simulate(&model, &mut rec).status, RunStatus::Ok);
+    // Linear free response by RK4 at the simulation's step.
+    let a = lin.system;
+    let f = |x: [f64; 4]| -> [f64; 4] {
+        std::array::from_fn(|i| (0..4).map(|j| a[i][j] * x[j]).sum())
+    };
+    let phi0 = 1f64.to_radians();
+    let mut x = [0.0, 0.0, phi0, 0.0];
+    let h = 1e-3;
+    let mut worst: f64 = 0.0;
+    let mut crossed = false;
+    for row in &rec.rows {
+        let dyn_row = row.dynamic.expect("dynamic row");
+        worst = worst.max((dyn_row.roll_rad - x[2]).abs());
+        crossed |= dyn_row.roll_rad < -0.05 * phi0;
+        let k1 = f(x);
+        let k2 = f(std::array::from_fn(|i| x[i] + 0.5 * h * k1[i]));
+        let k3 = f(std::array::from_fn(|i| x[i] + 0.5 * h * k2[i]));
+        let k4 = f(std::array::from_fn(|i| x[i] + h * k3[i]));
+        x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    assert!(crossed, "the decay overshoots (ζ < 1)");
+    assert!(worst < 0.05 * phi0, "largest difference {worst} rad");
+}
+
+fn rows_of(model: &VehicleModel) -> (RunStatus, Vec<Row>) {
+    let mut rec = Recorder::default();
+    let status = simulate(model, &mut rec).status;
+    (status, rec.rows)
+}
+
+/// Steering the mirrored profile mirrors every output: v, r, φ change sign, left and right
+/// wheels swap (parallel steer, so both wheels' angles mirror too).
+#[test]
+fn mirror_symmetry() {
+    let patches = |sign: f64| {
+        vec![
+            ("/steering/ackermann", json!("parallel")),
+            (
+                "/steering/profile/sine/amplitude_deg",
+                json!(sign * 6.0),
+            ),
+        ]
+    };
+    let (s1, a) = rows_of(&vehicle(&patches(1.0)));
+    let (s2, b) = rows_of(&vehicle(&patches(-1.0)));
+    assert_eq!(s1, RunStatus::Ok);
+    assert_eq!(s2, RunStatus::Ok);
+    assert_eq!(a.len(), b.len());
+    let close = |x: f64, y: f64, what: &str, t: f64| {
+        assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{what} at {t}: {x} vs {y}");
+    };
+    for (ra, rb) in a.iter().zip(&b) {
+        let (p, q) = (ra.dynamic.unwrap(), rb.dynamic.unwrap());
+        let t = p.t_s;
+        close(p.lateral_velocity_m_per_s, -q.lateral_velocity_m_per_s, "v", t);
+        close(p.yaw_rate_rad_per_s, -q.yaw_rate_rad_per_s, "r", t);
+        close(p.roll_rad, -q.roll_rad, "roll", t);
+        close(p.heave_m, q.heave_m, "heave", t);
+        for (i, j) in [(0, 1), (1, 0), (2, 3), (3, 2)] {
+            close(p.normal_force_n[i], q.normal_force_n[j], "F_N", t);
+            close(p.lateral_force_n[i], -q.lateral_force_n[j], "F_L", t);
+        }
+    }
+}
+
+/// With no steer the vehicle runs straight: no lateral motion, yaw or roll at all, and the
+/// normal forces stay static.
+#[test]
+fn straight_run_stays_straight() {
+    let model = vehicle(&[("/steering/profile/sine/amplitude_deg", json!(0.0))]);
+    let (status, rows) = rows_of(&model);
+    assert_eq!(status, RunStatus::Ok);
+    let d = dm(&model);
+    let statics = eval::statics(&model, d).unwrap();
+    for row in &rows {
+        let r = row.dynamic.unwrap();
+        assert!(r.lateral_velocity_m_per_s.abs() < 1e-12, "{}", r.lateral_velocity_m_per_s);
+        assert!(r.yaw_rate_rad_per_s.abs() < 1e-12);
+        assert!(r.roll_rad.abs() < 1e-12);
+        assert!(r.heave_m.abs() < 1e-9, "{}", r.heave_m);
+        for i in 0..4 {
+            assert!((r.normal_force_n[i] - statics.normal_force_n[i]).abs() < 1e-4);
+        }
+    }
+}
+
+/// The paper's steering at 70 km/h lifts wheels and sets them down again: F_N is never
+/// negative, the lift height is never negative and is zero exactly when the wheel is on the
+/// ground, and the margin (the unclipped compliant-tire force) goes below zero.
+#[test]
+fn a_wheel_lifts_and_lands_again() {
+    let model = vehicle(&[]);
+    let mut rec = Recorder::default();
+    let outcome = simulate(&model, &mut rec);
+    assert_eq!(outcome.status, RunStatus::Ok);
+    let mut landed = false;
+    let mut was_airborne = [false; 4];
+    for row in &rec.rows {
+        let r = row.dynamic.unwrap();
+        for i in 0..4 {
+            assert!(r.normal_force_n[i] >= 0.0);
+            assert!(r.lift_height_m[i] >= 0.0);
+            if r.normal_force_n[i] > 0.0 {
+                assert_eq!(r.lift_height_m[i], 0.0);
+                assert_eq!(r.normal_force_n[i], r.virtual_normal_force_n[i]);
+                landed |= was_airborne[i];
+                was_airborne[i] = false;
+            } else {
+                assert_eq!(r.lateral_force_n[i], 0.0, "an airborne wheel has no lateral force");
+                was_airborne[i] = true;
             }
         }
-        let lin = dynamic::yaw_roll(&model, d, &statics, 0.0, true);
-        eprintln!("kp {kp} mu {mu} h {h} linear roll {:?} yaw {:?}", lin.roll_mode, lin.yaw_mode);
-        for z in jac.complex_eigenvalues().iter() {
-            eprintln!("  {:.4} {:.4}  f={:.4} zeta={:.4}", z.re, z.im, z.im / 6.2832, -z.re / z.norm());
-        }
+    }
+    assert!(landed, "some wheel lands after lifting");
+    let m = &outcome.metrics;
+    assert!(m.wheel_lift_margin < 0.0);
+    assert!(m.lift_time_s.is_some() && m.lift_tire.is_some());
+    let d = m.dynamic.as_ref().unwrap();
+    let lifted = d.wheels.iter().filter(|w| w.lift_time_s.is_some()).count();
+    assert!(lifted >= 1);
+    for w in &d.wheels {
+        assert!(w.min_normal_ratio >= 0.0);
+        assert_eq!(w.lift_time_s.is_some(), w.airborne_time_s > 0.0);
+        assert_eq!(w.lift_time_s.is_some(), w.max_lift_height_m > 0.0);
+    }
+}
 
+/// A smooth manoeuvre (no lift, no stops) at several steps: errors against a fine RK4 run
+/// fall as the integrators' orders say (ROS2 and Heun 2, Euler 1, RK4 4).
+#[test]
+fn dt_convergence_and_integrator_order() {
+    let run = |integrator: &str, dt: f64| {
+        let model = vehicle(&[
+            ("/steering/profile/sine/amplitude_deg", json!(2.0)),
+            ("/simulation/integrator", json!(integrator)),
+            ("/simulation/dt_s", json!(dt)),
+            ("/simulation/duration_s", json!(0.6)),
+        ]);
+        let (status, row) = last_row(&model);
+        assert_eq!(status, RunStatus::Ok, "{integrator} at {dt}");
+        [row.roll_rad, row.yaw_rate_rad_per_s, row.lateral_velocity_m_per_s]
+    };
+    let reference = run("rk4", 1.25e-4);
+    let error = |x: [f64; 3]| {
+        (0..3)
+            .map(|i| ((x[i] - reference[i]) / reference[i].abs().max(1e-3)).abs())
+            .fold(0.0, f64::max)
+    };
+    for (integrator, order, dts) in [
+        ("exponential", 2.0, [2e-3, 1e-3, 5e-4]),
+        ("euler", 1.0, [5e-4, 2.5e-4, 1.25e-4]),
+        ("rk4", 4.0, [4e-3, 2e-3, 1e-3]),
+    ] {
+        let e: Vec<f64> = dts.iter().map(|&dt| error(run(integrator, dt))).collect();
+        for k in 0..2 {
+            let ratio = e[k] / e[k + 1];
+            let expected = 2f64.powf(order);
+            assert!(
+                ratio > 0.7 * expected && ratio < 1.4 * expected,
+                "{integrator}: errors {e:?}, ratio {ratio} for order {order}"
+            );
+        }
+    }
+}
+
+/// A very stiff front anti-roll bar couples the two strut equations stiffly
+/// (k_t·θ′²/C·dt ≈ 10); the default integrator treats that coupling implicitly and stays
+/// stable and smooth, where explicit Euler blows up.
+#[test]
+fn stiff_coupled_arb_is_stable_with_the_default_integrator() {
+    let patches = |integrator: &str| {
+        vec![
+            ("/dynamic/front_anti_roll_bar_n_m_per_rad", json!(1e6)),
+            ("/simulation/integrator", json!(integrator)),
+            ("/steering/profile/sine/amplitude_deg", json!(4.0)),
+        ]
+    };
+    let (status, rows) = rows_of(&vehicle(&patches("exponential")));
+    assert_eq!(status, RunStatus::Ok);
+    // Smooth: the bar's twist (ℓ_L − ℓ_R) changes no faster than the roll mode allows.
+    let twist: Vec<f64> = rows
+        .iter()
+        .map(|r| r.outputs.strut_length_m[0] - r.outputs.strut_length_m[1])
+        .collect();
+    let mut sign_changes = 0;
+    for w in twist.windows(3) {
+        if (w[1] - w[0]) * (w[2] - w[1]) < 0.0 {
+            sign_changes += 1;
+        }
+    }
+    assert!(sign_changes < 20, "the twist oscillates step to step: {sign_changes}");
+    let (status, _) = rows_of(&vehicle(&patches("euler")));
+    assert_ne!(status, RunStatus::Ok, "explicit Euler is unstable here");
+}
+
+/// Energy: with no steer and no unsprung masses (whose vertical inertia the model leaves
+/// out), a dropped chassis (heave 20 mm) satisfies ΔT + ΔU = ∫(P_tires − P_dissipation)dt,
+/// to an error that falls with the step.
+#[test]
+fn energy_balance_of_a_heave_drop() {
+    let residual = |dt: f64| {
+        let model = vehicle(&[
+            ("/steering/profile/sine/amplitude_deg", json!(0.0)),
+            ("/dynamic/front_unsprung_mass_kg", json!(0.0)),
+            ("/dynamic/rear_unsprung_mass_kg", json!(0.0)),
+            ("/dynamic/relaxation_length_m", json!(0.0)),
+            ("/dynamic/tire_vertical_damping_n_s_per_m", json!(100.0)),
+            ("/dynamic/initial/heave_m", json!(0.02)),
+            ("/simulation/dt_s", json!(dt)),
+            ("/simulation/duration_s", json!(1.0)),
+        ]);
+        let (status, rows) = rows_of(&model);
+        assert_eq!(status, RunStatus::Ok);
+        let first = rows[0].dynamic.unwrap();
+        let e0 = first.kinetic_energy_j + first.potential_energy_j;
+        let mut work = 0.0;
+        let mut dissipated = 0.0;
+        for pair in rows.windows(2) {
+            let (p, q) = (pair[0].dynamic.unwrap(), pair[1].dynamic.unwrap());
+            let h = q.t_s - p.t_s;
+            work += 0.5 * h * (p.tire_power_w + q.tire_power_w);
+            dissipated += 0.5 * h * (p.dissipation_w + q.dissipation_w);
+        }
+        let last = rows.last().unwrap().dynamic.unwrap();
+        let e1 = last.kinetic_energy_j + last.potential_energy_j;
+        assert!(dissipated > 0.5 * (e0 - e1).abs().max(1.0), "{dissipated}");
+        ((e1 - e0) - (work - dissipated)).abs() / dissipated
+    };
+    // The residual is the integrator's: it falls about as dt² (second-order ROS2 plus the
+    // trapezoidal quadrature of the powers).
+    let r: Vec<f64> = [2e-3, 5e-4, 1.25e-4].iter().map(|&dt| residual(dt)).collect();
+    assert!(r[2] < 5e-4, "energy residuals {r:?}");
+    assert!(r[1] < r[0] / 6.0 && r[2] < r[1] / 6.0, "energy residuals {r:?}");
+}
+
+/// A strut that runs out of stroke ends the run with the status `stroke_limit`, its time and
+/// the metrics so far.
+#[test]
+fn stroke_limit_is_a_status() {
+    let model = vehicle(&[("/dynamic/stroke/compression_m", json!(0.01))]);
+    let outcome = simulate(&model, &mut Discard);
+    assert_eq!(outcome.status.name(), "stroke_limit", "{:?}", outcome.status);
+    assert!(outcome.metrics.steps > 0);
+    assert!(outcome.metrics.wheel_lift_margin.is_finite());
+}
+
+/// Files without the key run the quasi-static model, exactly as before: no dynamic metrics,
+/// no dynamic rows, and the key is not written back.
+#[test]
+fn quasi_static_is_the_default() {
+    let path = root().join("studies/base/peugeot307_paper.json");
+    let model = VehicleModel::load(&path).expect("paper vehicle");
+    assert!(model.dynamic.is_none());
+    let mut rec = Recorder::default();
+    let outcome = simulate(&model, &mut rec);
+    assert!(outcome.metrics.dynamic.is_none());
+    assert!(rec.rows.iter().all(|r| r.dynamic.is_none()));
+    let spec: pushrod::vehicle::VehicleSpec =
+        serde_json::from_value(pushrod::json::read_value(&path).unwrap()).unwrap();
+    let text = serde_json::to_string(&spec).unwrap();
+    assert!(!text.contains("\"model\"") && !text.contains("\"dynamic\""));
+    let metrics = serde_json::to_string(&outcome.metrics).unwrap();
+    assert!(!metrics.contains("dynamic"));
+}
+
+mod extreme {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Extreme dynamic designs never panic or produce non-finite rows: they end as a
+        /// status (ok, stroke_limit, travel_limit, rollover, non_finite).
+        #[test]
+        fn extreme_designs_end_in_a_status(
+            spring in 0.0..400_000.0f64,
+            damper in 50.0..20_000.0f64,
+            vsa_springs in 0u32..10,
+            arb in 0.0..2e6f64,
+            rear_roll in 0.0..200_000.0f64,
+            kp in 2e4..2e7f64,
+            cg in 0.3..1.3f64,
+            steer in -30.0..30.0f64,
+            tire_damping in 0.0..500.0f64,
+            relaxation in 0.0..1.0f64,
+            stops in any::<bool>(),
+            both_axles in any::<bool>(),
+        ) {
+            let model = vehicle(&[
+                ("/spring/rate_n_per_m", json!(spring)),
+                ("/damper/coefficient_n_s_per_m", json!(damper)),
+                ("/vsa/springs", json!(vsa_springs)),
+                ("/dynamic/front_anti_roll_bar_n_m_per_rad", json!(arb)),
+                ("/dynamic/rear_roll_stiffness_n_m_per_rad", json!(rear_roll)),
+                ("/tire/vertical_stiffness_n_per_m", json!(kp)),
+                ("/cg/height_m", json!(cg)),
+                ("/steering/profile/sine/amplitude_deg", json!(steer)),
+                ("/dynamic/tire_vertical_damping_n_s_per_m", json!(tire_damping)),
+                ("/dynamic/relaxation_length_m", json!(relaxation)),
+                ("/dynamic/stops/enabled", json!(stops)),
+                ("/dynamic/vsa_axles", json!(if both_axles { "front_and_rear" } else { "front" })),
+                ("/simulation/duration_s", json!(0.8)),
+            ]);
+            let mut rec = Recorder::default();
+            let outcome = simulate(&model, &mut rec);
+            for row in &rec.rows {
+                let r = row.dynamic.unwrap();
+                prop_assert!(r.normal_force_n.iter().all(|f| f.is_finite() && *f >= 0.0));
+                prop_assert!(r.roll_rad.is_finite() && r.yaw_rate_rad_per_s.is_finite());
+            }
+            let m = &outcome.metrics;
+            if m.steps > 0 {
+                prop_assert!(m.wheel_lift_margin.is_finite());
+            }
+            let d = m.dynamic.as_ref().unwrap();
+            prop_assert!(d.numeric().iter().all(|(_, v)| v.is_none_or(f64::is_finite)));
+        }
     }
 }

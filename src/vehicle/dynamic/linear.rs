@@ -62,6 +62,8 @@ pub struct LinearYawRoll {
     pub wheel_rate_n_per_m: [f64; 2],
     /// K_s·MR² + K_VSA·MR_VSA² of the front suspension [N/m].
     pub nominal_front_wheel_rate_n_per_m: f64,
+    /// The state matrix M⁻¹·A of (v, r, φ, φ̇), v at the roll axis (row-major).
+    pub system: [[f64; 4]; 4],
 }
 
 /// Series combination of two stiffnesses.
@@ -160,7 +162,7 @@ pub fn yaw_roll(
     let cs = c_f + c_r;
     let cm = c_f * a - c_r * b;
     let cq = c_f * a * a + c_r * b * b;
-    let eigenvalues = |s: f64| -> Option<Vec<nalgebra::Complex<f64>>> {
+    let eigenvalues_system = |s: f64| -> Option<Matrix4<f64>> {
         let k = s * m_s * e;
         let mass = Matrix4::new(
             m, 0.0, 0.0, -k, //
@@ -174,8 +176,10 @@ pub fn yaw_roll(
             0.0, 0.0, 0.0, 1.0, //
             0.0, k * speed, m_s * GRAVITY * e - k_phi, -c_phi,
         );
-        let system = mass.try_inverse()? * a_mat;
-        let eig: Vector4<nalgebra::Complex<f64>> = system.complex_eigenvalues();
+        Some(mass.try_inverse()? * a_mat)
+    };
+    let eigenvalues = |s: f64| -> Option<Vec<nalgebra::Complex<f64>>> {
+        let eig: Vector4<nalgebra::Complex<f64>> = eigenvalues_system(s)?.complex_eigenvalues();
         Some(eig.iter().copied().collect())
     };
     let mode = |z: nalgebra::Complex<f64>| [z.im.abs() / std::f64::consts::TAU, -z.re / z.norm()];
@@ -183,6 +187,14 @@ pub fn yaw_roll(
     let mut yaw_mode = None;
     // Follow the roll eigenvalue from the decoupled model (s = 0: roll alone exactly) to the
     // coupled one (s = 1) by continuation, so the roll mode is identified by what it is.
+    let mut system = [[0.0; 4]; 4];
+    if let Some(full) = eigenvalues_system(1.0) {
+        for (i, row) in system.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = full[(i, j)];
+            }
+        }
+    }
     if net > 0.0 && c_phi * c_phi < 4.0 * net * i_roll {
         let omega = (net / i_roll).sqrt();
         let zeta = roll_alone[1];
@@ -235,5 +247,6 @@ pub fn yaw_roll(
         ],
         wheel_rate_n_per_m: [wheel_f, wheel_r],
         nominal_front_wheel_rate_n_per_m: nominal_f,
+        system,
     }
 }

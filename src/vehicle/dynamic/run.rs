@@ -33,6 +33,7 @@ use super::eval::{
 };
 use super::linear::{self, LinearYawRoll};
 use super::model::DynamicModel;
+use crate::vehicle::corner::{P2, rotate};
 use crate::vehicle::model::VehicleModel;
 use crate::vehicle::sim::{Metrics, Observer, Row, RunOutcome, RunStatus};
 use crate::vehicle::spec::{Integrator, RideFrequencyMass, VsaSchedule};
@@ -169,8 +170,11 @@ impl From<StepFailure> for Failure {
     }
 }
 
-/// The initial state: static, straight running, plus the file's perturbation.
-pub fn initial_state(dm: &DynamicModel, statics: &DynStatics) -> DynState {
+/// The initial state: static, straight running, plus the file's perturbation of the chassis
+/// (roll, roll rate, heave, lateral velocity, yaw rate). The wheels stay where they are: the
+/// struts and the rear travels take up a perturbed pose so that every tire keeps its static
+/// compression (the body is displaced on its springs and released).
+pub fn initial_state(model: &VehicleModel, dm: &DynamicModel, statics: &DynStatics) -> DynState {
     let mut x = [0.0; N];
     x[STRUT] = statics.strut_m;
     x[STRUT + 1] = statics.strut_m;
@@ -179,6 +183,38 @@ pub fn initial_state(dm: &DynamicModel, statics: &DynStatics) -> DynState {
     x[Z] = dm.initial[2];
     x[V] = dm.initial[3];
     x[R] = dm.initial[4];
+    let (phi, z) = (x[PHI], x[Z]);
+    if phi == 0.0 && z == 0.0 {
+        return x;
+    }
+    for side in 0..2 {
+        let mirror = if side == 0 { 1.0 } else { -1.0 };
+        let mut l = statics.strut_m;
+        for _ in 0..30 {
+            let Ok(pose) = model.corner.pose(l) else {
+                l = statics.strut_m;
+                break;
+            };
+            let c = P2::new(mirror * pose.contact.x, pose.contact.y);
+            let c_rate = P2::new(mirror * pose.contact_rate.x, pose.contact_rate.y);
+            let height = rotate(c, phi).y + z;
+            let slope = rotate(c_rate, phi).y;
+            if slope == 0.0 {
+                break;
+            }
+            let step = height / slope;
+            l -= step;
+            if step.abs() < 1e-13 {
+                break;
+            }
+        }
+        x[STRUT + side] = l;
+    }
+    let h_wc = dm.wheel_centre_height_m;
+    for j in 0..2 {
+        let ys = if j == 0 { 0.5 } else { -0.5 } * dm.rear_track_m;
+        x[REAR + j] = -(z + ys * phi.sin() + h_wc * (phi.cos() - 1.0));
+    }
     x
 }
 
@@ -497,7 +533,7 @@ pub fn simulate(
     fill_design_metrics(model, dm, &statics, k_soft, &mut tracker);
     let dt = model.simulation.dt_s;
     let steps = (model.duration_s / dt).round().max(1.0) as u64;
-    let mut x = initial_state(dm, &statics);
+    let mut x = initial_state(model, dm, &statics);
     for n in 0..=steps {
         let t = n as f64 * dt;
         let k_vsa = model.vsa.stiffness(r_lever);
