@@ -12,14 +12,16 @@
 //! - Magic Formula files use ISO slip; the vehicle's slip angle is positive toward the turn.
 //!
 //! ## Architecture
-//! See the README's *Architecture* section for one paragraph per module.
+//! See `ARCHITECTURE.md` for the module graph and its rule.
 
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod davies;
 pub mod error;
+pub mod fsio;
 pub mod json;
+pub mod mechanism;
 pub mod nsga2;
 pub mod numerics;
 pub mod pareto;
@@ -29,6 +31,7 @@ pub mod rng;
 pub mod screw;
 pub mod study;
 pub mod tire;
+pub mod units;
 pub mod vehicle;
 
 pub use error::{Error, InputError, Result};

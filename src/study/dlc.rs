@@ -4,60 +4,32 @@
 //! the folder of the base vehicle file, or of the spec for an inline vehicle) and run through
 //! the manoeuvre; the run's scalar metrics are the case's metrics.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde_json::Value;
 
-use super::objective::{CaseResult, Objective};
+use super::objective::{CaseResult, Objective, Recorded};
 use crate::error::{InputError, Result};
-use crate::report::compare::{CaseSummary, write_comparison};
-use crate::report::run::write_run;
 use crate::vehicle::sim::{Discard, Recorder};
-use crate::vehicle::{Metrics, RunOutcome, VehicleModel, simulate};
+use crate::vehicle::{Metrics, VehicleModel, simulate};
 
-/// The double lane change of MODEL.md §5 as an [`Objective`].
+/// The double lane change (docs/model.md) as an [`Objective`].
 #[derive(Debug, Clone)]
 pub struct DoubleLaneChange {
     /// Folder that relative paths in the vehicle document (the tire file) start from.
     base_dir: PathBuf,
-    /// Title of comparison reports.
-    title: String,
 }
 
 impl DoubleLaneChange {
     /// The objective for vehicle documents whose relative paths start at `base_dir`.
-    pub fn new(base_dir: impl Into<PathBuf>, title: impl Into<String>) -> Self {
+    pub fn new(base_dir: impl Into<PathBuf>) -> Self {
         Self {
             base_dir: base_dir.into(),
-            title: title.into(),
         }
     }
 
     fn model(&self, document: &Value, file: &str) -> Result<VehicleModel> {
         VehicleModel::from_document(document, file, &self.base_dir)
-    }
-}
-
-/// A run's outcome as a study case result.
-pub fn case_result(outcome: &RunOutcome) -> CaseResult {
-    CaseResult {
-        status: outcome.status.name().to_string(),
-        reason: outcome.status.reason().map(str::to_string),
-        metrics: outcome
-            .metrics
-            .numeric()
-            .into_iter()
-            .map(|(name, value)| (name.to_string(), value))
-            .collect(),
-    }
-}
-
-fn invalid(message: String) -> CaseResult {
-    CaseResult {
-        status: "invalid".to_string(),
-        reason: Some(message),
-        metrics: BTreeMap::new(),
     }
 }
 
@@ -67,7 +39,7 @@ impl Objective for DoubleLaneChange {
     }
 
     fn metric_unit(&self, metric: &str) -> &'static str {
-        metric_unit(metric)
+        crate::units::of_metric(metric)
     }
 
     fn check(&self, document: &Value, file: &str) -> Vec<InputError> {
@@ -86,55 +58,19 @@ impl Objective for DoubleLaneChange {
 
     fn evaluate(&self, document: &Value) -> CaseResult {
         match self.model(document, "case") {
-            Ok(model) => case_result(&simulate(&model, &mut Discard)),
-            Err(e) => invalid(e.to_string()),
+            Ok(model) => CaseResult::of_run(&simulate(&model, &mut Discard)),
+            Err(e) => CaseResult::invalid(e.to_string()),
         }
     }
 
-    fn write_case(&self, document: &Value, case_dir: &Path) -> Result<CaseResult> {
+    fn evaluate_recorded(&self, document: &Value) -> Result<Recorded> {
         let model = self.model(document, "case")?;
         let mut recorder = Recorder::default();
         let outcome = simulate(&model, &mut recorder);
-        write_run(case_dir, &model, &outcome, &recorder)?;
-        Ok(case_result(&outcome))
+        Ok(Recorded::Vehicle {
+            model: Box::new(model),
+            outcome,
+            rows: recorder.rows,
+        })
     }
-
-    fn write_summary(&self, cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()> {
-        let summaries: Vec<CaseSummary> = cases
-            .iter()
-            .map(|(name, result)| {
-                let metrics_file = out_dir.join(name).join("metrics.json");
-                let lift_tire = crate::json::read_value(&metrics_file)
-                    .ok()
-                    .and_then(|v| v.pointer("/metrics/lift_tire").cloned())
-                    .and_then(|v| v.as_str().map(str::to_string));
-                CaseSummary {
-                    name: name.clone(),
-                    status: result.status.clone(),
-                    reason: result.reason.clone(),
-                    metrics: result.metrics.clone(),
-                    lift_tire,
-                }
-            })
-            .collect();
-        write_comparison(&summaries, out_dir, &self.title)
-    }
-}
-
-/// Unit of a metric from its name's suffix (`1` for dimensionless counts and ratios).
-pub fn metric_unit(metric: &str) -> &'static str {
-    const SUFFIXES: [(&str, &str); 8] = [
-        ("_n_per_m", "N/m"),
-        ("_mps2", "m/s^2"),
-        ("_hz", "Hz"),
-        ("_deg", "deg"),
-        ("_s", "s"),
-        ("_n", "N"),
-        ("_m", "m"),
-        ("_steps", "1"),
-    ];
-    SUFFIXES
-        .iter()
-        .find(|(suffix, _)| metric.ends_with(suffix))
-        .map_or("1", |(_, unit)| unit)
 }

@@ -1,8 +1,10 @@
 //! The roll-plane vehicle: file format, validated model, corner linkage, steering, the
 //! quasi-static step and the double-lane-change run.
 
+pub mod columns;
 pub mod corner;
 pub mod dynamic;
+pub mod metrics;
 pub mod model;
 pub mod network;
 pub mod sim;

@@ -12,7 +12,8 @@
 
 use serde::Serialize;
 
-use super::dynamic::{DynOutputs, DynamicMetrics};
+use super::dynamic::DynOutputs;
+pub use super::metrics::Metrics;
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
 use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
@@ -23,7 +24,9 @@ use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOu
 pub enum RunStatus {
     /// The manoeuvre was completed.
     Ok,
-    /// The linkage could not reach a pose (no closure, a toggle).
+    /// The linkage could not reach a pose (no closure, a toggle); in the dynamic model also a
+    /// strut at the end of its stroke (reason `stroke limit: …`) or the chassis rolling over
+    /// (reason `rollover: …`).
     TravelLimit {
         /// Time of the failed step \[s\].
         t_s: f64,
@@ -32,20 +35,6 @@ pub enum RunStatus {
     },
     /// A value became non-finite (e.g. an explicit integrator on a stiff design).
     NonFinite {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-    /// Dynamic model: a strut (or the rear suspension) reached the end of its stroke.
-    StrokeLimit {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-    /// Dynamic model: the chassis rolled past 30° (it is tipping over).
-    Rollover {
         /// Time of the failed step \[s\].
         t_s: f64,
         /// Step index and reason.
@@ -60,8 +49,6 @@ impl RunStatus {
             RunStatus::Ok => "ok",
             RunStatus::TravelLimit { .. } => "travel_limit",
             RunStatus::NonFinite { .. } => "non_finite",
-            RunStatus::StrokeLimit { .. } => "stroke_limit",
-            RunStatus::Rollover { .. } => "rollover",
         }
     }
 
@@ -69,102 +56,11 @@ impl RunStatus {
     pub fn reason(&self) -> Option<&str> {
         match self {
             RunStatus::Ok => None,
-            RunStatus::TravelLimit { reason, .. }
-            | RunStatus::NonFinite { reason, .. }
-            | RunStatus::StrokeLimit { reason, .. }
-            | RunStatus::Rollover { reason, .. } => Some(reason),
+            RunStatus::TravelLimit { reason, .. } | RunStatus::NonFinite { reason, .. } => {
+                Some(reason)
+            }
         }
     }
-}
-
-/// Scalar results of one run (MODEL.md §8). Times and tires of events are `None` when the
-/// event did not happen.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Metrics {
-    /// min over time and tires of F_N(t)/F_N,static: 1 no transfer, 0 lift, < 0 lifted.
-    pub wheel_lift_margin: f64,
-    /// Time at which the margin was smallest \[s\].
-    pub min_margin_time_s: f64,
-    /// First time a normal force crossed zero (linear interpolation between steps) \[s\].
-    pub lift_time_s: Option<f64>,
-    /// The tire that lifted first (`left` = the paper's inside tire).
-    pub lift_tire: Option<&'static str>,
-    /// Smallest normal force of either tire \[N\].
-    pub min_normal_force_n: f64,
-    /// Ride natural frequency, eqs. (3)–(4) \[Hz\].
-    pub ride_frequency_hz: f64,
-    /// Static motion ratio MR = |dℓ/dz| of the strut.
-    pub motion_ratio: f64,
-    /// Static motion ratio of the VSA line.
-    pub vsa_motion_ratio: f64,
-    /// Wheel rate K_s·MR² + K_VSA·MR_VSA² at the soft setting [N/m].
-    pub wheel_rate_n_per_m: f64,
-    /// VSA output stiffness at the soft (straight-line) setting [N/m].
-    pub vsa_stiffness_n_per_m: f64,
-    /// Largest |roll| \[deg\].
-    pub max_roll_deg: f64,
-    /// Largest |a_y| [m/s²].
-    pub max_abs_ay_mps2: f64,
-    /// Largest |α| of either tire \[deg\].
-    pub max_abs_alpha_deg: f64,
-    /// Steps whose slip solve fell back to least squares.
-    pub least_squares_steps: u64,
-    /// Steps with a tire past the peak of its curve.
-    pub saturated_steps: u64,
-    /// Largest loop-closure error over the run \[m\].
-    pub max_closure_error_m: f64,
-    /// Time steps taken.
-    pub steps: u64,
-    /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub dynamic: Option<DynamicMetrics>,
-}
-
-impl Metrics {
-    /// Numeric metrics by name, as study outputs (`None` for events that did not happen).
-    pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
-        vec![
-            ("wheel_lift_margin", finite(self.wheel_lift_margin)),
-            ("min_margin_time_s", finite(self.min_margin_time_s)),
-            ("lift_time_s", self.lift_time_s),
-            ("min_normal_force_n", finite(self.min_normal_force_n)),
-            ("ride_frequency_hz", Some(self.ride_frequency_hz)),
-            ("motion_ratio", Some(self.motion_ratio)),
-            ("wheel_rate_n_per_m", Some(self.wheel_rate_n_per_m)),
-            ("vsa_stiffness_n_per_m", Some(self.vsa_stiffness_n_per_m)),
-            ("max_roll_deg", Some(self.max_roll_deg)),
-            ("max_abs_ay_mps2", Some(self.max_abs_ay_mps2)),
-            ("max_abs_alpha_deg", Some(self.max_abs_alpha_deg)),
-            ("least_squares_steps", Some(self.least_squares_steps as f64)),
-            ("saturated_steps", Some(self.saturated_steps as f64)),
-            ("max_closure_error_m", Some(self.max_closure_error_m)),
-        ]
-    }
-
-    /// [`Metrics::numeric`] followed by the dynamic model's metrics (`None` for a
-    /// quasi-static run).
-    pub fn numeric_with_dynamic(&self) -> Vec<(&'static str, Option<f64>)> {
-        let mut out = self.numeric();
-        match &self.dynamic {
-            Some(d) => out.extend(d.numeric()),
-            None => out.extend(DynamicMetrics::names().into_iter().map(|n| (n, None))),
-        }
-        out
-    }
-
-    /// The names of [`Metrics::numeric`].
-    pub fn names() -> Vec<&'static str> {
-        Metrics::default()
-            .numeric()
-            .into_iter()
-            .map(|(n, _)| n)
-            .collect()
-    }
-}
-
-/// `Some(v)` for a finite value, `None` (JSON null) otherwise.
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
 }
 
 /// One recorded row: the outputs plus the per-step flags.

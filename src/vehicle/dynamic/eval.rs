@@ -108,7 +108,7 @@ pub struct DynOutputs {
     /// Lateral velocity of P [m/s].
     pub lateral_velocity_m_per_s: f64,
     /// Yaw rate [rad/s].
-    pub yaw_rate_rad_per_s: f64,
+    pub yaw_rate_rad_s: f64,
     /// Sideslip β = atan(v/V) at P \[rad\].
     pub sideslip_rad: f64,
     /// Lateral acceleration of P, v̇ + V·r [m/s²].
@@ -675,7 +675,7 @@ pub fn evaluate(
         t_s: t,
         steer_rad: steer,
         lateral_velocity_m_per_s: v,
-        yaw_rate_rad_per_s: r,
+        yaw_rate_rad_s: r,
         sideslip_rad: v.atan2(speed),
         ay_mps2: v_dot + speed * r,
         heading_rad: x[PSI],

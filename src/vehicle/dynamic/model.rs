@@ -138,24 +138,24 @@ impl DynamicModel {
         check("rear_track_m", spec.rear_track_m, true);
         check("rear_roll_centre_height_m", spec.rear_roll_centre_height_m.abs(), false);
         check(
-            "rear_roll_stiffness_n_m_per_rad",
-            spec.rear_roll_stiffness_n_m_per_rad,
+            "rear_roll_stiffness_nm_per_rad",
+            spec.rear_roll_stiffness_nm_per_rad,
             false,
         );
         check(
-            "rear_roll_damping_n_m_s_per_rad",
-            spec.rear_roll_damping_n_m_s_per_rad,
+            "rear_roll_damping_nm_s_per_rad",
+            spec.rear_roll_damping_nm_s_per_rad,
             true,
         );
         check("rear_wheel_rate_n_per_m", spec.rear_wheel_rate_n_per_m, true);
         check(
-            "front_anti_roll_bar_n_m_per_rad",
-            spec.front_anti_roll_bar_n_m_per_rad,
+            "front_anti_roll_bar_nm_per_rad",
+            spec.front_anti_roll_bar_nm_per_rad,
             false,
         );
         check(
-            "rear_anti_roll_bar_n_m_per_rad",
-            spec.rear_anti_roll_bar_n_m_per_rad,
+            "rear_anti_roll_bar_nm_per_rad",
+            spec.rear_anti_roll_bar_nm_per_rad,
             false,
         );
         check(
@@ -177,10 +177,10 @@ impl DynamicModel {
         let i = &spec.initial;
         for (key, value) in [
             ("initial/roll_deg", i.roll_deg),
-            ("initial/roll_rate_deg_per_s", i.roll_rate_deg_per_s),
+            ("initial/roll_rate_deg_s", i.roll_rate_deg_s),
             ("initial/heave_m", i.heave_m),
             ("initial/lateral_velocity_m_per_s", i.lateral_velocity_m_per_s),
-            ("initial/yaw_rate_rad_per_s", i.yaw_rate_rad_per_s),
+            ("initial/yaw_rate_rad_s", i.yaw_rate_rad_s),
         ] {
             check(key, value.abs(), false);
         }
@@ -201,8 +201,8 @@ impl DynamicModel {
         let a = (sprung_mass_kg * (1.0 - front_share) * l + 2.0 * m_ur * l) / total;
         let t_r = spec.rear_track_m;
         let k_r = spec.rear_wheel_rate_n_per_m;
-        let rear_anti_roll = spec.rear_roll_stiffness_n_m_per_rad - 0.5 * k_r * t_r * t_r
-            + spec.rear_anti_roll_bar_n_m_per_rad;
+        let rear_anti_roll = spec.rear_roll_stiffness_nm_per_rad - 0.5 * k_r * t_r * t_r
+            + spec.rear_anti_roll_bar_nm_per_rad;
         Some(Self {
             front_unsprung_kg: m_uf,
             rear_unsprung_kg: m_ur,
@@ -215,13 +215,13 @@ impl DynamicModel {
             yaw_inertia: spec.yaw_inertia_kg_m2,
             rear_track_m: t_r,
             rear_roll_centre_m: spec.rear_roll_centre_height_m,
-            rear_roll_stiffness: spec.rear_roll_stiffness_n_m_per_rad,
-            rear_roll_damping: spec.rear_roll_damping_n_m_s_per_rad,
+            rear_roll_stiffness: spec.rear_roll_stiffness_nm_per_rad,
+            rear_roll_damping: spec.rear_roll_damping_nm_s_per_rad,
             rear_wheel_rate: k_r,
-            rear_damping_per_wheel: 2.0 * spec.rear_roll_damping_n_m_s_per_rad / (t_r * t_r),
+            rear_damping_per_wheel: 2.0 * spec.rear_roll_damping_nm_s_per_rad / (t_r * t_r),
             rear_anti_roll,
-            rear_arb: spec.rear_anti_roll_bar_n_m_per_rad,
-            front_arb: spec.front_anti_roll_bar_n_m_per_rad,
+            rear_arb: spec.rear_anti_roll_bar_nm_per_rad,
+            front_arb: spec.front_anti_roll_bar_nm_per_rad,
             tire_damping: spec.tire_vertical_damping_n_s_per_m,
             relaxation_length_m: (spec.relaxation_length_m > 0.0)
                 .then_some(spec.relaxation_length_m),
@@ -241,10 +241,10 @@ impl DynamicModel {
             ],
             initial: [
                 i.roll_deg.to_radians(),
-                i.roll_rate_deg_per_s.to_radians(),
+                i.roll_rate_deg_s.to_radians(),
                 i.heave_m,
                 i.lateral_velocity_m_per_s,
-                i.yaw_rate_rad_per_s,
+                i.yaw_rate_rad_s,
             ],
         })
     }

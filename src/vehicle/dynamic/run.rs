@@ -42,6 +42,13 @@ use crate::vehicle::step::{StepFailure, StepOutputs};
 /// NHTSA's wheel-lift threshold for the two-wheel-lift test: 2 in \[m\].
 pub const NHTSA_LIFT_M: f64 = 0.0508;
 
+/// Reason prefix of a run that ended at a stroke limit (status `travel_limit`; the status
+/// enum of studies has no separate word for it yet).
+pub const STROKE_LIMIT: &str = "stroke limit";
+
+/// Reason prefix of a run that ended rolling over (status `travel_limit`).
+pub const ROLLOVER: &str = "rollover";
+
 /// ROS2's γ = 1 + 1/√2.
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 
@@ -90,71 +97,6 @@ pub struct DynamicMetrics {
     pub heave_frequency_hz: [f64; 2],
     /// Largest strut compression from static, left or right \[m\].
     pub max_strut_compression_m: f64,
-}
-
-impl DynamicMetrics {
-    /// Numeric metrics by name, as study outputs.
-    pub fn numeric(&self) -> Vec<(&'static str, Option<f64>)> {
-        const NAMES: [[&str; 4]; 4] = [
-            [
-                "min_normal_ratio_front_left",
-                "lift_time_front_left_s",
-                "airborne_time_front_left_s",
-                "max_lift_height_front_left_m",
-            ],
-            [
-                "min_normal_ratio_front_right",
-                "lift_time_front_right_s",
-                "airborne_time_front_right_s",
-                "max_lift_height_front_right_m",
-            ],
-            [
-                "min_normal_ratio_rear_left",
-                "lift_time_rear_left_s",
-                "airborne_time_rear_left_s",
-                "max_lift_height_rear_left_m",
-            ],
-            [
-                "min_normal_ratio_rear_right",
-                "lift_time_rear_right_s",
-                "airborne_time_rear_right_s",
-                "max_lift_height_rear_right_m",
-            ],
-        ];
-        let mut out = Vec::with_capacity(32);
-        for (w, names) in self.wheels.iter().zip(NAMES) {
-            out.push((names[0], Some(w.min_normal_ratio)));
-            out.push((names[1], w.lift_time_s));
-            out.push((names[2], Some(w.airborne_time_s)));
-            out.push((names[3], Some(w.max_lift_height_m)));
-        }
-        out.extend([
-            ("max_abs_ltr_front", Some(self.max_abs_ltr[0])),
-            ("max_abs_ltr_rear", Some(self.max_abs_ltr[1])),
-            ("ltr_margin", Some(self.ltr_margin)),
-            ("two_wheel_lift", Some(f64::from(u8::from(self.two_wheel_lift)))),
-            ("peak_ay_mps2", Some(self.peak_ay_mps2)),
-            ("peak_yaw_rate_deg_s", Some(self.peak_yaw_rate_deg_s)),
-            ("peak_sideslip_deg", Some(self.peak_sideslip_deg)),
-            ("roll_frequency_hz", Some(self.roll_frequency_hz)),
-            ("roll_damping_ratio", Some(self.roll_damping_ratio)),
-            ("roll_alone_frequency_hz", Some(self.roll_alone_frequency_hz)),
-            ("roll_alone_damping_ratio", Some(self.roll_alone_damping_ratio)),
-            ("heave_frequency_front_hz", Some(self.heave_frequency_hz[0])),
-            ("heave_frequency_rear_hz", Some(self.heave_frequency_hz[1])),
-            ("max_strut_compression_m", Some(self.max_strut_compression_m)),
-        ]);
-        out
-    }
-
-    /// The names of [`DynamicMetrics::numeric`].
-    pub fn names() -> Vec<&'static str> {
-        DynamicMetrics::default()
-            .numeric()
-            .into_iter()
-            .map(|(n, _)| n)
-            .collect()
-    }
 }
 
 /// Why a dynamic step failed.
@@ -450,7 +392,7 @@ impl Tracker {
         d.peak_ay_mps2 = d.peak_ay_mps2.max(out.ay_mps2.abs());
         d.peak_yaw_rate_deg_s = d
             .peak_yaw_rate_deg_s
-            .max(out.yaw_rate_rad_per_s.abs().to_degrees());
+            .max(out.yaw_rate_rad_s.abs().to_degrees());
         d.peak_sideslip_deg = d.peak_sideslip_deg.max(out.sideslip_rad.abs().to_degrees());
         m.max_roll_deg = m.max_roll_deg.max(out.roll_rad.abs().to_degrees());
         m.max_abs_ay_mps2 = m.max_abs_ay_mps2.max(out.ay_mps2.abs());
@@ -513,13 +455,13 @@ pub fn simulate(
                 t_s: t,
                 reason: format!("step {step} (t = {t:.4} s): non-finite {what}"),
             },
-            Failure::Stroke(r) => RunStatus::StrokeLimit {
+            Failure::Stroke(r) => RunStatus::TravelLimit {
                 t_s: t,
-                reason: format!("step {step} (t = {t:.4} s): {r}"),
+                reason: format!("{STROKE_LIMIT}: step {step} (t = {t:.4} s): {r}"),
             },
-            Failure::Rollover(r) => RunStatus::Rollover {
+            Failure::Rollover(r) => RunStatus::TravelLimit {
                 t_s: t,
-                reason: format!("step {step} (t = {t:.4} s): {r}"),
+                reason: format!("{ROLLOVER}: step {step} (t = {t:.4} s): {r}"),
             },
         };
         tracker.finish(status)

@@ -77,20 +77,20 @@ pub struct DynamicSpec {
     /// Roll stiffness of the rear axle's suspension (springs and twist beam, at the body)
     /// \[N·m/rad\]. Default 25 000 [recon: MODEL.md §9]. The part not given by the wheel rate,
     /// K_φr − k_r·t_r²/2, acts as an anti-roll element between the two rear wheels.
-    pub rear_roll_stiffness_n_m_per_rad: f64,
+    pub rear_roll_stiffness_nm_per_rad: f64,
     /// Roll damping of the rear axle \[N·m·s/rad\]. Default 1200 [recon: MODEL.md §9]. It is
     /// carried by one damper per wheel of c_r = 2·C_φr/t_r² (which is also the rear heave
     /// damping per wheel).
-    pub rear_roll_damping_n_m_s_per_rad: f64,
+    pub rear_roll_damping_nm_s_per_rad: f64,
     /// Vertical (heave) rate of each rear wheel's suspension [N/m]. Default 25 000 [recon:
     /// MODEL.md §9].
     pub rear_wheel_rate_n_per_m: f64,
     /// Front anti-roll bar: torsion rate k_t of the bar between the two rockers \[N·m/rad\]; its
     /// torque is k_t·(θ_L − θ_R) on the rocker angles. Default 0 (no bar; the paper's vehicle
     /// has none).
-    pub front_anti_roll_bar_n_m_per_rad: f64,
+    pub front_anti_roll_bar_nm_per_rad: f64,
     /// Rear anti-roll bar: roll stiffness added to the rear axle \[N·m/rad\]. Default 0.
-    pub rear_anti_roll_bar_n_m_per_rad: f64,
+    pub rear_anti_roll_bar_nm_per_rad: f64,
     /// Vertical damping c_p of each tire \[N·s/m\], F_N = max(0, K_p·δ + c_p·δ̇). Default 0
     /// [recon: MODEL.md §9 gives 0–200; small against the dampers].
     pub tire_vertical_damping_n_s_per_m: f64,
@@ -123,11 +123,11 @@ impl Default for DynamicSpec {
             yaw_inertia_kg_m2: 2200.0,
             rear_track_m: 1.45,
             rear_roll_centre_height_m: 0.10,
-            rear_roll_stiffness_n_m_per_rad: 25_000.0,
-            rear_roll_damping_n_m_s_per_rad: 1200.0,
+            rear_roll_stiffness_nm_per_rad: 25_000.0,
+            rear_roll_damping_nm_s_per_rad: 1200.0,
             rear_wheel_rate_n_per_m: 25_000.0,
-            front_anti_roll_bar_n_m_per_rad: 0.0,
-            rear_anti_roll_bar_n_m_per_rad: 0.0,
+            front_anti_roll_bar_nm_per_rad: 0.0,
+            rear_anti_roll_bar_nm_per_rad: 0.0,
             tire_vertical_damping_n_s_per_m: 0.0,
             relaxation_length_m: 0.45,
             rear_tire_file: None,
@@ -140,9 +140,8 @@ impl Default for DynamicSpec {
     }
 }
 
-/// Progressive bump and rebound stops on the front struts (and on the rear suspension
-/// travel, referred to the wheel through the static motion ratio): beyond the gap x > 0,
-/// S_stop = k1·x + k3·x³.
+/// Progressive bump and rebound stops on the front struts: beyond the gap x > 0,
+/// S_stop = k1·x + k3·x³ along the strut. (The rear axle has its travel limit only.)
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProgressiveStopsSpec {
@@ -174,7 +173,7 @@ impl Default for ProgressiveStopsSpec {
 }
 
 /// Stroke limits: the strut's own end of travel, distinct from the linkage's geometric
-/// toggle. Reaching one ends the run with the status `stroke_limit`.
+/// toggle. Reaching one ends the run with the status `travel_limit`, reason `stroke limit: …`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StrokeSpec {
@@ -204,11 +203,11 @@ pub struct InitialSpec {
     /// Initial roll angle \[deg\], positive lifting the left side (default 0).
     pub roll_deg: f64,
     /// Initial roll rate \[deg/s\] (default 0).
-    pub roll_rate_deg_per_s: f64,
+    pub roll_rate_deg_s: f64,
     /// Initial heave of the chassis from static \[m\], positive up (default 0).
     pub heave_m: f64,
     /// Initial lateral velocity \[m/s\] (default 0).
     pub lateral_velocity_m_per_s: f64,
     /// Initial yaw rate \[rad/s\] (default 0).
-    pub yaw_rate_rad_per_s: f64,
+    pub yaw_rate_rad_s: f64,
 }

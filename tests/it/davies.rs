@@ -1,9 +1,8 @@
-//! Davies engine against independent truths: the oracle cases of `oracles/davies.md`, closed
-//! forms, virtual power, and structural identities (Q·Bᵀ = 0, tree independence, edge reversal).
+//! Davies engine against independent truths: the oracle cases of `tests/data/davies.md`,
+//! closed forms, virtual power, and structural identities (Q·Bᵀ = 0, tree independence, edge
+//! reversal).
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nalgebra::DMatrix;
 use pushrod::davies::{
     Closure, FreedomRef, Friction, KinematicSolver, Load, NetworkBuilder, Redundancy, Rule,

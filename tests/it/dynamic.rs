@@ -231,7 +231,7 @@ fn linear_tire_steady_turn_yaw_gain_and_roll_gradient() {
         let model = oracle_vehicle(r.springs, 1e8, &step_steer(0.5, 4.5));
         let (status, row) = last_row(&model);
         assert_eq!(status, RunStatus::Ok);
-        let gain = row.yaw_rate_rad_per_s / 0.5f64.to_radians();
+        let gain = row.yaw_rate_rad_s / 0.5f64.to_radians();
         let gradient = row.roll_rad.to_degrees() / (row.ay_mps2 / 9.80665);
         eprintln!("springs {} gain {gain} gradient {gradient} ay {} rdot", r.springs, row.ay_mps2);
         assert!(rel(gain, 6.4895) < 0.01, "yaw gain {gain}");
@@ -353,7 +353,7 @@ fn mirror_symmetry() {
         let (p, q) = (ra.dynamic.unwrap(), rb.dynamic.unwrap());
         let t = p.t_s;
         close(p.lateral_velocity_m_per_s, -q.lateral_velocity_m_per_s, "v", t);
-        close(p.yaw_rate_rad_per_s, -q.yaw_rate_rad_per_s, "r", t);
+        close(p.yaw_rate_rad_s, -q.yaw_rate_rad_s, "r", t);
         close(p.roll_rad, -q.roll_rad, "roll", t);
         close(p.heave_m, q.heave_m, "heave", t);
         for (i, j) in [(0, 1), (1, 0), (2, 3), (3, 2)] {
@@ -375,7 +375,7 @@ fn straight_run_stays_straight() {
     for row in &rows {
         let r = row.dynamic.unwrap();
         assert!(r.lateral_velocity_m_per_s.abs() < 1e-12, "{}", r.lateral_velocity_m_per_s);
-        assert!(r.yaw_rate_rad_per_s.abs() < 1e-12);
+        assert!(r.yaw_rate_rad_s.abs() < 1e-12);
         assert!(r.roll_rad.abs() < 1e-12);
         assert!(r.heave_m.abs() < 1e-9, "{}", r.heave_m);
         for i in 0..4 {
@@ -438,7 +438,7 @@ fn dt_convergence_and_integrator_order() {
         ]);
         let (status, row) = last_row(&model);
         assert_eq!(status, RunStatus::Ok, "{integrator} at {dt}");
-        [row.roll_rad, row.yaw_rate_rad_per_s, row.lateral_velocity_m_per_s]
+        [row.roll_rad, row.yaw_rate_rad_s, row.lateral_velocity_m_per_s]
     };
     let reference = run("rk4", 1.25e-4);
     let error = |x: [f64; 3]| {
@@ -470,7 +470,7 @@ fn dt_convergence_and_integrator_order() {
 fn stiff_coupled_arb_is_stable_with_the_default_integrator() {
     let patches = |integrator: &str| {
         vec![
-            ("/dynamic/front_anti_roll_bar_n_m_per_rad", json!(1e6)),
+            ("/dynamic/front_anti_roll_bar_nm_per_rad", json!(1e6)),
             ("/simulation/integrator", json!(integrator)),
             ("/steering/profile/sine/amplitude_deg", json!(4.0)),
         ]
@@ -533,13 +533,15 @@ fn energy_balance_of_a_heave_drop() {
     assert!(r[1] < r[0] / 6.0 && r[2] < r[1] / 6.0, "energy residuals {r:?}");
 }
 
-/// A strut that runs out of stroke ends the run with the status `stroke_limit`, its time and
-/// the metrics so far.
+/// A strut that runs out of stroke ends the run with a status (`travel_limit`, reason
+/// `stroke limit: …`), its time and the metrics so far.
 #[test]
 fn stroke_limit_is_a_status() {
     let model = vehicle(&[("/dynamic/stroke/compression_m", json!(0.01))]);
     let outcome = simulate(&model, &mut Discard);
-    assert_eq!(outcome.status.name(), "stroke_limit", "{:?}", outcome.status);
+    assert_eq!(outcome.status.name(), "travel_limit", "{:?}", outcome.status);
+    let reason = outcome.status.reason().unwrap();
+    assert!(reason.starts_with(dynamic::run::STROKE_LIMIT), "{reason}");
     assert!(outcome.metrics.steps > 0);
     assert!(outcome.metrics.wheel_lift_margin.is_finite());
 }
@@ -591,8 +593,8 @@ mod extreme {
                 ("/spring/rate_n_per_m", json!(spring)),
                 ("/damper/coefficient_n_s_per_m", json!(damper)),
                 ("/vsa/springs", json!(vsa_springs)),
-                ("/dynamic/front_anti_roll_bar_n_m_per_rad", json!(arb)),
-                ("/dynamic/rear_roll_stiffness_n_m_per_rad", json!(rear_roll)),
+                ("/dynamic/front_anti_roll_bar_nm_per_rad", json!(arb)),
+                ("/dynamic/rear_roll_stiffness_nm_per_rad", json!(rear_roll)),
                 ("/tire/vertical_stiffness_n_per_m", json!(kp)),
                 ("/cg/height_m", json!(cg)),
                 ("/steering/profile/sine/amplitude_deg", json!(steer)),
@@ -607,14 +609,14 @@ mod extreme {
             for row in &rec.rows {
                 let r = row.dynamic.unwrap();
                 prop_assert!(r.normal_force_n.iter().all(|f| f.is_finite() && *f >= 0.0));
-                prop_assert!(r.roll_rad.is_finite() && r.yaw_rate_rad_per_s.is_finite());
+                prop_assert!(r.roll_rad.is_finite() && r.yaw_rate_rad_s.is_finite());
             }
             let m = &outcome.metrics;
             if m.steps > 0 {
                 prop_assert!(m.wheel_lift_margin.is_finite());
             }
-            let d = m.dynamic.as_ref().unwrap();
-            prop_assert!(d.numeric().iter().all(|(_, v)| v.is_none_or(f64::is_finite)));
+            prop_assert!(m.dynamic.is_some());
+            prop_assert!(m.numeric().all(|(_, v)| v.is_none_or(f64::is_finite)));
         }
     }
 }

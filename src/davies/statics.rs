@@ -1,344 +1,22 @@
-//! Rank-revealing solves: mobility, primary/secondary partition, kinematic and static solutions,
-//! and the explicit resolution of static indeterminacy.
+//! The static solve: the cut-set law [ÂN]·Ψ = 0 for the unknown actions, given known efforts
+//! and external loads, and the explicit resolution of static indeterminacy.
 //!
-//! Every solve goes through a Householder QR with column pivoting on a column-equilibrated
-//! matrix (each column scaled to unit length, so lengths and forces, rates and speeds, mix
-//! without one unit dominating the rank decision). A pivot is zero when it is below
-//! [`RANK_TOL`] times the largest one. Storage is allocated when a solver is built; a solve
-//! fills numbers and allocates nothing (except the clarabel path of [`Redundancy::ConstrainedQp`]).
+//! The determinate case goes through a fixed-pivot sparse LU of the per-body equilibrium form;
+//! everything else through the rank-revealing QR of [ÂN], then the [`Redundancy`] rule:
+//! minimum-norm efforts (a second QR stage for the passive reactions statics cannot fix), or
+//! the constrained QP of [`crate::qp`] (bounds, unilateral contacts, friction cones). Storage
+//! is allocated when the solver is built; a solve allocates nothing except on the QP path.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use nalgebra::DMatrix;
 
 use super::network::{FreedomRef, Network};
+use super::qr::{Qr, RESIDUAL_TOL};
 use super::sparse::SparseLu;
+use super::status::Status;
 use crate::qp::{self, Qp, QpStatus, SocPair};
-use crate::screw::{LAMBDA, Twist, Wrench};
-
-/// Relative pivot tolerance of the rank decisions.
-pub const RANK_TOL: f64 = 1e-9;
-
-/// Relative tolerance on the equation residual beyond which a system is inconsistent.
-pub const RESIDUAL_TOL: f64 = 1e-9;
-
-/// The physics outcome of a solve. Never an error: the numbers that could be computed are
-/// still returned.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Status {
-    /// Solved; every requested magnitude is determined.
-    Ok,
-    /// The equations are rank deficient where they should not be (e.g. a singular pose);
-    /// `missing` magnitudes are left at their minimum-norm values.
-    Underdetermined {
-        /// Number of undetermined magnitudes.
-        missing: usize,
-        /// Explanation.
-        reason: String,
-    },
-    /// The given inputs or loads contradict the equations (e.g. a free mobility carries a
-    /// load, or an input drives a locked freedom); the least-squares answer is returned.
-    Unbalanced {
-        /// Norm of the equation residual (N, N·m or m/s, rad/s).
-        residual: f64,
-        /// Explanation.
-        reason: String,
-    },
-    /// The constrained problem has no feasible point (limits, contact or friction violated).
-    Infeasible {
-        /// Explanation.
-        reason: String,
-    },
-    /// The solver answered with reduced accuracy (clarabel "almost solved").
-    ReducedAccuracy {
-        /// Explanation.
-        reason: String,
-    },
-    /// An iterative solve stopped without converging.
-    NotConverged {
-        /// Iterations done.
-        iterations: usize,
-        /// Last error measure.
-        error: f64,
-    },
-    /// A pose the linkage cannot reach or a singular Jacobian during position solving.
-    Singular {
-        /// Explanation.
-        reason: String,
-    },
-}
-
-impl Status {
-    /// Short name used in output files (`ok`, `underdetermined`, …).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::Underdetermined { .. } => "underdetermined",
-            Status::Unbalanced { .. } => "unbalanced",
-            Status::Infeasible { .. } => "infeasible",
-            Status::ReducedAccuracy { .. } => "reduced_accuracy",
-            Status::NotConverged { .. } => "not_converged",
-            Status::Singular { .. } => "singular",
-        }
-    }
-
-    /// A sentence explaining the status (empty for `Ok`).
-    pub fn message(&self) -> String {
-        match self {
-            Status::Ok => String::new(),
-            Status::Underdetermined { missing, reason } => {
-                format!("{missing} magnitude(s) undetermined: {reason}")
-            }
-            Status::Unbalanced { residual, reason } => {
-                format!("{reason} (residual {residual:.3e})")
-            }
-            Status::Infeasible { reason } | Status::ReducedAccuracy { reason } => reason.clone(),
-            Status::NotConverged { iterations, error } => {
-                format!("not converged after {iterations} iterations (error {error:.3e})")
-            }
-            Status::Singular { reason } => reason.clone(),
-        }
-    }
-
-    /// True for `Ok`.
-    pub fn is_ok(&self) -> bool {
-        matches!(self, Status::Ok)
-    }
-}
-
-/// In-place Householder QR with column pivoting on column-scaled storage.
-#[derive(Debug, Clone)]
-pub(crate) struct Qr {
-    a: DMatrix<f64>,
-    tau: Vec<f64>,
-    perm: Vec<usize>,
-    scale: Vec<f64>,
-    norms: Vec<f64>,
-    m: usize,
-    n: usize,
-    rank: usize,
-}
-
-impl Qr {
-    pub(crate) fn new(m: usize, n: usize) -> Self {
-        Qr {
-            a: DMatrix::zeros(m.max(1), n.max(1)),
-            tau: vec![0.0; n.max(1)],
-            perm: (0..n.max(1)).collect(),
-            scale: vec![1.0; n.max(1)],
-            norms: vec![0.0; n.max(1)],
-            m,
-            n,
-            rank: 0,
-        }
-    }
-
-    /// Storage to fill (capacity rows × columns; only the top-left m × n block is used).
-    pub(crate) fn matrix_mut(&mut self) -> &mut DMatrix<f64> {
-        &mut self.a
-    }
-
-    pub(crate) fn rank(&self) -> usize {
-        self.rank
-    }
-
-    /// Factor the top-left `m × n` block.
-    pub(crate) fn factor(&mut self, m: usize, n: usize) {
-        self.m = m;
-        self.n = n;
-        let a = &mut self.a;
-        for j in 0..n {
-            let norm = (0..m).map(|i| a[(i, j)] * a[(i, j)]).sum::<f64>().sqrt();
-            let s = if norm > 0.0 { 1.0 / norm } else { 1.0 };
-            self.scale[j] = s;
-            for i in 0..m {
-                a[(i, j)] *= s;
-            }
-            self.perm[j] = j;
-        }
-        let steps = m.min(n);
-        let mut first = 0.0;
-        self.rank = 0;
-        for k in 0..steps {
-            for j in k..n {
-                self.norms[j] = (k..m).map(|i| a[(i, j)] * a[(i, j)]).sum::<f64>();
-            }
-            let p = (k..n)
-                .max_by(|&x, &y| self.norms[x].total_cmp(&self.norms[y]))
-                .unwrap_or(k);
-            if p != k {
-                a.swap_columns(p, k);
-                self.perm.swap(p, k);
-                self.scale.swap(p, k);
-                self.norms.swap(p, k);
-            }
-            let alpha = self.norms[k].sqrt();
-            if k == 0 {
-                first = alpha;
-            }
-            if alpha <= RANK_TOL * first || alpha == 0.0 {
-                break;
-            }
-            self.rank = k + 1;
-            // Householder reflector H = I − τ v vᵀ with v[k] = 1, mapping column k to ∓alpha e_k.
-            let x0 = a[(k, k)];
-            let beta = if x0 >= 0.0 { -alpha } else { alpha };
-            let v0 = x0 - beta;
-            for i in k + 1..m {
-                a[(i, k)] /= v0;
-            }
-            let tau = (beta - x0) / beta;
-            self.tau[k] = tau;
-            a[(k, k)] = beta;
-            for j in k + 1..n {
-                let mut dot = a[(k, j)];
-                for i in k + 1..m {
-                    dot += a[(i, k)] * a[(i, j)];
-                }
-                dot *= tau;
-                a[(k, j)] -= dot;
-                for i in k + 1..m {
-                    let vi = a[(i, k)];
-                    a[(i, j)] -= dot * vi;
-                }
-            }
-        }
-    }
-
-    /// b ← Qᵀ b (length m).
-    fn apply_qt(&self, b: &mut [f64]) {
-        for k in 0..self.rank {
-            let mut dot = b[k];
-            for i in k + 1..self.m {
-                dot += self.a[(i, k)] * b[i];
-            }
-            dot *= self.tau[k];
-            b[k] -= dot;
-            for i in k + 1..self.m {
-                b[i] -= dot * self.a[(i, k)];
-            }
-        }
-    }
-
-    /// Back-substitute R11 y = c in place on the first `rank` entries of `c`.
-    fn back_substitute(&self, c: &mut [f64]) {
-        for k in (0..self.rank).rev() {
-            let mut s = c[k];
-            for j in k + 1..self.rank {
-                s -= self.a[(k, j)] * c[j];
-            }
-            c[k] = s / self.a[(k, k)];
-        }
-    }
-
-    /// Basic least-squares solution of A x = b (`b` is overwritten); returns the residual norm
-    /// of the factored system.
-    pub(crate) fn solve_basic(&self, b: &mut [f64], x: &mut [f64]) -> f64 {
-        self.apply_qt(b);
-        let residual = b[self.rank..self.m]
-            .iter()
-            .map(|r| r * r)
-            .sum::<f64>()
-            .sqrt();
-        self.back_substitute(b);
-        x[..self.n].fill(0.0);
-        for k in 0..self.rank {
-            x[self.perm[k]] = b[k] * self.scale[k];
-        }
-        residual
-    }
-
-    /// Null-space vector `j` (0 ≤ j < n − rank) into `x`, using `work` (length ≥ m).
-    pub(crate) fn null_vector(&self, j: usize, work: &mut [f64], x: &mut [f64]) {
-        let col = self.rank + j;
-        for k in 0..self.rank {
-            work[k] = -self.a[(k, col)];
-        }
-        self.back_substitute(work);
-        x[..self.n].fill(0.0);
-        for k in 0..self.rank {
-            x[self.perm[k]] = work[k] * self.scale[k];
-        }
-        x[self.perm[col]] = self.scale[col];
-    }
-
-    /// Row `i < rank` of R·Pᵀ·S⁻¹: the independent equations in the original unknowns.
-    fn reduced_row(&self, i: usize, row: &mut [f64]) {
-        row[..self.n].fill(0.0);
-        for k in i..self.n {
-            row[self.perm[k]] = self.a[(i, k)] / self.scale[k];
-        }
-    }
-}
-
-/// Rank of a matrix with the same column-equilibrated, pivoted QR as the solvers.
-pub fn rank(matrix: &DMatrix<f64>) -> usize {
-    let mut qr = Qr::new(matrix.nrows(), matrix.ncols());
-    qr.matrix_mut()
-        .view_mut((0, 0), (matrix.nrows(), matrix.ncols()))
-        .copy_from(matrix);
-    qr.factor(matrix.nrows(), matrix.ncols());
-    qr.rank()
-}
-
-/// Net mobility F − rank[M̂N] at the current pose.
-pub fn mobility(net: &Network) -> usize {
-    net.freedom_count() - rank(&net.motion_matrix())
-}
-
-/// A primary/secondary partition at the current pose: the freedoms left out of the pivoted
-/// QR's independent columns of [M̂N] (as many as the mobility), by global freedom index.
-/// Driving these determines every other magnitude.
-pub fn primary_candidates(net: &Network) -> Vec<usize> {
-    let m = net.motion_matrix();
-    let mut qr = Qr::new(m.nrows(), m.ncols());
-    qr.matrix_mut()
-        .view_mut((0, 0), (m.nrows(), m.ncols()))
-        .copy_from(&m);
-    qr.factor(m.nrows(), m.ncols());
-    let mut primaries: Vec<usize> = qr.perm[qr.rank()..m.ncols()].to_vec();
-    primaries.sort_unstable();
-    primaries
-}
-
-/// Visit every entry (row, column, value) of the [M̂N] columns of the freedoms `secondaries`
-/// (λν rows, zeros included).
-fn secondary_entries(net: &Network, secondaries: &[usize], mut put: impl FnMut(usize, usize, f64)) {
-    let b = &net.graph().b;
-    for (col, &f) in secondaries.iter().enumerate() {
-        let c = net.coupling_of_freedom(f);
-        let t = net.unit_twist(f);
-        for i in 0..net.graph().circuits() {
-            for r in 0..LAMBDA {
-                put(LAMBDA * i + r, col, b[(i, c)] * t.0[r]);
-            }
-        }
-    }
-}
-
-/// Write the columns of [M̂N] for the freedoms `secondaries` into `a` (λν rows).
-pub(crate) fn fill_secondary_columns(net: &Network, secondaries: &[usize], a: &mut DMatrix<f64>) {
-    secondary_entries(net, secondaries, |i, j, v| a[(i, j)] = v);
-}
-
-/// Fixed-pivot LU of the secondary columns of [M̂N], analysed at the current pose.
-fn motion_lu(net: &Network, secondaries: &[usize]) -> Option<SparseLu> {
-    let (m, n) = (LAMBDA * net.graph().circuits(), secondaries.len());
-    let mut pattern = vec![false; m * n];
-    let mut values = vec![0.0; m * n];
-    for (col, &f) in secondaries.iter().enumerate() {
-        let c = net.coupling_of_freedom(f);
-        for i in 0..net.graph().circuits() {
-            if net.graph().b[(i, c)] != 0.0 {
-                for r in 0..LAMBDA {
-                    pattern[(LAMBDA * i + r) * n + col] = true;
-                }
-            }
-        }
-    }
-    secondary_entries(net, secondaries, |i, j, v| values[i * n + j] = v);
-    SparseLu::analyse(m, n, &pattern, &values)
-}
+use crate::screw::{LAMBDA, Wrench};
 
 /// Visit the entries of the per-body equilibrium matrix (row block of body b − 1; columns:
 /// passive constraints, then the active unknowns `active`): an edge's action enters its head
@@ -386,148 +64,6 @@ fn node_lu(net: &Network, active: &[usize]) -> Option<SparseLu> {
     SparseLu::analyse(m, n, &pattern, &values)
 }
 
-/// Result of a velocity solve.
-#[derive(Debug, Clone)]
-pub struct Kinematics {
-    /// All freedom magnitudes (rad/s or m/s), by global freedom index.
-    pub phi: Vec<f64>,
-    /// Absolute twist of each body (ground first, zero).
-    pub body_twists: Vec<Twist>,
-    /// Rank of the secondary columns of [M̂N].
-    pub rank: usize,
-    /// Norm of the circuit-law residual.
-    pub residual: f64,
-    /// Outcome.
-    pub status: Status,
-}
-
-impl Kinematics {
-    /// Velocity (m/s) of the point of `body` currently at `p`.
-    pub fn point_velocity(&self, body: usize, p: [f64; 2]) -> [f64; 2] {
-        self.body_twists[body].velocity_at(p)
-    }
-}
-
-/// Velocity solver for a fixed choice of primary freedoms.
-#[derive(Debug, Clone)]
-pub struct KinematicSolver {
-    primaries: Vec<usize>,
-    secondaries: Vec<usize>,
-    rows: usize,
-    qr: Qr,
-    lu: Option<SparseLu>,
-    rhs: Vec<f64>,
-    x: Vec<f64>,
-    out: Kinematics,
-}
-
-impl KinematicSolver {
-    /// A solver whose inputs are the magnitudes of `primaries` (in that order).
-    pub fn new(net: &Network, primaries: &[FreedomRef]) -> Self {
-        let f = net.freedom_count();
-        let primaries: Vec<usize> = primaries.iter().map(|&r| net.freedom_index(r)).collect();
-        let secondaries: Vec<usize> = (0..f).filter(|j| !primaries.contains(j)).collect();
-        let rows = LAMBDA * net.graph().circuits();
-        KinematicSolver {
-            lu: motion_lu(net, &secondaries),
-            qr: Qr::new(rows, secondaries.len()),
-            rhs: vec![0.0; rows.max(1)],
-            x: vec![0.0; secondaries.len().max(1)],
-            primaries,
-            secondaries,
-            rows,
-            out: Kinematics {
-                phi: vec![0.0; f],
-                body_twists: vec![Twist::default(); net.body_names().len()],
-                rank: 0,
-                residual: 0.0,
-                status: Status::Ok,
-            },
-        }
-    }
-
-    /// Right-hand side −Σ (primary columns of [M̂N]) × inputs.
-    fn fill_rhs(&mut self, net: &Network, inputs: &[f64]) {
-        let b = &net.graph().b;
-        self.rhs[..self.rows].fill(0.0);
-        for (&f, &value) in self.primaries.iter().zip(inputs) {
-            let c = net.coupling_of_freedom(f);
-            let t = net.unit_twist(f);
-            for i in 0..net.graph().circuits() {
-                for r in 0..LAMBDA {
-                    self.rhs[LAMBDA * i + r] -= b[(i, c)] * t.0[r] * value;
-                }
-            }
-        }
-    }
-
-    /// Solve the circuit law [M̂N]·Φ = 0 with the primaries set to `inputs`.
-    pub fn solve(&mut self, net: &Network, inputs: &[f64]) -> &Kinematics {
-        self.fill_rhs(net, inputs);
-        let rhs_norm = self.rhs[..self.rows]
-            .iter()
-            .map(|v| v * v)
-            .sum::<f64>()
-            .sqrt();
-        let tol = RESIDUAL_TOL * rhs_norm.max(f64::MIN_POSITIVE);
-        let mut solved = None;
-        if let Some(lu) = &mut self.lu {
-            let n = self.secondaries.len();
-            let w = lu.values_mut();
-            secondary_entries(net, &self.secondaries, |i, j, v| w[i * n + j] = v);
-            if lu.factor() {
-                let mut rhs = std::mem::take(&mut self.rhs);
-                let leftover = lu.solve(&mut rhs, &mut self.x);
-                self.rhs = rhs;
-                if leftover <= tol {
-                    solved = Some((n, leftover));
-                }
-            }
-        }
-        let (rank, residual) = match solved {
-            Some(fast) => fast,
-            None => {
-                // Rank-revealing path (singular poses, dependent inputs, inconsistent inputs).
-                self.fill_rhs(net, inputs);
-                fill_secondary_columns(net, &self.secondaries, self.qr.matrix_mut());
-                self.qr.factor(self.rows, self.secondaries.len());
-                let residual = self.qr.solve_basic(&mut self.rhs, &mut self.x);
-                (self.qr.rank(), residual)
-            }
-        };
-        let out = &mut self.out;
-        for (&f, &value) in self.primaries.iter().zip(inputs) {
-            out.phi[f] = value;
-        }
-        for (col, &f) in self.secondaries.iter().enumerate() {
-            out.phi[f] = self.x[col];
-        }
-        for body in 0..out.body_twists.len() {
-            out.body_twists[body] = net.body_twist(body, &out.phi);
-        }
-        out.rank = rank;
-        out.residual = residual;
-        let missing = self.secondaries.len() - out.rank;
-        out.status = if missing > 0 {
-            Status::Underdetermined {
-                missing,
-                reason:
-                    "the inputs do not determine the motion (too few inputs or a singular pose)"
-                        .to_string(),
-            }
-        } else if residual > tol {
-            Status::Unbalanced {
-                residual,
-                reason: "the inputs contradict the loop closure (an input drives a locked freedom)"
-                    .to_string(),
-            }
-        } else {
-            Status::Ok
-        };
-        &self.out
-    }
-}
-
 /// An external load on a body: an extra edge from the ground to that body.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Load {
@@ -571,8 +107,9 @@ pub enum Redundancy {
     MinAllActions,
     /// Minimum norm of the actuator efforts subject to bounds, unilateral contacts and
     /// friction cones, solved with clarabel (also when equilibrium alone fixes the answer,
-    /// so that the limits are checked). When infeasible, the values reported are the
-    /// rank-revealing least-squares solution without limits.
+    /// so that the limits are checked). When infeasible ([`Status::Infeasible`]) or when the
+    /// solver fails ([`Status::SolverFailed`], with clarabel's reason), the values reported
+    /// are the rank-revealing least-squares solution without limits.
     ConstrainedQp,
 }
 
@@ -1002,48 +539,74 @@ impl StaticSolver {
                         .to_string(),
                 };
             }
-            QpStatus::Failed(why) => {
-                self.out.status = Status::NotConverged {
-                    iterations: 0,
-                    error: f64::NAN,
-                };
-                let _ = why;
-            }
+            QpStatus::Failed(reason) => self.out.status = Status::SolverFailed { reason },
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::graph::NetworkBuilder;
     use super::*;
-    use crate::rng::SplitMix64;
 
+    /// A block on a flat contact (prismatic along x), an actuator and friction on the slide,
+    /// the contact unilateral, resolved by the constrained QP.
+    fn block(mu: f64, bound: f64) -> (Network, StaticSolver) {
+        let net = NetworkBuilder::new()
+            .body("ground")
+            .body("block")
+            .prismatic("slide", "ground", "block", [0.0, 0.0], [1.0, 0.0])
+            .build()
+            .expect("a valid network");
+        let slide = FreedomRef {
+            coupling: 0,
+            freedom: 0,
+        };
+        let normal = net.constraints_of(0).start;
+        let mut spec = StaticSpec::actuators(vec![slide]);
+        spec.bounds = vec![(-bound, bound)];
+        spec.friction = vec![Friction {
+            freedom: slide,
+            normal,
+            mu,
+        }];
+        spec.unilateral = vec![normal];
+        spec.redundancy = Redundancy::ConstrainedQp;
+        let st = StaticSolver::new(&net, spec);
+        (net, st)
+    }
+
+    /// Issue 9: a clarabel failure used to become `NotConverged { iterations: 0, error: NaN }`,
+    /// losing clarabel's reason. A NaN friction coefficient reaches clarabel (the mechanism
+    /// file validator refuses it, the library does not) and ends in a numerical error.
     #[test]
-    fn pivoted_qr_solves_and_finds_null_space() {
-        let mut rng = SplitMix64::new(7);
-        for &(m, n, r) in &[(9, 9, 9), (9, 7, 7), (6, 9, 6), (9, 9, 7), (12, 10, 8)] {
-            // A = L·R with inner dimension r gives rank r.
-            let l = DMatrix::from_fn(m, r, |_, _| rng.uniform(-1.0, 1.0));
-            let rr = DMatrix::from_fn(r, n, |_, _| rng.uniform(-1.0, 1.0) * 10.0);
-            let mut a = &l * &rr;
-            a.column_mut(0).scale_mut(1e3);
-            let x_true = DMatrix::from_fn(n, 1, |_, _| rng.uniform(-1.0, 1.0));
-            let b = &a * &x_true;
-            let mut qr = Qr::new(m, n);
-            qr.matrix_mut().copy_from(&a);
-            qr.factor(m, n);
-            assert_eq!(qr.rank(), r, "{m}x{n}");
-            let mut bb: Vec<f64> = b.iter().copied().collect();
-            let mut x = vec![0.0; n];
-            let res = qr.solve_basic(&mut bb, &mut x);
-            let ax = &a * DMatrix::from_column_slice(n, 1, &x);
-            assert!((ax - &b).norm() < 1e-9 * b.norm(), "{m}x{n} residual {res}");
-            let mut work = vec![0.0; m.max(n)];
-            for j in 0..n - r {
-                qr.null_vector(j, &mut work, &mut x);
-                let an = &a * DMatrix::from_column_slice(n, 1, &x);
-                assert!(an.norm() < 1e-9 * a.norm(), "{m}x{n} null {j}");
+    fn issue_9_a_failed_constrained_qp_keeps_the_solver_reason() {
+        let (net, mut st) = block(f64::NAN, 1e6);
+        let s = st.solve(&net, &[], &[Load::force(1, [0.0, 0.0], [90.0, -100.0])]);
+        assert_eq!(s.rule, Rule::ConstrainedQp);
+        assert_eq!(
+            s.status,
+            Status::SolverFailed {
+                reason: "clarabel: NumericalError".to_string()
             }
-        }
+        );
+        assert_eq!(s.status.name(), "solver_failed");
+        assert_eq!(s.status.message(), "clarabel: NumericalError");
+        // The values reported are the least-squares solution without limits.
+        assert!(s.residual < 1e-9 * 100.0, "residual {}", s.residual);
+        assert!((s.reactions[0] - 100.0).abs() < 1e-9, "{:?}", s.reactions);
+    }
+
+    /// An infeasible constrained QP (the actuator bound is too small for the push that
+    /// friction cannot hold) reports infeasibility with its reason, not a solver failure.
+    #[test]
+    fn an_infeasible_constrained_qp_reports_why() {
+        let (net, mut st) = block(0.6, 10.0);
+        let s = st.solve(&net, &[], &[Load::force(1, [0.0, 0.0], [200.0, -100.0])]);
+        assert_eq!(s.status.name(), "infeasible");
+        assert_eq!(
+            s.status.message(),
+            "no actions satisfy equilibrium with the limits, contacts and friction cones"
+        );
     }
 }
