@@ -5,6 +5,7 @@
 //! Camber uses the automotive sign (negative: the top of the wheel leans toward the car); the
 //! tire's ISO inclination γ is −camber on the left and +camber on the right.
 
+use super::dynamic::DynOutputs;
 use super::sim::Row;
 
 /// How a column's values are written.
@@ -102,9 +103,84 @@ pub const COLUMNS: &[Column] = &[
     flag("saturated_right", |r| bit(r.saturated[1])),
 ];
 
+/// The dynamic model's value of a row (NaN for a quasi-static row, which has none).
+fn dynamic(r: &Row, get: fn(&DynOutputs) -> f64) -> f64 {
+    r.dynamic.as_ref().map_or(f64::NAN, get)
+}
+
+macro_rules! dynamic_column {
+    ($name:expr, $get:expr) => {
+        real($name, |r| dynamic(r, $get))
+    };
+}
+
+/// The dynamic model's extra columns (MODEL.md §9), after [`COLUMNS`] in a dynamic run's
+/// time series: chassis states, every wheel's forces, slip and lift, the rear suspension,
+/// the ARB and the energy terms. Wheels FL, FR, RL, RR.
+pub const DYNAMIC_COLUMNS: &[Column] = &[
+    dynamic_column!("lateral_velocity_m_per_s", |d| d.lateral_velocity_m_per_s),
+    dynamic_column!("yaw_rate_deg_s", |d| d.yaw_rate_rad_s.to_degrees()),
+    dynamic_column!("sideslip_deg", |d| d.sideslip_rad.to_degrees()),
+    dynamic_column!("heading_deg", |d| d.heading_rad.to_degrees()),
+    dynamic_column!("path_y_m", |d| d.path_y_m),
+    dynamic_column!("heave_m", |d| d.heave_m),
+    dynamic_column!("heave_rate_m_per_s", |d| d.heave_rate_m_per_s),
+    dynamic_column!("fn_front_left_n", |d| d.normal_force_n[0]),
+    dynamic_column!("fn_front_right_n", |d| d.normal_force_n[1]),
+    dynamic_column!("fn_rear_left_n", |d| d.normal_force_n[2]),
+    dynamic_column!("fn_rear_right_n", |d| d.normal_force_n[3]),
+    dynamic_column!("fn_virtual_front_left_n", |d| d.virtual_normal_force_n[0]),
+    dynamic_column!("fn_virtual_front_right_n", |d| d.virtual_normal_force_n[1]),
+    dynamic_column!("fn_virtual_rear_left_n", |d| d.virtual_normal_force_n[2]),
+    dynamic_column!("fn_virtual_rear_right_n", |d| d.virtual_normal_force_n[3]),
+    dynamic_column!("fl_front_left_n", |d| d.lateral_force_n[0]),
+    dynamic_column!("fl_front_right_n", |d| d.lateral_force_n[1]),
+    dynamic_column!("fl_rear_left_n", |d| d.lateral_force_n[2]),
+    dynamic_column!("fl_rear_right_n", |d| d.lateral_force_n[3]),
+    dynamic_column!("alpha_front_left_deg", |d| d.alpha_used_rad[0].to_degrees()),
+    dynamic_column!("alpha_front_right_deg", |d| d.alpha_used_rad[1].to_degrees()),
+    dynamic_column!("alpha_rear_left_deg", |d| d.alpha_used_rad[2].to_degrees()),
+    dynamic_column!("alpha_rear_right_deg", |d| d.alpha_used_rad[3].to_degrees()),
+    dynamic_column!("alpha_kinematic_front_left_deg", |d| d.alpha_rad[0].to_degrees()),
+    dynamic_column!("alpha_kinematic_front_right_deg", |d| d.alpha_rad[1].to_degrees()),
+    dynamic_column!("alpha_kinematic_rear_left_deg", |d| d.alpha_rad[2].to_degrees()),
+    dynamic_column!("alpha_kinematic_rear_right_deg", |d| d.alpha_rad[3].to_degrees()),
+    dynamic_column!("lift_front_left_m", |d| d.lift_height_m[0]),
+    dynamic_column!("lift_front_right_m", |d| d.lift_height_m[1]),
+    dynamic_column!("lift_rear_left_m", |d| d.lift_height_m[2]),
+    dynamic_column!("lift_rear_right_m", |d| d.lift_height_m[3]),
+    dynamic_column!("tire_deflection_front_left_m", |d| d.deflection_m[0]),
+    dynamic_column!("tire_deflection_front_right_m", |d| d.deflection_m[1]),
+    dynamic_column!("tire_deflection_rear_left_m", |d| d.deflection_m[2]),
+    dynamic_column!("tire_deflection_rear_right_m", |d| d.deflection_m[3]),
+    dynamic_column!("rear_travel_left_m", |d| d.rear_travel_m[0]),
+    dynamic_column!("rear_travel_right_m", |d| d.rear_travel_m[1]),
+    dynamic_column!("rear_spring_force_left_n", |d| d.rear_spring_force_n[0]),
+    dynamic_column!("rear_spring_force_right_n", |d| d.rear_spring_force_n[1]),
+    dynamic_column!("arb_torque_nm", |d| d.arb_torque_n_m),
+    dynamic_column!("ltr_front", |d| d.ltr[0]),
+    dynamic_column!("ltr_rear", |d| d.ltr[1]),
+    dynamic_column!("kinetic_energy_j", |d| d.kinetic_energy_j),
+    dynamic_column!("potential_energy_j", |d| d.potential_energy_j),
+    dynamic_column!("dissipation_w", |d| d.dissipation_w),
+    dynamic_column!("tire_power_w", |d| d.tire_power_w),
+];
+
+/// The columns of a run's rows: [`COLUMNS`], and [`DYNAMIC_COLUMNS`] after them when the
+/// rows are the dynamic model's (a quasi-static time series is unchanged).
+pub fn columns_for(rows: &[Row]) -> impl Iterator<Item = &'static Column> {
+    let dynamic = rows.first().is_some_and(|r| r.dynamic.is_some());
+    COLUMNS
+        .iter()
+        .chain(DYNAMIC_COLUMNS.iter().filter(move |_| dynamic))
+}
+
 /// The column of a name.
 pub fn column(name: &str) -> Option<&'static Column> {
-    COLUMNS.iter().find(|c| c.name == name)
+    COLUMNS
+        .iter()
+        .chain(DYNAMIC_COLUMNS.iter())
+        .find(|c| c.name == name)
 }
 
 #[cfg(test)]
@@ -113,10 +189,14 @@ mod tests {
 
     #[test]
     fn names_are_unique() {
-        let mut names: Vec<_> = COLUMNS.iter().map(|c| c.name).collect();
+        let mut names: Vec<_> = COLUMNS
+            .iter()
+            .chain(DYNAMIC_COLUMNS.iter())
+            .map(|c| c.name)
+            .collect();
         names.sort_unstable();
         names.dedup();
-        assert_eq!(names.len(), COLUMNS.len());
+        assert_eq!(names.len(), COLUMNS.len() + DYNAMIC_COLUMNS.len());
         assert_eq!(column("t_s").unwrap().kind, ColumnKind::Real);
         assert_eq!(column("lifted_left").unwrap().kind, ColumnKind::Flag);
     }
