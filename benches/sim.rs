@@ -1,5 +1,6 @@
 //! One full paper run (1.4 s at 1 ms steps), single thread: with and without recording, per
-//! integrator; and one step evaluation.
+//! integrator; one step evaluation; and the same run with the dynamic vehicle
+//! (`peugeot307_dynamic.json`, MODEL.md §9) beside the quasi-static one.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -16,7 +17,28 @@ fn paper(integrator: &str) -> VehicleModel {
     VehicleModel::from_document(&doc, "paper", path.parent().unwrap()).expect("valid")
 }
 
+fn dynamic_paper() -> VehicleModel {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_dynamic.json");
+    VehicleModel::load(&path).expect("dynamic paper vehicle")
+}
+
 fn bench(c: &mut Criterion) {
+    let quasi_static = paper("exponential");
+    let dynamic = dynamic_paper();
+    c.bench_function("paper run, quasi-static, metrics only", |b| {
+        b.iter(|| simulate(black_box(&quasi_static), &mut Discard))
+    });
+    c.bench_function("paper run, dynamic, metrics only", |b| {
+        b.iter(|| simulate(black_box(&dynamic), &mut Discard))
+    });
+    c.bench_function("paper run, dynamic, recording", |b| {
+        b.iter(|| {
+            let mut recorder = Recorder::default();
+            simulate(black_box(&dynamic), &mut recorder);
+            recorder.rows.len()
+        })
+    });
     for integrator in ["exponential", "rk4", "euler"] {
         let model = paper(integrator);
         c.bench_function(&format!("paper run, {integrator}, metrics only"), |b| {

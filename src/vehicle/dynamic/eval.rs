@@ -111,7 +111,7 @@ pub struct DynOutputs {
     pub yaw_rate_rad_s: f64,
     /// Sideslip β = atan(v/V) at P \[rad\].
     pub sideslip_rad: f64,
-    /// Lateral acceleration of P, v̇ + V·r [m/s²].
+    /// Lateral acceleration of the whole vehicle's CG, ΣF_y/m (its momentum balance) [m/s²].
     pub ay_mps2: f64,
     /// Heading \[rad\].
     pub heading_rad: f64,
@@ -429,9 +429,14 @@ pub fn evaluate(
     // Rear springs.
     let k_rear = dm.rear_wheel_rate + rear_vsa_rate(dm, statics, k_vsa);
     let rear_roll_travel = (x[REAR + 1] - x[REAR]) / (t_r * t_r);
+    // The progressive stops act on the rear wheel travel too (same gaps and rates, at the
+    // wheel).
+    let rear_stop = [stop(dm, -x[REAR]), stop(dm, -x[REAR + 1])];
     let rear_spring = [
-        statics.rear_preload_n[0] + k_rear * x[REAR] - dm.rear_anti_roll * rear_roll_travel,
-        statics.rear_preload_n[1] + k_rear * x[REAR + 1] + dm.rear_anti_roll * rear_roll_travel,
+        statics.rear_preload_n[0] + k_rear * x[REAR] - dm.rear_anti_roll * rear_roll_travel
+            + rear_stop[0].0,
+        statics.rear_preload_n[1] + k_rear * x[REAR + 1] + dm.rear_anti_roll * rear_roll_travel
+            + rear_stop[1].0,
     ];
     let c_rear = dm.rear_damping_per_wheel;
 
@@ -604,8 +609,11 @@ pub fn evaluate(
     let relaxation_rate = match dm.relaxation_length_m {
         Some(sigma) => {
             let k = speed / sigma;
+            // An airborne tire's carcass relaxes toward zero deflection: it lands with no
+            // lateral force and builds it up over its relaxation length.
             for i in 0..4 {
-                rate[ALPHA + i] = k * (alpha[i] - x[ALPHA + i]);
+                let target = if forces[i].airborne { 0.0 } else { alpha[i] };
+                rate[ALPHA + i] = k * (target - x[ALPHA + i]);
             }
             -k
         }
@@ -666,7 +674,7 @@ pub fn evaluate(
     let anti = dm.rear_anti_roll / (t_r * t_r);
     for j in 0..2 {
         let c = if forces[2 + j].airborne { c_rear } else { c_rear + cp };
-        jac[(6 + j, 6 + j)] -= (k_rear + anti) / c;
+        jac[(6 + j, 6 + j)] -= (k_rear + anti + rear_stop[j].1) / c;
         jac[(6 + j, 6 + 1 - j)] += anti / c;
     }
 
@@ -677,7 +685,7 @@ pub fn evaluate(
         lateral_velocity_m_per_s: v,
         yaw_rate_rad_s: r,
         sideslip_rad: v.atan2(speed),
-        ay_mps2: v_dot + speed * r,
+        ay_mps2: sum_fy / m,
         heading_rad: x[PSI],
         path_y_m: x[Y],
         heave_m: z,
@@ -823,6 +831,13 @@ fn energy(
         potential += dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
         let sj = x[REAR + s];
         potential += statics.rear_preload_n[s] * sj + 0.5 * k_rear * sj * sj;
+        if let Some(st) = dm.stops {
+            for e in [sj - st.bump_gap_m, -sj - st.rebound_gap_m] {
+                if e > 0.0 {
+                    potential += 0.5 * st.k1 * e * e + 0.25 * st.k3 * e.powi(4);
+                }
+            }
+        }
         // Rear unsprung masses rise with the wheel.
         let wheel = statics.deflection_m[2 + s] - deflection[2 + s];
         potential += dm.rear_unsprung_kg * GRAVITY * wheel;

@@ -76,7 +76,7 @@ pub struct DynamicMetrics {
     pub ltr_margin: f64,
     /// Both wheels of one side lifted at least 50.8 mm at the same time (NHTSA).
     pub two_wheel_lift: bool,
-    /// Peak |a_y| of P [m/s²].
+    /// Peak |a_y| of the whole vehicle's CG [m/s²].
     pub peak_ay_mps2: f64,
     /// Peak |r| \[deg/s\].
     pub peak_yaw_rate_deg_s: f64,

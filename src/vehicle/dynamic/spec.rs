@@ -140,8 +140,8 @@ impl Default for DynamicSpec {
     }
 }
 
-/// Progressive bump and rebound stops on the front struts: beyond the gap x > 0,
-/// S_stop = k1·x + k3·x³ along the strut. (The rear axle has its travel limit only.)
+/// Progressive bump and rebound stops: beyond the gap x > 0, S_stop = k1·x + k3·x³, along
+/// each front strut and, with the same gaps and rates, at each rear wheel's travel.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProgressiveStopsSpec {
@@ -182,7 +182,8 @@ pub struct StrokeSpec {
     pub compression_m: f64,
     /// Largest strut extension from static \[m\]. Default 0.120 [recon: rebound gap + 30 mm].
     pub extension_m: f64,
-    /// Largest rear suspension travel from static, either way \[m\]. Default 0.12 [recon].
+    /// Largest rear suspension travel from static, either way \[m\]. Default 0.15 [recon: the
+    /// stops engage at 65/90 mm].
     pub rear_travel_m: f64,
 }
 
@@ -191,7 +192,7 @@ impl Default for StrokeSpec {
         Self {
             compression_m: 0.100,
             extension_m: 0.120,
-            rear_travel_m: 0.12,
+            rear_travel_m: 0.15,
         }
     }
 }
