@@ -46,7 +46,7 @@ pub struct Metrics {
     /// Time steps taken.
     pub steps: u64,
     /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
-    pub dynamic: Option<DynamicMetrics>,
+    pub dynamic: Option<Box<DynamicMetrics>>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -123,7 +123,7 @@ macro_rules! dynamic {
             kind: Kind::$kind,
             get: |m| {
                 let get: fn(&DynamicMetrics) -> Option<f64> = $get;
-                m.dynamic.as_ref().and_then(get).and_then(finite)
+                m.dynamic.as_deref().and_then(get).and_then(finite)
             },
             dynamic: true,
         }
@@ -139,7 +139,7 @@ macro_rules! wheel {
             get: |m| {
                 let get: fn(&WheelMetrics) -> Option<f64> = $get;
                 m.dynamic
-                    .as_ref()
+                    .as_deref()
                     .and_then(|d| get(&d.wheels[$wheel]))
                     .and_then(finite)
             },
@@ -172,36 +172,66 @@ pub const METRICS: &[MetricDef] = &[
     real!(max_closure_error_m),
     count!(steps),
     // The dynamic model's (MODEL.md §9), per wheel in the order FL, FR, RL, RR.
-    wheel!("min_normal_ratio_front_left", 0, |w| Some(w.min_normal_ratio)),
+    wheel!("min_normal_ratio_front_left", 0, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_front_left_s", 0, |w| w.lift_time_s),
     wheel!("airborne_time_front_left_s", 0, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_front_left_m", 0, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_front_right", 1, |w| Some(w.min_normal_ratio)),
+    wheel!("max_lift_height_front_left_m", 0, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_front_right", 1, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_front_right_s", 1, |w| w.lift_time_s),
-    wheel!("airborne_time_front_right_s", 1, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_front_right_m", 1, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_rear_left", 2, |w| Some(w.min_normal_ratio)),
+    wheel!("airborne_time_front_right_s", 1, |w| Some(
+        w.airborne_time_s
+    )),
+    wheel!("max_lift_height_front_right_m", 1, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_left", 2, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_rear_left_s", 2, |w| w.lift_time_s),
     wheel!("airborne_time_rear_left_s", 2, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_rear_left_m", 2, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_rear_right", 3, |w| Some(w.min_normal_ratio)),
+    wheel!("max_lift_height_rear_left_m", 2, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_right", 3, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_rear_right_s", 3, |w| w.lift_time_s),
     wheel!("airborne_time_rear_right_s", 3, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_rear_right_m", 3, |w| Some(w.max_lift_height_m)),
+    wheel!("max_lift_height_rear_right_m", 3, |w| Some(
+        w.max_lift_height_m
+    )),
     dynamic!("max_abs_ltr_front", Real, |d| Some(d.max_abs_ltr[0])),
     dynamic!("max_abs_ltr_rear", Real, |d| Some(d.max_abs_ltr[1])),
     dynamic!("ltr_margin", Real, |d| Some(d.ltr_margin)),
-    dynamic!("two_wheel_lift", Count, |d| Some(f64::from(u8::from(d.two_wheel_lift)))),
+    dynamic!("two_wheel_lift", Count, |d| Some(f64::from(u8::from(
+        d.two_wheel_lift
+    )))),
     dynamic!("peak_ay_mps2", Real, |d| Some(d.peak_ay_mps2)),
     dynamic!("peak_yaw_rate_deg_s", Real, |d| Some(d.peak_yaw_rate_deg_s)),
     dynamic!("peak_sideslip_deg", Real, |d| Some(d.peak_sideslip_deg)),
     dynamic!("roll_frequency_hz", Real, |d| Some(d.roll_frequency_hz)),
     dynamic!("roll_damping_ratio", Real, |d| Some(d.roll_damping_ratio)),
-    dynamic!("roll_alone_frequency_hz", Real, |d| Some(d.roll_alone_frequency_hz)),
-    dynamic!("roll_alone_damping_ratio", Real, |d| Some(d.roll_alone_damping_ratio)),
-    dynamic!("heave_frequency_front_hz", Real, |d| Some(d.heave_frequency_hz[0])),
-    dynamic!("heave_frequency_rear_hz", Real, |d| Some(d.heave_frequency_hz[1])),
-    dynamic!("max_strut_compression_m", Real, |d| Some(d.max_strut_compression_m)),
+    dynamic!("roll_alone_frequency_hz", Real, |d| Some(
+        d.roll_alone_frequency_hz
+    )),
+    dynamic!("roll_alone_damping_ratio", Real, |d| Some(
+        d.roll_alone_damping_ratio
+    )),
+    dynamic!("heave_frequency_front_hz", Real, |d| Some(
+        d.heave_frequency_hz[0]
+    )),
+    dynamic!("heave_frequency_rear_hz", Real, |d| Some(
+        d.heave_frequency_hz[1]
+    )),
+    dynamic!("max_strut_compression_m", Real, |d| Some(
+        d.max_strut_compression_m
+    )),
 ];
 
 /// The table entry of a metric name.

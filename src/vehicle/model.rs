@@ -168,7 +168,11 @@ impl VehicleModel {
         let spec: VehicleSpec = crate::json::from_value(document, file)?;
         let tire_path = base_dir.join(&spec.tire.file);
         let tire = load_tire(&tire_path, file)?;
-        let rear_tire = match spec.dynamic.as_ref().and_then(|d| d.rear_tire_file.as_ref()) {
+        let rear_tire = match spec
+            .dynamic
+            .as_ref()
+            .and_then(|d| d.rear_tire_file.as_ref())
+        {
             Some(rear) if spec.model == ModelKind::Dynamic => {
                 Some(load_tire(&base_dir.join(rear), file)?)
             }
@@ -419,7 +423,7 @@ impl VehicleModel {
                 let dynamic_spec = spec.dynamic.clone().unwrap_or_default();
                 DynamicModel::from_spec(
                     &dynamic_spec,
-                    rear_tire.unwrap_or_else(|| tire.clone()),
+                    rear_tire.unwrap_or(tire),
                     spec.sprung_mass_kg,
                     spec.front_share,
                     spec.wheelbase_m,

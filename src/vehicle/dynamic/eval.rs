@@ -16,11 +16,11 @@
 //!    at load max(0, F*), the wheel's inclination and its slip (or the relaxed slip α′).
 //! 3. Suspension rates: each front corner is massless, so virtual power on its one freedom ℓ
 //!    gives the strut force the linkage needs, S = q·F_N − F_L·p′_y − F_u·p′_wc − S_VSA·ℓ′_VSA
-//!    + (ARB term); the damper takes what the spring and stops do not,
-//!    ℓ̇ = −(S − S_spring − S_stop)/C (MODEL.md §5.5), with F_N = F* + c_p·q·ℓ̇ solved with it.
-//!    An airborne wheel (F_N would be ≤ 0) has F_N = 0 and no lateral force. Rear: the massless
-//!    wheel's vertical balance F_N = F_s + c_r·ṡ + m_u·g + (roll-centre link share of the
-//!    lateral force).
+//!    plus the ARB's term; the damper takes what the spring and stops do not,
+//!    ℓ̇ = −(S − S_spring − S_stop)/C (MODEL.md §5.5), with F_N = F* + c_p·q·ℓ̇ solved with
+//!    it. An airborne wheel (F_N would be ≤ 0) has F_N = 0 and no lateral force. Rear: the
+//!    massless wheel's vertical balance F_N = F_s + c_r·ṡ + m_u·g + (roll-centre link share
+//!    of the lateral force).
 //! 4. Chassis: Newton–Euler of the sprung mass (lateral, vertical, roll about its CG) with the
 //!    contact forces at the contact points and the unsprung masses' d'Alembert loads at the
 //!    wheel centres, and the whole vehicle's yaw.
@@ -384,7 +384,8 @@ pub fn evaluate(
         rear_deflection_rate_body[0],
         rear_deflection_rate_body[1],
     ];
-    let elastic: [f64; 4] = std::array::from_fn(|i| kp * deflection[i] + cp * deflection_rate_body[i]);
+    let elastic: [f64; 4] =
+        std::array::from_fn(|i| kp * deflection[i] + cp * deflection_rate_body[i]);
     let load: [f64; 4] = std::array::from_fn(|i| elastic[i].max(0.0));
     let gamma = [front[0].gamma, front[1].gamma, 0.0, 0.0];
     let contact_y = [
@@ -435,7 +436,9 @@ pub fn evaluate(
     let rear_spring = [
         statics.rear_preload_n[0] + k_rear * x[REAR] - dm.rear_anti_roll * rear_roll_travel
             + rear_stop[0].0,
-        statics.rear_preload_n[1] + k_rear * x[REAR + 1] + dm.rear_anti_roll * rear_roll_travel
+        statics.rear_preload_n[1]
+            + k_rear * x[REAR + 1]
+            + dm.rear_anti_roll * rear_roll_travel
             + rear_stop[1].0,
     ];
     let c_rear = dm.rear_damping_per_wheel;
@@ -673,7 +676,11 @@ pub fn evaluate(
     jac[(5, 4)] += coupling / c_eff[1];
     let anti = dm.rear_anti_roll / (t_r * t_r);
     for j in 0..2 {
-        let c = if forces[2 + j].airborne { c_rear } else { c_rear + cp };
+        let c = if forces[2 + j].airborne {
+            c_rear
+        } else {
+            c_rear + cp
+        };
         jac[(6 + j, 6 + j)] -= (k_rear + anti + rear_stop[j].1) / c;
         jac[(6 + j, 6 + 1 - j)] += anti / c;
     }
@@ -721,7 +728,9 @@ pub fn evaluate(
         out.rear_travel_rate_mps[s] = rear_rate[s];
         out.rear_spring_force_n[s] = rear_spring[s];
         if detail {
-            out.closure_error_m = out.closure_error_m.max(corner.closure_error(&front[s].pose));
+            out.closure_error_m = out
+                .closure_error_m
+                .max(corner.closure_error(&front[s].pose));
         }
     }
     for (axle, k) in [(0, 0), (1, 2)] {
@@ -733,7 +742,18 @@ pub fn evaluate(
         };
     }
     if detail {
-        energy(model, dm, statics, x, &front, &forces, &deflection, k_vsa, k_rear, &mut out);
+        energy(
+            model,
+            dm,
+            statics,
+            x,
+            &front,
+            &forces,
+            &deflection,
+            k_vsa,
+            k_rear,
+            &mut out,
+        );
         let mut dissipation = 0.0;
         for s in 0..2 {
             dissipation += c_front * strut_rate[s] * strut_rate[s];
@@ -801,17 +821,17 @@ fn energy(
         dm.rear_unsprung_kg,
         dm.rear_unsprung_kg,
     ];
-    let mut kinetic =
-        0.5 * m_s * (vgy * vgy + vgz * vgz) + 0.5 * dm.roll_inertia * p * p + 0.5 * dm.yaw_inertia * r * r;
+    let mut kinetic = 0.5 * m_s * (vgy * vgy + vgz * vgz)
+        + 0.5 * dm.roll_inertia * p * p
+        + 0.5 * dm.yaw_inertia * r * r;
     for i in 0..4 {
         let u = v + x_wheel[i] * r;
         kinetic += 0.5 * m_u[i] * u * u;
     }
     let mut potential = m_s * GRAVITY * (z + rg.y - model.cg[1]);
     let kp = model.tire_vertical_stiffness_n_per_m;
-    for i in 0..4 {
-        let d = deflection[i].max(0.0);
-        let d0 = statics.deflection_m[i];
+    for (d, d0) in deflection.iter().zip(statics.deflection_m) {
+        let d = d.max(0.0);
         potential += 0.5 * kp * (d * d - d0 * d0);
     }
     for s in 0..2 {
@@ -828,7 +848,8 @@ fn energy(
         }
         let dv = front[s].pose.vsa_length - statics.vsa_m;
         potential += 0.5 * k_vsa * dv * dv;
-        potential += dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
+        potential +=
+            dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
         let sj = x[REAR + s];
         potential += statics.rear_preload_n[s] * sj + 0.5 * k_rear * sj * sj;
         if let Some(st) = dm.stops {
@@ -919,8 +940,7 @@ pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, St
         } else {
             -pose.contact_rate.x
         };
-        -pose.contact_rate.y * fz - lateral * rate_y
-            + dm.front_unsprung_kg * GRAVITY * wc_rate.y
+        -pose.contact_rate.y * fz - lateral * rate_y + dm.front_unsprung_kg * GRAVITY * wc_rate.y
     };
     let dz = pose.contact_rate.y;
     Ok(DynStatics {

@@ -168,7 +168,8 @@ struct WSolver {
 
 impl WSolver {
     fn new(e: &DynEval, h: f64) -> Self {
-        let w = nalgebra::SMatrix::<f64, BLOCK_LEN, BLOCK_LEN>::identity() - e.jacobian * (GAMMA * h);
+        let w =
+            nalgebra::SMatrix::<f64, BLOCK_LEN, BLOCK_LEN>::identity() - e.jacobian * (GAMMA * h);
         Self {
             lu: w.lu(),
             relax: 1.0 - GAMMA * h * e.relaxation_rate,
@@ -205,6 +206,7 @@ fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
 }
 
 /// Advance one step of size `h` from (t, x) whose evaluation is `e0`.
+#[allow(clippy::too_many_arguments)]
 fn advance(
     model: &VehicleModel,
     dm: &DynamicModel,
@@ -278,7 +280,7 @@ fn check_state(dm: &DynamicModel, statics: &DynStatics, x: &DynState) -> Result<
 
 /// Roll beyond which the run ends as `rollover` \[rad\] (30°: far past any suspension's travel,
 /// the vehicle is tipping over).
-const ROLLOVER_RAD: f64 = 0.5236;
+const ROLLOVER_RAD: f64 = std::f64::consts::FRAC_PI_6;
 
 /// The front-axle view of a dynamic row, in the quasi-static model's output structure.
 fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
@@ -346,7 +348,7 @@ impl Tracker {
     ) {
         let m = &mut self.metrics;
         let d = &mut self.dynamic;
-        for i in 0..4 {
+        for (i, wheel) in WHEELS.iter().enumerate() {
             let f0 = statics.normal_force_n[i];
             let virtual_ratio = out.virtual_normal_force_n[i] / f0;
             if virtual_ratio < m.wheel_lift_margin {
@@ -367,17 +369,23 @@ impl Tracker {
             {
                 let v0 = prev.virtual_normal_force_n[i];
                 let v1 = out.virtual_normal_force_n[i];
-                let frac = if v0 > v1 { (v0 / (v0 - v1)).clamp(0.0, 1.0) } else { 1.0 };
+                let frac = if v0 > v1 {
+                    (v0 / (v0 - v1)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 let t = prev.t_s + frac * (out.t_s - prev.t_s);
                 w.lift_time_s = Some(t);
                 if m.lift_time_s.is_none_or(|t0| t < t0) {
                     m.lift_time_s = Some(t);
-                    m.lift_tire = Some(WHEELS[i]);
+                    m.lift_tire = Some(wheel);
                 }
             }
         }
         for s in 0..2 {
-            m.max_abs_alpha_deg = m.max_abs_alpha_deg.max(out.alpha_used_rad[s].abs().to_degrees());
+            m.max_abs_alpha_deg = m
+                .max_abs_alpha_deg
+                .max(out.alpha_used_rad[s].abs().to_degrees());
             d.max_strut_compression_m = d
                 .max_strut_compression_m
                 .max(statics.strut_m - out.strut_length_m[s]);
@@ -414,8 +422,9 @@ impl Tracker {
             self.metrics.min_normal_force_n = f64::NAN;
             self.metrics.min_margin_time_s = f64::NAN;
         }
-        self.dynamic.ltr_margin = 1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
-        self.metrics.dynamic = Some(self.dynamic);
+        self.dynamic.ltr_margin =
+            1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
+        self.metrics.dynamic = Some(Box::new(self.dynamic));
         RunOutcome {
             status,
             metrics: self.metrics,
@@ -490,7 +499,14 @@ pub fn simulate(
         }
         x = match advance(model, dm, &statics, k_vsa, t, &x, &e0, dt) {
             Ok(next) if next.iter().all(|q| q.is_finite()) => next,
-            Ok(_) => return fail(tracker, t + dt, n + 1, StepFailure::NonFinite("state").into()),
+            Ok(_) => {
+                return fail(
+                    tracker,
+                    t + dt,
+                    n + 1,
+                    StepFailure::NonFinite("state").into(),
+                );
+            }
             Err(e) => return fail(tracker, t, n, e.into()),
         };
         if let Err(e) = check_state(dm, &statics, &x) {
