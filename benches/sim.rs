@@ -18,8 +18,7 @@ fn paper(integrator: &str) -> VehicleModel {
 }
 
 fn dynamic_paper() -> VehicleModel {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_dynamic.json");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_dynamic.json");
     VehicleModel::load(&path).expect("dynamic paper vehicle")
 }
 
