@@ -5,6 +5,8 @@
 
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
+use super::dynamic::{DynamicMetrics, WheelMetrics};
+
 /// Scalar results of one run. Times and tires of events are `None` when the event did not
 /// happen.
 #[derive(Debug, Clone, Default)]
@@ -43,6 +45,8 @@ pub struct Metrics {
     pub max_closure_error_m: f64,
     /// Time steps taken.
     pub steps: u64,
+    /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
+    pub dynamic: Option<Box<DynamicMetrics>>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -64,6 +68,9 @@ pub struct MetricDef {
     /// The value of a run as computed (`None`: the event did not happen); may be non-finite,
     /// which [`Metrics::numeric`] reports as `None` and [`Metrics::non_finite`] names.
     pub get: fn(&Metrics) -> Option<f64>,
+    /// Whether only the dynamic model computes it (`None` for quasi-static runs, which then
+    /// leave it out of `metrics.json`).
+    pub dynamic: bool,
 }
 
 impl MetricDef {
@@ -93,6 +100,7 @@ macro_rules! real {
             name: stringify!($name),
             kind: Kind::Real,
             get: |m| Some(m.$name),
+            dynamic: false,
         }
     };
 }
@@ -103,6 +111,37 @@ macro_rules! count {
             name: stringify!($name),
             kind: Kind::Count,
             get: |m| Some(m.$name as f64),
+            dynamic: false,
+        }
+    };
+}
+
+/// A dynamic-model metric from [`DynamicMetrics`].
+macro_rules! dynamic {
+    ($name:expr, $kind:ident, $get:expr) => {
+        MetricDef {
+            name: $name,
+            kind: Kind::$kind,
+            get: |m| {
+                let get: fn(&DynamicMetrics) -> Option<f64> = $get;
+                m.dynamic.as_deref().and_then(get)
+            },
+            dynamic: true,
+        }
+    };
+}
+
+/// A dynamic-model metric of one wheel (0 FL, 1 FR, 2 RL, 3 RR).
+macro_rules! wheel {
+    ($name:expr, $wheel:expr, $get:expr) => {
+        MetricDef {
+            name: $name,
+            kind: Kind::Real,
+            get: |m| {
+                let get: fn(&WheelMetrics) -> Option<f64> = $get;
+                m.dynamic.as_deref().and_then(|d| get(&d.wheels[$wheel]))
+            },
+            dynamic: true,
         }
     };
 }
@@ -115,6 +154,7 @@ pub const METRICS: &[MetricDef] = &[
         name: "lift_time_s",
         kind: Kind::Real,
         get: |m| m.lift_time_s,
+        dynamic: false,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -129,6 +169,67 @@ pub const METRICS: &[MetricDef] = &[
     count!(saturated_steps),
     real!(max_closure_error_m),
     count!(steps),
+    // The dynamic model's (MODEL.md §9), per wheel in the order FL, FR, RL, RR.
+    wheel!("min_normal_ratio_front_left", 0, |w| Some(
+        w.min_normal_ratio
+    )),
+    wheel!("lift_time_front_left_s", 0, |w| w.lift_time_s),
+    wheel!("airborne_time_front_left_s", 0, |w| Some(w.airborne_time_s)),
+    wheel!("max_lift_height_front_left_m", 0, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_front_right", 1, |w| Some(
+        w.min_normal_ratio
+    )),
+    wheel!("lift_time_front_right_s", 1, |w| w.lift_time_s),
+    wheel!("airborne_time_front_right_s", 1, |w| Some(
+        w.airborne_time_s
+    )),
+    wheel!("max_lift_height_front_right_m", 1, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_left", 2, |w| Some(
+        w.min_normal_ratio
+    )),
+    wheel!("lift_time_rear_left_s", 2, |w| w.lift_time_s),
+    wheel!("airborne_time_rear_left_s", 2, |w| Some(w.airborne_time_s)),
+    wheel!("max_lift_height_rear_left_m", 2, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_right", 3, |w| Some(
+        w.min_normal_ratio
+    )),
+    wheel!("lift_time_rear_right_s", 3, |w| w.lift_time_s),
+    wheel!("airborne_time_rear_right_s", 3, |w| Some(w.airborne_time_s)),
+    wheel!("max_lift_height_rear_right_m", 3, |w| Some(
+        w.max_lift_height_m
+    )),
+    dynamic!("max_abs_ltr_front", Real, |d| Some(d.max_abs_ltr[0])),
+    dynamic!("max_abs_ltr_rear", Real, |d| Some(d.max_abs_ltr[1])),
+    dynamic!("ltr_margin", Real, |d| Some(d.ltr_margin)),
+    dynamic!("two_wheel_lift", Count, |d| Some(f64::from(u8::from(
+        d.two_wheel_lift
+    )))),
+    dynamic!("peak_ay_mps2", Real, |d| Some(d.peak_ay_mps2)),
+    dynamic!("peak_yaw_rate_deg_s", Real, |d| Some(d.peak_yaw_rate_deg_s)),
+    dynamic!("peak_sideslip_deg", Real, |d| Some(d.peak_sideslip_deg)),
+    dynamic!("roll_frequency_hz", Real, |d| Some(d.roll_frequency_hz)),
+    dynamic!("roll_damping_ratio", Real, |d| Some(d.roll_damping_ratio)),
+    dynamic!("roll_alone_frequency_hz", Real, |d| Some(
+        d.roll_alone_frequency_hz
+    )),
+    dynamic!("roll_alone_damping_ratio", Real, |d| Some(
+        d.roll_alone_damping_ratio
+    )),
+    dynamic!("heave_frequency_front_hz", Real, |d| Some(
+        d.heave_frequency_hz[0]
+    )),
+    dynamic!("heave_frequency_rear_hz", Real, |d| Some(
+        d.heave_frequency_hz[1]
+    )),
+    dynamic!("max_strut_compression_m", Real, |d| Some(
+        d.max_strut_compression_m
+    )),
 ];
 
 /// The table entry of a metric name.
@@ -166,6 +267,7 @@ impl Serialize for Metrics {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut entries: Vec<(&str, serde_json::Value)> = METRICS
             .iter()
+            .filter(|d| !d.dynamic || self.dynamic.is_some())
             .map(|d| {
                 let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,
@@ -208,7 +310,7 @@ mod tests {
         };
         let value = serde_json::to_value(&m).unwrap();
         for d in METRICS {
-            assert!(value.get(d.name).is_some(), "{}", d.name);
+            assert_eq!(value.get(d.name).is_some(), !d.dynamic, "{}", d.name);
         }
         assert_eq!(value["steps"], 3);
         assert!(value["wheel_lift_margin"].is_null());

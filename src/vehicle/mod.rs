@@ -3,6 +3,7 @@
 
 pub mod columns;
 pub mod corner;
+pub mod dynamic;
 pub mod metrics;
 pub mod model;
 pub mod network;

@@ -12,6 +12,7 @@
 
 use serde::Serialize;
 
+use super::dynamic::DynOutputs;
 pub use super::metrics::Metrics;
 use super::model::VehicleModel;
 use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
@@ -23,7 +24,9 @@ use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOu
 pub enum RunStatus {
     /// The manoeuvre was completed.
     Ok,
-    /// The linkage could not reach a pose (no closure, a toggle).
+    /// The linkage could not reach a pose (no closure, a toggle); in the dynamic model also a
+    /// strut at the end of its stroke (reason `stroke limit: …`) or the chassis rolling over
+    /// (reason `rollover: …`).
     TravelLimit {
         /// Time of the failed step \[s\].
         t_s: f64,
@@ -69,6 +72,9 @@ pub struct Row {
     pub saturated: [bool; 2],
     /// Normal force below zero (left, right).
     pub lifted: [bool; 2],
+    /// The dynamic model's full row (all four wheels and the chassis states); `None` for the
+    /// quasi-static model.
+    pub dynamic: Option<DynOutputs>,
 }
 
 /// Receives every recorded row of a run.
@@ -138,9 +144,11 @@ fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
         }
         let h = 1e-6;
         let f = |alpha: f64| step::tire_force(model, side, fz, alpha, g);
-        // Past the peak the force magnitude falls as |α| grows.
+        // The curve is odd (F(−α) = −F(α) without offsets), so its slope is even: past the
+        // peak on either side dF/dα < 0. (Issue 10: `slope·sign(α) < 0` flagged every step
+        // with α < 0 before the peak and none past it.)
         let slope = (f(a + h) - f(a - h)) / (2.0 * h);
-        *flag = slope * a.signum() < 0.0 && a.abs() > h;
+        *flag = slope < 0.0 && a.abs() > h;
     }
     flags
 }
@@ -148,6 +156,9 @@ fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
 /// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
 /// of the steps taken.
 pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
+    if let Some(dynamic) = &model.dynamic {
+        return super::dynamic::simulate(model, dynamic, observer);
+    }
     let mut metrics = Metrics {
         wheel_lift_margin: f64::INFINITY,
         min_normal_force_n: f64::INFINITY,
@@ -322,6 +333,7 @@ fn record(
         outputs: *out,
         saturated,
         lifted,
+        dynamic: None,
     });
 }
 
@@ -409,4 +421,34 @@ fn exponential(
         strut_m: [next[0], next[1]],
         drift_m: next[2],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> VehicleModel {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("studies/base/peugeot307_paper.json");
+        VehicleModel::load(&path).expect("paper vehicle")
+    }
+
+    /// Issue 10: the saturation flag is set past the curve's peak and only there, on both
+    /// signs of the slip (the peak of this tire is at 15–18°).
+    #[test]
+    fn issue_10_saturation_flag_on_both_signs() {
+        let model = paper();
+        for (alpha_deg, past_peak) in [(8.0, false), (-8.0, false), (30.0, true), (-30.0, true)] {
+            let out = StepOutputs {
+                normal_force_n: [4000.0, 4000.0],
+                alpha_rad: [f64::to_radians(alpha_deg); 2],
+                ..StepOutputs::default()
+            };
+            assert_eq!(
+                saturation(&model, &out),
+                [past_peak, past_peak],
+                "α = {alpha_deg}°"
+            );
+        }
+    }
 }

@@ -13,6 +13,7 @@ mod cli_study;
 mod cli_tire;
 mod cli_vehicle;
 mod davies;
+mod dynamic;
 mod nsga2;
 mod pareto;
 mod search;
