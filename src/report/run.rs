@@ -8,16 +8,17 @@ use serde_json::json;
 use super::svg::{COLORS, Chart, Series};
 use crate::error::Result;
 use crate::study::store::RunFiles;
-use crate::vehicle::columns::{self, COLUMNS, ColumnKind};
+use crate::vehicle::columns::{self, Column, ColumnKind};
 use crate::vehicle::sim::Row;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
-/// The time series as CSV text, columns from [`COLUMNS`].
+/// The time series as CSV text: the columns of the run's model ([`columns::columns_for`]).
 pub fn timeseries_csv(rows: &[Row]) -> String {
-    let mut out = COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
+    let columns: Vec<&Column> = columns::columns_for(rows).collect();
+    let mut out = columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
     out.push('\n');
     for row in rows {
-        for (i, c) in COLUMNS.iter().enumerate() {
+        for (i, c) in columns.iter().enumerate() {
             if i > 0 {
                 out.push(',');
             }
@@ -57,7 +58,7 @@ pub use crate::fsio::{create_dir, write_text as write_file};
 
 /// Column of the time series, as (t, value) points.
 fn column(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
-    let c = columns::column(name).expect("chart columns are in COLUMNS");
+    let c = columns::column(name).expect("chart columns are in the column tables");
     rows.iter().map(|r| (r.outputs.t_s, (c.get)(r))).collect()
 }
 

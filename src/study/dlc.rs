@@ -38,6 +38,16 @@ impl Objective for DoubleLaneChange {
         Metrics::names()
     }
 
+    /// The quasi-static model's metrics, and the dynamic model's too for a dynamic vehicle.
+    fn default_metrics(&self, base: &Value) -> Vec<&'static str> {
+        let dynamic = base.get("model").and_then(Value::as_str) == Some("dynamic");
+        crate::vehicle::metrics::METRICS
+            .iter()
+            .filter(|d| dynamic || !d.dynamic)
+            .map(|d| d.name)
+            .collect()
+    }
+
     fn metric_unit(&self, metric: &str) -> &'static str {
         crate::units::of_metric(metric)
     }

@@ -34,6 +34,11 @@ pub trait Objective: Send + Sync {
     /// Metric names this objective produces (spec `metrics`/`objectives`/`constraints` are
     /// validated against them).
     fn metric_names(&self) -> Vec<&'static str>;
+    /// The metrics a study records when its spec lists none, for this base document (by
+    /// default all of them).
+    fn default_metrics(&self, _base: &Value) -> Vec<&'static str> {
+        self.metric_names()
+    }
     /// Unit of a metric, for CSV headers (`1` for dimensionless; empty when unknown).
     fn metric_unit(&self, _metric: &str) -> &'static str {
         ""
@@ -92,6 +97,10 @@ pub enum CaseStatus {
     Failed,
     /// The vehicle's linkage could not reach a pose.
     TravelLimit,
+    /// A strut reached the end of its stroke (dynamic model).
+    StrokeLimit,
+    /// The chassis rolled over (dynamic model).
+    Rollover,
     /// A value became non-finite.
     NonFinite,
 }
@@ -109,6 +118,8 @@ impl CaseStatus {
             CaseStatus::Invalid => "invalid",
             CaseStatus::Failed => "failed",
             CaseStatus::TravelLimit => "travel_limit",
+            CaseStatus::StrokeLimit => "stroke_limit",
+            CaseStatus::Rollover => "rollover",
             CaseStatus::NonFinite => "non_finite",
         }
     }
@@ -125,6 +136,8 @@ impl From<&RunStatus> for CaseStatus {
         match status {
             RunStatus::Ok => CaseStatus::Ok,
             RunStatus::TravelLimit { .. } => CaseStatus::TravelLimit,
+            RunStatus::StrokeLimit { .. } => CaseStatus::StrokeLimit,
+            RunStatus::Rollover { .. } => CaseStatus::Rollover,
             RunStatus::NonFinite { .. } => CaseStatus::NonFinite,
         }
     }

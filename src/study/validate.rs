@@ -286,13 +286,14 @@ impl Study {
         let mut errors = Vec::new();
         let mut unknown = |location: String, metric: &str| {
             if !known.contains(&metric) {
+                let hint = match nearest(metric, &known) {
+                    Some(name) => format!("did you mean '{name}'?"),
+                    None => format!("the objective's metrics are {}", known.join(", ")),
+                };
                 errors.push(InputError::new(
                     &self.file,
                     location,
-                    format!(
-                        "expected a metric of the objective ({}), found '{metric}'",
-                        known.join(", ")
-                    ),
+                    format!("expected a metric of the objective, found '{metric}'; {hint}"),
                 ));
             }
         };
@@ -319,7 +320,11 @@ impl Study {
             return Err(Error::from_list(errors));
         }
         if self.metrics.is_empty() {
-            self.metrics = known.iter().map(|s| s.to_string()).collect();
+            self.metrics = objective
+                .default_metrics(&self.base)
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
         }
         let vehicle_file = self.vehicle_file();
         let mut problems: Vec<InputError> = Vec::new();
@@ -849,6 +854,31 @@ fn resolve_cases(
     }
 }
 
+/// The name of `known` closest to `name` (Levenshtein distance at most a third of its
+/// length), for "did you mean" hints.
+pub(crate) fn nearest<'k>(name: &str, known: &[&'k str]) -> Option<&'k str> {
+    let distance = |a: &str, b: &str| {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut previous = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let substitution = previous + usize::from(ca != cb);
+                previous = row[j + 1];
+                row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
+            }
+        }
+        row[b.len()]
+    };
+    known
+        .iter()
+        .map(|k| (distance(name, k), *k))
+        .filter(|&(d, _)| d <= name.chars().count().max(3) / 3)
+        .min()
+        .map(|(_, k)| k)
+}
+
 /// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Fnv1a(u64);
@@ -883,6 +913,17 @@ mod tests {
         assert_eq!(hash(""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(hash("a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(hash("foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn nearest_names() {
+        let known = ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"];
+        assert_eq!(
+            nearest("wheel_lift_margn", &known),
+            Some("wheel_lift_margin")
+        );
+        assert_eq!(nearest("ride_frequency", &known), Some("ride_frequency_hz"));
+        assert_eq!(nearest("banana", &known), None);
     }
 
     #[test]

@@ -24,10 +24,22 @@ use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOu
 pub enum RunStatus {
     /// The manoeuvre was completed.
     Ok,
-    /// The linkage could not reach a pose (no closure, a toggle); in the dynamic model also a
-    /// strut at the end of its stroke (reason `stroke limit: …`) or the chassis rolling over
-    /// (reason `rollover: …`).
+    /// The linkage could not reach a pose (no closure, a toggle).
     TravelLimit {
+        /// Time of the failed step \[s\].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
+    /// Dynamic model: a strut reached the end of its stroke (past its bump or rebound stop).
+    StrokeLimit {
+        /// Time of the failed step \[s\].
+        t_s: f64,
+        /// Step index and reason.
+        reason: String,
+    },
+    /// Dynamic model: the chassis rolled beyond any suspension's travel.
+    Rollover {
         /// Time of the failed step \[s\].
         t_s: f64,
         /// Step index and reason.
@@ -43,11 +55,14 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
-    /// The status as a short word (`ok`, `travel_limit`, `non_finite`).
+    /// The status as a short word (`ok`, `travel_limit`, `stroke_limit`, `rollover`,
+    /// `non_finite`).
     pub fn name(&self) -> &'static str {
         match self {
             RunStatus::Ok => "ok",
             RunStatus::TravelLimit { .. } => "travel_limit",
+            RunStatus::StrokeLimit { .. } => "stroke_limit",
+            RunStatus::Rollover { .. } => "rollover",
             RunStatus::NonFinite { .. } => "non_finite",
         }
     }
@@ -56,9 +71,10 @@ impl RunStatus {
     pub fn reason(&self) -> Option<&str> {
         match self {
             RunStatus::Ok => None,
-            RunStatus::TravelLimit { reason, .. } | RunStatus::NonFinite { reason, .. } => {
-                Some(reason)
-            }
+            RunStatus::TravelLimit { reason, .. }
+            | RunStatus::StrokeLimit { reason, .. }
+            | RunStatus::Rollover { reason, .. }
+            | RunStatus::NonFinite { reason, .. } => Some(reason),
         }
     }
 }

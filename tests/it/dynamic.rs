@@ -593,7 +593,7 @@ fn stroke_limit_is_a_status() {
     let outcome = simulate(&model, &mut Discard);
     assert_eq!(
         outcome.status.name(),
-        "travel_limit",
+        "stroke_limit",
         "{:?}",
         outcome.status
     );

@@ -213,12 +213,12 @@ fn metric_names_are_checked_against_the_objective() {
             InputError::new(
                 "spec.json",
                 "/objectives/1/metric",
-                "expected a metric of the objective (f1, f2, g), found 'comfort'"
+                "expected a metric of the objective, found 'comfort'; the objective's metrics are f1, f2, g"
             ),
             InputError::new(
                 "spec.json",
                 "/constraints/0/metric",
-                "expected a metric of the objective (f1, f2, g), found 'roll'"
+                "expected a metric of the objective, found 'roll'; the objective's metrics are f1, f2, g"
             ),
         ]
     );

@@ -464,11 +464,11 @@ pub fn simulate(
                 t_s: t,
                 reason: format!("step {step} (t = {t:.4} s): non-finite {what}"),
             },
-            Failure::Stroke(r) => RunStatus::TravelLimit {
+            Failure::Stroke(r) => RunStatus::StrokeLimit {
                 t_s: t,
                 reason: format!("{STROKE_LIMIT}: step {step} (t = {t:.4} s): {r}"),
             },
-            Failure::Rollover(r) => RunStatus::TravelLimit {
+            Failure::Rollover(r) => RunStatus::Rollover {
                 t_s: t,
                 reason: format!("{ROLLOVER}: step {step} (t = {t:.4} s): {r}"),
             },
