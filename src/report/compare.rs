@@ -36,6 +36,11 @@ impl CaseSummary {
     fn metric(&self, name: &str) -> Option<f64> {
         self.metrics.get(name).copied().flatten()
     }
+
+    /// A dynamic-model case (it has the design's roll mode).
+    fn is_dynamic(&self) -> bool {
+        self.metric("roll_frequency_hz").is_some()
+    }
 }
 
 /// (file, title, column, y label) of the paper's Figures 7–12.
@@ -142,6 +147,13 @@ fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Res
 /// case's `timeseries.csv` from `out_dir/<case name>/`.
 pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> Result<()> {
     create_dir(out_dir)?;
+    let all = cases;
+    let (dynamic, quasi_static): (Vec<&CaseSummary>, Vec<&CaseSummary>) =
+        all.iter().partition(|c| c.is_dynamic());
+    if !dynamic.is_empty() {
+        write_dynamic_figures(&dynamic, out_dir)?;
+    }
+    let cases = quasi_static;
     let tables = cases
         .iter()
         .map(|c| {
@@ -176,12 +188,197 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
         }
         write_file(&out_dir.join(file), &chart.to_svg())?;
     }
-    write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(cases))?;
-    write_file(
-        &out_dir.join(Layout::REPORT_MD),
-        &report_markdown(cases, title),
-    )?;
+    write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(all))?;
+    let mut md = report_markdown(all, title);
+    if !dynamic.is_empty() {
+        md.push_str(&dynamic_markdown(&dynamic, &cases));
+    }
+    write_file(&out_dir.join(Layout::REPORT_MD), &md)?;
     Ok(())
+}
+
+/// (file, title, column, y label) of the dynamic cases' figures.
+const DYNAMIC_FIGURES: [(&str, &str, &str, &str); 4] = [
+    (
+        Layout::DYNAMIC_FIGURES[0],
+        "Dynamic vehicle: normal force, front left (inside of the first turn)",
+        "fn_front_left_n",
+        "F_N [N]",
+    ),
+    (
+        Layout::DYNAMIC_FIGURES[1],
+        "Dynamic vehicle: normal force, front right",
+        "fn_front_right_n",
+        "F_N [N]",
+    ),
+    (
+        Layout::DYNAMIC_FIGURES[2],
+        "Dynamic vehicle: normal force, rear left",
+        "fn_rear_left_n",
+        "F_N [N]",
+    ),
+    (
+        Layout::DYNAMIC_FIGURES[3],
+        "Dynamic vehicle: roll angle",
+        "roll_deg",
+        "roll [deg]",
+    ),
+];
+
+fn write_dynamic_figures(cases: &[&CaseSummary], out_dir: &Path) -> Result<()> {
+    let columns: Vec<&str> = DYNAMIC_FIGURES.iter().map(|f| f.2).collect();
+    let tables = cases
+        .iter()
+        .map(|c| Csv::read_numbers(&out_dir.join(&c.name).join(RunFiles::TIMESERIES), &columns))
+        .collect::<Result<Vec<_>>>()?;
+    for (file, fig_title, column, y_label) in DYNAMIC_FIGURES {
+        let series = cases
+            .iter()
+            .zip(&tables)
+            .enumerate()
+            .map(|(i, (case, table))| {
+                let s = Series::line(
+                    case.name.clone(),
+                    table.series(column),
+                    COLORS[i % COLORS.len()],
+                );
+                if i == 0 { s } else { s.dashed() }
+            })
+            .collect();
+        let mut chart = Chart {
+            title: fig_title.to_string(),
+            x_label: "time [s]".into(),
+            y_label: y_label.into(),
+            series,
+            ..Chart::default()
+        };
+        if column.starts_with("fn_") {
+            chart.horizontal_markers.push((0.0, "lift".into()));
+        }
+        write_file(&out_dir.join(file), &chart.to_svg())?;
+    }
+    Ok(())
+}
+
+/// The dynamic cases in words and a table: where and when a wheel lifts, how high, and the
+/// design's roll and heave modes.
+fn dynamic_markdown(cases: &[&CaseSummary], quasi_static: &[&CaseSummary]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "\n## The dynamic vehicle\n");
+    let _ = writeln!(
+        md,
+        "The same steering input drives the dynamic vehicle (chassis lateral, yaw, roll and heave \
+         with inertia, compliant unilateral tires, a rear axle, progressive bump stops; see \
+         docs/model-dynamic.md). A lifted wheel carries no load and its height is recorded; \
+         `lift margin` is the smallest unclipped tire force over its static load (negative once a \
+         wheel is off the ground, in proportion to how far). Figures: `{}`–`{}`.\n",
+        Layout::DYNAMIC_FIGURES[0],
+        Layout::DYNAMIC_FIGURES[3]
+    );
+    let columns: [(&str, &str, usize); 11] = [
+        ("wheel_lift_margin", "lift margin [-]", 3),
+        ("lift_time_s", "first lift [s]", 3),
+        ("min_normal_ratio_front_left", "min F_N/F_N0 FL", 3),
+        ("max_lift_height_front_left_m", "lift FL [m]", 3),
+        ("max_lift_height_front_right_m", "lift FR [m]", 3),
+        ("max_lift_height_rear_left_m", "lift RL [m]", 3),
+        ("max_lift_height_rear_right_m", "lift RR [m]", 3),
+        ("two_wheel_lift", "2-wheel lift", 0),
+        ("roll_frequency_hz", "roll mode [Hz]", 3),
+        ("roll_damping_ratio", "roll ζ [-]", 3),
+        ("ride_frequency_hz", "ride freq. [Hz]", 3),
+    ];
+    let _ = write!(md, "| case | status | first lifting wheel |");
+    for (_, label, _) in columns {
+        let _ = write!(md, " {label} |");
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(md, "|{}", "---|".repeat(columns.len() + 3));
+    for case in cases {
+        let _ = write!(
+            md,
+            "| {} | {} | {} |",
+            case.name,
+            case.status,
+            case.lift_tire.as_deref().unwrap_or("none")
+        );
+        for (name, _, digits) in columns {
+            let _ = write!(md, " {} |", cell(case.metric(name), digits));
+        }
+        let _ = writeln!(md);
+    }
+    let lifted: Vec<&str> = cases
+        .iter()
+        .filter(|c| c.metric("lift_time_s").is_some())
+        .map(|c| c.name.as_str())
+        .collect();
+    let _ = writeln!(md);
+    if lifted.len() == cases.len() {
+        let _ = writeln!(
+            md,
+            "In the dynamic vehicle a wheel lifts in every case: roll inertia makes the body \
+             overshoot, and the yaw and lateral response build a larger lateral acceleration than \
+             the quasi-static turn geometry (peak a_y {} m/s² against at most {} m/s² in the \
+             quasi-static cases), so the paper's steering input at this speed is beyond the lift \
+             limit of every design here. Designs are compared at equal severity by the critical \
+             speed or steer amplitude, not by this margin alone.",
+            cell(
+                cases
+                    .iter()
+                    .filter_map(|c| c.metric("peak_ay_mps2"))
+                    .reduce(f64::max),
+                1
+            ),
+            cell(
+                quasi_static
+                    .iter()
+                    .filter_map(|c| c.metric("max_abs_ay_mps2"))
+                    .reduce(f64::max),
+                1
+            ),
+        );
+    } else if !lifted.is_empty() {
+        let _ = writeln!(md, "A wheel lifts in: {}.", lifted.join(", "));
+    } else {
+        let _ = writeln!(md, "No wheel lifts in the dynamic vehicle.");
+    }
+    let margin = |name: &str| {
+        cases.iter().find(|c| c.name == name).and_then(|c| {
+            Some((
+                c.metric("wheel_lift_margin")?,
+                c.metric("ride_frequency_hz")?,
+            ))
+        })
+    };
+    if let (Some((vsa, f_vsa)), Some((arb, f_arb))) =
+        (margin("dynamic_front_vsa"), margin("dynamic_front_arb"))
+    {
+        let _ = writeln!(
+            md,
+            "\nA front anti-roll bar of the VSA's roll stiffness gives nearly the same margin \
+             ({} against {} with the VSA) at the soft spring's ride frequency ({} Hz against {} \
+             Hz): a fixed VSA is a stiffer spring in heave too, the bar only in roll. The VSA's \
+             case rests on switching (soft in a straight line, stiff while steering).",
+            cell(Some(arb), 3),
+            cell(Some(vsa), 3),
+            cell(Some(f_arb), 3),
+            cell(Some(f_vsa), 3),
+        );
+    }
+    if let (Some((front, _)), Some((both, _))) = (
+        margin("dynamic_front_vsa"),
+        margin("dynamic_vsa_both_axles"),
+    ) {
+        let _ = writeln!(
+            md,
+            "\nWith the VSA on both axles the margin is {} against {} with the front VSA: the \
+             front/rear roll-stiffness split decides which axle transfers the load, and a VSA at \
+             the rear moves the lift to the rear wheels.",
+            cell(Some(both), 3),
+            cell(Some(front), 3),
+        );
+    }
+    md
 }
 
 const TABLE_METRICS: [(&str, &str); 8] = [
@@ -343,15 +540,40 @@ fn report_markdown(cases: &[CaseSummary], title: &str) -> String {
         let _ = writeln!(md);
     }
     let _ = writeln!(md);
-    let without = cases.iter().find(|c| c.name == "without_vsa");
-    let with = cases.iter().find(|c| c.name == "with_vsa");
-    if let (Some(without), Some(with)) = (without, with) {
+    let find = |name: &str| cases.iter().find(|c| c.name == name);
+    if let (Some(without), Some(with)) = (find("without_vsa"), find("with_vsa")) {
         let _ = writeln!(md, "## The paper's finding\n");
         let others: Vec<&CaseSummary> = cases
             .iter()
-            .filter(|c| c.name != without.name && c.name != with.name)
+            .filter(|c| c.name != without.name && c.name != with.name && !c.is_dynamic())
             .collect();
         md.push_str(&verdict(without, with, &others));
+        if let (Some(without), Some(with)) = (
+            find("paper_reading_without_vsa"),
+            find("paper_reading_with_vsa"),
+        ) {
+            let lift = without.metric("lift_time_s");
+            let reproduced = lift.is_some_and(|t| (t - PAPER_LIFT_TIME_S).abs() <= 0.05)
+                && with.metric("lift_time_s").is_none()
+                && with.status.is_ok();
+            let _ = writeln!(
+                md,
+                "\n**The paper's reading** (`paper_reading_*`: bump stops on and the CG at 0.833 m, \
+                 the readings under which this model gives the paper's result): {}",
+                if reproduced {
+                    format!(
+                        "without the VSA the {} tire lifts at {} s, with it no tire lifts \
+                         (margin {}). This is how the paper's claim is reproduced; it rests on \
+                         readings the paper does not state.",
+                        without.lift_tire.as_deref().unwrap_or("–"),
+                        cell(lift, 3),
+                        cell(with.metric("wheel_lift_margin"), 3)
+                    )
+                } else {
+                    "the paper's result is not reproduced under these readings either.".to_string()
+                }
+            );
+        }
     }
     for case in cases.iter().filter(|c| c.reason.is_some()) {
         let _ = writeln!(

@@ -181,6 +181,13 @@ impl Layout {
         "fig11_lateral_force_outside.svg",
         "fig12_slip_angle_outside.svg",
     ];
+    /// The dynamic cases' figures of a `simulate` study.
+    pub const DYNAMIC_FIGURES: [&'static str; 4] = [
+        "fig13_dynamic_normal_force_front_left.svg",
+        "fig14_dynamic_normal_force_front_right.svg",
+        "fig15_dynamic_normal_force_rear_left.svg",
+        "fig16_dynamic_roll.svg",
+    ];
     /// The shards' folder.
     pub const SHARDS: &'static str = "shards";
     /// The lock file a run holds for its life.
@@ -206,6 +213,7 @@ impl Layout {
         ]
         .into_iter()
         .chain(Self::PAPER_FIGURES)
+        .chain(Self::DYNAMIC_FIGURES)
     }
 
     /// A file of the output folder.

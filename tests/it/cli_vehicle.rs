@@ -208,10 +208,27 @@ fn paper_dlc_study_writes_figures_and_verdict() {
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## The paper's finding"));
-    assert!(report.contains("reproduced"));
+    // The paper's reading (bump stops, CG 0.833 m) gives its lift near 0.52 s, and none with
+    // the VSA; the dynamic vehicle's section names the lifting wheels.
+    assert!(report.contains("**The paper's reading**"), "{report}");
+    assert!(
+        report.contains("This is how the paper's claim is reproduced"),
+        "{report}"
+    );
+    assert!(report.contains("## The dynamic vehicle"));
+    for fig in [
+        "fig13_dynamic_normal_force_front_left.svg",
+        "fig16_dynamic_roll.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(fig)).unwrap();
+        assert!(
+            svg.contains("dynamic_front_arb") && !svg.contains(">with_vsa<"),
+            "{fig}"
+        );
+    }
     let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert!(metrics.starts_with("case,status,vsa_stiffness_n_per_m,wheel_lift_margin"));
-    assert_eq!(metrics.lines().count(), 4);
+    assert_eq!(metrics.lines().count(), 10);
     // Re-rendering from the stored results gives the same report.
     std::fs::remove_file(out.join("report.md")).unwrap();
     let output = pushrod().arg("report").arg(&out).output().unwrap();
