@@ -312,6 +312,35 @@ pub struct Row {
     pub simulations: u64,
     /// Simulations of a uniform grid of the same precision.
     pub grid_equivalent: Option<u64>,
+    /// What the design just below the answer ran into: `lift front_left` (a wheel lifted: the
+    /// answer is a lift threshold), `below target` (the metric fell short without a lift),
+    /// or a status (`travel_limit`: the linkage toggled; `stroke_limit`, `rollover`). Empty
+    /// without an answer below the range's top.
+    pub limited_by: String,
+}
+
+/// What limited a design that missed the target (see [`Row::limited_by`]).
+fn limit_of(record: &Record) -> String {
+    if !record.status.is_ok() {
+        return record.status.to_string();
+    }
+    const WHEELS: [&str; 4] = ["front_left", "front_right", "rear_left", "rear_right"];
+    let first = WHEELS
+        .iter()
+        .filter_map(|w| {
+            let t = record
+                .metrics
+                .get(&format!("lift_time_{w}_s"))
+                .copied()
+                .flatten()?;
+            Some((t, *w))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    match (first, record.metrics.get("lift_time_s").copied().flatten()) {
+        (Some((_, wheel)), _) => format!("lift {wheel}"),
+        (None, Some(_)) => "lift".to_string(),
+        (None, None) => "below target".to_string(),
+    }
 }
 
 /// The evaluations of one grid point: a cache by x, stored records taken on resume.
@@ -479,6 +508,16 @@ impl Point<'_> {
             return Err(e);
         }
         let at = answer.map(|x| &self.log[self.by_x[&x.to_bits()]]);
+        let limited_by = match answer {
+            Some(a) if a > s.min => self
+                .log
+                .iter()
+                .filter(|r| r.values[&s.variable] < a)
+                .max_by(|p, q| p.values[&s.variable].total_cmp(&q.values[&s.variable]))
+                .map(limit_of)
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
         Ok(Row {
             grid_point: self.g,
             grid: s
@@ -497,6 +536,7 @@ impl Point<'_> {
             grid_equivalent: answer
                 .filter(|&a| a > 0.0)
                 .map(|a| ((s.max - s.min) / (s.tolerance * a)).ceil() as u64 + 1),
+            limited_by,
         })
     }
 }
@@ -563,6 +603,7 @@ pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
         "ride_frequency_hz",
         "simulations",
         "grid_equivalent",
+        "limited_by",
     ] {
         header.push(h.into());
     }
@@ -586,6 +627,7 @@ pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
         line.push(number(r.ride_frequency_hz));
         line.push(r.simulations.to_string());
         line.push(r.grid_equivalent.map_or(String::new(), |n| n.to_string()));
+        line.push(r.limited_by.clone());
         out.push_str(&csv_line(&line));
     }
     out

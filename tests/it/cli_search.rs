@@ -267,6 +267,68 @@ fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
     assert!(info["resumed"].as_u64().unwrap() >= 8, "{info}");
 }
 
+/// The dynamic `min_vsa` answer is a real lift threshold: the search says which wheel limits
+/// it, and separate simulations just below and just above the answer lift and do not.
+#[test]
+fn the_dynamic_min_vsa_answer_is_a_lift_threshold() {
+    let spec = json!({
+        "schema_version": 1, "name": "md", "vehicle": "studies/base/peugeot307_dynamic.json",
+        "kind": "min_vsa",
+        "variables": [
+            {"name": "kv", "path": "/vsa/spring_rate_n_per_m", "min": 0, "max": 60000},
+            {"name": "ks", "path": "/spring/rate_n_per_m", "values": [30000]},
+            {"name": "amp", "path": "/steering/profile/sine/amplitude_deg", "values": [5]}
+        ],
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz", "lift_time_s",
+                    "lift_time_front_left_s", "lift_time_front_right_s",
+                    "lift_time_rear_left_s", "lift_time_rear_right_s"],
+        "search": {"target": 0.0, "tolerance": 1e-4}
+    });
+    let (dir, spec) = setup(&spec);
+    let out = dir.path().join("out");
+    run(&spec, &out, &[]);
+    let report = report(&out);
+    let row = &report["min_vsa"]["rows"][0];
+    assert_eq!(row["status"], "found", "{row}");
+    assert!(
+        row["limited_by"].as_str().unwrap().starts_with("lift "),
+        "{row}"
+    );
+    let answer = row["answer"].as_f64().unwrap();
+    let vehicle = root().join("studies/base/peugeot307_dynamic.json");
+    let simulate = |kv: f64, folder: &str| {
+        let out = dir.path().join(folder);
+        let output = bin()
+            .args([
+                "simulate",
+                vehicle.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--set", "/spring/rate_n_per_m=30000"])
+            .args(["--set", "/steering/profile/sine/amplitude_deg=5"])
+            .arg("--set")
+            .arg(format!("/vsa/spring_rate_n_per_m={kv}"))
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let metrics: Value = serde_json::from_str(&read(&out.join("metrics.json"))).unwrap();
+        metrics["metrics"]["wheel_lift_margin"].as_f64().unwrap()
+    };
+    assert!(
+        simulate(answer * 0.99, "below") < 0.0,
+        "lifts just below the answer"
+    );
+    assert!(
+        simulate(answer * 1.01, "above") >= 0.0,
+        "keeps contact just above it"
+    );
+}
+
 #[test]
 fn the_min_vsa_study_writes_its_tables() {
     let spec = json!({
@@ -286,9 +348,11 @@ fn the_min_vsa_study_writes_its_tables() {
     assert_eq!(
         lines[0],
         "ks,answer,status,crossings,metric_at_answer,ride_frequency_hz,simulations,\
-         grid_equivalent"
+         grid_equivalent,limited_by"
     );
     assert!(lines[1].starts_with("40000,") && lines[1].contains(",found,"));
+    // Below the answer the quasi-static design neither lifts nor fails: it falls short.
+    assert!(lines[1].ends_with(",below target"), "{}", lines[1]);
     assert!(lines[2].starts_with("80000,0,met_at_min,,"));
     let samples = read(&out.join("min_vsa_samples.csv"));
     assert!(samples.starts_with("grid_point,x,metric,status\n"));
