@@ -7,8 +7,8 @@ use serde_json::Value;
 use super::corner::Corner;
 use super::dynamic::{DynamicModel, ModelKind};
 use super::spec::{
-    LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec, VehicleSpec,
-    VsaSchedule,
+    HardpointsSpec, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec,
+    SteeringSpec, VehicleSpec, VsaSchedule, VsaSpec,
 };
 use super::steering::Steering;
 use crate::error::{Error, InputError, Result};
@@ -202,192 +202,11 @@ impl VehicleModel {
             file,
             errors: Vec::new(),
         };
-        if spec.schema_version != 1 {
-            c.fail(
-                "/schema_version",
-                format!("expected 1, found {}", spec.schema_version),
-            );
-        }
-        c.positive("/sprung_mass_kg", spec.sprung_mass_kg);
-        if c.finite("/front_share", spec.front_share)
-            && !(spec.front_share > 0.0 && spec.front_share <= 1.0)
-        {
-            c.fail(
-                "/front_share",
-                format!("expected a share in (0, 1], found {}", spec.front_share),
-            );
-        }
-        c.positive("/wheelbase_m", spec.wheelbase_m);
-        c.positive("/vehicle_width_m", spec.vehicle_width_m);
-        c.positive("/cg/height_m", spec.cg.height_m);
-        c.finite("/cg/lateral_m", spec.cg.lateral_m);
-        c.positive("/speed_kph", spec.speed_kph);
-        let hp = &spec.hardpoints;
-        let named = [
-            ("lca_inner", hp.lca_inner),
-            ("lca_outer", hp.lca_outer),
-            ("uca_inner", hp.uca_inner),
-            ("uca_outer", hp.uca_outer),
-            ("contact", hp.contact),
-            ("pushrod_lca", hp.pushrod_lca),
-            ("pushrod_rocker", hp.pushrod_rocker),
-            ("rocker_pivot", hp.rocker_pivot),
-            ("strut_rocker", hp.strut_rocker),
-            ("strut_chassis", hp.strut_chassis),
-            ("vsa_rocker", hp.vsa_rocker),
-            ("vsa_chassis", hp.vsa_chassis),
-        ];
-        let mut points_ok = true;
-        for (name, p) in named {
-            for (i, v) in p.iter().enumerate() {
-                points_ok &= c.finite(&format!("/hardpoints/{name}/{i}"), *v);
-            }
-        }
-        if points_ok && hp.contact[1].abs() > 1e-9 {
-            c.fail(
-                "/hardpoints/contact/1",
-                format!(
-                    "the contact point is on the road at the static position: expected z = 0, found {}",
-                    hp.contact[1]
-                ),
-            );
-        }
-        if points_ok && hp.contact[0] <= 0.0 {
-            c.fail(
-                "/hardpoints/contact/0",
-                format!(
-                    "left-side hardpoints have y > 0: expected a positive half track, found {}",
-                    hp.contact[0]
-                ),
-            );
-        }
-        let corner = if points_ok {
-            match Corner::new(hp) {
-                Ok(corner) => Some(corner),
-                Err(message) => {
-                    c.fail("/hardpoints", message);
-                    None
-                }
-            }
-        } else {
-            None
-        };
-        c.non_negative("/spring/rate_n_per_m", spec.spring.rate_n_per_m);
-        c.positive(
-            "/damper/coefficient_n_s_per_m",
-            spec.damper.coefficient_n_s_per_m,
-        );
-        let stops = &spec.bump_stops;
-        if stops.enabled {
-            c.positive("/bump_stops/compression_gap_m", stops.compression_gap_m);
-            c.positive("/bump_stops/extension_gap_m", stops.extension_gap_m);
-            c.positive("/bump_stops/rate_n_per_m", stops.rate_n_per_m);
-        }
-        c.positive(
-            "/tire/vertical_stiffness_n_per_m",
-            spec.tire.vertical_stiffness_n_per_m,
-        );
-        let vsa = &spec.vsa;
-        c.non_negative("/vsa/spring_rate_n_per_m", vsa.spring_rate_n_per_m);
-        if c.finite("/vsa/springs", vsa.springs)
-            && (vsa.springs < 0.0 || vsa.springs.fract() != 0.0)
-        {
-            c.fail(
-                "/vsa/springs",
-                format!("expected a whole number ≥ 0, found {}", vsa.springs),
-            );
-        }
-        c.positive("/vsa/lever_length_m", vsa.lever_length_m);
-        c.non_negative("/vsa/steer_threshold_deg", vsa.steer_threshold_deg);
-        let (r_soft, r_stiff) = match (&vsa.lever_position_m, vsa.schedule) {
-            (LeverPosition::Fixed(r), VsaSchedule::Fixed) => {
-                c.non_negative("/vsa/lever_position_m", *r);
-                (*r, *r)
-            }
-            (LeverPosition::Range([lo, hi]), VsaSchedule::Switching) => {
-                c.non_negative("/vsa/lever_position_m/0", *lo);
-                c.non_negative("/vsa/lever_position_m/1", *hi);
-                if lo > hi {
-                    c.fail(
-                        "/vsa/lever_position_m",
-                        format!("r_min {lo} m is above r_max {hi} m"),
-                    );
-                }
-                c.positive("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
-                (*lo, *hi)
-            }
-            (LeverPosition::Range(_), VsaSchedule::Fixed) => {
-                c.fail(
-                    "/vsa/lever_position_m",
-                    "the fixed schedule takes one lever position, found a range [r_min, r_max]",
-                );
-                (0.0, 0.0)
-            }
-            (LeverPosition::Fixed(_), VsaSchedule::Switching) => {
-                c.fail(
-                    "/vsa/lever_position_m",
-                    "the switching schedule takes a range [r_min, r_max], found one number",
-                );
-                (0.0, 0.0)
-            }
-        };
-        c.non_negative("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
-        let steering = &spec.steering;
-        c.non_negative("/steering/lead_in_s", steering.lead_in_s);
-        c.non_negative("/steering/lead_out_s", steering.lead_out_s);
-        match &steering.profile {
-            ProfileSpec::Sine {
-                amplitude_deg,
-                period_s,
-                ..
-            } => {
-                if c.finite("/steering/profile/sine/amplitude_deg", *amplitude_deg)
-                    && amplitude_deg.abs() >= 45.0
-                {
-                    c.fail(
-                        "/steering/profile/sine/amplitude_deg",
-                        format!("expected |angle| < 45°, found {amplitude_deg}"),
-                    );
-                }
-                c.positive("/steering/profile/sine/period_s", *period_s);
-            }
-            ProfileSpec::Table { points } => {
-                if points.len() < 2 {
-                    c.fail(
-                        "/steering/profile/table/points",
-                        format!("expected at least 2 points, found {}", points.len()),
-                    );
-                }
-                for (i, p) in points.iter().enumerate() {
-                    let ok = c.finite(&format!("/steering/profile/table/points/{i}/0"), p[0])
-                        & c.finite(&format!("/steering/profile/table/points/{i}/1"), p[1]);
-                    if ok && p[1].abs() >= 45.0 {
-                        c.fail(
-                            &format!("/steering/profile/table/points/{i}/1"),
-                            format!("expected |angle| < 45°, found {}", p[1]),
-                        );
-                    }
-                    if i > 0 && p[0] <= points[i - 1][0] {
-                        c.fail(
-                            &format!("/steering/profile/table/points/{i}/0"),
-                            format!(
-                                "times must increase strictly: {} follows {}",
-                                p[0],
-                                points[i - 1][0]
-                            ),
-                        );
-                    }
-                }
-                if let Some(first) = points.first()
-                    && first[0] < 0.0
-                {
-                    c.fail(
-                        "/steering/profile/table/points/0/0",
-                        format!("expected a time ≥ 0, found {}", first[0]),
-                    );
-                }
-            }
-        }
+        check_body(spec, &mut c);
+        let corner = check_hardpoints(&spec.hardpoints, &mut c);
+        check_strut_and_tire(spec, &mut c);
+        let (r_soft, r_stiff) = check_vsa(&spec.vsa, &mut c);
+        check_steering(&spec.steering, &mut c);
         let sim = &spec.simulation;
         c.positive("/simulation/dt_s", sim.dt_s);
         c.positive("/simulation/slip_tolerance_rad", sim.slip_tolerance_rad);
@@ -397,6 +216,7 @@ impl VehicleModel {
         if !c.errors.is_empty() {
             return Err(c.errors);
         }
+        let (steering, stops, vsa) = (&spec.steering, &spec.bump_stops, &spec.vsa);
         let corner = corner.expect("corner is built when the hardpoints are valid");
         let track = 2.0 * corner.contact.x;
         let steering_model = Steering::new(
@@ -416,6 +236,22 @@ impl VehicleModel {
         }
         if duration_s <= 0.0 {
             c.fail("/simulation/duration_s", "the manoeuvre has zero duration");
+        }
+        // The coarsest step that still resolves the manoeuvre: a tenth of the steering sine's
+        // period and a twentieth of the run (a coarser step reports nonsense as `ok`).
+        let resolvable = match &steering.profile {
+            ProfileSpec::Sine { period_s, .. } => (period_s / 10.0).min(duration_s / 20.0),
+            ProfileSpec::Table { .. } => duration_s / 20.0,
+        };
+        if duration_s > 0.0 && sim.dt_s > resolvable {
+            c.fail(
+                "/simulation/dt_s",
+                format!(
+                    "expected a step of at most {resolvable} s (a tenth of the steering period \
+                     and a twentieth of the manoeuvre), found {}",
+                    sim.dt_s
+                ),
+            );
         }
         let dynamic = match spec.model {
             ModelKind::QuasiStatic => None,
@@ -470,6 +306,209 @@ impl VehicleModel {
             duration_s,
             dynamic,
         })
+    }
+}
+
+/// Masses, geometry, CG and speed.
+fn check_body(spec: &VehicleSpec, c: &mut Checker<'_>) {
+    if spec.schema_version != 1 {
+        c.fail(
+            "/schema_version",
+            format!("expected 1, found {}", spec.schema_version),
+        );
+    }
+    c.positive("/sprung_mass_kg", spec.sprung_mass_kg);
+    if c.finite("/front_share", spec.front_share)
+        && !(spec.front_share > 0.0 && spec.front_share <= 1.0)
+    {
+        c.fail(
+            "/front_share",
+            format!("expected a share in (0, 1], found {}", spec.front_share),
+        );
+    }
+    c.positive("/wheelbase_m", spec.wheelbase_m);
+    c.positive("/vehicle_width_m", spec.vehicle_width_m);
+    c.positive("/cg/height_m", spec.cg.height_m);
+    c.finite("/cg/lateral_m", spec.cg.lateral_m);
+    c.positive("/speed_kph", spec.speed_kph);
+}
+
+/// The hardpoints, and the corner linkage they make (`None` when they are invalid).
+fn check_hardpoints(hp: &HardpointsSpec, c: &mut Checker<'_>) -> Option<Corner> {
+    let named = [
+        ("lca_inner", hp.lca_inner),
+        ("lca_outer", hp.lca_outer),
+        ("uca_inner", hp.uca_inner),
+        ("uca_outer", hp.uca_outer),
+        ("contact", hp.contact),
+        ("pushrod_lca", hp.pushrod_lca),
+        ("pushrod_rocker", hp.pushrod_rocker),
+        ("rocker_pivot", hp.rocker_pivot),
+        ("strut_rocker", hp.strut_rocker),
+        ("strut_chassis", hp.strut_chassis),
+        ("vsa_rocker", hp.vsa_rocker),
+        ("vsa_chassis", hp.vsa_chassis),
+    ];
+    let mut points_ok = true;
+    for (name, p) in named {
+        for (i, v) in p.iter().enumerate() {
+            points_ok &= c.finite(&format!("/hardpoints/{name}/{i}"), *v);
+        }
+    }
+    if points_ok && hp.contact[1].abs() > 1e-9 {
+        c.fail(
+            "/hardpoints/contact/1",
+            format!(
+                "the contact point is on the road at the static position: expected z = 0, found {}",
+                hp.contact[1]
+            ),
+        );
+    }
+    if points_ok && hp.contact[0] <= 0.0 {
+        c.fail(
+            "/hardpoints/contact/0",
+            format!(
+                "left-side hardpoints have y > 0: expected a positive half track, found {}",
+                hp.contact[0]
+            ),
+        );
+    }
+    let corner = if points_ok {
+        match Corner::new(hp) {
+            Ok(corner) => Some(corner),
+            Err(message) => {
+                c.fail("/hardpoints", message);
+                None
+            }
+        }
+    } else {
+        None
+    };
+    corner
+}
+
+/// Spring, damper, bump stops and the tire's vertical stiffness.
+fn check_strut_and_tire(spec: &VehicleSpec, c: &mut Checker<'_>) {
+    c.non_negative("/spring/rate_n_per_m", spec.spring.rate_n_per_m);
+    c.positive(
+        "/damper/coefficient_n_s_per_m",
+        spec.damper.coefficient_n_s_per_m,
+    );
+    let stops = &spec.bump_stops;
+    if stops.enabled {
+        c.positive("/bump_stops/compression_gap_m", stops.compression_gap_m);
+        c.positive("/bump_stops/extension_gap_m", stops.extension_gap_m);
+        c.positive("/bump_stops/rate_n_per_m", stops.rate_n_per_m);
+    }
+    c.positive(
+        "/tire/vertical_stiffness_n_per_m",
+        spec.tire.vertical_stiffness_n_per_m,
+    );
+}
+
+/// The VSA; returns its soft and stiff lever positions (r_soft, r_stiff) \[m\].
+fn check_vsa(vsa: &VsaSpec, c: &mut Checker<'_>) -> (f64, f64) {
+    c.non_negative("/vsa/spring_rate_n_per_m", vsa.spring_rate_n_per_m);
+    if c.finite("/vsa/springs", vsa.springs) && (vsa.springs < 0.0 || vsa.springs.fract() != 0.0) {
+        c.fail(
+            "/vsa/springs",
+            format!("expected a whole number ≥ 0, found {}", vsa.springs),
+        );
+    }
+    c.positive("/vsa/lever_length_m", vsa.lever_length_m);
+    c.non_negative("/vsa/steer_threshold_deg", vsa.steer_threshold_deg);
+    let levers = match (&vsa.lever_position_m, vsa.schedule) {
+        (LeverPosition::Fixed(r), VsaSchedule::Fixed) => {
+            c.non_negative("/vsa/lever_position_m", *r);
+            (*r, *r)
+        }
+        (LeverPosition::Range([lo, hi]), VsaSchedule::Switching) => {
+            c.non_negative("/vsa/lever_position_m/0", *lo);
+            c.non_negative("/vsa/lever_position_m/1", *hi);
+            if lo > hi {
+                c.fail(
+                    "/vsa/lever_position_m",
+                    format!("r_min {lo} m is above r_max {hi} m"),
+                );
+            }
+            c.positive("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
+            (*lo, *hi)
+        }
+        (LeverPosition::Range(_), VsaSchedule::Fixed) => {
+            c.fail(
+                "/vsa/lever_position_m",
+                "the fixed schedule takes one lever position, found a range [r_min, r_max]",
+            );
+            (0.0, 0.0)
+        }
+        (LeverPosition::Fixed(_), VsaSchedule::Switching) => {
+            c.fail(
+                "/vsa/lever_position_m",
+                "the switching schedule takes a range [r_min, r_max], found one number",
+            );
+            (0.0, 0.0)
+        }
+    };
+    c.non_negative("/vsa/motor_speed_m_per_s", vsa.motor_speed_m_per_s);
+    levers
+}
+
+/// The steering profile and its lead-in and lead-out.
+fn check_steering(steering: &SteeringSpec, c: &mut Checker<'_>) {
+    c.non_negative("/steering/lead_in_s", steering.lead_in_s);
+    c.non_negative("/steering/lead_out_s", steering.lead_out_s);
+    match &steering.profile {
+        ProfileSpec::Sine {
+            amplitude_deg,
+            period_s,
+            ..
+        } => {
+            if c.finite("/steering/profile/sine/amplitude_deg", *amplitude_deg)
+                && amplitude_deg.abs() >= 45.0
+            {
+                c.fail(
+                    "/steering/profile/sine/amplitude_deg",
+                    format!("expected |angle| < 45°, found {amplitude_deg}"),
+                );
+            }
+            c.positive("/steering/profile/sine/period_s", *period_s);
+        }
+        ProfileSpec::Table { points } => {
+            if points.len() < 2 {
+                c.fail(
+                    "/steering/profile/table/points",
+                    format!("expected at least 2 points, found {}", points.len()),
+                );
+            }
+            for (i, p) in points.iter().enumerate() {
+                let ok = c.finite(&format!("/steering/profile/table/points/{i}/0"), p[0])
+                    & c.finite(&format!("/steering/profile/table/points/{i}/1"), p[1]);
+                if ok && p[1].abs() >= 45.0 {
+                    c.fail(
+                        &format!("/steering/profile/table/points/{i}/1"),
+                        format!("expected |angle| < 45°, found {}", p[1]),
+                    );
+                }
+                if i > 0 && p[0] <= points[i - 1][0] {
+                    c.fail(
+                        &format!("/steering/profile/table/points/{i}/0"),
+                        format!(
+                            "times must increase strictly: {} follows {}",
+                            p[0],
+                            points[i - 1][0]
+                        ),
+                    );
+                }
+            }
+            if let Some(first) = points.first()
+                && first[0] < 0.0
+            {
+                c.fail(
+                    "/steering/profile/table/points/0/0",
+                    format!("expected a time ≥ 0, found {}", first[0]),
+                );
+            }
+        }
     }
 }
 
