@@ -271,7 +271,7 @@ const HINT_FALLBACK_RAD: f64 = 2e-3;
 /// bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique there
 /// (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so the
 /// hint changes the answer only within the solver tolerance.
-fn solve_slip(
+pub(crate) fn solve_slip(
     residual: impl Fn(f64) -> f64,
     steer_inside: f64,
     tolerance: f64,

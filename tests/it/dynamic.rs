@@ -677,3 +677,136 @@ mod extreme {
         }
     }
 }
+
+/// The paper vehicle (`peugeot307_paper.json`) with its bump stops on, as the quasi-static
+/// model runs it and, with `patches`, as the dynamic model in the kinematic-turn mode.
+fn paper_with_stops(patches: &[(&str, Value)]) -> VehicleModel {
+    let path = root().join("studies/base/peugeot307_paper.json");
+    let mut doc = pushrod::json::read_value(&path).expect("paper vehicle reads");
+    pushrod::json::set_pointer(&mut doc, "/bump_stops/enabled", json!(true)).unwrap();
+    for (pointer, value) in patches {
+        match pointer.strip_prefix('/').filter(|k| !k.contains('/')) {
+            // Top-level keys the paper file does not have (`model`, `dynamic`).
+            Some(key) => doc[key] = value.clone(),
+            None => {
+                pushrod::json::set_pointer(&mut doc, pointer, value.clone()).expect("patch applies")
+            }
+        }
+    }
+    VehicleModel::from_document(&doc, "limit vehicle", path.parent().unwrap())
+        .unwrap_or_else(|e| panic!("limit vehicle is valid: {e}"))
+}
+
+/// The dynamic model at step `eps` of the quasi-static limit: kinematic turn, the paper's
+/// front axle, spring, damper, VSA and (linear) stops; roll and heave inertia, unsprung masses
+/// × ε; tire vertical stiffness / ε; no relaxation.
+fn limit_vehicle(eps: f64) -> VehicleModel {
+    let qs = paper_with_stops(&[]);
+    let stops = qs.stops.expect("stops on");
+    paper_with_stops(&[
+        ("/model", json!("dynamic")),
+        (
+            "/dynamic",
+            json!({
+                "turn": "kinematic",
+                "relaxation_length_m": 0.0,
+                "roll_inertia_kg_m2": 450.0 * eps,
+                "heave_inertia_scale": eps,
+                "front_unsprung_mass_kg": 40.0 * eps,
+                "rear_unsprung_mass_kg": 40.0 * eps,
+                "stops": {
+                    "enabled": true,
+                    "bump_gap_m": stops.compression_gap_m,
+                    "rebound_gap_m": stops.extension_gap_m,
+                    "linear_rate_n_per_m": stops.rate_n_per_m,
+                    "cubic_rate_n_per_m3": 0.0,
+                },
+                // The quasi-static model has no stroke limit (only the linkage's own reach).
+                "stroke": {"compression_m": 1.0, "extension_m": 1.0, "rear_travel_m": 1.0},
+            }),
+        ),
+        (
+            "/tire/vertical_stiffness_n_per_m",
+            json!(qs.tire_vertical_stiffness_n_per_m / eps),
+        ),
+    ])
+}
+
+/// Largest differences over the run between a dynamic and a quasi-static run: front normal
+/// force over the static one, strut length \[m\], roll \[rad\].
+fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 3] {
+    let mut err = [0.0_f64; 3];
+    let f0 = quasi_static[0].outputs.normal_force_n[0];
+    for (d, q) in dynamic.iter().zip(quasi_static) {
+        let (d, q) = (&d.outputs, &q.outputs);
+        assert!((d.t_s - q.t_s).abs() < 1e-12);
+        for s in 0..2 {
+            err[0] = err[0].max((d.normal_force_n[s] - q.normal_force_n[s]).abs() / f0);
+            err[1] = err[1].max((d.strut_length_m[s] - q.strut_length_m[s]).abs());
+        }
+        err[2] = err[2].max((d.roll_rad - q.roll_rad).abs());
+    }
+    err
+}
+
+/// MODEL.md §9: "with inertias and lags taken to zero and the kinematic turn geometry
+/// imposed, the dynamic model returns the quasi-static model's run". The dynamic model with
+/// `turn = "kinematic"` (front/rear roll-moment split PT by the rear image) and the limit
+/// parameter ε (roll inertia 450·ε kg·m², heave inertia scale ε, unsprung masses 40·ε kg,
+/// tire vertical stiffness 200 kN/m / ε, no relaxation), against the quasi-static run of
+/// the paper vehicle with its bump stops on (same linkage, spring, damper, VSA, linear stops),
+/// both at dt = 0.25 ms. The largest differences over the run fall about tenfold per decade of
+/// ε (first order); at ε = 1e-3 (measured 0.53 % of the static front load, 0.059 mm,
+/// 0.077 mrad) they are within 1 %, 0.1 mm and 0.15 mrad. What remains at small ε is the
+/// integrator's: the stiff tire force K_p·δ converges only to first order in dt there
+/// (0.82 %, 0.53 %, 0.39 % at dt = 0.5, 0.25, 0.1 ms), `docs/model-dynamic.md` §12.
+#[test]
+fn kinematic_turn_limit_returns_the_quasi_static_run() {
+    let dt = 2.5e-4;
+    let (status, qs) = rows_of(&paper_with_stops(&[("/simulation/dt_s", json!(dt))]));
+    assert_eq!(status, RunStatus::Ok);
+    let mut previous: Option<[f64; 3]> = None;
+    for eps in [0.1, 0.01, 0.001] {
+        let mut model = limit_vehicle(eps);
+        model.simulation.dt_s = dt;
+        let (status, dy) = rows_of(&model);
+        assert_eq!(status, RunStatus::Ok, "ε = {eps}");
+        assert_eq!(dy.len(), qs.len());
+        let err = limit_errors(&dy, &qs);
+        println!(
+            "ε = {eps}: F_N {:.3e}, strut {:.3e} m, roll {:.3e} rad",
+            err[0], err[1], err[2]
+        );
+        if let Some(prev) = previous {
+            for k in 0..3 {
+                assert!(err[k] < prev[k] / 5.0, "ε = {eps}: {err:?} after {prev:?}");
+            }
+        }
+        previous = Some(err);
+    }
+    let err = previous.unwrap();
+    assert!(err[0] < 0.01 && err[1] < 1e-4 && err[2] < 1.5e-4, "{err:?}");
+}
+
+/// The limit settings are refused outside the kinematic-turn mode, and the mode refuses a
+/// tire relaxation it cannot use.
+#[test]
+fn kinematic_turn_settings_are_checked() {
+    let path = root().join("studies/base/peugeot307_paper.json");
+    let mut doc = pushrod::json::read_value(&path).unwrap();
+    doc["model"] = json!("dynamic");
+    doc["dynamic"] = json!({"heave_inertia_scale": 0.5});
+    let e = VehicleModel::from_document(&doc, "v", path.parent().unwrap()).unwrap_err();
+    assert!(
+        e.to_string().contains("/dynamic/heave_inertia_scale"),
+        "{e}"
+    );
+    doc["dynamic"] = json!({"turn": "kinematic"});
+    let e = VehicleModel::from_document(&doc, "v", path.parent().unwrap()).unwrap_err();
+    assert!(
+        e.to_string().contains("/dynamic/relaxation_length_m"),
+        "{e}"
+    );
+    doc["dynamic"] = json!({"turn": "kinematic", "relaxation_length_m": 0.0});
+    assert!(VehicleModel::from_document(&doc, "v", path.parent().unwrap()).is_ok());
+}

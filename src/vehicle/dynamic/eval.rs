@@ -28,12 +28,12 @@
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
 use super::model::DynamicModel;
-use super::spec::{LateralTireModel, VsaAxles};
+use super::spec::{LateralTireModel, TurnModel, VsaAxles};
 use crate::tire::{MagicFormula, slip};
 use crate::vehicle::corner::{CornerPose, P2, PoseFailure, perp, rotate};
 use crate::vehicle::model::{GRAVITY, VehicleModel};
 use crate::vehicle::spec::RightTire;
-use crate::vehicle::step::StepFailure;
+use crate::vehicle::step::{StepFailure, solve_slip};
 
 /// Number of states.
 pub const N: usize = 16;
@@ -451,7 +451,13 @@ pub fn evaluate(
     let mut needed = [0.0; 2];
     let mut alpha;
     let mut alpha_used = [0.0; 4];
-    let passes = if relaxed { 1 } else { 2 };
+    let kinematic = dm.turn == TurnModel::Kinematic;
+    // The kinematic turn (verification mode, `turn = "kinematic"`): the quasi-static model's
+    // geometric model in turn and slip solve (MODEL.md §5 steps 2 and 4) at the current
+    // loads; it does not depend on the strut rates (c_p enters only the rates).
+    let kinematic_turn =
+        kinematic.then(|| kinematic_turn(model, dm, statics, &front, &load, steer));
+    let passes = if relaxed || kinematic { 1 } else { 2 };
     for _ in 0..passes {
         alpha = slip(strut_rate);
         alpha_used = if relaxed {
@@ -460,7 +466,14 @@ pub fn evaluate(
             alpha
         };
         let mut lateral = [0.0; 4];
+        if let Some(turn) = &kinematic_turn {
+            alpha_used = turn.alpha;
+            lateral = turn.lateral;
+        }
         for i in 0..4 {
+            if kinematic {
+                break;
+            }
             let tire = if i < 2 { &model.tire } else { &dm.rear_tire };
             lateral[i] = lateral_force(
                 model,
@@ -474,11 +487,20 @@ pub fn evaluate(
             );
         }
         let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_all[i].cos()).sum();
-        let a_estimate = lateral_yaw / dm.total_mass_kg;
+        let a_estimate = match &kinematic_turn {
+            Some(turn) => turn.ay,
+            None => lateral_yaw / dm.total_mass_kg,
+        };
         // Front corners.
         for s in 0..2 {
             let fc = &front[s];
-            let f_lat = lateral[s] * steer[s].cos();
+            // The kinematic turn keeps the quasi-static model's roll-plane reading of the
+            // lateral force (no steer projection).
+            let f_lat = if kinematic {
+                lateral[s]
+            } else {
+                lateral[s] * steer[s].cos()
+            };
             let rest_without_lateral = m_uf * a_estimate * fc.wc_rate.x
                 + m_uf * GRAVITY * fc.wc_rate.y
                 - vsa_force[s] * fc.pose.vsa_rate
@@ -511,6 +533,19 @@ pub fn evaluate(
         // Rear wheels: the roll-centre links carry F_y,rear·h_rc/t_r between the wheels.
         let rear_lateral = lateral[2] + lateral[3];
         for j in 0..2 {
+            if kinematic {
+                // The rear axle is the front's image: (1 − PT)/PT times the front's forces.
+                let rho = (1.0 - model.front_share) / model.front_share;
+                let f = forces[j];
+                forces[2 + j] = WheelForces {
+                    normal: rho * f.normal,
+                    virtual_normal: rho * f.virtual_normal,
+                    lateral: rho * f.lateral,
+                    airborne: f.airborne,
+                };
+                rear_rate[j] = 0.0;
+                continue;
+            }
             let link = if j == 0 { -1.0 } else { 1.0 } * rear_lateral * h_rc / t_r;
             let rest = m_ur * GRAVITY + rear_spring[j] + link;
             let rate = (elastic[2 + j] - rest) / (c_rear + cp);
@@ -536,7 +571,10 @@ pub fn evaluate(
         }
     }
     // The kinematic slip with the final strut rates (for the outputs and the relaxation).
-    alpha = slip(strut_rate);
+    alpha = match &kinematic_turn {
+        Some(turn) => turn.alpha,
+        None => slip(strut_rate),
+    };
 
     // 4. Chassis.
     let m_s = model.sprung_mass_kg;
@@ -594,11 +632,39 @@ pub fn evaluate(
     let (v_dot, p_dot) = (acc[0], acc[1]);
     let weight = (m_s + 2.0 * m_uf + 2.0 * m_ur) * GRAVITY;
     let w_dot = (sum_fn - weight) / m_s - y_rel * p_dot + c1 * p * p;
+    let pt = model.front_share;
+    let heave_mass = if kinematic {
+        dm.heave_inertia_scale * m_s
+    } else {
+        m_s
+    };
+    let (v_dot, r_dot, p_dot, w_dot, yaw_rate) = match &kinematic_turn {
+        // The kinematic turn: the sprung CG follows the path (a_y imposed, no lateral or yaw
+        // dynamics); the front wrench on the chassis (road forces and unsprung loads) over PT
+        // is the whole vehicle's (the rear is its image). Roll about the CG, whose lateral
+        // acceleration is the imposed a_y, so only I_xx resists it; heave with the scaled
+        // inertia.
+        Some(turn) => {
+            let mut roll = 0.0;
+            let mut vertical = 0.0;
+            for i in 0..2 {
+                let (fy, fz) = (forces[i].lateral, forces[i].normal);
+                let d = points[i] - cg;
+                let du = wheel_centres[i] - cg;
+                roll += d.x * fz - d.y * fy - du.x * m_uf * GRAVITY + du.y * m_uf * turn.ay;
+                vertical += fz - m_uf * GRAVITY;
+            }
+            let p_dot = roll / (pt * dm.roll_inertia);
+            let w_dot = (vertical / pt - m_s * GRAVITY) / heave_mass - y_rel * p_dot + c1 * p * p;
+            (0.0, 0.0, p_dot, w_dot, speed * turn.curvature)
+        }
+        None => (v_dot, r_dot, p_dot, w_dot, r),
+    };
 
     let mut rate = [0.0; N];
     rate[V] = v_dot;
     rate[R] = r_dot;
-    rate[PSI] = r;
+    rate[PSI] = yaw_rate;
     let (sin_psi, cos_psi) = x[PSI].sin_cos();
     rate[Y] = speed * sin_psi + v * cos_psi;
     rate[Z] = w;
@@ -628,6 +694,7 @@ pub fn evaluate(
 
     // Stiff part of the vertical block's Jacobian (block order z, w, φ, p, ℓ_L, ℓ_R, s_L, s_R).
     let mut jac = BlockJacobian::zeros();
+    let chassis_share = if kinematic { pt } else { 1.0 };
     jac[(0, 1)] = 1.0;
     jac[(2, 3)] = 1.0;
     for i in 0..4 {
@@ -643,6 +710,10 @@ pub fn evaluate(
             grad[2] = -rear_station_dphi[i - 2];
             grad[6 + i - 2] = -1.0;
         }
+        if kinematic && i >= 2 {
+            // The rear image's stiffness is in the front's rows, scaled by 1/PT.
+            continue;
+        }
         let arm = (points[i] - cg).x;
         let row_self = if i < 2 { 4 + i } else { 6 + i - 2 };
         let self_gain = if i < 2 {
@@ -654,9 +725,17 @@ pub fn evaluate(
             if *g == 0.0 {
                 continue;
             }
-            jac[(1, k)] += kp * g / m_s;
-            jac[(3, k)] += arm * kp * g / dm.roll_inertia;
+            jac[(1, k)] += kp * g / (heave_mass * chassis_share);
+            jac[(3, k)] += arm * kp * g / (dm.roll_inertia * chassis_share);
             jac[(row_self, k)] += self_gain * g;
+        }
+    }
+    if kinematic {
+        // ẇ carries −y_rel·ṗ: with the small inertias of the quasi-static limit the roll row
+        // is stiff, so its coupling into heave is kept.
+        for k in 0..BLOCK_LEN {
+            let roll_row = jac[(3, k)];
+            jac[(1, k)] -= y_rel * roll_row;
         }
     }
     let mut c_eff = [c_front; 2];
@@ -690,9 +769,9 @@ pub fn evaluate(
         t_s: t,
         steer_rad: steer,
         lateral_velocity_m_per_s: v,
-        yaw_rate_rad_s: r,
+        yaw_rate_rad_s: yaw_rate,
         sideslip_rad: v.atan2(speed),
-        ay_mps2: sum_fy / m,
+        ay_mps2: kinematic_turn.as_ref().map_or(sum_fy / m, |turn| turn.ay),
         heading_rad: x[PSI],
         path_y_m: x[Y],
         heave_m: z,
@@ -869,6 +948,74 @@ fn energy(
     potential += 0.5 * dm.rear_anti_roll * roll_travel * roll_travel;
     out.kinetic_energy_j = kinetic;
     out.potential_energy_j = potential;
+}
+
+/// The kinematic turn of the verification mode (`turn = "kinematic"`).
+struct KinematicTurn {
+    /// Path curvature κ [1/m].
+    curvature: f64,
+    /// a_y = V²·κ [m/s²].
+    ay: f64,
+    /// Slip angles (FL, FR; the rear's are not modelled) \[rad\].
+    alpha: [f64; 4],
+    /// Lateral forces (FL, FR; the rear's are set as the front's image) \[N\].
+    lateral: [f64; 4],
+}
+
+/// The quasi-static model's geometric model in turn and slip solve (MODEL.md §5 steps 2 and
+/// 4; `step::evaluate` does the same with its algebraic normal forces) at the compliant tires'
+/// current loads: the inside slip α_i such that the front lateral forces balance the front
+/// share of the d'Alembert load, F_L,FL + F_L,FR = (PT·m_s + 2·m_uf)·V²·κ, with κ and α_o from
+/// tan(δ_i − α_i) = L·κ/(1 − κ·t/2) and tan(δ_o − α_o) = L·κ/(1 + κ·t/2), t the current front
+/// track.
+fn kinematic_turn(
+    model: &VehicleModel,
+    dm: &DynamicModel,
+    statics: &DynStatics,
+    front: &[FrontCorner; 2],
+    load: &[f64; 4],
+    steer: [f64; 2],
+) -> KinematicTurn {
+    let l = model.wheelbase_m;
+    let track = front[0].contact.x - front[1].contact.x;
+    let speed2 = model.speed_m_per_s * model.speed_m_per_s;
+    let mass = model.sprung_mass_kg * model.front_share + 2.0 * dm.front_unsprung_kg;
+    let turn = |alpha_left: f64| {
+        let tan_i = (steer[0] - alpha_left).tan();
+        let curvature = tan_i / (l + 0.5 * tan_i * track);
+        let alpha_right = steer[1] - (l * curvature / (1.0 + 0.5 * curvature * track)).atan();
+        let alpha = [alpha_left, alpha_right];
+        let lateral: [f64; 2] = std::array::from_fn(|s| {
+            lateral_force(
+                model,
+                dm.lateral_tire_model,
+                &model.tire,
+                s,
+                load[s],
+                alpha[s],
+                front[s].gamma,
+                statics.cornering_per_load[s],
+            )
+        });
+        (curvature, alpha, lateral)
+    };
+    let residual = |a: f64| {
+        let (curvature, _, lateral) = turn(a);
+        lateral[0] + lateral[1] - mass * speed2 * curvature
+    };
+    let (alpha_left, _) = solve_slip(
+        residual,
+        steer[0],
+        model.simulation.slip_tolerance_rad,
+        None,
+    );
+    let (curvature, alpha, lateral) = turn(alpha_left);
+    KinematicTurn {
+        curvature,
+        ay: speed2 * curvature,
+        alpha: [alpha[0], alpha[1], 0.0, 0.0],
+        lateral: [lateral[0], lateral[1], 0.0, 0.0],
+    }
 }
 
 /// Quasi-static vertical force of a front wheel held at strut length `l` by the spring, the

@@ -18,4 +18,4 @@ pub use eval::{DynOutputs, DynState, DynStatics, WHEELS};
 pub use linear::{LinearYawRoll, yaw_roll};
 pub use model::DynamicModel;
 pub use run::{DynamicMetrics, WheelMetrics, simulate};
-pub use spec::{DynamicSpec, LateralTireModel, ModelKind, VsaAxles};
+pub use spec::{DynamicSpec, LateralTireModel, ModelKind, TurnModel, VsaAxles};

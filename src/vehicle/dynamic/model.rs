@@ -8,7 +8,7 @@
 //!
 //! [`VehicleModel`]: crate::vehicle::VehicleModel
 
-use super::spec::{DynamicSpec, LateralTireModel, VsaAxles};
+use super::spec::{DynamicSpec, LateralTireModel, TurnModel, VsaAxles};
 use crate::error::InputError;
 use crate::tire::MagicFormula;
 
@@ -101,6 +101,10 @@ pub struct DynamicModel {
     pub stops: Option<ProgressiveStops>,
     /// Stroke limits: compression, extension of the strut, rear travel \[m\].
     pub stroke_m: [f64; 3],
+    /// Lateral/yaw dynamics or the kinematic turn geometry imposed.
+    pub turn: TurnModel,
+    /// Share of the sprung mass's inertia in heave (its weight is unchanged).
+    pub heave_inertia_scale: f64,
     /// Initial roll \[rad\], roll rate \[rad/s\], heave \[m\], lateral velocity \[m/s\] and yaw
     /// rate \[rad/s\].
     pub initial: [f64; 5],
@@ -202,6 +206,34 @@ impl DynamicModel {
                 format!("expected |roll| < 30°, found {}", i.roll_deg),
             ));
         }
+        let scale = spec.heave_inertia_scale;
+        if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
+            errors.push(InputError::new(
+                file,
+                "/dynamic/heave_inertia_scale",
+                format!("expected a value in (0, 1], found {scale}"),
+            ));
+        } else if scale != 1.0 && spec.turn != TurnModel::Kinematic {
+            errors.push(InputError::new(
+                file,
+                "/dynamic/heave_inertia_scale",
+                format!(
+                    "a heave inertia scale other than 1 (found {scale}) is a setting of the \
+                     quasi-static limit and needs /dynamic/turn = \"kinematic\""
+                ),
+            ));
+        }
+        if spec.turn == TurnModel::Kinematic && spec.relaxation_length_m != 0.0 {
+            errors.push(InputError::new(
+                file,
+                "/dynamic/relaxation_length_m",
+                format!(
+                    "with /dynamic/turn = \"kinematic\" the slip angles are solved for the \
+                     force balance, so tire relaxation has no meaning: set 0 (found {})",
+                    spec.relaxation_length_m
+                ),
+            ));
+        }
         if errors.len() > start {
             return None;
         }
@@ -250,6 +282,8 @@ impl DynamicModel {
                 spec.stroke.extension_m,
                 spec.stroke.rear_travel_m,
             ],
+            turn: spec.turn,
+            heave_inertia_scale: spec.heave_inertia_scale,
             initial: [
                 i.roll_deg.to_radians(),
                 i.roll_rate_deg_s.to_radians(),

@@ -52,6 +52,37 @@ pub enum LateralTireModel {
     Linear,
 }
 
+/// How the dynamic vehicle gets its lateral acceleration and slip angles.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TurnModel {
+    /// Lateral and yaw dynamics from the tire forces (default).
+    #[default]
+    Dynamic,
+    /// Verification mode (`docs/model-dynamic.md` §12): the quasi-static model's kinematic
+    /// turn geometry (MODEL.md §5 steps 2 and 4) imposed on the chassis. a_y = V²·κ with κ
+    /// from the front axle's geometric model in turn, the inside slip angle solved so that the
+    /// front lateral forces balance the front share of the d'Alembert load, no lateral or yaw
+    /// dynamics, lateral forces in the roll plane (no steer projection), and the rear axle
+    /// replaced by the front's image (its wrench on the chassis (1 − PT)/PT times the
+    /// front's, so the front carries the share PT of every load, as the roll-plane model
+    /// implies). With the inertias, the unsprung masses and the relaxation taken to zero and
+    /// stiff tires it returns the quasi-static model's run.
+    Kinematic,
+}
+
+impl TurnModel {
+    /// Whether this is the default (`dynamic`), so files without the key stay as they are.
+    pub fn is_dynamic(&self) -> bool {
+        *self == TurnModel::Dynamic
+    }
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
 /// The `dynamic` section: everything the dynamic model needs beyond the paper's vehicle.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -111,6 +142,15 @@ pub struct DynamicSpec {
     pub stroke: StrokeSpec,
     /// Initial perturbation of the static state (default none), for free-decay studies.
     pub initial: InitialSpec,
+    /// Lateral and yaw dynamics (`dynamic`, default) or the kinematic turn geometry imposed
+    /// (`kinematic`, a verification mode; needs `relaxation_length_m` = 0).
+    #[serde(skip_serializing_if = "TurnModel::is_dynamic")]
+    pub turn: TurnModel,
+    /// Share of the sprung mass's inertia in heave, in (0, 1] (its weight is unchanged).
+    /// Default 1; another value only with `turn` = `kinematic`, to take the heave inertia to
+    /// zero in the quasi-static limit (the quasi-static model has none).
+    #[serde(skip_serializing_if = "is_one")]
+    pub heave_inertia_scale: f64,
 }
 
 impl Default for DynamicSpec {
@@ -136,6 +176,8 @@ impl Default for DynamicSpec {
             stops: ProgressiveStopsSpec::default(),
             stroke: StrokeSpec::default(),
             initial: InitialSpec::default(),
+            turn: TurnModel::Dynamic,
+            heave_inertia_scale: 1.0,
         }
     }
 }
