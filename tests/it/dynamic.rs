@@ -733,9 +733,10 @@ fn limit_vehicle(eps: f64) -> VehicleModel {
 }
 
 /// Largest differences over the run between a dynamic and a quasi-static run: front normal
-/// force over the static one, strut length \[m\], roll \[rad\].
-fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 3] {
-    let mut err = [0.0_f64; 3];
+/// force over the static one, strut length \[m\], roll \[rad\], and (reported, not asserted)
+/// a_y [m/s²] and the front slip angles \[rad\].
+fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 5] {
+    let mut err = [0.0_f64; 5];
     let f0 = quasi_static[0].outputs.normal_force_n[0];
     for (d, q) in dynamic.iter().zip(quasi_static) {
         let (d, q) = (&d.outputs, &q.outputs);
@@ -743,7 +744,9 @@ fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 3] {
         for s in 0..2 {
             err[0] = err[0].max((d.normal_force_n[s] - q.normal_force_n[s]).abs() / f0);
             err[1] = err[1].max((d.strut_length_m[s] - q.strut_length_m[s]).abs());
+            err[4] = err[4].max((d.alpha_rad[s] - q.alpha_rad[s]).abs());
         }
+        err[3] = err[3].max((d.ay_mps2 - q.ay_mps2).abs());
         err[2] = err[2].max((d.roll_rad - q.roll_rad).abs());
     }
     err
@@ -765,7 +768,7 @@ fn kinematic_turn_limit_returns_the_quasi_static_run() {
     let dt = 2.5e-4;
     let (status, qs) = rows_of(&paper_with_stops(&[("/simulation/dt_s", json!(dt))]));
     assert_eq!(status, RunStatus::Ok);
-    let mut previous: Option<[f64; 3]> = None;
+    let mut previous: Option<[f64; 5]> = None;
     for eps in [0.1, 0.01, 0.001] {
         let mut model = limit_vehicle(eps);
         model.simulation.dt_s = dt;
@@ -774,8 +777,8 @@ fn kinematic_turn_limit_returns_the_quasi_static_run() {
         assert_eq!(dy.len(), qs.len());
         let err = limit_errors(&dy, &qs);
         println!(
-            "ε = {eps}: F_N {:.3e}, strut {:.3e} m, roll {:.3e} rad",
-            err[0], err[1], err[2]
+            "ε = {eps}: F_N {:.3e}, strut {:.3e} m, roll {:.3e} rad, a_y {:.3e} m/s², α {:.3e} rad",
+            err[0], err[1], err[2], err[3], err[4]
         );
         if let Some(prev) = previous {
             for k in 0..3 {
