@@ -373,7 +373,7 @@ fn check_hardpoints(hp: &HardpointsSpec, c: &mut Checker<'_>) -> Option<Corner> 
             ),
         );
     }
-    let corner = if points_ok {
+    if points_ok {
         match Corner::new(hp) {
             Ok(corner) => Some(corner),
             Err(message) => {
@@ -383,8 +383,7 @@ fn check_hardpoints(hp: &HardpointsSpec, c: &mut Checker<'_>) -> Option<Corner> 
         }
     } else {
         None
-    };
-    corner
+    }
 }
 
 /// Spring, damper, bump stops and the tire's vertical stiffness.
