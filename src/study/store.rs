@@ -227,6 +227,10 @@ impl RunFiles {
     pub const METRICS: &'static str = "metrics.json";
     /// A named case of the analytic objective: its document and result.
     pub const CASE: &'static str = "case.json";
+    /// A driven track's path: position, reference, heading, steer and a_y per step.
+    pub const TRACK: &'static str = "track.csv";
+    /// A driven track's top view: lanes, cones, reference and driven path.
+    pub const TRACK_SVG: &'static str = "track.svg";
 }
 
 /// The snapshot of the study kept in `study.json`.

@@ -138,13 +138,18 @@ pub const DYNAMIC_COLUMNS: &[Column] = &[
     dynamic_column!("fl_rear_left_n", |d| d.lateral_force_n[2]),
     dynamic_column!("fl_rear_right_n", |d| d.lateral_force_n[3]),
     dynamic_column!("alpha_front_left_deg", |d| d.alpha_used_rad[0].to_degrees()),
-    dynamic_column!("alpha_front_right_deg", |d| d.alpha_used_rad[1].to_degrees()),
+    dynamic_column!("alpha_front_right_deg", |d| d.alpha_used_rad[1]
+        .to_degrees()),
     dynamic_column!("alpha_rear_left_deg", |d| d.alpha_used_rad[2].to_degrees()),
     dynamic_column!("alpha_rear_right_deg", |d| d.alpha_used_rad[3].to_degrees()),
-    dynamic_column!("alpha_kinematic_front_left_deg", |d| d.alpha_rad[0].to_degrees()),
-    dynamic_column!("alpha_kinematic_front_right_deg", |d| d.alpha_rad[1].to_degrees()),
-    dynamic_column!("alpha_kinematic_rear_left_deg", |d| d.alpha_rad[2].to_degrees()),
-    dynamic_column!("alpha_kinematic_rear_right_deg", |d| d.alpha_rad[3].to_degrees()),
+    dynamic_column!("alpha_kinematic_front_left_deg", |d| d.alpha_rad[0]
+        .to_degrees()),
+    dynamic_column!("alpha_kinematic_front_right_deg", |d| d.alpha_rad[1]
+        .to_degrees()),
+    dynamic_column!("alpha_kinematic_rear_left_deg", |d| d.alpha_rad[2]
+        .to_degrees()),
+    dynamic_column!("alpha_kinematic_rear_right_deg", |d| d.alpha_rad[3]
+        .to_degrees()),
     dynamic_column!("lift_front_left_m", |d| d.lift_height_m[0]),
     dynamic_column!("lift_front_right_m", |d| d.lift_height_m[1]),
     dynamic_column!("lift_rear_left_m", |d| d.lift_height_m[2]),

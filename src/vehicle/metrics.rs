@@ -6,6 +6,7 @@
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::dynamic::{DynamicMetrics, WheelMetrics};
+use super::manoeuvre::TrackMetrics;
 
 /// Scalar results of one run. Times and tires of events are `None` when the event did not
 /// happen.
@@ -47,6 +48,8 @@ pub struct Metrics {
     pub steps: u64,
     /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
     pub dynamic: Option<DynamicMetrics>,
+    /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
+    pub track: Option<TrackMetrics>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -70,6 +73,8 @@ pub struct MetricDef {
     /// Whether only the dynamic model computes it (`None` for quasi-static runs, which then
     /// leave it out of `metrics.json`).
     pub dynamic: bool,
+    /// Whether only a driven track has it (left out of `metrics.json` for other manoeuvres).
+    pub track: bool,
 }
 
 impl MetricDef {
@@ -100,6 +105,7 @@ macro_rules! real {
             kind: Kind::Real,
             get: |m| finite(m.$name),
             dynamic: false,
+            track: false,
         }
     };
 }
@@ -111,6 +117,7 @@ macro_rules! count {
             kind: Kind::Count,
             get: |m| Some(m.$name as f64),
             dynamic: false,
+            track: false,
         }
     };
 }
@@ -126,6 +133,7 @@ macro_rules! dynamic {
                 m.dynamic.as_ref().and_then(get).and_then(finite)
             },
             dynamic: true,
+            track: false,
         }
     };
 }
@@ -144,6 +152,23 @@ macro_rules! wheel {
                     .and_then(finite)
             },
             dynamic: true,
+            track: false,
+        }
+    };
+}
+
+/// A metric of a driven track from [`TrackMetrics`].
+macro_rules! track {
+    ($name:expr, $kind:ident, $get:expr) => {
+        MetricDef {
+            name: $name,
+            kind: Kind::$kind,
+            get: |m| {
+                let get: fn(&TrackMetrics) -> f64 = $get;
+                m.track.as_ref().map(get).and_then(finite)
+            },
+            dynamic: true,
+            track: true,
         }
     };
 }
@@ -157,6 +182,7 @@ pub const METRICS: &[MetricDef] = &[
         kind: Kind::Real,
         get: |m| m.lift_time_s.and_then(finite),
         dynamic: false,
+        track: false,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -172,36 +198,72 @@ pub const METRICS: &[MetricDef] = &[
     real!(max_closure_error_m),
     count!(steps),
     // The dynamic model's (MODEL.md §9), per wheel in the order FL, FR, RL, RR.
-    wheel!("min_normal_ratio_front_left", 0, |w| Some(w.min_normal_ratio)),
+    wheel!("min_normal_ratio_front_left", 0, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_front_left_s", 0, |w| w.lift_time_s),
     wheel!("airborne_time_front_left_s", 0, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_front_left_m", 0, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_front_right", 1, |w| Some(w.min_normal_ratio)),
+    wheel!("max_lift_height_front_left_m", 0, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_front_right", 1, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_front_right_s", 1, |w| w.lift_time_s),
-    wheel!("airborne_time_front_right_s", 1, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_front_right_m", 1, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_rear_left", 2, |w| Some(w.min_normal_ratio)),
+    wheel!("airborne_time_front_right_s", 1, |w| Some(
+        w.airborne_time_s
+    )),
+    wheel!("max_lift_height_front_right_m", 1, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_left", 2, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_rear_left_s", 2, |w| w.lift_time_s),
     wheel!("airborne_time_rear_left_s", 2, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_rear_left_m", 2, |w| Some(w.max_lift_height_m)),
-    wheel!("min_normal_ratio_rear_right", 3, |w| Some(w.min_normal_ratio)),
+    wheel!("max_lift_height_rear_left_m", 2, |w| Some(
+        w.max_lift_height_m
+    )),
+    wheel!("min_normal_ratio_rear_right", 3, |w| Some(
+        w.min_normal_ratio
+    )),
     wheel!("lift_time_rear_right_s", 3, |w| w.lift_time_s),
     wheel!("airborne_time_rear_right_s", 3, |w| Some(w.airborne_time_s)),
-    wheel!("max_lift_height_rear_right_m", 3, |w| Some(w.max_lift_height_m)),
+    wheel!("max_lift_height_rear_right_m", 3, |w| Some(
+        w.max_lift_height_m
+    )),
     dynamic!("max_abs_ltr_front", Real, |d| Some(d.max_abs_ltr[0])),
     dynamic!("max_abs_ltr_rear", Real, |d| Some(d.max_abs_ltr[1])),
     dynamic!("ltr_margin", Real, |d| Some(d.ltr_margin)),
-    dynamic!("two_wheel_lift", Count, |d| Some(f64::from(u8::from(d.two_wheel_lift)))),
+    dynamic!("two_wheel_lift", Count, |d| Some(f64::from(u8::from(
+        d.two_wheel_lift
+    )))),
     dynamic!("peak_ay_mps2", Real, |d| Some(d.peak_ay_mps2)),
     dynamic!("peak_yaw_rate_deg_s", Real, |d| Some(d.peak_yaw_rate_deg_s)),
     dynamic!("peak_sideslip_deg", Real, |d| Some(d.peak_sideslip_deg)),
     dynamic!("roll_frequency_hz", Real, |d| Some(d.roll_frequency_hz)),
     dynamic!("roll_damping_ratio", Real, |d| Some(d.roll_damping_ratio)),
-    dynamic!("roll_alone_frequency_hz", Real, |d| Some(d.roll_alone_frequency_hz)),
-    dynamic!("roll_alone_damping_ratio", Real, |d| Some(d.roll_alone_damping_ratio)),
-    dynamic!("heave_frequency_front_hz", Real, |d| Some(d.heave_frequency_hz[0])),
-    dynamic!("heave_frequency_rear_hz", Real, |d| Some(d.heave_frequency_hz[1])),
-    dynamic!("max_strut_compression_m", Real, |d| Some(d.max_strut_compression_m)),
+    dynamic!("roll_alone_frequency_hz", Real, |d| Some(
+        d.roll_alone_frequency_hz
+    )),
+    dynamic!("roll_alone_damping_ratio", Real, |d| Some(
+        d.roll_alone_damping_ratio
+    )),
+    dynamic!("heave_frequency_front_hz", Real, |d| Some(
+        d.heave_frequency_hz[0]
+    )),
+    dynamic!("heave_frequency_rear_hz", Real, |d| Some(
+        d.heave_frequency_hz[1]
+    )),
+    dynamic!("max_strut_compression_m", Real, |d| Some(
+        d.max_strut_compression_m
+    )),
+    // A driven track's (iso3888_2, iso3888_1, path manoeuvres).
+    track!("cones_struck", Count, |t| t.cones_struck as f64),
+    track!("track_passed", Count, |t| f64::from(u8::from(t.passed))),
+    track!("max_path_deviation_m", Real, |t| t.max_path_deviation_m),
+    track!("peak_steer_deg", Real, |t| t.peak_steer_deg),
+    track!("peak_steer_rate_deg_s", Real, |t| t.peak_steer_rate_deg_s),
 ];
 
 /// The table entry of a metric name.
@@ -228,6 +290,7 @@ impl Serialize for Metrics {
         let mut entries: Vec<(&str, serde_json::Value)> = METRICS
             .iter()
             .filter(|d| !d.dynamic || self.dynamic.is_some())
+            .filter(|d| !d.track || self.track.is_some())
             .map(|d| {
                 let value = match ((d.get)(self), d.kind) {
                     (None, _) => serde_json::Value::Null,

@@ -1,9 +1,12 @@
 //! The roll-plane vehicle: file format, validated model, corner linkage, steering, the
-//! quasi-static step and the double-lane-change run.
+//! quasi-static step and the double-lane-change run; manoeuvres, test tracks and the
+//! path-following driver.
 
 pub mod columns;
 pub mod corner;
+pub mod driver;
 pub mod dynamic;
+pub mod manoeuvre;
 pub mod metrics;
 pub mod model;
 pub mod network;
@@ -11,6 +14,7 @@ pub mod sim;
 pub mod spec;
 pub mod steering;
 pub mod step;
+pub mod track;
 
 pub use model::{GRAVITY, VehicleModel};
 pub use sim::{Metrics, RunOutcome, RunStatus, simulate};

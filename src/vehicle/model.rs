@@ -6,6 +6,7 @@ use serde_json::Value;
 
 use super::corner::Corner;
 use super::dynamic::{DynamicModel, ModelKind};
+use super::manoeuvre::{Manoeuvre, resolve_track};
 use super::spec::{
     LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec, VehicleSpec,
     VsaSchedule,
@@ -118,6 +119,8 @@ pub struct VehicleModel {
     /// The dynamic model's own parameters (`"model": "dynamic"`); `None` for the
     /// quasi-static model.
     pub dynamic: Option<DynamicModel>,
+    /// The manoeuvre (default: the steering profile against time).
+    pub manoeuvre: Manoeuvre,
 }
 
 /// Collects validation problems with their JSON pointers.
@@ -168,7 +171,11 @@ impl VehicleModel {
         let spec: VehicleSpec = crate::json::from_value(document, file)?;
         let tire_path = base_dir.join(&spec.tire.file);
         let tire = load_tire(&tire_path, file)?;
-        let rear_tire = match spec.dynamic.as_ref().and_then(|d| d.rear_tire_file.as_ref()) {
+        let rear_tire = match spec
+            .dynamic
+            .as_ref()
+            .and_then(|d| d.rear_tire_file.as_ref())
+        {
             Some(rear) if spec.model == ModelKind::Dynamic => {
                 Some(load_tire(&base_dir.join(rear), file)?)
             }
@@ -331,41 +338,48 @@ impl VehicleModel {
         let steering = &spec.steering;
         c.non_negative("/steering/lead_in_s", steering.lead_in_s);
         c.non_negative("/steering/lead_out_s", steering.lead_out_s);
-        match &steering.profile {
+        let override_profile = spec.manoeuvre.as_ref().and_then(|m| m.profile());
+        let (sine_ptr, table_ptr) = if override_profile.is_some() {
+            ("/manoeuvre/steering_sine", "/manoeuvre/table")
+        } else {
+            ("/steering/profile/sine", "/steering/profile/table")
+        };
+        let profile = override_profile.as_ref().unwrap_or(&steering.profile);
+        match profile {
             ProfileSpec::Sine {
                 amplitude_deg,
                 period_s,
                 ..
             } => {
-                if c.finite("/steering/profile/sine/amplitude_deg", *amplitude_deg)
+                if c.finite(&format!("{sine_ptr}/amplitude_deg"), *amplitude_deg)
                     && amplitude_deg.abs() >= 45.0
                 {
                     c.fail(
-                        "/steering/profile/sine/amplitude_deg",
+                        &format!("{sine_ptr}/amplitude_deg"),
                         format!("expected |angle| < 45°, found {amplitude_deg}"),
                     );
                 }
-                c.positive("/steering/profile/sine/period_s", *period_s);
+                c.positive(&format!("{sine_ptr}/period_s"), *period_s);
             }
             ProfileSpec::Table { points } => {
                 if points.len() < 2 {
                     c.fail(
-                        "/steering/profile/table/points",
+                        &format!("{table_ptr}/points"),
                         format!("expected at least 2 points, found {}", points.len()),
                     );
                 }
                 for (i, p) in points.iter().enumerate() {
-                    let ok = c.finite(&format!("/steering/profile/table/points/{i}/0"), p[0])
-                        & c.finite(&format!("/steering/profile/table/points/{i}/1"), p[1]);
+                    let ok = c.finite(&format!("{table_ptr}/points/{i}/0"), p[0])
+                        & c.finite(&format!("{table_ptr}/points/{i}/1"), p[1]);
                     if ok && p[1].abs() >= 45.0 {
                         c.fail(
-                            &format!("/steering/profile/table/points/{i}/1"),
+                            &format!("{table_ptr}/points/{i}/1"),
                             format!("expected |angle| < 45°, found {}", p[1]),
                         );
                     }
                     if i > 0 && p[0] <= points[i - 1][0] {
                         c.fail(
-                            &format!("/steering/profile/table/points/{i}/0"),
+                            &format!("{table_ptr}/points/{i}/0"),
                             format!(
                                 "times must increase strictly: {} follows {}",
                                 p[0],
@@ -378,7 +392,7 @@ impl VehicleModel {
                     && first[0] < 0.0
                 {
                     c.fail(
-                        "/steering/profile/table/points/0/0",
+                        &format!("{table_ptr}/points/0/0"),
                         format!("expected a time ≥ 0, found {}", first[0]),
                     );
                 }
@@ -396,23 +410,12 @@ impl VehicleModel {
         let corner = corner.expect("corner is built when the hardpoints are valid");
         let track = 2.0 * corner.contact.x;
         let steering_model = Steering::new(
-            &steering.profile,
+            profile,
             steering.lead_in_s,
             steering.lead_out_s,
             steering.ackermann,
             track / spec.wheelbase_m,
         );
-        let duration_s = sim.duration_s.unwrap_or_else(|| steering_model.duration());
-        let steps = duration_s / sim.dt_s;
-        if steps > MAX_STEPS {
-            c.fail(
-                "/simulation/dt_s",
-                format!("{steps:.0} steps is more than the limit of {MAX_STEPS:.0}"),
-            );
-        }
-        if duration_s <= 0.0 {
-            c.fail("/simulation/duration_s", "the manoeuvre has zero duration");
-        }
         let dynamic = match spec.model {
             ModelKind::QuasiStatic => None,
             ModelKind::Dynamic => {
@@ -428,6 +431,48 @@ impl VehicleModel {
                 )
             }
         };
+        let a_m = dynamic.as_ref().map_or(
+            (1.0 - spec.front_share) * spec.wheelbase_m,
+            |d: &DynamicModel| d.a_m,
+        );
+        let mut speed_m_per_s = spec.speed_kph / 3.6;
+        let manoeuvre = match spec.manoeuvre.as_ref().and_then(|m| m.track_spec()) {
+            None => Manoeuvre::OpenLoop,
+            Some((kind, track_spec)) => {
+                if spec.model != ModelKind::Dynamic {
+                    c.fail(
+                        "/manoeuvre",
+                        "a driven track needs the dynamic model (\"model\": \"dynamic\")",
+                    );
+                }
+                if let Some(v) = track_spec.entry_speed_kph {
+                    speed_m_per_s = v / 3.6;
+                }
+                resolve_track(
+                    kind,
+                    track_spec,
+                    spec.vehicle_width_m,
+                    a_m,
+                    file,
+                    &mut c.errors,
+                )
+                .map_or(Manoeuvre::OpenLoop, |t| Manoeuvre::Track(Box::new(t)))
+            }
+        };
+        let duration_s = sim.duration_s.unwrap_or_else(|| match manoeuvre.track() {
+            Some(t) if speed_m_per_s > 0.0 => (t.end_x_m - t.start_x_m) / speed_m_per_s,
+            _ => steering_model.duration(),
+        });
+        let steps = duration_s / sim.dt_s;
+        if steps > MAX_STEPS {
+            c.fail(
+                "/simulation/dt_s",
+                format!("{steps:.0} steps is more than the limit of {MAX_STEPS:.0}"),
+            );
+        }
+        if duration_s <= 0.0 {
+            c.fail("/simulation/duration_s", "the manoeuvre has zero duration");
+        }
         if !c.errors.is_empty() {
             return Err(c.errors);
         }
@@ -439,7 +484,7 @@ impl VehicleModel {
             wheelbase_m: spec.wheelbase_m,
             vehicle_width_m: spec.vehicle_width_m,
             cg: [spec.cg.lateral_m, spec.cg.height_m],
-            speed_m_per_s: spec.speed_kph / 3.6,
+            speed_m_per_s,
             corner,
             spring_rate_n_per_m: spec.spring.rate_n_per_m,
             damping_n_s_per_m: spec.damper.coefficient_n_s_per_m,
@@ -465,6 +510,7 @@ impl VehicleModel {
             simulation: sim.clone(),
             duration_s,
             dynamic,
+            manoeuvre,
         })
     }
 }

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::dynamic::spec::{DynamicSpec, ModelKind};
+use super::manoeuvre::ManoeuvreSpec;
 
 /// A planar point [y, z] in metres, vehicle frame at the static position (left side).
 pub type Point = [f64; 2];
@@ -58,6 +59,10 @@ pub struct VehicleSpec {
     pub ride_frequency_mass: RideFrequencyMass,
     /// The steering input of the inside (left) tire.
     pub steering: SteeringSpec,
+    /// What the vehicle is asked to do (default: `steering`'s profile; see
+    /// [`super::manoeuvre`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub manoeuvre: Option<ManoeuvreSpec>,
     /// Numerical settings.
     #[serde(default)]
     pub simulation: SimulationSpec,

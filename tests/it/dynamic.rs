@@ -26,8 +26,12 @@ fn vehicle(patches: &[(&str, Value)]) -> VehicleModel {
     for (pointer, value) in patches {
         pushrod::json::set_pointer(&mut doc, pointer, value.clone()).expect("patch applies");
     }
-    VehicleModel::from_document(&doc, "test vehicle", path.parent().unwrap_or(Path::new(".")))
-        .unwrap_or_else(|e| panic!("test vehicle is valid: {e}"))
+    VehicleModel::from_document(
+        &doc,
+        "test vehicle",
+        path.parent().unwrap_or(Path::new(".")),
+    )
+    .unwrap_or_else(|e| panic!("test vehicle is valid: {e}"))
 }
 
 fn dm(model: &VehicleModel) -> &DynamicModel {
@@ -92,7 +96,10 @@ fn linear_yaw_roll_parameters_match_the_reference() {
         let lin = dynamic::yaw_roll(&model, d, &statics, k_vsa, false);
         assert!((statics.normal_force_n[0] - 4511.06).abs() < 0.01);
         assert!((statics.normal_force_n[2] - 3138.13).abs() < 0.01);
-        assert!(rel(lin.cornering_stiffness_n_per_rad[0], 98_877.9) < 2e-6, "{lin:?}");
+        assert!(
+            rel(lin.cornering_stiffness_n_per_rad[0], 98_877.9) < 2e-6,
+            "{lin:?}"
+        );
         assert!(rel(lin.cornering_stiffness_n_per_rad[1], 77_516.6) < 2e-6);
         assert!(rel(lin.understeer_rad_per_g, 0.010278) < 1e-4);
         assert!(rel(lin.yaw_gain_per_s, 6.4895) < 1e-4);
@@ -201,7 +208,10 @@ fn linearised_model_has_the_linear_models_eigenvalues() {
                 (p - target).norm().total_cmp(&(q - target).norm())
             })
             .expect("roll mode");
-        assert!(rel(roll.im / std::f64::consts::TAU, r.roll_mode[0]) < 0.06, "{roll}");
+        assert!(
+            rel(roll.im / std::f64::consts::TAU, r.roll_mode[0]) < 0.06,
+            "{roll}"
+        );
     }
 }
 
@@ -233,9 +243,15 @@ fn linear_tire_steady_turn_yaw_gain_and_roll_gradient() {
         assert_eq!(status, RunStatus::Ok);
         let gain = row.yaw_rate_rad_s / 0.5f64.to_radians();
         let gradient = row.roll_rad.to_degrees() / (row.ay_mps2 / 9.80665);
-        eprintln!("springs {} gain {gain} gradient {gradient} ay {} rdot", r.springs, row.ay_mps2);
+        eprintln!(
+            "springs {} gain {gain} gradient {gradient} ay {} rdot",
+            r.springs, row.ay_mps2
+        );
         assert!(rel(gain, 6.4895) < 0.01, "yaw gain {gain}");
-        assert!(rel(gradient, r.roll_gradient_deg_per_g) < 0.02, "roll gradient {gradient}");
+        assert!(
+            rel(gradient, r.roll_gradient_deg_per_g) < 0.02,
+            "roll gradient {gradient}"
+        );
     }
 }
 
@@ -262,10 +278,17 @@ fn steady_turn_roll_and_load_transfer_split() {
     // above the roll centres, and reaches the springs too.
     let axis = 0.6 * lin.roll_centre_m[0] + 0.4 * lin.roll_centre_m[1];
     let roll = (m_s * e + 160.0 * (0.3 - axis)) * ay / (k_phi - m_s * 9.80665 * e);
-    assert!(rel(row.roll_rad, roll) < 0.02, "roll {} vs {roll}", row.roll_rad);
+    assert!(
+        rel(row.roll_rad, roll) < 0.02,
+        "roll {} vs {roll}",
+        row.roll_rad
+    );
     let tracks = [row.track_m, 1.45];
     for axle in 0..2 {
-        let (l, r) = (row.normal_force_n[2 * axle], row.normal_force_n[2 * axle + 1]);
+        let (l, r) = (
+            row.normal_force_n[2 * axle],
+            row.normal_force_n[2 * axle + 1],
+        );
         let transfer = 0.5 * (r - l);
         // Spring part K_φ,axle·φ plus the geometric part F_y,axle·h_rc (the axle's tire
         // lateral force through its roll centre).
@@ -289,7 +312,10 @@ fn free_roll_decay_follows_the_linear_prediction() {
         1e7,
         &[
             ("/dynamic/lateral_tire_model", json!("linear")),
-            ("/steering/profile", json!({"table": {"points": [[0.0, 0.0], [2.0, 0.0]]}})),
+            (
+                "/steering/profile",
+                json!({"table": {"points": [[0.0, 0.0], [2.0, 0.0]]}}),
+            ),
             ("/dynamic/initial/roll_deg", json!(1.0)),
         ],
     );
@@ -300,9 +326,8 @@ fn free_roll_decay_follows_the_linear_prediction() {
     assert_eq!(simulate(&model, &mut rec).status, RunStatus::Ok);
     // Linear free response by RK4 at the simulation's step.
     let a = lin.system;
-    let f = |x: [f64; 4]| -> [f64; 4] {
-        std::array::from_fn(|i| (0..4).map(|j| a[i][j] * x[j]).sum())
-    };
+    let f =
+        |x: [f64; 4]| -> [f64; 4] { std::array::from_fn(|i| (0..4).map(|j| a[i][j] * x[j]).sum()) };
     let phi0 = 1f64.to_radians();
     let mut x = [0.0, 0.0, phi0, 0.0];
     let h = 1e-3;
@@ -335,10 +360,7 @@ fn mirror_symmetry() {
     let patches = |sign: f64| {
         vec![
             ("/steering/ackermann", json!("parallel")),
-            (
-                "/steering/profile/sine/amplitude_deg",
-                json!(sign * 6.0),
-            ),
+            ("/steering/profile/sine/amplitude_deg", json!(sign * 6.0)),
         ]
     };
     let (s1, a) = rows_of(&vehicle(&patches(1.0)));
@@ -347,12 +369,20 @@ fn mirror_symmetry() {
     assert_eq!(s2, RunStatus::Ok);
     assert_eq!(a.len(), b.len());
     let close = |x: f64, y: f64, what: &str, t: f64| {
-        assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{what} at {t}: {x} vs {y}");
+        assert!(
+            (x - y).abs() <= 1e-9 * (1.0 + x.abs()),
+            "{what} at {t}: {x} vs {y}"
+        );
     };
     for (ra, rb) in a.iter().zip(&b) {
         let (p, q) = (ra.dynamic.unwrap(), rb.dynamic.unwrap());
         let t = p.t_s;
-        close(p.lateral_velocity_m_per_s, -q.lateral_velocity_m_per_s, "v", t);
+        close(
+            p.lateral_velocity_m_per_s,
+            -q.lateral_velocity_m_per_s,
+            "v",
+            t,
+        );
         close(p.yaw_rate_rad_s, -q.yaw_rate_rad_s, "r", t);
         close(p.roll_rad, -q.roll_rad, "roll", t);
         close(p.heave_m, q.heave_m, "heave", t);
@@ -374,7 +404,11 @@ fn straight_run_stays_straight() {
     let statics = eval::statics(&model, d).unwrap();
     for row in &rows {
         let r = row.dynamic.unwrap();
-        assert!(r.lateral_velocity_m_per_s.abs() < 1e-12, "{}", r.lateral_velocity_m_per_s);
+        assert!(
+            r.lateral_velocity_m_per_s.abs() < 1e-12,
+            "{}",
+            r.lateral_velocity_m_per_s
+        );
         assert!(r.yaw_rate_rad_s.abs() < 1e-12);
         assert!(r.roll_rad.abs() < 1e-12);
         assert!(r.heave_m.abs() < 1e-9, "{}", r.heave_m);
@@ -406,7 +440,10 @@ fn a_wheel_lifts_and_lands_again() {
                 landed |= was_airborne[i];
                 was_airborne[i] = false;
             } else {
-                assert_eq!(r.lateral_force_n[i], 0.0, "an airborne wheel has no lateral force");
+                assert_eq!(
+                    r.lateral_force_n[i], 0.0,
+                    "an airborne wheel has no lateral force"
+                );
                 was_airborne[i] = true;
             }
         }
@@ -438,7 +475,11 @@ fn dt_convergence_and_integrator_order() {
         ]);
         let (status, row) = last_row(&model);
         assert_eq!(status, RunStatus::Ok, "{integrator} at {dt}");
-        [row.roll_rad, row.yaw_rate_rad_s, row.lateral_velocity_m_per_s]
+        [
+            row.roll_rad,
+            row.yaw_rate_rad_s,
+            row.lateral_velocity_m_per_s,
+        ]
     };
     let reference = run("rk4", 1.25e-4);
     let error = |x: [f64; 3]| {
@@ -488,7 +529,10 @@ fn stiff_coupled_arb_is_stable_with_the_default_integrator() {
             sign_changes += 1;
         }
     }
-    assert!(sign_changes < 20, "the twist oscillates step to step: {sign_changes}");
+    assert!(
+        sign_changes < 20,
+        "the twist oscillates step to step: {sign_changes}"
+    );
     let (status, _) = rows_of(&vehicle(&patches("euler")));
     assert_ne!(status, RunStatus::Ok, "explicit Euler is unstable here");
 }
@@ -528,9 +572,15 @@ fn energy_balance_of_a_heave_drop() {
     };
     // The residual is the integrator's: it falls about as dt² (second-order ROS2 plus the
     // trapezoidal quadrature of the powers).
-    let r: Vec<f64> = [2e-3, 5e-4, 1.25e-4].iter().map(|&dt| residual(dt)).collect();
+    let r: Vec<f64> = [2e-3, 5e-4, 1.25e-4]
+        .iter()
+        .map(|&dt| residual(dt))
+        .collect();
     assert!(r[2] < 5e-4, "energy residuals {r:?}");
-    assert!(r[1] < r[0] / 6.0 && r[2] < r[1] / 6.0, "energy residuals {r:?}");
+    assert!(
+        r[1] < r[0] / 6.0 && r[2] < r[1] / 6.0,
+        "energy residuals {r:?}"
+    );
 }
 
 /// A strut that runs out of stroke ends the run with a status (`travel_limit`, reason
@@ -539,7 +589,12 @@ fn energy_balance_of_a_heave_drop() {
 fn stroke_limit_is_a_status() {
     let model = vehicle(&[("/dynamic/stroke/compression_m", json!(0.01))]);
     let outcome = simulate(&model, &mut Discard);
-    assert_eq!(outcome.status.name(), "travel_limit", "{:?}", outcome.status);
+    assert_eq!(
+        outcome.status.name(),
+        "travel_limit",
+        "{:?}",
+        outcome.status
+    );
     let reason = outcome.status.reason().unwrap();
     assert!(reason.starts_with(dynamic::run::STROKE_LIMIT), "{reason}");
     assert!(outcome.metrics.steps > 0);

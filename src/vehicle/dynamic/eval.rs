@@ -117,6 +117,9 @@ pub struct DynOutputs {
     pub heading_rad: f64,
     /// Lateral position of P on the road \[m\].
     pub path_y_m: f64,
+    /// Position of P along the road \[m\] (integrated by the run from V, v and ψ; not a
+    /// state: nothing depends on it but the driver).
+    pub path_x_m: f64,
     /// Heave of P \[m\] and its rate [m/s].
     pub heave_m: f64,
     /// Heave rate [m/s].
@@ -292,12 +295,16 @@ pub fn rear_vsa_rate(dm: &DynamicModel, statics: &DynStatics, k_vsa: f64) -> f64
     }
 }
 
-/// Evaluate the dynamic vehicle at `x`; `k_vsa` is the VSA output stiffness in use [N/m].
+/// Evaluate the dynamic vehicle at `x` with the inside (left) tire steered to `steer_left`
+/// \[rad\] (the outside tire from the Ackermann rule); `k_vsa` is the VSA output stiffness in
+/// use [N/m].
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     model: &VehicleModel,
     dm: &DynamicModel,
     statics: &DynStatics,
     t: f64,
+    steer_left: f64,
     k_vsa: f64,
     x: &DynState,
     detail: bool,
@@ -308,7 +315,6 @@ pub fn evaluate(
     let cp = dm.tire_damping;
     let c_front = model.damping_n_s_per_m;
     let h_wc = dm.wheel_centre_height_m;
-    let steer_left = model.steering.inside_angle(t);
     let steer = [steer_left, model.steering.outside_angle(steer_left)];
     let steer_all = [steer[0], steer[1], 0.0, 0.0];
     let heave = P2::new(0.0, z);
@@ -384,7 +390,8 @@ pub fn evaluate(
         rear_deflection_rate_body[0],
         rear_deflection_rate_body[1],
     ];
-    let elastic: [f64; 4] = std::array::from_fn(|i| kp * deflection[i] + cp * deflection_rate_body[i]);
+    let elastic: [f64; 4] =
+        std::array::from_fn(|i| kp * deflection[i] + cp * deflection_rate_body[i]);
     let load: [f64; 4] = std::array::from_fn(|i| elastic[i].max(0.0));
     let gamma = [front[0].gamma, front[1].gamma, 0.0, 0.0];
     let contact_y = [
@@ -665,7 +672,11 @@ pub fn evaluate(
     jac[(5, 4)] += coupling / c_eff[1];
     let anti = dm.rear_anti_roll / (t_r * t_r);
     for j in 0..2 {
-        let c = if forces[2 + j].airborne { c_rear } else { c_rear + cp };
+        let c = if forces[2 + j].airborne {
+            c_rear
+        } else {
+            c_rear + cp
+        };
         jac[(6 + j, 6 + j)] -= (k_rear + anti) / c;
         jac[(6 + j, 6 + 1 - j)] += anti / c;
     }
@@ -713,7 +724,9 @@ pub fn evaluate(
         out.rear_travel_rate_mps[s] = rear_rate[s];
         out.rear_spring_force_n[s] = rear_spring[s];
         if detail {
-            out.closure_error_m = out.closure_error_m.max(corner.closure_error(&front[s].pose));
+            out.closure_error_m = out
+                .closure_error_m
+                .max(corner.closure_error(&front[s].pose));
         }
     }
     for (axle, k) in [(0, 0), (1, 2)] {
@@ -725,7 +738,18 @@ pub fn evaluate(
         };
     }
     if detail {
-        energy(model, dm, statics, x, &front, &forces, &deflection, k_vsa, k_rear, &mut out);
+        energy(
+            model,
+            dm,
+            statics,
+            x,
+            &front,
+            &forces,
+            &deflection,
+            k_vsa,
+            k_rear,
+            &mut out,
+        );
         let mut dissipation = 0.0;
         for s in 0..2 {
             dissipation += c_front * strut_rate[s] * strut_rate[s];
@@ -793,8 +817,9 @@ fn energy(
         dm.rear_unsprung_kg,
         dm.rear_unsprung_kg,
     ];
-    let mut kinetic =
-        0.5 * m_s * (vgy * vgy + vgz * vgz) + 0.5 * dm.roll_inertia * p * p + 0.5 * dm.yaw_inertia * r * r;
+    let mut kinetic = 0.5 * m_s * (vgy * vgy + vgz * vgz)
+        + 0.5 * dm.roll_inertia * p * p
+        + 0.5 * dm.yaw_inertia * r * r;
     for i in 0..4 {
         let u = v + x_wheel[i] * r;
         kinetic += 0.5 * m_u[i] * u * u;
@@ -820,7 +845,8 @@ fn energy(
         }
         let dv = front[s].pose.vsa_length - statics.vsa_m;
         potential += 0.5 * k_vsa * dv * dv;
-        potential += dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
+        potential +=
+            dm.front_unsprung_kg * GRAVITY * (front[s].wheel_centre.y - statics.wheel_centre_z_m);
         let sj = x[REAR + s];
         potential += statics.rear_preload_n[s] * sj + 0.5 * k_rear * sj * sj;
         // Rear unsprung masses rise with the wheel.
@@ -904,8 +930,7 @@ pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, St
         } else {
             -pose.contact_rate.x
         };
-        -pose.contact_rate.y * fz - lateral * rate_y
-            + dm.front_unsprung_kg * GRAVITY * wc_rate.y
+        -pose.contact_rate.y * fz - lateral * rate_y + dm.front_unsprung_kg * GRAVITY * wc_rate.y
     };
     let dz = pose.contact_rate.y;
     Ok(DynStatics {

@@ -115,7 +115,8 @@ pub fn yaw_roll(
     };
     let wheel_r = dm.rear_wheel_rate + rear_vsa_rate(dm, statics, k_vsa);
     let k_front = wheel_f * t_f * t_f / 2.0 + dm.front_arb * (rocker_per_z * t_f).powi(2);
-    let k_rear = dm.rear_roll_stiffness + dm.rear_arb + rear_vsa_rate(dm, statics, k_vsa) * t_r * t_r / 2.0;
+    let k_rear =
+        dm.rear_roll_stiffness + dm.rear_arb + rear_vsa_rate(dm, statics, k_vsa) * t_r * t_r / 2.0;
     let roll_stiffness = [
         series(k_front, kp * t_f * t_f / 2.0),
         series(k_rear, kp * t_r * t_r / 2.0),
@@ -165,16 +166,40 @@ pub fn yaw_roll(
     let eigenvalues_system = |s: f64| -> Option<Matrix4<f64>> {
         let k = s * m_s * e;
         let mass = Matrix4::new(
-            m, 0.0, 0.0, -k, //
-            0.0, dm.yaw_inertia, 0.0, 0.0, //
-            0.0, 0.0, 1.0, 0.0, //
-            -k, 0.0, 0.0, i_roll,
+            m,
+            0.0,
+            0.0,
+            -k, //
+            0.0,
+            dm.yaw_inertia,
+            0.0,
+            0.0, //
+            0.0,
+            0.0,
+            1.0,
+            0.0, //
+            -k,
+            0.0,
+            0.0,
+            i_roll,
         );
         let a_mat = Matrix4::new(
-            -cs / speed, -cm / speed - m * speed, 0.0, 0.0, //
-            -cm / speed, -cq / speed, 0.0, 0.0, //
-            0.0, 0.0, 0.0, 1.0, //
-            0.0, k * speed, m_s * GRAVITY * e - k_phi, -c_phi,
+            -cs / speed,
+            -cm / speed - m * speed,
+            0.0,
+            0.0, //
+            -cm / speed,
+            -cq / speed,
+            0.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            1.0, //
+            0.0,
+            k * speed,
+            m_s * GRAVITY * e - k_phi,
+            -c_phi,
         );
         Some(mass.try_inverse()? * a_mat)
     };
@@ -237,7 +262,11 @@ pub fn yaw_roll(
         e_m: e,
         understeer_rad_per_g: understeer,
         yaw_gain_per_s: yaw_gain,
-        roll_gradient_rad_per_mps2: if net > 0.0 { m_s * e / net } else { f64::INFINITY },
+        roll_gradient_rad_per_mps2: if net > 0.0 {
+            m_s * e / net
+        } else {
+            f64::INFINITY
+        },
         roll_alone,
         roll_mode,
         yaw_mode,

@@ -136,7 +136,11 @@ impl DynamicModel {
         check("roll_inertia_kg_m2", spec.roll_inertia_kg_m2, true);
         check("yaw_inertia_kg_m2", spec.yaw_inertia_kg_m2, true);
         check("rear_track_m", spec.rear_track_m, true);
-        check("rear_roll_centre_height_m", spec.rear_roll_centre_height_m.abs(), false);
+        check(
+            "rear_roll_centre_height_m",
+            spec.rear_roll_centre_height_m.abs(),
+            false,
+        );
         check(
             "rear_roll_stiffness_nm_per_rad",
             spec.rear_roll_stiffness_nm_per_rad,
@@ -147,7 +151,11 @@ impl DynamicModel {
             spec.rear_roll_damping_nm_s_per_rad,
             true,
         );
-        check("rear_wheel_rate_n_per_m", spec.rear_wheel_rate_n_per_m, true);
+        check(
+            "rear_wheel_rate_n_per_m",
+            spec.rear_wheel_rate_n_per_m,
+            true,
+        );
         check(
             "front_anti_roll_bar_nm_per_rad",
             spec.front_anti_roll_bar_nm_per_rad,
@@ -179,7 +187,10 @@ impl DynamicModel {
             ("initial/roll_deg", i.roll_deg),
             ("initial/roll_rate_deg_s", i.roll_rate_deg_s),
             ("initial/heave_m", i.heave_m),
-            ("initial/lateral_velocity_m_per_s", i.lateral_velocity_m_per_s),
+            (
+                "initial/lateral_velocity_m_per_s",
+                i.lateral_velocity_m_per_s,
+            ),
             ("initial/yaw_rate_rad_s", i.yaw_rate_rad_s),
         ] {
             check(key, value.abs(), false);

@@ -28,16 +28,19 @@ use nalgebra::SVector;
 use serde::Serialize;
 
 use super::eval::{
-    self, ALPHA, BLOCK, BLOCK_LEN, DynEval, DynOutputs, DynState, DynStatics, N, P, PHI, R, REAR,
-    STRUT, V, WHEELS, Z,
+    self, ALPHA, BLOCK, BLOCK_LEN, DynEval, DynOutputs, DynState, DynStatics, N, P, PHI, PSI, R,
+    REAR, STRUT, V, WHEELS, Z,
 };
 use super::linear::{self, LinearYawRoll};
 use super::model::DynamicModel;
 use crate::vehicle::corner::{P2, rotate};
+use crate::vehicle::driver::{Driver, Perception, SteeringGeometry};
+use crate::vehicle::manoeuvre::{TrackManoeuvre, TrackMetrics};
 use crate::vehicle::model::VehicleModel;
 use crate::vehicle::sim::{Metrics, Observer, Row, RunOutcome, RunStatus};
 use crate::vehicle::spec::{Integrator, RideFrequencyMass, VsaSchedule};
 use crate::vehicle::step::{StepFailure, StepOutputs};
+use crate::vehicle::track::{Pose, strike};
 
 /// NHTSA's wheel-lift threshold for the two-wheel-lift test: 2 in \[m\].
 pub const NHTSA_LIFT_M: f64 = 0.0508;
@@ -168,7 +171,8 @@ struct WSolver {
 
 impl WSolver {
     fn new(e: &DynEval, h: f64) -> Self {
-        let w = nalgebra::SMatrix::<f64, BLOCK_LEN, BLOCK_LEN>::identity() - e.jacobian * (GAMMA * h);
+        let w =
+            nalgebra::SMatrix::<f64, BLOCK_LEN, BLOCK_LEN>::identity() - e.jacobian * (GAMMA * h);
         Self {
             lu: w.lu(),
             relax: 1.0 - GAMMA * h * e.relaxation_rate,
@@ -214,8 +218,9 @@ fn advance(
     x: &DynState,
     e0: &DynEval,
     h: f64,
+    steer: &dyn Fn(f64) -> f64,
 ) -> Result<DynState, StepFailure> {
-    let f = |t: f64, x: &DynState| eval::evaluate(model, dm, statics, t, k_vsa, x, false);
+    let f = |t: f64, x: &DynState| eval::evaluate(model, dm, statics, t, steer(t), k_vsa, x, false);
     match model.simulation.integrator {
         Integrator::Euler => Ok(axpy(x, h, &e0.rate)),
         Integrator::Rk4 => {
@@ -332,6 +337,7 @@ struct Tracker {
     metrics: Metrics,
     dynamic: DynamicMetrics,
     previous: Option<DynOutputs>,
+    track: Option<TrackTracker>,
 }
 
 impl Tracker {
@@ -367,7 +373,11 @@ impl Tracker {
             {
                 let v0 = prev.virtual_normal_force_n[i];
                 let v1 = out.virtual_normal_force_n[i];
-                let frac = if v0 > v1 { (v0 / (v0 - v1)).clamp(0.0, 1.0) } else { 1.0 };
+                let frac = if v0 > v1 {
+                    (v0 / (v0 - v1)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 let t = prev.t_s + frac * (out.t_s - prev.t_s);
                 w.lift_time_s = Some(t);
                 if m.lift_time_s.is_none_or(|t0| t < t0) {
@@ -377,7 +387,9 @@ impl Tracker {
             }
         }
         for s in 0..2 {
-            m.max_abs_alpha_deg = m.max_abs_alpha_deg.max(out.alpha_used_rad[s].abs().to_degrees());
+            m.max_abs_alpha_deg = m
+                .max_abs_alpha_deg
+                .max(out.alpha_used_rad[s].abs().to_degrees());
             d.max_strut_compression_m = d
                 .max_strut_compression_m
                 .max(statics.strut_m - out.strut_length_m[s]);
@@ -414,8 +426,10 @@ impl Tracker {
             self.metrics.min_normal_force_n = f64::NAN;
             self.metrics.min_margin_time_s = f64::NAN;
         }
-        self.dynamic.ltr_margin = 1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
+        self.dynamic.ltr_margin =
+            1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
         self.metrics.dynamic = Some(self.dynamic);
+        self.metrics.track = self.track.map(TrackTracker::finish);
         RunOutcome {
             status,
             metrics: self.metrics,
@@ -444,6 +458,7 @@ pub fn simulate(
             ..DynamicMetrics::default()
         },
         previous: None,
+        track: None,
     };
     let fail = |tracker: Tracker, t: f64, step: u64, e: Failure| {
         let status = match e {
@@ -476,30 +491,118 @@ pub fn simulate(
     let dt = model.simulation.dt_s;
     let steps = (model.duration_s / dt).round().max(1.0) as u64;
     let mut x = initial_state(model, dm, &statics);
+    let track = model.manoeuvre.track();
+    let mut driver = track.map(|t| {
+        let geometry = SteeringGeometry {
+            wheelbase_m: model.wheelbase_m,
+            track_m: 2.0 * model.corner.contact.x,
+        };
+        Driver::new(t.driver, geometry, dt)
+    });
+    tracker.track = track.map(TrackTracker::new);
+    let speed = model.speed_m_per_s;
+    let x_rate = |x: &DynState| speed * x[PSI].cos() - x[V] * x[PSI].sin();
+    let mut path_x = track.map_or(0.0, |t| t.start_x_m);
     for n in 0..=steps {
         let t = n as f64 * dt;
         let k_vsa = model.vsa.stiffness(r_lever);
-        let e0 = match eval::evaluate(model, dm, &statics, t, k_vsa, &x, true) {
+        let steer_now = match &driver {
+            Some(d) => d.applied(),
+            None => model.steering.inside_angle(t),
+        };
+        let mut e0 = match eval::evaluate(model, dm, &statics, t, steer_now, k_vsa, &x, true) {
             Ok(e) => e,
             Err(e) => return fail(tracker, t, n, e.into()),
+        };
+        e0.outputs.path_x_m = path_x;
+        let pose = Pose {
+            x_m: path_x,
+            y_m: x[eval::Y],
+            heading_rad: x[PSI],
         };
         let step_time = if n == steps { 0.0 } else { dt };
         tracker.record(model, dm, &statics, &e0.outputs, step_time, observer);
         if n == steps {
             break;
         }
-        x = match advance(model, dm, &statics, k_vsa, t, &x, &e0, dt) {
+        let steer_next = match (&mut driver, track) {
+            (Some(d), Some(tm)) => {
+                let seen = Perception {
+                    pose,
+                    speed_m_per_s: speed,
+                    lateral_velocity_m_per_s: x[V],
+                    yaw_rate_rad_s: x[R],
+                };
+                d.plan(n, &tm.track, &seen)
+            }
+            _ => model.steering.inside_angle(t + dt),
+        };
+        if let (Some(tt), Some(tm)) = (&mut tracker.track, track) {
+            tt.record(tm, &pose, steer_now, (steer_next - steer_now) / dt);
+        }
+        let ramp = |s: f64| steer_now + (s - t) / dt * (steer_next - steer_now);
+        let profile = |s: f64| model.steering.inside_angle(s);
+        let steer: &dyn Fn(f64) -> f64 = if driver.is_some() { &ramp } else { &profile };
+        let next = match advance(model, dm, &statics, k_vsa, t, &x, &e0, dt, steer) {
             Ok(next) if next.iter().all(|q| q.is_finite()) => next,
-            Ok(_) => return fail(tracker, t + dt, n + 1, StepFailure::NonFinite("state").into()),
+            Ok(_) => {
+                return fail(
+                    tracker,
+                    t + dt,
+                    n + 1,
+                    StepFailure::NonFinite("state").into(),
+                );
+            }
             Err(e) => return fail(tracker, t, n, e.into()),
         };
+        path_x += 0.5 * dt * (x_rate(&x) + x_rate(&next));
+        x = next;
+        if let Some(d) = &mut driver {
+            d.advance(steer_next);
+        }
         if let Err(e) = check_state(dm, &statics, &x) {
             return fail(tracker, t + dt, n + 1, e);
         }
-        r_lever = move_lever(model, r_lever, model.steering.inside_angle(t + dt), dt);
+        r_lever = move_lever(model, r_lever, steer_next, dt);
         tracker.metrics.steps = n + 1;
     }
     tracker.finish(RunStatus::Ok)
+}
+
+/// Running metrics of a driven track.
+struct TrackTracker {
+    metrics: TrackMetrics,
+    struck: Vec<bool>,
+}
+
+impl TrackTracker {
+    fn new(tm: &TrackManoeuvre) -> Self {
+        Self {
+            metrics: TrackMetrics::default(),
+            struck: vec![false; tm.track.cones.len()],
+        }
+    }
+
+    /// One step: the pose of P, the applied inside-tire angle \[rad\] and its rate over the
+    /// coming step [rad/s].
+    fn record(&mut self, tm: &TrackManoeuvre, pose: &Pose, steer: f64, steer_rate: f64) {
+        let m = &mut self.metrics;
+        strike(&tm.track, &tm.body, pose, &mut self.struck);
+        let start = tm.track.centreline.first().map_or(0.0, |p| p[0]);
+        if pose.x_m >= start && pose.x_m <= tm.track.end_x_m() {
+            let deviation = (pose.y_m - tm.track.reference_y(pose.x_m)).abs();
+            m.max_path_deviation_m = m.max_path_deviation_m.max(deviation);
+        }
+        m.peak_steer_deg = m.peak_steer_deg.max(steer.abs().to_degrees());
+        m.peak_steer_rate_deg_s = m.peak_steer_rate_deg_s.max(steer_rate.abs().to_degrees());
+    }
+
+    fn finish(mut self) -> TrackMetrics {
+        self.metrics.struck_cones = (0..self.struck.len()).filter(|&i| self.struck[i]).collect();
+        self.metrics.cones_struck = self.metrics.struck_cones.len() as u64;
+        self.metrics.passed = self.metrics.cones_struck == 0;
+        self.metrics
+    }
 }
 
 /// Design metrics that do not need the run: motion ratios, rates, ride and roll frequencies.
@@ -542,7 +645,8 @@ pub fn rates(
     x: &DynState,
 ) -> Option<DynState> {
     let statics = eval::statics(model, dm).ok()?;
-    eval::evaluate(model, dm, &statics, t, k_vsa, x, false)
+    let steer = model.steering.inside_angle(t);
+    eval::evaluate(model, dm, &statics, t, steer, k_vsa, x, false)
         .ok()
         .map(|e| e.rate)
 }
