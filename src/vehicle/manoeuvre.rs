@@ -214,7 +214,7 @@ pub fn resolve_track(
     let mut fail = |key: &str, message: String| {
         errors.push(InputError::new(
             file,
-            &format!("/manoeuvre/{name}/{key}"),
+            format!("/manoeuvre/{name}/{key}"),
             message,
         ));
     };
@@ -247,7 +247,7 @@ pub fn resolve_track(
     let mut fail = |key: &str, message: String| {
         errors.push(InputError::new(
             file,
-            &format!("/manoeuvre/{name}/{key}"),
+            format!("/manoeuvre/{name}/{key}"),
             message,
         ));
     };

@@ -422,7 +422,7 @@ impl VehicleModel {
                 let dynamic_spec = spec.dynamic.clone().unwrap_or_default();
                 DynamicModel::from_spec(
                     &dynamic_spec,
-                    rear_tire.unwrap_or_else(|| tire.clone()),
+                    rear_tire.unwrap_or(tire),
                     spec.sprung_mass_kg,
                     spec.front_share,
                     spec.wheelbase_m,

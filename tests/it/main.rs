@@ -18,4 +18,5 @@ mod pareto;
 mod search;
 mod study;
 mod tire;
+mod track;
 mod vehicle;

@@ -208,7 +208,9 @@ fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
     r + (target - r).clamp(-max_move, max_move)
 }
 
-/// Advance one step of size `h` from (t, x) whose evaluation is `e0`.
+/// Advance one step of size `h` from (t, x) whose evaluation is `e0`. `steer` gives the inside
+/// tire's angle at any time in the step.
+#[allow(clippy::too_many_arguments)]
 fn advance(
     model: &VehicleModel,
     dm: &DynamicModel,
