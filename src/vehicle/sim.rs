@@ -144,9 +144,11 @@ fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
         }
         let h = 1e-6;
         let f = |alpha: f64| step::tire_force(model, side, fz, alpha, g);
-        // Past the peak the force magnitude falls as |α| grows.
+        // The curve is odd (F(−α) = −F(α) without offsets), so its slope is even: past the
+        // peak on either side dF/dα < 0. (Issue 10: `slope·sign(α) < 0` flagged every step
+        // with α < 0 before the peak and none past it.)
         let slope = (f(a + h) - f(a - h)) / (2.0 * h);
-        *flag = slope * a.signum() < 0.0 && a.abs() > h;
+        *flag = slope < 0.0 && a.abs() > h;
     }
     flags
 }
@@ -419,4 +421,34 @@ fn exponential(
         strut_m: [next[0], next[1]],
         drift_m: next[2],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> VehicleModel {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("studies/base/peugeot307_paper.json");
+        VehicleModel::load(&path).expect("paper vehicle")
+    }
+
+    /// Issue 10: the saturation flag is set past the curve's peak and only there, on both
+    /// signs of the slip (the peak of this tire is at 15–18°).
+    #[test]
+    fn issue_10_saturation_flag_on_both_signs() {
+        let model = paper();
+        for (alpha_deg, past_peak) in [(8.0, false), (-8.0, false), (30.0, true), (-30.0, true)] {
+            let out = StepOutputs {
+                normal_force_n: [4000.0, 4000.0],
+                alpha_rad: [f64::to_radians(alpha_deg); 2],
+                ..StepOutputs::default()
+            };
+            assert_eq!(
+                saturation(&model, &out),
+                [past_peak, past_peak],
+                "α = {alpha_deg}°"
+            );
+        }
+    }
 }
