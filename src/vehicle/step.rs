@@ -90,7 +90,8 @@ pub struct StepOutputs {
     pub track_m: f64,
     /// Road-frame y of the contacts (left, right) \[m\].
     pub contact_y_m: [f64; 2],
-    /// CG position in the road frame \[m\] (y from the initial centreline, z above the road).
+    /// CG position \[m\]: y relative to the contacts' midpoint (positive to the left; the road
+    /// frame's origin drifts with the integrated slide, so it is not used), z above the road.
     pub cg_m: [f64; 2],
     /// VSA output stiffness in use [N/m].
     pub vsa_stiffness_n_per_m: f64,
@@ -391,7 +392,7 @@ pub fn evaluate(
         inclination_rad: inclination,
         track_m: track,
         contact_y_m: g.contact_y,
-        cg_m: [g.cg.x, g.cg.y],
+        cg_m: [g.cg.x - 0.5 * (g.contact_y[0] + g.contact_y[1]), g.cg.y],
         vsa_stiffness_n_per_m: vsa_stiffness,
         least_squares,
         ..StepOutputs::default()

@@ -37,7 +37,9 @@ fn lateral_and_roll_moment_balance_at_every_step() {
             assert!(lateral.abs() <= 1e-6 * weight, "t = {}: {lateral}", o.t_s);
             // Moments about the left contact (road level), positive about +x.
             let [yl, yr] = o.contact_y_m;
-            let [yg, zg] = o.cg_m;
+            // cg_m is relative to the contacts' midpoint (lateral) and the road (height).
+            let [cg_y, zg] = o.cg_m;
+            let yg = cg_y + 0.5 * (yl + yr);
             let moment = o.normal_force_n[1] * (yr - yl) - weight * (yg - yl) + m * o.ay_mps2 * zg;
             assert!(
                 moment.abs() <= 1e-6 * weight * o.track_m,
@@ -495,4 +497,21 @@ fn switching_vsa_follows_its_schedule_at_the_motor_speed() {
         lo < slow && slow < fast && fast <= hi + 1e-9,
         "{lo} < {slow} < {fast} ≤ {hi}"
     );
+}
+
+/// Issue 10: `cg_y_m` is the CG relative to the contacts' midpoint, not to a road origin that
+/// moves with the integrated slide: it stays within the roll geometry (|y| ≤ h·|sin φ| plus
+/// the track's asymmetry) while the contacts slide metres sideways.
+#[test]
+fn issue_10_cg_is_relative_to_the_contacts_midpoint() {
+    let model = vehicle_with(&[]);
+    let (_, rows) = run(&model);
+    let mut slide: f64 = 0.0;
+    for row in &rows {
+        let o = &row.outputs;
+        slide = slide.max(o.contact_y_m[0].abs());
+        let bound = model.cg[1] * o.roll_rad.sin().abs() + 0.05;
+        assert!(o.cg_m[0].abs() <= bound, "t = {}: {}", o.t_s, o.cg_m[0]);
+    }
+    assert!(slide > 1.0, "the contacts slide sideways: {slide} m");
 }
