@@ -47,7 +47,7 @@ pub struct Metrics {
     /// Time steps taken.
     pub steps: u64,
     /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
-    pub dynamic: Option<DynamicMetrics>,
+    pub dynamic: Option<Box<DynamicMetrics>>,
     /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
     pub track: Option<TrackMetrics>,
 }
@@ -68,7 +68,8 @@ pub struct MetricDef {
     pub name: &'static str,
     /// Real or count.
     pub kind: Kind,
-    /// The value of a run (`None`: the event did not happen, or not finite).
+    /// The value of a run as computed (`None`: the event did not happen); may be non-finite,
+    /// which [`Metrics::numeric`] reports as `None` and [`Metrics::non_finite`] names.
     pub get: fn(&Metrics) -> Option<f64>,
     /// Whether only the dynamic model computes it (`None` for quasi-static runs, which then
     /// leave it out of `metrics.json`).
@@ -103,7 +104,7 @@ macro_rules! real {
         MetricDef {
             name: stringify!($name),
             kind: Kind::Real,
-            get: |m| finite(m.$name),
+            get: |m| Some(m.$name),
             dynamic: false,
             track: false,
         }
@@ -130,7 +131,7 @@ macro_rules! dynamic {
             kind: Kind::$kind,
             get: |m| {
                 let get: fn(&DynamicMetrics) -> Option<f64> = $get;
-                m.dynamic.as_ref().and_then(get).and_then(finite)
+                m.dynamic.as_deref().and_then(get)
             },
             dynamic: true,
             track: false,
@@ -146,10 +147,7 @@ macro_rules! wheel {
             kind: Kind::Real,
             get: |m| {
                 let get: fn(&WheelMetrics) -> Option<f64> = $get;
-                m.dynamic
-                    .as_ref()
-                    .and_then(|d| get(&d.wheels[$wheel]))
-                    .and_then(finite)
+                m.dynamic.as_deref().and_then(|d| get(&d.wheels[$wheel]))
             },
             dynamic: true,
             track: false,
@@ -165,7 +163,7 @@ macro_rules! track {
             kind: Kind::$kind,
             get: |m| {
                 let get: fn(&TrackMetrics) -> f64 = $get;
-                m.track.as_ref().map(get).and_then(finite)
+                m.track.as_ref().map(get)
             },
             dynamic: true,
             track: true,
@@ -180,7 +178,7 @@ pub const METRICS: &[MetricDef] = &[
     MetricDef {
         name: "lift_time_s",
         kind: Kind::Real,
-        get: |m| m.lift_time_s.and_then(finite),
+        get: |m| m.lift_time_s,
         dynamic: false,
         track: false,
     },
@@ -272,9 +270,21 @@ pub fn metric(name: &str) -> Option<&'static MetricDef> {
 }
 
 impl Metrics {
-    /// Numeric metrics by name, in [`METRICS`] order.
+    /// Numeric metrics by name, in [`METRICS`] order; `None` for events that did not happen
+    /// and for non-finite values (JSON null).
     pub fn numeric(&self) -> impl Iterator<Item = (&'static str, Option<f64>)> + '_ {
-        METRICS.iter().map(|d| (d.name, (d.get)(self)))
+        METRICS
+            .iter()
+            .map(|d| (d.name, (d.get)(self).and_then(finite)))
+    }
+
+    /// The first metric whose value is not a finite number (e.g. the ride frequency of an
+    /// infinitely stiff spring), if any.
+    pub fn non_finite(&self) -> Option<&'static str> {
+        METRICS
+            .iter()
+            .find(|d| (d.get)(self).is_some_and(|x| !x.is_finite()))
+            .map(|d| d.name)
     }
 
     /// The names of [`METRICS`].
@@ -292,7 +302,7 @@ impl Serialize for Metrics {
             .filter(|d| !d.dynamic || self.dynamic.is_some())
             .filter(|d| !d.track || self.track.is_some())
             .map(|d| {
-                let value = match ((d.get)(self), d.kind) {
+                let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,
                     (Some(x), Kind::Count) => (x as u64).into(),
                     (Some(x), Kind::Real) => x.into(),

@@ -260,6 +260,7 @@ fn linear_tire_steady_turn_yaw_gain_and_roll_gradient() {
 /// ΔF_N·t = K_φ,axle·φ + m_s,axle·a_y·h_rc + Σ m_u·a_y·h_wc, and the normal forces add up
 /// to the weight.
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn steady_turn_roll_and_load_transfer_split() {
     let model = oracle_vehicle(2.0, 1e7, &step_steer(0.5, 4.5));
     let d = dm(&model);
@@ -422,6 +423,7 @@ fn straight_run_stays_straight() {
 /// negative, the lift height is never negative and is zero exactly when the wheel is on the
 /// ground, and the margin (the unclipped compliant-tire force) goes below zero.
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn a_wheel_lifts_and_lands_again() {
     let model = vehicle(&[]);
     let mut rec = Recorder::default();

@@ -12,12 +12,13 @@ fn run(model: &VehicleModel) -> (pushrod::vehicle::RunOutcome, Vec<Row>) {
     (outcome, recorder.rows)
 }
 
-/// The "always-true check" of docs/model.md (*One time step*): at every step the chassis as
-/// a whole is in equilibrium, F_N,left + F_N,right = PT·m_s·g, F_L,left + F_L,right =
-/// PT·m_s·a_y, and the moment balance about the left contact holds with the recorded CG,
-/// track and contact positions.
+/// The "always-true check" of docs/model.md (*One time step*): at every step the lateral
+/// forces balance the d'Alembert load, F_L,left + F_L,right = PT·m_s·a_y (what the slip
+/// solve must achieve), and the roll-moment balance about the left contact holds with the
+/// recorded CG, track and contact positions. (The vertical sum F_N,left + F_N,right =
+/// PT·m_s·g is checked too, but it holds by construction of the statics.)
 #[test]
-fn whole_vehicle_balance_at_every_step() {
+fn lateral_and_roll_moment_balance_at_every_step() {
     for patches in [
         vec![],
         vec![("/vsa/springs", json!(0))],
@@ -36,7 +37,9 @@ fn whole_vehicle_balance_at_every_step() {
             assert!(lateral.abs() <= 1e-6 * weight, "t = {}: {lateral}", o.t_s);
             // Moments about the left contact (road level), positive about +x.
             let [yl, yr] = o.contact_y_m;
-            let [yg, zg] = o.cg_m;
+            // cg_m is relative to the contacts' midpoint (lateral) and the road (height).
+            let [cg_y, zg] = o.cg_m;
+            let yg = cg_y + 0.5 * (yl + yr);
             let moment = o.normal_force_n[1] * (yr - yl) - weight * (yg - yl) + m * o.ay_mps2 * zg;
             assert!(
                 moment.abs() <= 1e-6 * weight * o.track_m,
@@ -251,8 +254,12 @@ fn ride_frequency_by_hand() {
     );
 }
 
-/// A left turn gives leftward lateral force on both tires and positive roll; the paper's
-/// landmark: with the 40 kN/m VSA the smallest normal force is on the outside tire near 0.52 s.
+/// A left turn gives leftward lateral force on both tires and positive roll. The quasi-static
+/// load transfer follows a_y with only the strut's short lag, so the smallest normal force
+/// comes just after a steer peak (peaks of |δ| at 0.175 + 0.35·k s): with the 40 kN/m VSA at
+/// the third one, 0.875 s (the mirrored lane return makes 0.525 s and 0.875 s two right-hand
+/// peaks in a row; the second finds the struts already compressed). The paper's lift at
+/// 0.52 s is at the second peak.
 #[test]
 fn signs_and_the_paper_landmark() {
     let model = vehicle_with(&[]);
@@ -268,7 +275,8 @@ fn signs_and_the_paper_landmark() {
     assert!(first_turn.ay_mps2 > 0.0 && first_turn.roll_rad > 0.0);
     assert!(first_turn.normal_force_n[0] < first_turn.normal_force_n[1]);
     assert_eq!(outcome.status, RunStatus::Ok);
-    assert!((outcome.metrics.min_margin_time_s - 0.52).abs() < 0.4);
+    let t = outcome.metrics.min_margin_time_s;
+    assert!((0.875..=0.885).contains(&t), "smallest margin at {t} s");
 }
 
 /// Integrator order on the (non-stiff) paper vehicle: halving the step cuts the error of the
@@ -489,4 +497,21 @@ fn switching_vsa_follows_its_schedule_at_the_motor_speed() {
         lo < slow && slow < fast && fast <= hi + 1e-9,
         "{lo} < {slow} < {fast} ≤ {hi}"
     );
+}
+
+/// Issue 10: `cg_y_m` is the CG relative to the contacts' midpoint, not to a road origin that
+/// moves with the integrated slide: it stays within the roll geometry (|y| ≤ h·|sin φ| plus
+/// the track's asymmetry) while the contacts slide metres sideways.
+#[test]
+fn issue_10_cg_is_relative_to_the_contacts_midpoint() {
+    let model = vehicle_with(&[]);
+    let (_, rows) = run(&model);
+    let mut slide: f64 = 0.0;
+    for row in &rows {
+        let o = &row.outputs;
+        slide = slide.max(o.contact_y_m[0].abs());
+        let bound = model.cg[1] * o.roll_rad.sin().abs() + 0.05;
+        assert!(o.cg_m[0].abs() <= bound, "t = {}: {}", o.t_s, o.cg_m[0]);
+    }
+    assert!(slide > 1.0, "the contacts slide sideways: {slide} m");
 }

@@ -125,7 +125,7 @@ impl DynamicModel {
                 let want = if positive { "> 0" } else { "≥ 0" };
                 errors.push(InputError::new(
                     file,
-                    &format!("/dynamic/{key}"),
+                    format!("/dynamic/{key}"),
                     format!("expected a finite value {want}, found {value}"),
                 ));
             }

@@ -79,7 +79,7 @@ pub struct DynamicMetrics {
     pub ltr_margin: f64,
     /// Both wheels of one side lifted at least 50.8 mm at the same time (NHTSA).
     pub two_wheel_lift: bool,
-    /// Peak |a_y| of P [m/s²].
+    /// Peak |a_y| of the whole vehicle's CG [m/s²].
     pub peak_ay_mps2: f64,
     /// Peak |r| \[deg/s\].
     pub peak_yaw_rate_deg_s: f64,
@@ -285,7 +285,7 @@ fn check_state(dm: &DynamicModel, statics: &DynStatics, x: &DynState) -> Result<
 
 /// Roll beyond which the run ends as `rollover` \[rad\] (30°: far past any suspension's travel,
 /// the vehicle is tipping over).
-const ROLLOVER_RAD: f64 = 0.5236;
+const ROLLOVER_RAD: f64 = std::f64::consts::FRAC_PI_6;
 
 /// The front-axle view of a dynamic row, in the quasi-static model's output structure.
 fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
@@ -354,7 +354,7 @@ impl Tracker {
     ) {
         let m = &mut self.metrics;
         let d = &mut self.dynamic;
-        for i in 0..4 {
+        for (i, wheel) in WHEELS.iter().enumerate() {
             let f0 = statics.normal_force_n[i];
             let virtual_ratio = out.virtual_normal_force_n[i] / f0;
             if virtual_ratio < m.wheel_lift_margin {
@@ -384,7 +384,7 @@ impl Tracker {
                 w.lift_time_s = Some(t);
                 if m.lift_time_s.is_none_or(|t0| t < t0) {
                     m.lift_time_s = Some(t);
-                    m.lift_tire = Some(WHEELS[i]);
+                    m.lift_tire = Some(wheel);
                 }
             }
         }
@@ -430,7 +430,7 @@ impl Tracker {
         }
         self.dynamic.ltr_margin =
             1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
-        self.metrics.dynamic = Some(self.dynamic);
+        self.metrics.dynamic = Some(Box::new(self.dynamic));
         self.metrics.track = self.track.map(TrackTracker::finish);
         RunOutcome {
             status,
