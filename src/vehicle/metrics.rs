@@ -49,7 +49,7 @@ pub struct Metrics {
     /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
     pub dynamic: Option<Box<DynamicMetrics>>,
     /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
-    pub track: Option<TrackMetrics>,
+    pub track: Option<Box<TrackMetrics>>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -163,7 +163,7 @@ macro_rules! track {
             kind: Kind::$kind,
             get: |m| {
                 let get: fn(&TrackMetrics) -> f64 = $get;
-                m.track.as_ref().map(get)
+                m.track.as_deref().map(get)
             },
             dynamic: true,
             track: true,

@@ -431,7 +431,7 @@ impl Tracker {
         self.dynamic.ltr_margin =
             1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
         self.metrics.dynamic = Some(Box::new(self.dynamic));
-        self.metrics.track = self.track.map(TrackTracker::finish);
+        self.metrics.track = self.track.map(|t| Box::new(t.finish()));
         RunOutcome {
             status,
             metrics: self.metrics,
