@@ -230,23 +230,15 @@ pub fn track_csv(tm: &TrackManoeuvre, rows: &[Row]) -> String {
 pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &str) -> Chart {
     let track = &tm.track;
     let mut series = Vec::new();
-    for (i, lane) in track.lanes.iter().enumerate() {
+    let mut boundaries = Vec::new();
+    for lane in &track.lanes {
         for side in [0.5, -0.5] {
             let y = lane.centre_y_m + side * lane.width_m;
-            let label = if i == 0 && side > 0.0 {
-                "lane boundaries"
-            } else {
-                ""
-            };
-            series.push(
-                Series::line(
-                    label,
-                    vec![(lane.x_start_m, y), (lane.x_end_m(), y)],
-                    "#999999",
-                )
-                .dashed(),
-            );
+            boundaries.extend([(lane.x_start_m, y), (lane.x_end_m(), y), (f64::NAN, f64::NAN)]);
         }
+    }
+    if !boundaries.is_empty() {
+        series.push(Series::line("lane boundaries", boundaries, "#999999").dashed());
     }
     let x0 = tm.start_x_m;
     let x1 = tm.end_x_m;
