@@ -234,7 +234,11 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &
     for lane in &track.lanes {
         for side in [0.5, -0.5] {
             let y = lane.centre_y_m + side * lane.width_m;
-            boundaries.extend([(lane.x_start_m, y), (lane.x_end_m(), y), (f64::NAN, f64::NAN)]);
+            boundaries.extend([
+                (lane.x_start_m, y),
+                (lane.x_end_m(), y),
+                (f64::NAN, f64::NAN),
+            ]);
         }
     }
     if !boundaries.is_empty() {

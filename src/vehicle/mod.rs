@@ -4,6 +4,7 @@
 
 pub mod columns;
 pub mod corner;
+pub mod critical;
 pub mod driver;
 pub mod dynamic;
 pub mod manoeuvre;

@@ -344,3 +344,47 @@ fn track_needs_the_dynamic_model_and_valid_points() {
         .to_string();
     assert!(err.contains("/manoeuvre/path/points/1/0"), "{err}");
 }
+
+/// The critical entry speed through ISO 3888-2 (greatest speed with no wheel lift) within
+/// 20 simulations at 0.1 km/h, checked by separate runs at answer·(1 ± 1 %).
+#[test]
+fn track_critical_speed_bisection_brackets_the_lift_threshold() {
+    use pushrod::vehicle::critical::{at_entry_speed, critical_entry_speed, passes_without_lift};
+    let model = iso(&[]);
+    let found = critical_entry_speed(&model, 20.0, 100.0, 0.1);
+    assert!(found.evaluations <= 20, "{} simulations", found.evaluations);
+    let v = found
+        .speed_kph
+        .expect("the paper vehicle passes at 20 km/h");
+    assert!(!found.saturated);
+    assert!(found.bracket_kph[1] - found.bracket_kph[0] <= 0.1);
+    let run = |s: f64| passes_without_lift(&simulate(&at_entry_speed(&model, s), &mut Discard));
+    assert!(run(v * 0.99), "passes below the answer {v}");
+    assert!(!run(v * 1.01), "fails above the answer {v}");
+    eprintln!(
+        "critical entry speed {v:.2} km/h in {} simulations",
+        found.evaluations
+    );
+}
+
+/// The critical speeds of the paper vehicle without VSA, with the front VSA (the shipped
+/// file) and with an ARB instead (for the docs; slow in debug builds).
+#[test]
+#[ignore = "prints the docs' critical speeds"]
+fn track_critical_speeds_for_the_docs() {
+    use pushrod::vehicle::critical::critical_entry_speed;
+    for (label, patches) in [
+        ("no VSA", vec![("/vsa/springs", json!(0.0))]),
+        ("front VSA (2 × 20 kN/m)", vec![]),
+        (
+            "no VSA, front ARB 20 kN·m/rad",
+            vec![
+                ("/vsa/springs", json!(0.0)),
+                ("/dynamic/front_anti_roll_bar_nm_per_rad", json!(20_000.0)),
+            ],
+        ),
+    ] {
+        let found = critical_entry_speed(&iso(&patches), 20.0, 100.0, 0.1);
+        eprintln!("{label}: {:?}", found);
+    }
+}
