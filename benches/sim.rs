@@ -22,7 +22,32 @@ fn dynamic_paper() -> VehicleModel {
     VehicleModel::load(&path).expect("dynamic paper vehicle")
 }
 
+/// The paper's dynamic vehicle through ISO 3888-2 at 70 km/h, 1 ms steps, from the entry
+/// lane to the exit lane's end (61 m); the driver's preview at 1 s so the run completes (at
+/// the tuned 0.6 s this tall-CG vehicle rolls over in the side lane and the run stops early).
+fn iso3888_2() -> VehicleModel {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_iso3888_2.json");
+    let mut doc = pushrod::json::read_value(&path).expect("ISO 3888-2 vehicle");
+    for (pointer, value) in [
+        ("/manoeuvre/iso3888_2/lead_in_m", 0.0),
+        ("/manoeuvre/iso3888_2/lead_out_m", 0.0),
+        ("/manoeuvre/iso3888_2/driver/preview_time_s", 1.0),
+    ] {
+        pushrod::json::set_pointer(&mut doc, pointer, value.into()).unwrap();
+    }
+    VehicleModel::from_document(&doc, "iso3888_2", path.parent().unwrap()).expect("valid")
+}
+
 fn bench(c: &mut Criterion) {
+    let iso = iso3888_2();
+    assert_eq!(
+        simulate(&iso, &mut Discard).status,
+        pushrod::vehicle::RunStatus::Ok
+    );
+    c.bench_function(
+        "ISO 3888-2 run, dynamic, 61 m at 70 km/h, metrics only",
+        |b| b.iter(|| simulate(black_box(&iso), &mut Discard)),
+    );
     let quasi_static = paper("exponential");
     let dynamic = dynamic_paper();
     c.bench_function("paper run, quasi-static, metrics only", |b| {
