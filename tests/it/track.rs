@@ -388,3 +388,46 @@ fn track_critical_speeds_for_the_docs() {
         eprintln!("{label}: {:?}", found);
     }
 }
+
+/// ISO 3888-1 is drivable too: the run covers the 110 m track and reports its metrics.
+#[test]
+fn track_iso3888_1_runs_through_the_whole_track() {
+    let mut doc = pushrod::json::read_value(&iso_path()).unwrap();
+    let spec = doc["manoeuvre"]["iso3888_2"].clone();
+    doc["manoeuvre"] = json!({ "iso3888_1": spec });
+    doc["manoeuvre"]["iso3888_1"]["entry_speed_kph"] = json!(40.0);
+    let m = VehicleModel::from_document(&doc, "iso1", iso_path().parent().unwrap()).unwrap();
+    let mut rec = Recorder::default();
+    let out = simulate(&m, &mut rec);
+    assert_eq!(out.status, RunStatus::Ok);
+    let last = rec.rows.last().unwrap().dynamic.unwrap();
+    assert!(last.path_x_m > 110.0);
+    let t = out.metrics.track.unwrap();
+    assert!(t.max_path_deviation_m > 0.0 && t.peak_steer_deg > 0.0);
+}
+
+/// `pushrod simulate` of the shipped ISO 3888-2 vehicle draws the track: top view, steer
+/// and a_y against distance, and `track.csv`.
+#[test]
+fn track_simulate_writes_the_track_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .arg("simulate")
+        .arg(iso_path())
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.code().is_some());
+    for file in ["track.svg", "track_steer.svg", "track_ay.svg", "track.csv"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let svg = std::fs::read_to_string(out.join("track.svg")).unwrap();
+    assert!(svg.contains("cones") && svg.contains("reference path"));
+    let csv = std::fs::read_to_string(out.join("track.csv")).unwrap();
+    assert!(csv.starts_with("t_s,x_m,y_m,y_ref_m"));
+    let metrics: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert!(metrics["metrics"]["cones_struck"].is_u64());
+}
