@@ -304,7 +304,7 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &
         ));
     }
     Chart {
-        title: format!("Track, top view: {title}"),
+        title: format!("Top view: {title}"),
         x_label: "x along the track [m]".into(),
         y_label: "y [m] (left positive)".into(),
         series,
@@ -333,7 +333,7 @@ fn track_charts(tm: &TrackManoeuvre, rows: &[Row], title: &str) -> Vec<(&'static
         (
             "track_steer.svg",
             Chart {
-                title: format!("Steer angle along the track: {title}"),
+                title: format!("Steer along the track: {title}"),
                 x_label: "x along the track [m]".into(),
                 y_label: "δ [deg]".into(),
                 series: vec![
@@ -355,7 +355,7 @@ fn track_charts(tm: &TrackManoeuvre, rows: &[Row], title: &str) -> Vec<(&'static
         (
             "track_ay.svg",
             Chart {
-                title: format!("Lateral acceleration along the track: {title}"),
+                title: format!("a_y along the track: {title}"),
                 x_label: "x along the track [m]".into(),
                 y_label: "a_y [m/s²]".into(),
                 series: vec![Series::line("a_y of P", along(|d| d.ay_mps2), COLORS[3])],
