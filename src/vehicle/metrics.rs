@@ -6,6 +6,7 @@
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::dynamic::{DynamicMetrics, WheelMetrics};
+use super::manoeuvre::TrackMetrics;
 
 /// Scalar results of one run. Times and tires of events are `None` when the event did not
 /// happen.
@@ -47,6 +48,8 @@ pub struct Metrics {
     pub steps: u64,
     /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
     pub dynamic: Option<Box<DynamicMetrics>>,
+    /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
+    pub track: Option<Box<TrackMetrics>>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -71,6 +74,8 @@ pub struct MetricDef {
     /// Whether only the dynamic model computes it (`None` for quasi-static runs, which then
     /// leave it out of `metrics.json`).
     pub dynamic: bool,
+    /// Whether only a driven track has it (left out of `metrics.json` for other manoeuvres).
+    pub track: bool,
 }
 
 impl MetricDef {
@@ -101,6 +106,7 @@ macro_rules! real {
             kind: Kind::Real,
             get: |m| Some(m.$name),
             dynamic: false,
+            track: false,
         }
     };
 }
@@ -112,6 +118,7 @@ macro_rules! count {
             kind: Kind::Count,
             get: |m| Some(m.$name as f64),
             dynamic: false,
+            track: false,
         }
     };
 }
@@ -127,6 +134,7 @@ macro_rules! dynamic {
                 m.dynamic.as_deref().and_then(get)
             },
             dynamic: true,
+            track: false,
         }
     };
 }
@@ -142,6 +150,23 @@ macro_rules! wheel {
                 m.dynamic.as_deref().and_then(|d| get(&d.wheels[$wheel]))
             },
             dynamic: true,
+            track: false,
+        }
+    };
+}
+
+/// A metric of a driven track from [`TrackMetrics`].
+macro_rules! track {
+    ($name:expr, $kind:ident, $get:expr) => {
+        MetricDef {
+            name: $name,
+            kind: Kind::$kind,
+            get: |m| {
+                let get: fn(&TrackMetrics) -> f64 = $get;
+                m.track.as_deref().map(get)
+            },
+            dynamic: true,
+            track: true,
         }
     };
 }
@@ -155,6 +180,7 @@ pub const METRICS: &[MetricDef] = &[
         kind: Kind::Real,
         get: |m| m.lift_time_s,
         dynamic: false,
+        track: false,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -230,6 +256,12 @@ pub const METRICS: &[MetricDef] = &[
     dynamic!("max_strut_compression_m", Real, |d| Some(
         d.max_strut_compression_m
     )),
+    // A driven track's (iso3888_2, iso3888_1, path manoeuvres).
+    track!("cones_struck", Count, |t| t.cones_struck as f64),
+    track!("track_passed", Count, |t| f64::from(u8::from(t.passed))),
+    track!("max_path_deviation_m", Real, |t| t.max_path_deviation_m),
+    track!("peak_steer_deg", Real, |t| t.peak_steer_deg),
+    track!("peak_steer_rate_deg_s", Real, |t| t.peak_steer_rate_deg_s),
 ];
 
 /// The table entry of a metric name.
@@ -268,6 +300,7 @@ impl Serialize for Metrics {
         let mut entries: Vec<(&str, serde_json::Value)> = METRICS
             .iter()
             .filter(|d| !d.dynamic || self.dynamic.is_some())
+            .filter(|d| !d.track || self.track.is_some())
             .map(|d| {
                 let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,

@@ -117,6 +117,9 @@ pub struct DynOutputs {
     pub heading_rad: f64,
     /// Lateral position of P on the road \[m\].
     pub path_y_m: f64,
+    /// Position of P along the road \[m\] (integrated by the run from V, v and ψ; not a
+    /// state: nothing depends on it but the driver).
+    pub path_x_m: f64,
     /// Heave of P \[m\] and its rate [m/s].
     pub heave_m: f64,
     /// Heave rate [m/s].
@@ -292,12 +295,16 @@ pub fn rear_vsa_rate(dm: &DynamicModel, statics: &DynStatics, k_vsa: f64) -> f64
     }
 }
 
-/// Evaluate the dynamic vehicle at `x`; `k_vsa` is the VSA output stiffness in use [N/m].
+/// Evaluate the dynamic vehicle at `x` with the inside (left) tire steered to `steer_left`
+/// \[rad\] (the outside tire from the Ackermann rule); `k_vsa` is the VSA output stiffness in
+/// use [N/m].
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     model: &VehicleModel,
     dm: &DynamicModel,
     statics: &DynStatics,
     t: f64,
+    steer_left: f64,
     k_vsa: f64,
     x: &DynState,
     detail: bool,
@@ -308,7 +315,6 @@ pub fn evaluate(
     let cp = dm.tire_damping;
     let c_front = model.damping_n_s_per_m;
     let h_wc = dm.wheel_centre_height_m;
-    let steer_left = model.steering.inside_angle(t);
     let steer = [steer_left, model.steering.outside_angle(steer_left)];
     let steer_all = [steer[0], steer[1], 0.0, 0.0];
     let heave = P2::new(0.0, z);
