@@ -151,43 +151,11 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
     let (dynamic, quasi_static): (Vec<&CaseSummary>, Vec<&CaseSummary>) =
         all.iter().partition(|c| c.is_dynamic());
     if !dynamic.is_empty() {
-        write_dynamic_figures(&dynamic, out_dir)?;
+        write_figures(&dynamic, &DYNAMIC_FIGURES, None, out_dir)?;
     }
     let cases = quasi_static;
-    let tables = cases
-        .iter()
-        .map(|c| {
-            let columns: Vec<&str> = FIGURES.iter().map(|f| f.2).collect();
-            Csv::read_numbers(&out_dir.join(&c.name).join(RunFiles::TIMESERIES), &columns)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    for (file, fig_title, column, y_label) in FIGURES {
-        let series = cases
-            .iter()
-            .zip(&tables)
-            .enumerate()
-            .map(|(i, (case, table))| {
-                let s = Series::line(
-                    case.name.clone(),
-                    table.series(column),
-                    COLORS[i % COLORS.len()],
-                );
-                if i == 0 { s } else { s.dashed() }
-            })
-            .collect();
-        let mut chart = Chart {
-            title: fig_title.to_string(),
-            x_label: "time [s]".into(),
-            y_label: y_label.into(),
-            series,
-            vertical_markers: vec![(PAPER_LIFT_TIME_S, "0.52 s (paper)".into())],
-            ..Chart::default()
-        };
-        if column.starts_with("fn_") {
-            chart.horizontal_markers.push((0.0, "lift".into()));
-        }
-        write_file(&out_dir.join(file), &chart.to_svg())?;
-    }
+    let paper = (PAPER_LIFT_TIME_S, "0.52 s (paper)".to_string());
+    write_figures(&cases, &FIGURES, Some(paper), out_dir)?;
     write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(all))?;
     let mut md = report_markdown(all, title);
     if !dynamic.is_empty() {
@@ -225,13 +193,20 @@ const DYNAMIC_FIGURES: [(&str, &str, &str, &str); 4] = [
     ),
 ];
 
-fn write_dynamic_figures(cases: &[&CaseSummary], out_dir: &Path) -> Result<()> {
-    let columns: Vec<&str> = DYNAMIC_FIGURES.iter().map(|f| f.2).collect();
+/// One chart per (file, title, column, y label) of `figures`, every case a series (the first
+/// solid, the others dashed), read from the cases' time series; a time marker if given.
+fn write_figures(
+    cases: &[&CaseSummary],
+    figures: &[(&str, &str, &str, &str)],
+    time_marker: Option<(f64, String)>,
+    out_dir: &Path,
+) -> Result<()> {
+    let columns: Vec<&str> = figures.iter().map(|f| f.2).collect();
     let tables = cases
         .iter()
         .map(|c| Csv::read_numbers(&out_dir.join(&c.name).join(RunFiles::TIMESERIES), &columns))
         .collect::<Result<Vec<_>>>()?;
-    for (file, fig_title, column, y_label) in DYNAMIC_FIGURES {
+    for &(file, fig_title, column, y_label) in figures {
         let series = cases
             .iter()
             .zip(&tables)
@@ -250,6 +225,7 @@ fn write_dynamic_figures(cases: &[&CaseSummary], out_dir: &Path) -> Result<()> {
             x_label: "time [s]".into(),
             y_label: y_label.into(),
             series,
+            vertical_markers: time_marker.iter().cloned().collect(),
             ..Chart::default()
         };
         if column.starts_with("fn_") {
