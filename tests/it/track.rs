@@ -367,26 +367,27 @@ fn track_critical_speed_bisection_brackets_the_lift_threshold() {
     );
 }
 
-/// The critical speeds of the paper vehicle without VSA, with the front VSA (the shipped
-/// file) and with an ARB instead (for the docs; slow in debug builds).
+/// The critical entry speeds of the paper vehicle through ISO 3888-2 (the figures of
+/// docs/manoeuvres.md): stiffening the front in roll, by the front VSA of the shipped file or
+/// by a front anti-roll bar instead, raises the speed at which a wheel first lifts.
 #[test]
-#[ignore = "prints the docs' critical speeds"]
-fn track_critical_speeds_for_the_docs() {
+fn track_critical_speeds_rise_with_front_roll_stiffness() {
     use pushrod::vehicle::critical::critical_entry_speed;
-    for (label, patches) in [
-        ("no VSA", vec![("/vsa/springs", json!(0.0))]),
-        ("front VSA (2 × 20 kN/m)", vec![]),
-        (
-            "no VSA, front ARB 20 kN·m/rad",
-            vec![
-                ("/vsa/springs", json!(0.0)),
-                ("/dynamic/front_anti_roll_bar_nm_per_rad", json!(20_000.0)),
-            ],
-        ),
-    ] {
-        let found = critical_entry_speed(&iso(&patches), 20.0, 100.0, 0.1);
-        eprintln!("{label}: {:?}", found);
-    }
+    let speed = |patches: &[(&str, Value)]| {
+        let found = critical_entry_speed(&iso(patches), 20.0, 100.0, 0.1);
+        found
+            .speed_kph
+            .unwrap_or_else(|| panic!("a critical speed in 20–100 km/h: {found:?}"))
+    };
+    let without = speed(&[("/vsa/springs", json!(0.0))]);
+    let vsa = speed(&[]);
+    let arb = speed(&[
+        ("/vsa/springs", json!(0.0)),
+        ("/dynamic/front_anti_roll_bar_nm_per_rad", json!(20_000.0)),
+    ]);
+    eprintln!("critical entry speeds: no VSA {without:.1}, front VSA {vsa:.1}, ARB {arb:.1} km/h");
+    assert!(vsa > without + 1.0, "front VSA {vsa} vs none {without}");
+    assert!(arb > without + 1.0, "front ARB {arb} vs none {without}");
 }
 
 /// ISO 3888-1 is drivable too: the run covers the 110 m track and reports its metrics.
