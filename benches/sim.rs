@@ -1,6 +1,6 @@
 //! One full paper run (1.4 s at 1 ms steps), single thread: with and without recording, per
 //! integrator; one step evaluation; and the same run with the dynamic vehicle
-//! (`peugeot307_dynamic.json`, MODEL.md §9) beside the quasi-static one.
+//! (`peugeot307_dynamic.json`, docs/model-dynamic.md) beside the quasi-static one.
 
 use std::hint::black_box;
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! Loop closure: positions kept exact while a mechanism is driven (MODEL.md §2, *Positions*).
+//! Loop closure: positions kept exact while a mechanism is driven (docs/model.md, *Positions*).
 //!
 //! Each freedom carries a displacement q (rad or m) from the reference pose, at which the unit
 //! screws ξ are recorded. A body's pose is the product of exponentials along its tree path

@@ -1,4 +1,4 @@
-//! The Davies method (Kirchhoff–Davies network analysis, MODEL.md §2) for planar mechanisms.
+//! The Davies method (Kirchhoff–Davies network analysis, docs/model.md) for planar mechanisms.
 //!
 //! Build a [`Network`] with [`NetworkBuilder`] (in code, or from a mechanism file through
 //! `crate::mechanism`), then solve velocities with [`KinematicSolver`], actions with

@@ -495,7 +495,10 @@ fn report_markdown(cases: &[CaseSummary], title: &str) -> String {
         "Double lane change at constant speed, roll-plane push-rod suspension (Davies statics and \
          kinematics, MF 5.2 tire, argmin slip-angle solve). Inside tire = left (the first turn is \
          to the left). Figures: `fig07`–`fig12` (the paper's Figures 7–12, 0.52 s marked); each \
-         case's folder holds its `timeseries.csv`, `metrics.json` and charts.\n"
+         case's folder holds its `timeseries.csv`, `metrics.json` and charts. `ride freq.` is \
+         eq. (4) of the paper with the vehicle file's mass reading (`paper`: the axle's sprung \
+         mass m_s·PT on one wheel's rate, √2 below the axle's heave frequency, where both wheels \
+         carry it); the dynamic cases also report the heave frequency per axle.\n"
     );
     let _ = write!(md, "| case | status |");
     for (_, label) in TABLE_METRICS {

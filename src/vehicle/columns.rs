@@ -114,7 +114,7 @@ macro_rules! dynamic_column {
     };
 }
 
-/// The dynamic model's extra columns (MODEL.md §9), after [`COLUMNS`] in a dynamic run's
+/// The dynamic model's extra columns (docs/model-dynamic.md), after [`COLUMNS`] in a dynamic run's
 /// time series: chassis states, every wheel's forces, slip and lift, the rear suspension,
 /// the ARB and the energy terms. Wheels FL, FR, RL, RR.
 pub const DYNAMIC_COLUMNS: &[Column] = &[

@@ -3,7 +3,7 @@
 //! documented default) and the resolved [`Manoeuvre`].
 //!
 //! Without the section the run is today's: the `steering` section's profile (the paper's
-//! mirrored sine by default, MODEL.md §6), so existing files and results do not change.
+//! mirrored sine by default, docs/model.md), so existing files and results do not change.
 //! `steering_sine` and `table` replace that profile (keeping `steering`'s lead-in, lead-out
 //! and Ackermann rule); `iso3888_2`, `iso3888_1` and `path` drive a track with the preview
 //! driver of [`super::driver`] (dynamic model only).
@@ -19,7 +19,7 @@ use crate::error::InputError;
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ManoeuvreSpec {
-    /// The paper's steering sine (MODEL.md §6), as `steering.profile.sine`.
+    /// The paper's steering sine (docs/model.md), as `steering.profile.sine`.
     SteeringSine {
         /// Peak inside-tire angle \[deg\] (paper: 10.8).
         amplitude_deg: f64,

@@ -1,4 +1,4 @@
-//! The scalar results of one run (MODEL.md §8) and [`METRICS`], the one table that names
+//! The scalar results of one run (docs/model.md) and [`METRICS`], the one table that names
 //! them: it drives `metrics.json`, the metric names a study may ask for, and their units
 //! (from the name's suffix, see [`crate::units`]). Adding a metric is one field here and one
 //! entry of the table.
@@ -46,7 +46,7 @@ pub struct Metrics {
     pub max_closure_error_m: f64,
     /// Time steps taken.
     pub steps: u64,
-    /// Metrics of the dynamic model (MODEL.md §9); `None` for the quasi-static model.
+    /// Metrics of the dynamic model (docs/model-dynamic.md); `None` for the quasi-static model.
     pub dynamic: Option<Box<DynamicMetrics>>,
     /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
     pub track: Option<Box<TrackMetrics>>,
@@ -195,7 +195,7 @@ pub const METRICS: &[MetricDef] = &[
     count!(saturated_steps),
     real!(max_closure_error_m),
     count!(steps),
-    // The dynamic model's (MODEL.md §9), per wheel in the order FL, FR, RL, RR.
+    // The dynamic model's (docs/model-dynamic.md), per wheel in the order FL, FR, RL, RR.
     wheel!("min_normal_ratio_front_left", 0, |w| Some(
         w.min_normal_ratio
     )),

@@ -1,4 +1,4 @@
-//! The roll-plane vehicle as a generic Davies coupling network (MODEL.md §3), built at the
+//! The roll-plane vehicle as a generic Davies coupling network (docs/model.md), built at the
 //! current pose: the reference that the simulation's closed-form step is checked against
 //! (`tests/vehicle.rs`), and the way to get every joint reaction of a pose.
 //!

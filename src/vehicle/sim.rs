@@ -1,4 +1,4 @@
-//! Time stepping of the double lane change and the run's metrics (MODEL.md §5 step 7, §8).
+//! Time stepping of the double lane change and the run's metrics (docs/model.md).
 //!
 //! The state is (ℓ_left, ℓ_right, drift). Positions are exact at every evaluation (the corner
 //! position solve is closed form), so only the strut lengths are integrated. The strut

@@ -19,8 +19,8 @@ pub type Point = [f64; 2];
 pub struct VehicleSpec {
     /// Must be 1.
     pub schema_version: u32,
-    /// Which model runs: `quasi_static` (default: the paper's, MODEL.md §3–8) or `dynamic`
-    /// (MODEL.md §9, with the `dynamic` section).
+    /// Which model runs: `quasi_static` (default: the paper's, docs/model.md) or `dynamic`
+    /// (docs/model-dynamic.md, with the `dynamic` section).
     #[serde(default, skip_serializing_if = "ModelKind::is_quasi_static")]
     pub model: ModelKind,
     /// Parameters of the dynamic model (read only when `model` is `dynamic`; every key has a
@@ -79,7 +79,7 @@ pub struct CgSpec {
     pub lateral_m: f64,
 }
 
-/// Left-side hardpoints [y, z] in metres (MODEL.md §3).
+/// Left-side hardpoints [y, z] in metres (docs/model.md).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
@@ -190,7 +190,7 @@ pub enum LeverPosition {
     Range([f64; 2]),
 }
 
-/// VSA settings schedule (MODEL.md §7).
+/// VSA settings schedule (docs/model.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VsaSchedule {
@@ -268,7 +268,7 @@ pub enum Ackermann {
     /// the current turn always steers more (default; consistent with step 2's geometry).
     #[default]
     Geometric,
-    /// MODEL.md's literal reading: the formula for δ_i > 0, mirrored as an odd function.
+    /// The brief's literal reading: the formula for δ_i > 0, mirrored as an odd function.
     Odd,
     /// Parallel steer: both tires at the inside tire's angle.
     Parallel,

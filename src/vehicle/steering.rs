@@ -1,4 +1,4 @@
-//! The steering input (MODEL.md §6): the inside (left) tire's angle over time and the
+//! The steering input (docs/model.md): the inside (left) tire's angle over time and the
 //! outside (right) tire's angle from Ackermann geometry.
 
 use super::spec::{Ackermann, LaneReturn, ProfileSpec};

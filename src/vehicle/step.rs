@@ -1,4 +1,4 @@
-//! One evaluation of the quasi-static roll-plane model (MODEL.md §5, steps 1–6): from the
+//! One evaluation of the quasi-static roll-plane model (docs/model.md, steps 1–6): from the
 //! time and the strut lengths to the tire forces, the strut force balance and the state rates.
 //!
 //! The linkage is massless and the chassis carries the axle's share of the sprung mass

@@ -30,7 +30,7 @@
 //!   which is 3 m for any W below 2.115 m).
 //! - ISO 3888-2:2011, *Passenger cars — Test track for a severe lane-change manoeuvre —
 //!   Part 2: Obstacle avoidance*; ISO 3888-1:2018, *Part 1: Double lane-change*.
-//! - MODEL.md §6 (lane widths and the 1 m offset of lane 3).
+//! - docs/model.md (lane widths and the 1 m offset of lane 3).
 
 /// One lane of cones (a gate): where it starts, how long and wide it is, where its centre is.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,4 +1,4 @@
-//! The dynamic vehicle (MODEL.md §9) against independent truths: the linear yaw–roll model's
+//! The dynamic vehicle (docs/model-dynamic.md) against independent truths: the linear yaw–roll model's
 //! reference values (`tests/data/dynamics.md`), closed-form steady turns, symmetry, energy,
 //! unilateral contact, integrator order and stability, and a property test over extreme
 //! designs.
@@ -752,7 +752,7 @@ fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 5] {
     err
 }
 
-/// MODEL.md §9: "with inertias and lags taken to zero and the kinematic turn geometry
+/// docs/model-dynamic.md: "with inertias and lags taken to zero and the kinematic turn geometry
 /// imposed, the dynamic model returns the quasi-static model's run". The dynamic model with
 /// `turn = "kinematic"` (front/rear roll-moment split PT by the rear image) and the limit
 /// parameter ε (roll inertia 450·ε kg·m², heave inertia scale ε, unsprung masses 40·ε kg,

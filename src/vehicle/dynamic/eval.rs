@@ -1,4 +1,4 @@
-//! One evaluation of the dynamic vehicle (MODEL.md §9): from (t, state) to the state rates,
+//! One evaluation of the dynamic vehicle (docs/model-dynamic.md): from (t, state) to the state rates,
 //! the stiff part of their Jacobian and every output of a time-series row.
 //!
 //! Coordinates (all in the yaw frame, which moves forward at the constant speed V and turns
@@ -17,7 +17,7 @@
 //! 3. Suspension rates: each front corner is massless, so virtual power on its one freedom ℓ
 //!    gives the strut force the linkage needs, S = q·F_N − F_L·p′_y − F_u·p′_wc − S_VSA·ℓ′_VSA
 //!    plus the ARB's term; the damper takes what the spring and stops do not,
-//!    ℓ̇ = −(S − S_spring − S_stop)/C (MODEL.md §5.5), with F_N = F* + c_p·q·ℓ̇ solved with
+//!    ℓ̇ = −(S − S_spring − S_stop)/C (docs/model.md), with F_N = F* + c_p·q·ℓ̇ solved with
 //!    it. An airborne wheel (F_N would be ≤ 0) has F_N = 0 and no lateral force. Rear: the
 //!    massless wheel's vertical balance F_N = F_s + c_r·ṡ + m_u·g + (roll-centre link share
 //!    of the lateral force).
@@ -459,7 +459,7 @@ pub fn evaluate(
     let mut alpha_used = [0.0; 4];
     let kinematic = dm.turn == TurnModel::Kinematic;
     // The kinematic turn (verification mode, `turn = "kinematic"`): the quasi-static model's
-    // geometric model in turn and slip solve (MODEL.md §5 steps 2 and 4) at the current
+    // geometric model in turn and slip solve (docs/model.md) at the current
     // loads; it does not depend on the strut rates (c_p enters only the rates).
     let kinematic_turn =
         kinematic.then(|| kinematic_turn(model, dm, statics, &front, &load, steer));
@@ -968,7 +968,7 @@ struct KinematicTurn {
     lateral: [f64; 4],
 }
 
-/// The quasi-static model's geometric model in turn and slip solve (MODEL.md §5 steps 2 and
+/// The quasi-static model's geometric model in turn and slip solve (docs/model.md and
 /// 4; `step::evaluate` does the same with its algebraic normal forces) at the compliant tires'
 /// current loads: the inside slip α_i such that the front lateral forces balance the front
 /// share of the d'Alembert load, F_L,FL + F_L,FR = (PT·m_s + 2·m_uf)·V²·κ, with κ and α_o from

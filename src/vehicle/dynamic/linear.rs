@@ -1,5 +1,5 @@
-//! The design's linearised yaw–roll model at the static position (MODEL.md §9, the classical
-//! three-degree-of-freedom model of Segel 1956 as written in MODEL.md): roll frequency and
+//! The design's linearised yaw–roll model at the static position (docs/model-dynamic.md, the classical
+//! three-degree-of-freedom model of Segel 1956 as written in docs/model-dynamic.md): roll frequency and
 //! damping ratio, roll gradient, understeer gradient and yaw gain, and the heave frequency
 //! of each axle.
 //!

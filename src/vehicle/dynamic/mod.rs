@@ -1,4 +1,4 @@
-//! The dynamic vehicle (MODEL.md §9; `"model": "dynamic"` in the vehicle file): a rigid
+//! The dynamic vehicle (docs/model-dynamic.md; `"model": "dynamic"` in the vehicle file): a rigid
 //! chassis with lateral, yaw, roll and heave inertia at constant forward speed (pitch
 //! neglected), the exact push-rod front corners of the quasi-static model, a roll-centre rear
 //! axle, four compliant unilateral tires with the Magic Formula, optional tire relaxation,

@@ -48,7 +48,7 @@ impl ProgressiveStops {
     }
 }
 
-/// The dynamic vehicle's own parameters (MODEL.md §9), SI.
+/// The dynamic vehicle's own parameters (docs/model-dynamic.md), SI.
 #[derive(Debug, Clone)]
 pub struct DynamicModel {
     /// Unsprung mass per front corner \[kg\].

@@ -1,4 +1,4 @@
-//! Time stepping of the dynamic vehicle and its metrics (MODEL.md §9).
+//! Time stepping of the dynamic vehicle and its metrics (docs/model-dynamic.md).
 //!
 //! **Integrator.** The state mixes slow rigid-body motion (v, r, roll and heave) with stiff
 //! first-order suspension equations: the massless front corners and rear wheels move through
@@ -68,7 +68,7 @@ pub struct WheelMetrics {
     pub max_lift_height_m: f64,
 }
 
-/// Metrics of the dynamic model (MODEL.md §9 "Metrics added").
+/// Metrics of the dynamic model (docs/model-dynamic.md).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct DynamicMetrics {
     /// Per wheel, in the order `front_left`, `front_right`, `rear_left`, `rear_right`.

@@ -1,8 +1,8 @@
-//! The `dynamic` section of a vehicle file (MODEL.md §9): raw serde structures.
+//! The `dynamic` section of a vehicle file (docs/model-dynamic.md): raw serde structures.
 //!
 //! Every key has a default, documented with its unit and its source. The paper (Bernardi,
 //! Simas and Vieira, COBEM 2023) gives none of these values; the defaults are typical
-//! C-segment values (MODEL.md §9's list), so every one is marked `[recon]`. The section is
+//! C-segment values (docs/model-dynamic.md), so every one is marked `[recon]`. The section is
 //! read only when the file says `"model": "dynamic"`.
 
 use serde::{Deserialize, Serialize};
@@ -11,10 +11,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
-    /// The paper's quasi-static roll-plane model of the front axle (MODEL.md §3–8; default).
+    /// The paper's quasi-static roll-plane model of the front axle (docs/model.md; default).
     #[default]
     QuasiStatic,
-    /// The dynamic vehicle of MODEL.md §9: chassis with inertia, four compliant tires.
+    /// The dynamic vehicle of docs/model-dynamic.md: chassis with inertia, four compliant tires.
     Dynamic,
 }
 
@@ -60,7 +60,7 @@ pub enum TurnModel {
     #[default]
     Dynamic,
     /// Verification mode (`docs/model-dynamic.md` §12): the quasi-static model's kinematic
-    /// turn geometry (MODEL.md §5 steps 2 and 4) imposed on the chassis. a_y = V²·κ with κ
+    /// turn geometry (docs/model.md) imposed on the chassis. a_y = V²·κ with κ
     /// from the front axle's geometric model in turn, the inside slip angle solved so that the
     /// front lateral forces balance the front share of the d'Alembert load, no lateral or yaw
     /// dynamics, lateral forces in the roll plane (no steer projection), and the rear axle
@@ -88,33 +88,33 @@ fn is_one(x: &f64) -> bool {
 #[serde(deny_unknown_fields, default)]
 pub struct DynamicSpec {
     /// Unsprung mass of each front corner (upright, wheel, brake) \[kg\]. Default 40 [recon:
-    /// MODEL.md §9, typical C-segment].
+    /// docs/model-dynamic.md].
     pub front_unsprung_mass_kg: f64,
-    /// Unsprung mass of each rear wheel \[kg\]. Default 40 [recon: MODEL.md §9].
+    /// Unsprung mass of each rear wheel \[kg\]. Default 40 [recon: docs/model-dynamic.md].
     pub rear_unsprung_mass_kg: f64,
     /// Height of the wheel centres above the road, where the unsprung d'Alembert loads act
-    /// \[m\]. Default 0.30 [recon: MODEL.md §9; 195/65R15 loaded radius ≈ 0.30 m].
+    /// \[m\]. Default 0.30 [recon: docs/model-dynamic.md; 195/65R15 loaded radius ≈ 0.30 m].
     pub wheel_centre_height_m: f64,
     /// Roll inertia of the sprung mass about its CG's x axis \[kg·m²\]. Default 450 [recon:
-    /// MODEL.md §9].
+    /// docs/model-dynamic.md].
     pub roll_inertia_kg_m2: f64,
-    /// Yaw inertia of the whole vehicle about its CG \[kg·m²\]. Default 2200 [recon: MODEL.md §9].
+    /// Yaw inertia of the whole vehicle about its CG \[kg·m²\]. Default 2200 [recon: docs/model-dynamic.md].
     pub yaw_inertia_kg_m2: f64,
-    /// Rear track \[m\]. Default 1.45 [recon: MODEL.md §9; Peugeot 307 rear track ≈ 1.45 m].
+    /// Rear track \[m\]. Default 1.45 [recon: docs/model-dynamic.md; Peugeot 307 rear track ≈ 1.45 m].
     pub rear_track_m: f64,
-    /// Rear roll centre height above the road \[m\]. Default 0.10 [recon: MODEL.md §9,
+    /// Rear roll centre height above the road \[m\]. Default 0.10 [recon: docs/model-dynamic.md,
     /// twist-beam axle].
     pub rear_roll_centre_height_m: f64,
     /// Roll stiffness of the rear axle's suspension (springs and twist beam, at the body)
-    /// \[N·m/rad\]. Default 25 000 [recon: MODEL.md §9]. The part not given by the wheel rate,
+    /// \[N·m/rad\]. Default 25 000 [recon: docs/model-dynamic.md]. The part not given by the wheel rate,
     /// K_φr − k_r·t_r²/2, acts as an anti-roll element between the two rear wheels.
     pub rear_roll_stiffness_nm_per_rad: f64,
-    /// Roll damping of the rear axle \[N·m·s/rad\]. Default 1200 [recon: MODEL.md §9]. It is
+    /// Roll damping of the rear axle \[N·m·s/rad\]. Default 1200 [recon: docs/model-dynamic.md]. It is
     /// carried by one damper per wheel of c_r = 2·C_φr/t_r² (which is also the rear heave
     /// damping per wheel).
     pub rear_roll_damping_nm_s_per_rad: f64,
     /// Vertical (heave) rate of each rear wheel's suspension [N/m]. Default 25 000 [recon:
-    /// MODEL.md §9].
+    /// docs/model-dynamic.md].
     pub rear_wheel_rate_n_per_m: f64,
     /// Front anti-roll bar: torsion rate k_t of the bar between the two rockers \[N·m/rad\]; its
     /// torque is k_t·(θ_L − θ_R) on the rocker angles. Default 0 (no bar; the paper's vehicle
@@ -123,10 +123,10 @@ pub struct DynamicSpec {
     /// Rear anti-roll bar: roll stiffness added to the rear axle \[N·m/rad\]. Default 0.
     pub rear_anti_roll_bar_nm_per_rad: f64,
     /// Vertical damping c_p of each tire \[N·s/m\], F_N = max(0, K_p·δ + c_p·δ̇). Default 0
-    /// [recon: MODEL.md §9 gives 0–200; small against the dampers].
+    /// [recon: docs/model-dynamic.md gives 0–200; small against the dampers].
     pub tire_vertical_damping_n_s_per_m: f64,
     /// Lateral relaxation length σ of the tires, σ·α̇′/V + α′ = α \[m\]; 0 turns relaxation off.
-    /// Default 0.45 [recon: MODEL.md §9; about 2–3 × the contact half-length of a 205/60R15].
+    /// Default 0.45 [recon: docs/model-dynamic.md; about 2–3 × the contact half-length of a 205/60R15].
     pub relaxation_length_m: f64,
     /// Magic Formula file of the rear tires, relative to the vehicle file; default: the front
     /// tire's file (`/tire/file`).
@@ -187,18 +187,18 @@ impl Default for DynamicSpec {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProgressiveStopsSpec {
-    /// Whether the stops act. Default true (MODEL.md §9: on in the dynamic vehicle).
+    /// Whether the stops act. Default true (docs/model-dynamic.md: on in the dynamic vehicle).
     pub enabled: bool,
     /// Strut compression from static at which the bump stop engages \[m\]. Default 0.065
-    /// [recon: MODEL.md §9].
+    /// [recon: docs/model-dynamic.md].
     pub bump_gap_m: f64,
     /// Strut extension from static at which the rebound stop engages \[m\]. Default 0.090
-    /// [recon: MODEL.md §9].
+    /// [recon: docs/model-dynamic.md].
     pub rebound_gap_m: f64,
-    /// Linear rate k1 of either stop [N/m]. Default 60 000 [recon: MODEL.md §9; polyurethane
+    /// Linear rate k1 of either stop [N/m]. Default 60 000 [recon: docs/model-dynamic.md; polyurethane
     /// bump stop].
     pub linear_rate_n_per_m: f64,
-    /// Cubic rate k3 of either stop [N/m³]. Default 4e8 [recon: MODEL.md §9].
+    /// Cubic rate k3 of either stop [N/m³]. Default 4e8 [recon: docs/model-dynamic.md].
     pub cubic_rate_n_per_m3: f64,
 }
 
