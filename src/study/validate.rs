@@ -266,7 +266,8 @@ impl Study {
         format!("{:016x}", self.key_seed)
     }
 
-    /// Refuse more than [`LARGE_STUDY`] cases unless allowed.
+    /// Refuse more than [`LARGE_STUDY`] cases (or, for an NSGA-II search, planned
+    /// simulations: population × generations, in checked arithmetic) unless allowed.
     pub fn check_size(&self, allow_large: bool) -> Result<()> {
         let n = self.case_count();
         if n > LARGE_STUDY && !allow_large {
@@ -275,6 +276,28 @@ impl Study {
                 "/sampling",
                 format!("expected at most {LARGE_STUDY} cases without --allow-large, found {n}"),
             ));
+        }
+        if let Cases::Search(KindSpec::Pareto) = self.cases
+            && let Some(search) = &self.spec.search
+        {
+            let count = |key: &str| search.get(key).and_then(Value::as_u64);
+            if let (Some(population), Some(generations)) =
+                (count("population"), count("generations"))
+            {
+                let planned = population.checked_mul(generations);
+                let too_many = planned.is_none_or(|p| p > LARGE_STUDY && !allow_large);
+                if too_many {
+                    let found = planned.map_or("more than 2⁶⁴".to_string(), |p| p.to_string());
+                    return Err(Error::input(
+                        &self.file,
+                        "/search",
+                        format!(
+                            "expected population × generations of at most {LARGE_STUDY} \
+                             simulations without --allow-large, found {found}"
+                        ),
+                    ));
+                }
+            }
         }
         Ok(())
     }

@@ -354,3 +354,126 @@ fn echoed_input_is_cut() {
     assert_refused(&out, "(cut)");
     assert!(text(&out.stderr).len() < 2000);
 }
+
+#[test]
+fn searches_whose_size_overflows_are_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    for (population, generations, words) in [
+        (4_294_967_296u64, 4_294_967_296u64, "more than 2⁶⁴"),
+        (100_000, 1_000, "100000000"),
+    ] {
+        let spec = json!({
+            "schema_version": 1, "name": "p", "objective": {"analytic_test": {"delay_ms": 0}},
+            "vehicle": {"a": 0.0, "b": 0.0}, "kind": "pareto",
+            "variables": [
+                {"name": "a", "path": "/a", "min": 0, "max": 1},
+                {"name": "b", "path": "/b", "min": 0, "max": 1}
+            ],
+            "objectives": [{"metric": "f1", "sense": "minimize"},
+                           {"metric": "f2", "sense": "minimize"}],
+            "search": {"method": "nsga2", "population": population,
+                       "generations": generations, "seed": 1}
+        });
+        let path = write_spec(dir.path(), &spec);
+        for command in ["validate", "run"] {
+            let out = run(&[command, path.to_str().unwrap()], dir.path());
+            assert_refused(&out, words);
+        }
+        assert!(!dir.path().join("results").exists(), "nothing written");
+    }
+}
+
+mod mutated_specs {
+    //! Property: a mutated valid spec (a value replaced by another type or an extreme
+    //! number, a key removed, an unknown key added) gives exit 0 or 2, never a panic or an
+    //! abort, and on exit 2 nothing is written.
+
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Every JSON pointer of `value` (objects and arrays included).
+    fn pointers(value: &Value, at: String, out: &mut Vec<String>) {
+        match value {
+            Value::Object(map) => {
+                for (k, v) in map {
+                    let p = format!("{at}/{}", pushrod::json::escape_pointer(k));
+                    out.push(p.clone());
+                    pointers(v, p, out);
+                }
+            }
+            Value::Array(items) => {
+                for (i, v) in items.iter().enumerate() {
+                    let p = format!("{at}/{i}");
+                    out.push(p.clone());
+                    pointers(v, p, out);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn replacements() -> Vec<Value> {
+        vec![
+            json!(null),
+            json!(-1),
+            json!(0),
+            json!(1e308),
+            json!(-1e308),
+            json!(1e-320),
+            json!(18446744073709551615u64),
+            json!("text"),
+            json!([]),
+            json!({}),
+            json!(true),
+            json!("x".repeat(10_000)),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        #[test]
+        fn exit_0_or_2_and_nothing_written_on_2(pick in 0usize..10_000, with in 0usize..12,
+                                                  action in 0u8..3) {
+            let mut spec = sweep(4, 0);
+            spec["objectives"] = json!([{"metric": "f1", "sense": "minimize"},
+                                        {"metric": "f2", "sense": "minimize"}]);
+            let mut all = Vec::new();
+            pointers(&spec, String::new(), &mut all);
+            let target = all[pick % all.len()].clone();
+            match action {
+                0 => {
+                    *spec.pointer_mut(&target).unwrap() = replacements()[with].clone();
+                }
+                1 => {
+                    let (parent, key) = target.rsplit_once('/').unwrap();
+                    let parent = if parent.is_empty() { &mut spec } else {
+                        spec.pointer_mut(parent).unwrap()
+                    };
+                    match parent {
+                        Value::Object(map) => { map.remove(key); }
+                        Value::Array(items) => { items.remove(key.parse::<usize>().unwrap()); }
+                        _ => {}
+                    }
+                }
+                _ => {
+                    if let Some(Value::Object(map)) = spec.pointer_mut(&target) {
+                        map.insert("unknown_key".into(), json!(1));
+                    } else {
+                        spec["unknown_key"] = json!(1);
+                    }
+                }
+            }
+            let dir = tempfile::tempdir().unwrap();
+            let path = write_spec(dir.path(), &spec);
+            let out = run(&["run", path.to_str().unwrap(), "--out", "o", "--quiet"], dir.path());
+            let stderr = text(&out.stderr);
+            let code = out.status.code();
+            prop_assert!(code == Some(0) || code == Some(2), "{code:?}: {stderr}");
+            prop_assert!(!stderr.contains("panicked"), "{stderr}");
+            if code == Some(2) {
+                prop_assert!(!dir.path().join("o").exists(), "written on exit 2: {stderr}");
+                prop_assert_eq!(stderr.lines().filter(|l| !l.is_empty()).count() > 0, true);
+            }
+        }
+    }
+}
