@@ -1,9 +1,11 @@
 //! Design studies: JSON study specs, sampling, parallel evaluation against an
-//! [`Objective`], resumable and shardable result storage, reports.
+//! [`Objective`], resumable and shardable result storage, the deterministic study report.
 //!
 //! Pipeline: `spec` (raw serde) → `validate` (resolved [`Study`]) → `sampling` (case values
 //! from the case index) → `runner` (rayon pool, progress bar) → `store` (JSON lines) →
-//! `output` (CSV, report). `cli` holds the command handlers.
+//! `output` (`evaluations.csv`, `pareto.csv`, the typed `report.json`). `session` owns a run's
+//! output folder; `search`, `min_vsa` and `pareto_kind` are the search kinds. Rendering
+//! (HTML, Markdown, charts) is `report`'s, printing the command layer's.
 //!
 //! ```
 //! use pushrod::study::{Study, objective_for};
