@@ -535,8 +535,9 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     let layout = Layout {
         dir: dir.to_path_buf(),
     };
-    let _lock = lock_folder(&layout)?;
+    // Read first: a folder without a study is refused before anything (the lock) is written.
     let snapshot = read_snapshot(&layout.study())?;
+    let _lock = lock_folder(&layout)?;
     let mut study = Study::from_value(
         snapshot.spec.clone(),
         &snapshot.spec_file,

@@ -255,6 +255,14 @@ fn an_edited_record_is_detected_on_resume() {
 }
 
 #[test]
+fn merge_of_a_folder_without_a_study_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&["merge", "missing"], dir.path());
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(!dir.path().join("missing").exists());
+}
+
+#[test]
 fn inputs_must_be_regular_files() {
     let dir = tempfile::tempdir().unwrap();
     for (args, words) in [
