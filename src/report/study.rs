@@ -492,9 +492,7 @@ fn min_vsa_section(
 
 /// Read a finished study's `report.json` and its embedded spec.
 fn read_report(dir: &Path) -> Result<(StudyReport, StudySpec)> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     let path = layout.report();
     let file = path.display().to_string();
     let value = crate::json::read_value(&path).map_err(|_| {
@@ -505,16 +503,19 @@ fn read_report(dir: &Path) -> Result<(StudyReport, StudySpec)> {
         )
     })?;
     let report: StudyReport = crate::json::from_value(&value, &file)?;
-    let spec: StudySpec = crate::json::from_value(&report.spec, &file)
-        .map_err(|e| Error::input(&file, format!("/spec{}", e.location), e.message))?;
+    let spec = spec_of(&report, &file)?;
     Ok((report, spec))
+}
+
+/// The typed spec embedded in a study report read from `file`.
+fn spec_of(report: &StudyReport, file: &str) -> Result<StudySpec> {
+    crate::json::from_value(&report.spec, file)
+        .map_err(|e| Error::input(file, format!("/spec{}", e.location), e.message))
 }
 
 /// The stored records of the study in `dir`, sorted by case.
 fn sorted_records(dir: &Path) -> Result<Vec<Record>> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     let (mut records, _) = read_records(&layout.evaluations())?;
     records.sort_by_key(|r| r.case);
     Ok(records)
@@ -546,21 +547,12 @@ pub fn write_study_report(dir: &Path) -> Result<()> {
 /// Render `report.html` and `report.md` of the study in `dir` from its report (not yet
 /// committed to `report.json`) and its stored records.
 pub fn render_study_report(dir: &Path, report: &StudyReport) -> Result<()> {
-    let file = Layout {
-        dir: dir.to_path_buf(),
-    }
-    .report()
-    .display()
-    .to_string();
-    let spec: StudySpec = crate::json::from_value(&report.spec, &file)
-        .map_err(|e| Error::input(&file, format!("/spec{}", e.location), e.message))?;
-    render(dir, report, &spec)
+    let file = Layout::at(dir).report().display().to_string();
+    render(dir, report, &spec_of(report, &file)?)
 }
 
 fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     let records = sorted_records(dir)?;
     let mut doc = Document::default();
     summary_section(&mut doc, report, spec);

@@ -350,9 +350,7 @@ pub fn write_results(
     dir: &Path,
     sections: KindSections,
 ) -> Result<StudyReport> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     fsio::write_text(
         &layout.file(Layout::EVALUATIONS_CSV),
         &csv_text(study, objective, records),
@@ -370,9 +368,7 @@ pub fn write_results(
 
 /// Write `report.json` atomically, keys sorted (as every earlier version wrote them).
 pub fn commit_report(dir: &Path, report: &StudyReport) -> Result<()> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     let value = serde_json::to_value(report).expect("a report serialises");
     fsio::write_json_atomic(&layout.report(), &value, "report")
 }

@@ -532,9 +532,7 @@ pub struct Merged {
 /// from the same shards is a no-op that succeeds (a re-queued Slurm task and its merge job
 /// may run twice), merging different shards into it is refused.
 pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
-    let layout = Layout {
-        dir: dir.to_path_buf(),
-    };
+    let layout = Layout::at(dir);
     // Read first: a folder without a study is refused before anything (the lock) is written.
     let snapshot = read_snapshot(&layout.study())?;
     let _lock = lock_folder(&layout)?;

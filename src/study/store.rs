@@ -142,6 +142,13 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The layout of the output folder `dir`.
+    pub fn at(dir: &Path) -> Layout {
+        Layout {
+            dir: dir.to_path_buf(),
+        }
+    }
+
     /// The spec snapshot used by resume and merge.
     pub const STUDY: &'static str = "study.json";
     /// The case records (JSON lines).

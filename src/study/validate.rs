@@ -607,7 +607,22 @@ fn check_header(spec: &StudySpec, p: &mut Problems<'_>) {
     if let Some(message) = name_problem(&spec.name) {
         p.at(("/name".into(), message));
     }
+    if let Some(ObjectiveSpec::AnalyticTest(settings)) = &spec.objective
+        && settings.delay_ms > MAX_ANALYTIC_DELAY_MS
+    {
+        p.at((
+            "/objective/analytic_test/delay_ms".into(),
+            format!(
+                "expected at most {MAX_ANALYTIC_DELAY_MS} ms per case, found {}",
+                settings.delay_ms
+            ),
+        ));
+    }
 }
+
+/// The longest `analytic_test` delay per case \[ms\]: it imitates an expensive objective, and
+/// a larger one would only make a run hang.
+pub const MAX_ANALYTIC_DELAY_MS: u64 = 60_000;
 
 /// The base document (inline, or read from the vehicle path) and its path.
 fn base_document(

@@ -60,6 +60,16 @@ impl Vsa {
             }
         }
     }
+
+    /// The lever position `dt` after `r`, moved toward the schedule's target for inside
+    /// steer `steer` at the motor's speed limit \[m\].
+    pub fn next_position(&self, r: f64, steer: f64, dt: f64) -> f64 {
+        if self.schedule == VsaSchedule::Fixed {
+            return r;
+        }
+        let max_move = self.motor_speed_m_per_s * dt;
+        r + (self.target_position(steer) - r).clamp(-max_move, max_move)
+    }
 }
 
 /// Bump and rebound stops, resolved (None when disabled).

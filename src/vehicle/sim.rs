@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::dynamic::DynOutputs;
 pub use super::metrics::Metrics;
 use super::model::VehicleModel;
-use super::spec::{Integrator, RideFrequencyMass, VsaSchedule};
+use super::spec::{Integrator, RideFrequencyMass};
 use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
 
 /// How a run ended.
@@ -148,25 +148,14 @@ fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), StepFailure> 
 
 /// Whether each tire operates past the peak of its curve (dF/dα has turned).
 fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
-    let mut flags = [false; 2];
-    for (side, flag) in flags.iter_mut().enumerate() {
+    std::array::from_fn(|side| {
         let (fz, a, g) = (
             out.normal_force_n[side],
             out.alpha_rad[side],
             out.inclination_rad[side],
         );
-        if fz <= 0.0 {
-            continue;
-        }
-        let h = 1e-6;
-        let f = |alpha: f64| step::tire_force(model, side, fz, alpha, g);
-        // The curve is odd (F(−α) = −F(α) without offsets), so its slope is even: past the
-        // peak on either side dF/dα < 0. (Issue 10: `slope·sign(α) < 0` flagged every step
-        // with α < 0 before the peak and none past it.)
-        let slope = (f(a + h) - f(a - h)) / (2.0 * h);
-        *flag = slope < 0.0 && a.abs() > h;
-    }
-    flags
+        step::past_peak(model, side, fz, a, g)
+    })
 }
 
 /// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
@@ -258,7 +247,9 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             Ok(_) => return fail(metrics, t + dt, n + 1, StepFailure::NonFinite("state")),
             Err(e) => return fail(metrics, t, n, e),
         };
-        r = move_lever(model, r, model.steering.inside_angle(t + dt), dt);
+        r = model
+            .vsa
+            .next_position(r, model.steering.inside_angle(t + dt), dt);
         metrics.steps = n + 1;
     }
     RunOutcome {
@@ -297,16 +288,6 @@ fn finish(mut metrics: Metrics) -> Metrics {
 /// Initial lever position: the schedule's setting for straight running.
 fn initial_lever_position(model: &VehicleModel) -> f64 {
     model.vsa.target_position(model.steering.inside_angle(0.0))
-}
-
-/// Move the VSA springs toward the schedule's target at the motor's speed limit.
-fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
-    if model.vsa.schedule == VsaSchedule::Fixed {
-        return r;
-    }
-    let target = model.vsa.target_position(steer);
-    let max_move = model.vsa.motor_speed_m_per_s * dt;
-    r + (target - r).clamp(-max_move, max_move)
 }
 
 fn record(

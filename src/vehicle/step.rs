@@ -174,6 +174,27 @@ fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure
     })
 }
 
+/// Whether a tire at normal load `fz` works past the peak of its curve at slip `alpha` and
+/// inclination `gamma` (the saturation flag of both models). The curve is odd (F(−α) =
+/// −F(α) without offsets), so its slope is even: past the peak on either side dF/dα < 0.
+/// (Before issue 10 the test was `slope·sign(α) < 0`, which flagged every step with α < 0
+/// before the peak and none past it.) A wheel off the ground is never saturated.
+pub(crate) fn past_peak(
+    model: &VehicleModel,
+    side: usize,
+    fz: f64,
+    alpha: f64,
+    gamma: f64,
+) -> bool {
+    if fz <= 0.0 {
+        return false;
+    }
+    let h = 1e-6;
+    let f = |a: f64| tire_force(model, side, fz, a, gamma);
+    let slope = (f(alpha + h) - f(alpha - h)) / (2.0 * h);
+    slope < 0.0 && alpha.abs() > h
+}
+
 /// Lateral force of the tire on `side` (0 left, 1 right) in the vehicle's convention (+y,
 /// slip positive toward the turn; the ISO conversion is `tire::slip`'s). The right tire is
 /// the mirror image of the file's tire unless told otherwise: mirroring y flips the slip, the

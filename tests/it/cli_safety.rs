@@ -255,6 +255,18 @@ fn an_edited_record_is_detected_on_resume() {
 }
 
 #[test]
+fn an_analytic_delay_that_would_hang_the_run_is_refused() {
+    // Found by the mutated-spec property test: u64::MAX ms per case slept for ever.
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = sweep(2, 0);
+    spec["objective"]["analytic_test"]["delay_ms"] = json!(u64::MAX);
+    let path = write_spec(dir.path(), &spec);
+    let out = run(&["run", path.to_str().unwrap(), "--out", "o"], dir.path());
+    assert_refused(&out, "/objective/analytic_test/delay_ms");
+    assert!(!dir.path().join("o").exists());
+}
+
+#[test]
 fn merge_of_a_folder_without_a_study_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = run(&["merge", "missing"], dir.path());

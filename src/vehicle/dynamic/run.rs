@@ -38,7 +38,7 @@ use crate::vehicle::driver::{Driver, Perception, SteeringGeometry};
 use crate::vehicle::manoeuvre::{TrackManoeuvre, TrackMetrics};
 use crate::vehicle::model::VehicleModel;
 use crate::vehicle::sim::{Metrics, Observer, Row, RunOutcome, RunStatus};
-use crate::vehicle::spec::{Integrator, RideFrequencyMass, VsaSchedule};
+use crate::vehicle::spec::{Integrator, RideFrequencyMass};
 use crate::vehicle::step::{StepFailure, StepOutputs};
 use crate::vehicle::track::{Pose, strike};
 
@@ -198,16 +198,6 @@ fn axpy(x: &DynState, h: f64, k: &DynState) -> DynState {
     std::array::from_fn(|i| x[i] + h * k[i])
 }
 
-/// The lever position for straight running, and its motion toward the schedule's target.
-fn move_lever(model: &VehicleModel, r: f64, steer: f64, dt: f64) -> f64 {
-    if model.vsa.schedule == VsaSchedule::Fixed {
-        return r;
-    }
-    let target = model.vsa.target_position(steer);
-    let max_move = model.vsa.motor_speed_m_per_s * dt;
-    r + (target - r).clamp(-max_move, max_move)
-}
-
 /// Advance one step of size `h` from (t, x) whose evaluation is `e0`. `steer` gives the inside
 /// tire's angle at any time in the step.
 #[allow(clippy::too_many_arguments)]
@@ -320,18 +310,18 @@ fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
 /// Whether each front tire works past the peak of its curve: F(α) is odd-like, so past the
 /// peak dF/dα < 0 on either side.
 fn saturation(model: &VehicleModel, dm: &DynamicModel, out: &DynOutputs) -> [bool; 2] {
-    let mut flags = [false; 2];
-    for (side, flag) in flags.iter_mut().enumerate() {
-        let fz = out.normal_force_n[side];
-        if fz <= 0.0 || dm.lateral_tire_model == super::spec::LateralTireModel::Linear {
-            continue;
-        }
-        let (a, g) = (out.alpha_used_rad[side], out.inclination_rad[side]);
-        let h = 1e-6;
-        let f = |alpha: f64| crate::vehicle::step::tire_force(model, side, fz, alpha, g);
-        *flag = (f(a + h) - f(a - h)) / (2.0 * h) < 0.0;
+    if dm.lateral_tire_model == super::spec::LateralTireModel::Linear {
+        return [false; 2];
     }
-    flags
+    std::array::from_fn(|side| {
+        crate::vehicle::step::past_peak(
+            model,
+            side,
+            out.normal_force_n[side],
+            out.alpha_used_rad[side],
+            out.inclination_rad[side],
+        )
+    })
 }
 
 /// Running metric state.
@@ -565,7 +555,7 @@ pub fn simulate(
         if let Err(e) = check_state(dm, &statics, &x) {
             return fail(tracker, t + dt, n + 1, e);
         }
-        r_lever = move_lever(model, r_lever, steer_next, dt);
+        r_lever = model.vsa.next_position(r_lever, steer_next, dt);
         tracker.metrics.steps = n + 1;
     }
     tracker.finish(RunStatus::Ok)
