@@ -53,6 +53,25 @@ pub fn read_text(path: &Path) -> Result<String> {
     Ok(text)
 }
 
+/// Read standard input to a string (at most [`MAX_INPUT_BYTES`]), for an input given as `-`.
+pub fn read_stdin() -> Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::io::stdin()
+        .lock()
+        .take(MAX_INPUT_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| Error::io("<stdin>", e))?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(Error::input(
+            "<stdin>",
+            "",
+            format!("expected at most {} MiB", MAX_INPUT_BYTES >> 20),
+        ));
+    }
+    Ok(text)
+}
+
 /// Parse JSON text into an untyped document (syntax errors name line and column). A key
 /// given twice in one object is refused, naming both (serde_json would keep the last one
 /// silently).
@@ -144,6 +163,31 @@ pub fn from_value<T: DeserializeOwned>(value: &Value, file: &str) -> Result<T, I
     })
 }
 
+/// The name of `known` closest to `name` (Levenshtein distance at most a third of its
+/// length), for "did you mean" hints.
+pub fn nearest<'k>(name: &str, known: &[&'k str]) -> Option<&'k str> {
+    let distance = |a: &str, b: &str| {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut previous = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let substitution = previous + usize::from(ca != cb);
+                previous = row[j + 1];
+                row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
+            }
+        }
+        row[b.len()]
+    };
+    known
+        .iter()
+        .map(|k| (distance(name, k), *k))
+        .filter(|&(d, _)| d <= name.chars().count().max(3) / 3)
+        .min()
+        .map(|(_, k)| k)
+}
+
 /// Render a serde path (`vsa.springs`, `couplings[2].at`) as a JSON pointer.
 fn pointer_of(path: &serde_path_to_error::Path) -> String {
     use serde_path_to_error::Segment;
@@ -217,6 +261,17 @@ mod tests {
         );
         assert!(text.contains("\"b\" twice"), "{text}");
         assert!(parse_value(r#"{"a": [{"b": 1}, {"b": 2}]}"#, "d.json").is_ok());
+    }
+
+    #[test]
+    fn nearest_names() {
+        let known = ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"];
+        assert_eq!(
+            nearest("wheel_lift_margn", &known),
+            Some("wheel_lift_margin")
+        );
+        assert_eq!(nearest("ride_frequency", &known), Some("ride_frequency_hz"));
+        assert_eq!(nearest("banana", &known), None);
     }
 
     #[test]

@@ -19,6 +19,7 @@
 pub mod cli;
 pub mod davies;
 pub mod error;
+pub mod format;
 pub mod fsio;
 pub mod json;
 pub mod mechanism;

@@ -2,6 +2,7 @@
 //! the terminal; library modules return values and write files through `fsio`. Nothing
 //! imports this module but `main.rs`.
 
+mod eval;
 mod mechanism;
 mod simulate;
 mod study;
@@ -55,7 +56,7 @@ enum Command {
     /// Merge the shards of a study run.
     Merge(study::MergeArgs),
     /// Evaluate design points from a CSV file; prints a metrics CSV.
-    Eval(study::EvalArgs),
+    Eval(eval::EvalArgs),
     /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
     Mechanism {
         /// The mechanism file (JSON).
@@ -94,7 +95,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Validate(args) => study::validate(args),
         Command::Run(args) => study::run(args),
         Command::Merge(args) => study::merge(args),
-        Command::Eval(args) => study::eval(args),
+        Command::Eval(args) => eval::eval(args),
         Command::Mechanism { file } => mechanism::run(&file),
         Command::Tire(args) => tire::run(args),
     }

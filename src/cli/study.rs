@@ -1,19 +1,18 @@
-//! Study commands: `validate`, `run`, `merge` and `eval`. They check everything before
+//! Study commands: `validate`, `run` and `merge` (`eval` is in `eval.rs`). They check everything before
 //! writing anything, and write only inside the output folder.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use crate::error::{Error, InputError, Result};
-use crate::study::output::csv_line;
-use crate::study::runner::{Mode, RunOptions, collect_cases};
+use crate::error::{Error, Result};
+use crate::study::CaseResult;
+use crate::study::runner::{Mode, RunOptions};
 use crate::study::search;
 use crate::study::session::{OpenOptions, Opened, Session, Summary};
 use crate::study::store::{Layout, Shard};
 use crate::study::validate::{Cases, Study, prepare};
-use crate::study::{CaseResult, Objective};
 
 /// `pushrod validate SPEC`.
 #[derive(Debug, clap::Args)]
@@ -66,20 +65,8 @@ pub struct MergeArgs {
     pub force: bool,
 }
 
-/// `pushrod eval SPEC --points FILE.csv`.
-#[derive(Debug, clap::Args)]
-pub struct EvalArgs {
-    /// The study spec (JSON): its variables name the columns of the points file.
-    pub spec: PathBuf,
-    /// Design points: a CSV file with a header naming the variables.
-    #[arg(long)]
-    pub points: PathBuf,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
-}
-
-fn threads(requested: Option<usize>) -> Result<usize> {
+/// The worker count: `--threads N` (at least 1) or all cores.
+pub(super) fn threads(requested: Option<usize>) -> Result<usize> {
     match requested {
         Some(0) => Err(Error::Usage(
             "--threads: expected at least 1, found 0".into(),
@@ -256,159 +243,4 @@ pub fn merge(args: MergeArgs) -> Result<ExitCode> {
         args.dir.display()
     );
     Ok(ExitCode::SUCCESS)
-}
-
-/// `eval`: evaluate the design points of a CSV file and print a metrics CSV in row order.
-pub fn eval(args: EvalArgs) -> Result<ExitCode> {
-    let (study, objective) = prepare(&args.spec, true)?;
-    if study.variables().is_empty() {
-        return Err(Error::Usage(format!(
-            "{}: eval needs a study with variables",
-            study.file()
-        )));
-    }
-    let points = read_points(&args.points, &study)?;
-    let file = args.points.display().to_string();
-    let mut documents = Vec::new();
-    let mut errors = Vec::new();
-    for (line, values) in &points {
-        let mut doc = study.base_document().clone();
-        for (v, &x) in study.variables().iter().zip(values) {
-            if let Err(m) = crate::json::set_number(&mut doc, &v.path, x) {
-                errors.push(InputError::new(&file, format!("line {line}"), m));
-            }
-        }
-        for e in objective.check(&doc, &study.vehicle_file()) {
-            errors.push(InputError::new(
-                &file,
-                format!("line {line}"),
-                format!("{}: {}", e.location, e.message),
-            ));
-        }
-        documents.push(doc);
-    }
-    if !errors.is_empty() {
-        return Err(Error::from_list(errors));
-    }
-    let options = RunOptions {
-        threads: threads(args.threads)?,
-        progress: std::io::stderr().is_terminal(),
-    };
-    let results = collect_cases(objective.as_ref(), &documents, &options)?;
-    print!("{}", eval_csv(&study, objective.as_ref(), &results));
-    Ok(ExitCode::SUCCESS)
-}
-
-fn eval_csv(study: &Study, objective: &dyn Objective, results: &[CaseResult]) -> String {
-    let mut header = vec!["point".to_string(), "status".into(), "reason".into()];
-    for m in study.metrics() {
-        let unit = objective.metric_unit(m);
-        header.push(if unit.is_empty() {
-            m.clone()
-        } else {
-            format!("{m} [{unit}]")
-        });
-    }
-    let mut out = csv_line(&header);
-    for (i, r) in results.iter().enumerate() {
-        let mut row = vec![
-            i.to_string(),
-            r.status.to_string(),
-            r.reason.clone().unwrap_or_default(),
-        ];
-        for m in study.metrics() {
-            let x = r
-                .metrics
-                .get(m)
-                .copied()
-                .flatten()
-                .filter(|x| x.is_finite());
-            row.push(x.map_or(String::new(), |x| x.to_string()));
-        }
-        out.push_str(&csv_line(&row));
-    }
-    out
-}
-
-/// Points of a CSV file: (line number, values in variable order).
-fn read_points(path: &Path, study: &Study) -> Result<Vec<(usize, Vec<f64>)>> {
-    let text = crate::json::read_text(path)?;
-    let file = path.display().to_string();
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
-        return Err(Error::input(
-            &file,
-            "line 1",
-            "expected a header naming the variables, found an empty file",
-        ));
-    };
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-    let mut errors = Vec::new();
-    for (i, c) in columns.iter().enumerate() {
-        if let Some(j) = columns[..i].iter().position(|d| d == c) {
-            errors.push(InputError::new(
-                &file,
-                "line 1",
-                format!(
-                    "expected each column once, found '{c}' as columns {} and {}",
-                    j + 1,
-                    i + 1
-                ),
-            ));
-        }
-    }
-    let mut order = Vec::new();
-    for v in study.variables() {
-        match columns.iter().position(|c| *c == v.name) {
-            Some(i) => order.push(i),
-            None => errors.push(InputError::new(
-                &file,
-                "line 1",
-                format!("expected a column named '{}', found none", v.name),
-            )),
-        }
-    }
-    for c in &columns {
-        if !study.variables().iter().any(|v| v.name == *c) {
-            errors.push(InputError::new(
-                &file,
-                "line 1",
-                format!("expected only variable names as columns, found '{c}'"),
-            ));
-        }
-    }
-    if !errors.is_empty() {
-        return Err(Error::from_list(errors));
-    }
-    let mut points = Vec::new();
-    for (n, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != columns.len() {
-            errors.push(InputError::new(
-                &file,
-                format!("line {}", n + 1),
-                format!("expected {} fields, found {}", columns.len(), fields.len()),
-            ));
-            continue;
-        }
-        let mut values = Vec::new();
-        for (v, &i) in study.variables().iter().zip(&order) {
-            match fields[i].parse::<f64>() {
-                Ok(x) if x.is_finite() => values.push(x),
-                _ => errors.push(InputError::new(
-                    &file,
-                    format!("line {}, column {}", n + 1, v.name),
-                    format!("expected a finite number, found '{}'", fields[i]),
-                )),
-            }
-        }
-        points.push((n + 1, values));
-    }
-    if !errors.is_empty() {
-        return Err(Error::from_list(errors));
-    }
-    Ok(points)
 }

@@ -31,9 +31,7 @@ pub fn timeseries_csv(rows: &[Row]) -> String {
                 ColumnKind::Flag => {
                     let _ = write!(out, "{}", v as u8);
                 }
-                ColumnKind::Real => {
-                    let _ = write!(out, "{v}");
-                }
+                ColumnKind::Real => crate::format::push_number(&mut out, v),
             }
         }
         out.push('\n');
@@ -209,18 +207,19 @@ pub fn track_csv(tm: &TrackManoeuvre, rows: &[Row]) -> String {
     );
     for d in dynamic_rows(rows) {
         let y_ref = tm.track.reference_y(d.path_x_m);
+        let n = crate::format::number;
         let _ = writeln!(
             out,
             "{},{},{},{},{},{},{},{},{}",
-            d.t_s,
-            d.path_x_m,
-            d.path_y_m,
-            y_ref,
-            d.path_y_m - y_ref,
-            d.heading_rad.to_degrees(),
-            d.steer_rad[0].to_degrees(),
-            d.steer_rad[1].to_degrees(),
-            d.ay_mps2
+            n(d.t_s),
+            n(d.path_x_m),
+            n(d.path_y_m),
+            n(y_ref),
+            n(d.path_y_m - y_ref),
+            n(d.heading_rad.to_degrees()),
+            n(d.steer_rad[0].to_degrees()),
+            n(d.steer_rad[1].to_degrees()),
+            n(d.ay_mps2)
         );
     }
     out

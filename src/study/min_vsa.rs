@@ -589,7 +589,7 @@ pub fn search_all(
 }
 
 fn number(x: Option<f64>) -> String {
-    x.map_or(String::new(), |x| x.to_string())
+    x.map_or(String::new(), crate::format::number)
 }
 
 /// `min_vsa.csv` text.
@@ -612,14 +612,14 @@ pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
         let mut line: Vec<String> = settings
             .grid_variables
             .iter()
-            .map(|n| r.grid[n].to_string())
+            .map(|n| crate::format::number(r.grid[n]))
             .collect();
         line.push(number(r.answer));
         line.push(r.status.into());
         line.push(
             r.crossings
                 .iter()
-                .map(f64::to_string)
+                .map(|&x| crate::format::number(x))
                 .collect::<Vec<_>>()
                 .join(";"),
         );
@@ -639,7 +639,7 @@ pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
     for r in records {
         out.push_str(&csv_line(&[
             (r.case / STRIDE).to_string(),
-            r.values[&settings.variable].to_string(),
+            crate::format::number(r.values[&settings.variable]),
             number(r.metrics.get(&settings.metric).copied().flatten()),
             r.status.to_string(),
         ]));

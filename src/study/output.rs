@@ -17,26 +17,25 @@ use super::spec::{ConstraintSpec, ObjectiveTermSpec, Sense};
 use super::store::{Layout, Record};
 use super::validate::Study;
 use crate::error::Result;
+use crate::format::number;
 use crate::fsio;
 
 /// At most this many failed cases are listed by index in `report.json`.
 pub const LISTED_FAILURES: usize = 100;
 
-/// `evaluations.csv` text for records sorted by case index.
+/// `evaluations.csv` text for records sorted by case index. Columns, in the order every
+/// CSV of a study uses (`pareto.csv`, `eval`): `case`, `key`, `name` (named cases only),
+/// the variables, the metrics (each `name [unit]`), then `status` and `reason`.
 pub fn csv_text(study: &Study, objective: &dyn Objective, records: &[Record]) -> String {
     let named = records.iter().any(|r| r.name.is_some());
     let mut header = vec!["case".to_string(), "key".to_string()];
     if named {
         header.push("name".into());
     }
-    for v in study.variables() {
-        header.push(with_unit(&v.name, &v.unit));
-    }
+    header.extend(variable_headers(study, true));
+    header.extend(metric_headers(study.metrics(), objective, true));
     header.push("status".into());
     header.push("reason".into());
-    for m in study.metrics() {
-        header.push(with_unit(m, objective.metric_unit(m)));
-    }
     let mut out = csv_line(&header);
     for r in records {
         let mut row = vec![r.case.to_string(), r.key.clone()];
@@ -44,34 +43,49 @@ pub fn csv_text(study: &Study, objective: &dyn Objective, records: &[Record]) ->
             row.push(r.name.clone().unwrap_or_default());
         }
         for v in study.variables() {
-            row.push(
-                r.values
-                    .get(&v.name)
-                    .map_or(String::new(), |x| x.to_string()),
-            );
+            row.push(r.values.get(&v.name).map_or(String::new(), |&x| number(x)));
         }
-        row.push(r.status.to_string());
-        row.push(r.reason.clone().unwrap_or_default());
         for m in study.metrics() {
             row.push(
                 r.metrics
                     .get(m)
                     .copied()
                     .flatten()
-                    .map_or(String::new(), |x| x.to_string()),
+                    .map_or(String::new(), number),
             );
         }
+        row.push(r.status.to_string());
+        row.push(r.reason.clone().unwrap_or_default());
         out.push_str(&csv_line(&row));
     }
     out
 }
 
-fn with_unit(name: &str, unit: &str) -> String {
-    if unit.is_empty() {
-        name.to_string()
+/// A column name: `name [unit]` ([`crate::units::with_unit`]), or the plain name when
+/// `units` is false (`eval --plain-headers`).
+fn with_unit(name: &str, unit: &str, units: bool) -> String {
+    if units {
+        crate::units::with_unit(name, unit)
     } else {
-        format!("{name} [{unit}]")
+        name.to_string()
     }
+}
+
+/// The variables' column names, in variable order.
+pub fn variable_headers(study: &Study, units: bool) -> Vec<String> {
+    study
+        .variables()
+        .iter()
+        .map(|v| with_unit(&v.name, &v.unit, units))
+        .collect()
+}
+
+/// The column names of `metrics`, with the objective's units.
+pub fn metric_headers(metrics: &[String], objective: &dyn Objective, units: bool) -> Vec<String> {
+    metrics
+        .iter()
+        .map(|m| with_unit(m, objective.metric_unit(m), units))
+        .collect()
 }
 
 /// One CSV line (RFC 4180 quoting where needed).
@@ -356,7 +370,7 @@ pub fn write_results(
         &csv_text(study, objective, records),
     )?;
     let mut report = report(study, objective, records);
-    if let Some((text, section)) = super::search::pareto_outputs(study, records) {
+    if let Some((text, section)) = super::search::pareto_outputs(study, objective, records) {
         fsio::write_text(&layout.file(Layout::PARETO_CSV), &text)?;
         report.pareto = Some(section);
     }

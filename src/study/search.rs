@@ -11,7 +11,8 @@
 //!
 //! ## `pareto.csv` and the `pareto` section of `report.json` ([`pareto_outputs`])
 //! Written for every `sweep` and `pareto` study with two or more objectives. One row per ok
-//! case: `case,<variables…>,<objective metrics…>,violation,rank,on_front`, sorted by rank,
+//! case: `case,<variable> [unit]…,<objective metric> [unit]…,violation,rank,on_front` (the
+//! column names and order of `evaluations.csv`, numbers as `crate::format` writes them), sorted by rank,
 //! then by the first objective (best first), then by case. `rank` is the constrained
 //! non-domination rank among the ok cases (0 = first front; infeasible cases rank after all
 //! feasible ones by violation); `on_front` is `true` for the feasible rank-0 cases.
@@ -38,6 +39,7 @@ use super::spec::{KindSpec, Sense};
 use super::store::Record;
 use super::validate::Study;
 use crate::error::{Error, InputError, Result};
+use crate::format::number;
 use crate::pareto::{Candidate, hypervolume_2d, hypervolume_3d, nondominated_ranks};
 
 /// The minimised candidate of one record (see the module docs).
@@ -156,7 +158,11 @@ pub fn front_of(candidates: &[Candidate]) -> Vec<usize> {
 
 /// `pareto.csv` text and the `report.json` `pareto` section for records sorted by case, or
 /// `None` when the study has fewer than two objectives.
-pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, ParetoSection)> {
+pub fn pareto_outputs(
+    study: &Study,
+    objective: &dyn Objective,
+    records: &[Record],
+) -> Option<(String, ParetoSection)> {
     let terms = study.objective_terms();
     if terms.len() < 2 {
         return None;
@@ -175,25 +181,26 @@ pub fn pareto_outputs(study: &Study, records: &[Record]) -> Option<(String, Pare
     let on_front = |i: usize| ranks[i] == 0 && candidates[i].is_feasible();
 
     let mut header = vec!["case".to_string()];
-    header.extend(study.variables().iter().map(|v| v.name.clone()));
-    header.extend(terms.iter().map(|o| o.metric.clone()));
+    header.extend(super::output::variable_headers(study, true));
+    let metrics: Vec<String> = terms.iter().map(|o| o.metric.clone()).collect();
+    header.extend(super::output::metric_headers(&metrics, objective, true));
     header.extend(["violation", "rank", "on_front"].map(String::from));
     let mut csv = csv_line(&header);
     for &i in &order {
         let r = ok[i];
         let mut row = vec![r.case.to_string()];
         for v in study.variables() {
-            row.push(r.values.get(&v.name).map_or(String::new(), f64::to_string));
+            row.push(r.values.get(&v.name).map_or(String::new(), |&x| number(x)));
         }
         for o in terms {
             let x = r.metrics.get(&o.metric).copied().flatten();
-            row.push(x.map_or(String::new(), |x| x.to_string()));
+            row.push(x.map_or(String::new(), number));
         }
         let c = &candidates[i];
         row.push(if failed(c) {
             String::new()
         } else {
-            c.violation.to_string()
+            number(c.violation)
         });
         row.push(ranks[i].to_string());
         row.push(on_front(i).to_string());

@@ -12,7 +12,9 @@ use super::spec::{
     ConstraintSpec, KindSpec, ObjectiveSpec, ObjectiveTermSpec, SamplingSpec, StudySpec,
 };
 use crate::error::{Error, InputError, Result};
-use crate::json::{escape_pointer, from_value, kind_of, read_value, set_number, set_pointer};
+use crate::json::{
+    escape_pointer, from_value, kind_of, nearest, read_value, set_number, set_pointer,
+};
 
 /// More cases than this need `--allow-large`.
 pub const LARGE_STUDY: u64 = 10_000_000;
@@ -892,31 +894,6 @@ fn resolve_cases(
     }
 }
 
-/// The name of `known` closest to `name` (Levenshtein distance at most a third of its
-/// length), for "did you mean" hints.
-pub(crate) fn nearest<'k>(name: &str, known: &[&'k str]) -> Option<&'k str> {
-    let distance = |a: &str, b: &str| {
-        let b: Vec<char> = b.chars().collect();
-        let mut row: Vec<usize> = (0..=b.len()).collect();
-        for (i, ca) in a.chars().enumerate() {
-            let mut previous = row[0];
-            row[0] = i + 1;
-            for (j, &cb) in b.iter().enumerate() {
-                let substitution = previous + usize::from(ca != cb);
-                previous = row[j + 1];
-                row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
-            }
-        }
-        row[b.len()]
-    };
-    known
-        .iter()
-        .map(|k| (distance(name, k), *k))
-        .filter(|&(d, _)| d <= name.chars().count().max(3) / 3)
-        .min()
-        .map(|(_, k)| k)
-}
-
 /// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Fnv1a(u64);
@@ -951,17 +928,6 @@ mod tests {
         assert_eq!(hash(""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(hash("a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(hash("foobar"), 0x8594_4171_f739_67e8);
-    }
-
-    #[test]
-    fn nearest_names() {
-        let known = ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"];
-        assert_eq!(
-            nearest("wheel_lift_margn", &known),
-            Some("wheel_lift_margin")
-        );
-        assert_eq!(nearest("ride_frequency", &known), Some("ride_frequency_hz"));
-        assert_eq!(nearest("banana", &known), None);
     }
 
     #[test]

@@ -9,6 +9,7 @@ use std::path::Path;
 const ALLOWED: &[(&str, &[&str])] = &[
     ("error", &[]),
     ("units", &[]),
+    ("format", &[]),
     ("rng", &[]),
     ("numerics", &["error"]),
     ("json", &["error"]),
@@ -33,12 +34,14 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "study",
         &[
             "vehicle", "tire", "pareto", "nsga2", "rng", "numerics", "json", "fsio", "units",
-            "error",
+            "format", "error",
         ],
     ),
     (
         "report",
-        &["study", "vehicle", "tire", "json", "fsio", "units", "error"],
+        &[
+            "study", "vehicle", "tire", "json", "fsio", "units", "format", "error",
+        ],
     ),
 ];
 

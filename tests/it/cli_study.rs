@@ -371,7 +371,7 @@ fn failing_cases_are_recorded_and_the_study_completes() {
     let csv = text(&read(&dir.path().join("o/evaluations.csv")));
     let row = csv.lines().nth(166).unwrap();
     assert!(row.starts_with("165,"), "{row}");
-    assert!(row.ends_with(",failed,analytic_test: first variable scaled to 0.9166666666666666 > 0.9 (the documented failure region),,,"), "{row}");
+    assert!(row.ends_with(",,,,failed,analytic_test: first variable scaled to 0.9166666666666666 > 0.9 (the documented failure region)"), "{row}");
 
     let strict = run(
         &["run", spec_arg, "--out", "s", "--quiet", "--strict"],
@@ -424,7 +424,7 @@ fn simulate_writes_each_named_case_and_a_summary() {
     assert!(summary.contains("| without_vsa | ok |"), "{summary}");
     let csv = text(&read(&root.join("evaluations.csv")));
     assert!(
-        csv.starts_with("case,key,name,status,reason,f1 [1],f2 [1],g [1]\n"),
+        csv.starts_with("case,key,name,f1 [1],f2 [1],g [1],status,reason\n"),
         "{csv}"
     );
 
@@ -435,50 +435,6 @@ fn simulate_writes_each_named_case_and_a_summary() {
     let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
     assert_refused(&out, "/cases/0/set/~1vsa~1spring_count");
     assert_refused(&out, "/cases/1/name");
-}
-
-#[test]
-fn eval_prints_metrics_in_row_order() {
-    let (dir, spec_path) = setup(&sweep_spec());
-    std::fs::write(
-        dir.path().join("points.csv"),
-        "rocker,spring,vsa\n0.36,35000,20000\n0.34,20000,0\n0.38,80000,40000\n",
-    )
-    .unwrap();
-    let out = run(
-        &[
-            "eval",
-            spec_path.to_str().unwrap(),
-            "--points",
-            "points.csv",
-        ],
-        dir.path(),
-    );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    // Row 0: x = (0.25, 0.5, ≈0.5) → g = 1 + 9·mean(x2, x3) ≈ 5.5, f2 = g·(1 − √(f1/g)),
-    // evaluated here from the ZDT1 formulas with the variables' bounds.
-    let x3 = (0.36 - 0.34) / (0.38 - 0.34);
-    let g = 1.0 + 9.0 * (0.5 + x3) / 2.0;
-    let f2 = g * (1.0 - (0.25f64 / g).sqrt());
-    assert!((g - 5.5).abs() < 1e-12);
-    let stdout = text(&out.stdout);
-    let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines[0], "point,status,reason,f1 [1],f2 [1],g [1]");
-    assert_eq!(lines[1], format!("0,ok,,0.25,{f2},{g}"));
-    assert_eq!(lines[2], "1,ok,,0,1,1");
-    assert!(
-        lines[3].starts_with("2,failed,analytic_test"),
-        "{}",
-        lines[3]
-    );
-    assert_eq!(lines.len(), 4);
-
-    std::fs::write(dir.path().join("bad.csv"), "spring,vsa\n1,x\n").unwrap();
-    let out = run(
-        &["eval", spec_path.to_str().unwrap(), "--points", "bad.csv"],
-        dir.path(),
-    );
-    assert_refused(&out, "bad.csv: line 1: expected a column named 'rocker'");
 }
 
 #[test]

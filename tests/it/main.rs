@@ -5,6 +5,7 @@
 mod common;
 
 mod architecture;
+mod cli_eval;
 mod cli_mechanism;
 mod cli_report;
 mod cli_safety;
@@ -14,6 +15,7 @@ mod cli_tire;
 mod cli_vehicle;
 mod davies;
 mod dynamic;
+mod examples;
 mod nsga2;
 mod pareto;
 mod search;

@@ -1,0 +1,247 @@
+//! `pushrod eval` as optimisers call it: points files as pandas, spreadsheets and shells
+//! write them, invalid designs as rows, malformed files refused naming line and column.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use serde_json::json;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A temp folder with the analytic sweep of tests/data (variables spring, vsa, rocker).
+fn analytic() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["sweep.json", "vehicle_small.json"] {
+        std::fs::copy(root().join("tests/data").join(f), dir.path().join(f)).unwrap();
+    }
+    let spec = dir.path().join("sweep.json");
+    (dir, spec)
+}
+
+/// `pushrod eval SPEC --points POINTS extra…` in `cwd`, with `stdin` on standard input.
+fn eval(cwd: &Path, spec: &Path, points: &str, extra: &[&str], stdin: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .arg("eval")
+        .arg(spec)
+        .args(["--points", points])
+        .args(extra)
+        .current_dir(cwd)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn eval_file(dir: &Path, spec: &Path, content: &[u8], extra: &[&str]) -> Output {
+    std::fs::write(dir.join("points.csv"), content).unwrap();
+    eval(dir, spec, "points.csv", extra, b"")
+}
+
+fn assert_ok(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    text(&out.stdout)
+}
+
+fn assert_refused(out: &Output, lines: &[&str]) {
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(out.stdout.is_empty(), "wrote {}", text(&out.stdout));
+    for line in lines {
+        assert!(stderr.contains(line), "expected '{line}' in '{stderr}'");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+const HEADER: &str = "case,spring [N/m],vsa [N/m],rocker [m],f1 [1],f2 [1],g [1],status,reason";
+
+#[test]
+fn rows_echo_the_inputs_in_file_order_with_units_or_plain() {
+    let (dir, spec) = analytic();
+    let out = eval_file(
+        dir.path(),
+        &spec,
+        b"rocker,spring,vsa\n0.34,20000,0\n0.36,35000,20000\n0.38,80000,40000\n",
+        &[],
+    );
+    let stdout = assert_ok(&out);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines[0], HEADER);
+    assert_eq!(lines[1], "0,20000,0,0.34,0,1,1,ok,");
+    // Row 1: x = (0.25, 0.5, ≈0.5) → g = 1 + 9·mean(x2, x3), f2 = g·(1 − √(f1/g)).
+    let x3 = (0.36 - 0.34) / (0.38 - 0.34);
+    let g = 1.0 + 9.0 * (0.5 + x3) / 2.0;
+    let f2 = g * (1.0 - (0.25f64 / g).sqrt());
+    assert_eq!(lines[2], format!("1,35000,20000,0.36,0.25,{f2},{g},ok,"));
+    assert!(
+        lines[3].starts_with("2,80000,40000,0.38,,,,failed,analytic_test"),
+        "{}",
+        lines[3]
+    );
+    assert_eq!(lines.len(), 4);
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+
+    let plain = eval_file(
+        dir.path(),
+        &spec,
+        b"rocker,spring,vsa\n0.34,20000,0\n",
+        &["--plain-headers"],
+    );
+    let stdout = assert_ok(&plain);
+    assert_eq!(
+        stdout.lines().next().unwrap(),
+        "case,spring,vsa,rocker,f1,f2,g,status,reason"
+    );
+}
+
+#[test]
+fn bom_quoted_headers_index_column_crlf_and_stdin_are_read() {
+    let (dir, spec) = analytic();
+    let expected = "0,20000,0,0.34,0,1,1,ok,";
+    let inputs: [(&str, &[u8]); 5] = [
+        ("bom", b"\xef\xbb\xbfrocker,spring,vsa\n0.34,20000,0\n"),
+        (
+            "quoted",
+            b"\"rocker\",\"spring\",\"vsa\"\n\"0.34\",20000,0\n",
+        ),
+        ("pandas index", b",spring,vsa,rocker\n0,20000,0,0.34\n"),
+        ("crlf", b"rocker,spring,vsa\r\n0.34,20000,0\r\n\r\n"),
+        (
+            "units",
+            b"spring [N/m],vsa [N/m],rocker [m]\n20000,0,0.34\n",
+        ),
+    ];
+    for (what, content) in inputs {
+        let stdout = assert_ok(&eval_file(dir.path(), &spec, content, &[]));
+        let lines: Vec<&str> = stdout.lines().collect();
+        assert_eq!(lines, [HEADER, expected], "{what}");
+    }
+    // `-` reads standard input; pandas' default to_csv with BOM and CRLF at once.
+    let out = eval(
+        dir.path(),
+        &spec,
+        "-",
+        &[],
+        b"\xef\xbb\xbf,rocker,spring,vsa\r\n7,0.34,20000,0\r\n",
+    );
+    assert_eq!(
+        assert_ok(&out).lines().collect::<Vec<_>>(),
+        [HEADER, expected]
+    );
+}
+
+#[test]
+fn malformed_files_are_refused_naming_line_and_column() {
+    let (dir, spec) = analytic();
+    let cases: [(&[u8], &[&str]); 4] = [
+        (
+            b"spring,vsa\n1,2\n",
+            &["points.csv: line 1: expected a column named 'rocker', found none"],
+        ),
+        (
+            b"spring,vsa,rocker,sprng\n1,2,3,4\n",
+            &[
+                "points.csv: line 1, column 4: expected a variable name, found 'sprng'; did you mean 'spring'?",
+            ],
+        ),
+        (
+            b"spring,vsa,rocker,spring\n1,2,3,4\n",
+            &[
+                "points.csv: line 1, column 4: expected each variable once, found 'spring' as columns 1 and 4",
+            ],
+        ),
+        (
+            b"spring,vsa,rocker\n20000,0,0.34\n20000,x,0.34\n1,2\n",
+            &[
+                "points.csv: line 3, column 2 (vsa): expected a finite number, found 'x'",
+                "points.csv: line 4: expected 3 fields (as many as the header), found 2",
+            ],
+        ),
+    ];
+    for (content, lines) in cases {
+        assert_refused(&eval_file(dir.path(), &spec, content, &[]), lines);
+    }
+    assert_refused(
+        &eval(dir.path(), &spec, "-", &[], b""),
+        &["<stdin>: line 1: expected a header naming the variables, found an empty file"],
+    );
+}
+
+#[test]
+fn points_outside_the_bounds_are_evaluated_with_one_warning_per_variable() {
+    let (dir, spec) = analytic();
+    let out = eval_file(
+        dir.path(),
+        &spec,
+        b"rocker,spring,vsa\n0.30,20000,0\n0.40,20000,0\n0.35,20000,0\n",
+        &[],
+    );
+    let stdout = assert_ok(&out);
+    assert_eq!(stdout.lines().count(), 4);
+    let stderr = text(&out.stderr);
+    assert_eq!(
+        stderr,
+        "pushrod: warning: points.csv: column 'rocker': 2 of 3 points outside the variable's \
+         bounds [0.34, 0.38] (evaluated all the same)\n"
+    );
+}
+
+/// The paper vehicle's spring and VSA rates, as the examples' spec asks.
+fn vehicle_spec(dir: &Path) -> PathBuf {
+    let spec = json!({
+        "schema_version": 1,
+        "name": "eval_vehicle",
+        "vehicle": root().join("studies/base/peugeot307_paper.json"),
+        "kind": "sweep",
+        "variables": [
+            {"name": "spring", "path": "/spring/rate_n_per_m", "min": 20000, "max": 80000},
+            {"name": "vsa", "path": "/vsa/spring_rate_n_per_m", "min": 0, "max": 60000}
+        ],
+        "sampling": {"method": "grid", "counts": {"spring": 2, "vsa": 2}},
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz"]
+    });
+    let path = dir.join("vehicle_spec.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn a_non_physical_point_is_an_invalid_row_and_the_others_are_evaluated() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = vehicle_spec(dir.path());
+    let out = eval_file(
+        dir.path(),
+        &spec,
+        b"spring,vsa\n40000,20000\n-5000,20000\n60000,0\n",
+        &["--threads", "2"],
+    );
+    let stdout = assert_ok(&out);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(
+        lines[0],
+        "case,spring [N/m],vsa [N/m],wheel_lift_margin [1],ride_frequency_hz [Hz],status,reason"
+    );
+    assert_eq!(lines.len(), 4, "{stdout}");
+    assert!(lines[1].starts_with("0,40000,20000,"), "{}", lines[1]);
+    assert!(!lines[1].contains("invalid"), "{}", lines[1]);
+    assert_eq!(
+        lines[2],
+        "1,-5000,20000,,,invalid,\"/spring/rate_n_per_m: expected a value ≥ 0, found -5000\""
+    );
+    assert!(lines[3].starts_with("2,60000,0,"), "{}", lines[3]);
+    // Warned as out of bounds too (the bound is the sampling range, not physics).
+    assert!(text(&out.stderr).contains("column 'spring': 1 of 3 points"));
+    let cells: Vec<&str> = lines[1].split(',').collect();
+    let margin: f64 = cells[3].parse().unwrap();
+    let frequency: f64 = cells[4].parse().unwrap();
+    assert!(margin.is_finite() && frequency > 0.5, "{}", lines[1]);
+}
