@@ -156,29 +156,96 @@ pub fn read_value(path: &Path) -> Result<Value> {
 
 /// Deserialize a typed structure from an untyped document; the error names the JSON pointer
 /// of the offending entry, what was expected and what was found.
+///
+/// An unknown key or variant gets the nearest expected name as a hint (`unknown field
+/// \`sprng\`, expected one of …; did you mean \`spring\`?`).
 pub fn from_value<T: DeserializeOwned>(value: &Value, file: &str) -> Result<T, InputError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let pointer = pointer_of(e.path());
-        InputError::new(file, pointer, strip_position(&e.inner().to_string()))
+        let message = strip_position(&e.inner().to_string());
+        InputError::new(file, pointer, with_suggestion(message))
     })
 }
 
-/// The name of `known` closest to `name` (Levenshtein distance at most a third of its
-/// length), for "did you mean" hints.
+/// serde's "unknown field \`x\`, expected one of \`a\`, \`b\`" (or "unknown variant …") with
+/// "; did you mean \`a\`?" added when an expected name is near \`x\`.
+fn with_suggestion(message: String) -> String {
+    let Some(rest) = ["unknown field `", "unknown variant `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p))
+    else {
+        return message;
+    };
+    let mut names = rest.split('`').step_by(2);
+    let Some(found) = names.next() else {
+        return message;
+    };
+    let expected: Vec<&str> = names.collect();
+    if expected.len() < 2 {
+        return message; // serde already names the one expected name
+    }
+    match nearest(found, &expected) {
+        Some(near) => format!("{message}; did you mean `{near}`?"),
+        None => message,
+    }
+}
+
+/// The field names serde expects for the struct `T` (after renames), read from its derived
+/// `Deserialize` without any input: for reporting every unknown key of an object at once.
+/// Empty for a type that is not a struct.
+pub fn struct_fields<T: DeserializeOwned>() -> &'static [&'static str] {
+    let mut fields = None;
+    let _ = T::deserialize(FieldProbe(&mut fields));
+    fields.unwrap_or(&[])
+}
+
+/// A deserializer that only records the field list a struct asks it for.
+struct FieldProbe<'a>(&'a mut Option<&'static [&'static str]>);
+
+impl<'de> serde::Deserializer<'de> for FieldProbe<'_> {
+    type Error = serde::de::value::Error;
+
+    fn deserialize_any<V: serde::de::Visitor<'de>>(self, _: V) -> Result<V::Value, Self::Error> {
+        Err(serde::de::Error::custom("probe"))
+    }
+
+    fn deserialize_struct<V: serde::de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        fields: &'static [&'static str],
+        _visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        *self.0 = Some(fields);
+        Err(serde::de::Error::custom("probe"))
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+        ignored_any
+    }
+}
+
+/// The name of `known` closest to `name` (edit distance, a swap of two neighbouring
+/// letters counting as one edit, at most a third of its length), for "did you mean" hints.
 pub fn nearest<'k>(name: &str, known: &[&'k str]) -> Option<&'k str> {
+    // Optimal string alignment distance over three rows of the edit table.
     let distance = |a: &str, b: &str| {
-        let b: Vec<char> = b.chars().collect();
-        let mut row: Vec<usize> = (0..=b.len()).collect();
-        for (i, ca) in a.chars().enumerate() {
-            let mut previous = row[0];
-            row[0] = i + 1;
-            for (j, &cb) in b.iter().enumerate() {
-                let substitution = previous + usize::from(ca != cb);
-                previous = row[j + 1];
-                row[j + 1] = substitution.min(row[j] + 1).min(previous + 1);
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        let mut before: Vec<usize> = vec![0; b.len() + 1];
+        let mut last: Vec<usize> = (0..=b.len()).collect();
+        for i in 1..=a.len() {
+            let mut row = vec![i; b.len() + 1];
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                row[j] = (last[j - 1] + cost).min(last[j] + 1).min(row[j - 1] + 1);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    row[j] = row[j].min(before[j - 2] + 1);
+                }
             }
+            before = std::mem::replace(&mut last, row);
         }
-        row[b.len()]
+        last[b.len()]
     };
     known
         .iter()
@@ -252,6 +319,23 @@ mod tests {
     }
 
     #[test]
+    fn unknown_keys_get_the_nearest_expected_name() {
+        let value: Value = serde_json::json!({"itemz": []});
+        let err = from_value::<Outer>(&value, "f.json").unwrap_err();
+        assert_eq!(err.message, "unknown field `itemz`, expected `items`");
+        assert_eq!(
+            with_suggestion("unknown variant `swep`, expected one of `sweep`, `pareto`".into()),
+            "unknown variant `swep`, expected one of `sweep`, `pareto`; did you mean `sweep`?"
+        );
+        let value: Value = serde_json::json!({"items": [{"rate": 1.0, "colour": 2}]});
+        let err = from_value::<Outer>(&value, "f.json").unwrap_err();
+        assert_eq!(err.message, "unknown field `colour`, expected `rate`");
+        assert_eq!(struct_fields::<Outer>(), ["items"]);
+        assert_eq!(struct_fields::<Inner>(), ["rate"]);
+        assert!(struct_fields::<Vec<f64>>().is_empty());
+    }
+
+    #[test]
     fn duplicate_keys_are_refused_with_their_object() {
         let err = parse_value(r#"{"a": {"b": 1, "b": 2}}"#, "d.json").unwrap_err();
         let text = err.to_string();
@@ -272,6 +356,8 @@ mod tests {
         );
         assert_eq!(nearest("ride_frequency", &known), Some("ride_frequency_hz"));
         assert_eq!(nearest("banana", &known), None);
+        assert_eq!(nearest("gird", &["grid", "values"]), Some("grid"));
+        assert_eq!(nearest("nmae", &["name", "path"]), Some("name"));
     }
 
     #[test]

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use crate::error::{Error, InputError, Result};
 use crate::format::{cell, number};
 use crate::study::output::{csv_line, metric_headers, variable_headers};
-use crate::study::validate::{Study, prepare};
+use crate::study::validate::Study;
 use crate::study::{CaseResult, Objective};
 
 /// `pushrod eval SPEC --points FILE.csv`.
@@ -55,7 +55,7 @@ struct Points {
 
 /// `eval`: check the spec and the points, then evaluate and print the rows in file order.
 pub fn eval(args: EvalArgs) -> Result<ExitCode> {
-    let (study, objective) = prepare(&args.spec, true)?;
+    let (study, objective) = super::prepare(&args.spec, true)?;
     if study.variables().is_empty() {
         return Err(Error::Usage(format!(
             "{}: eval needs a study with variables",

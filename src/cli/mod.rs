@@ -8,12 +8,12 @@ mod simulate;
 mod study;
 mod tire;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// pushrod: push-rod suspension with a variable stiffness actuator, Davies-method statics and
 /// kinematics, Magic Formula tire, double lane change and design studies.
@@ -83,7 +83,8 @@ pub fn run() -> Result<ExitCode> {
             set,
             force,
         } => {
-            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force)?;
+            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force)
+                .map_err(|e| FileKind::Vehicle.or_hint(e, &vehicle))?;
             println!("{line}");
             Ok(ExitCode::SUCCESS)
         }
@@ -96,7 +97,89 @@ pub fn run() -> Result<ExitCode> {
         Command::Run(args) => study::run(args),
         Command::Merge(args) => study::merge(args),
         Command::Eval(args) => eval::eval(args),
-        Command::Mechanism { file } => mechanism::run(&file),
+        Command::Mechanism { file } => {
+            mechanism::run(&file).map_err(|e| FileKind::Mechanism.or_hint(e, &file))
+        }
         Command::Tire(args) => tire::run(args),
     }
+}
+
+/// The kinds of input file, each read by its own command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FileKind {
+    Study,
+    Vehicle,
+    Mechanism,
+    Tire,
+}
+
+impl FileKind {
+    /// What `path` holds, told by its extension (`.tir`) or its required keys; None when
+    /// it is none of them (or unreadable).
+    fn of(path: &Path) -> Option<FileKind> {
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("tir"))
+        {
+            return Some(FileKind::Tire);
+        }
+        let value = crate::json::read_value(path).ok()?;
+        let has = |key: &str| value.get(key).is_some();
+        if has("kind") && has("vehicle") {
+            Some(FileKind::Study)
+        } else if has("hardpoints") || has("sprung_mass_kg") {
+            Some(FileKind::Vehicle)
+        } else if has("bodies") && has("couplings") {
+            Some(FileKind::Mechanism)
+        } else {
+            None
+        }
+    }
+
+    fn words(self) -> &'static str {
+        match self {
+            FileKind::Study => "a study spec",
+            FileKind::Vehicle => "a vehicle file",
+            FileKind::Mechanism => "a mechanism file",
+            FileKind::Tire => "a .tir tire file",
+        }
+    }
+
+    fn command(self) -> &'static str {
+        match self {
+            FileKind::Study => "pushrod run (or validate, eval)",
+            FileKind::Vehicle => "pushrod simulate",
+            FileKind::Mechanism => "pushrod mechanism",
+            FileKind::Tire => "pushrod tire curve (or invert)",
+        }
+    }
+
+    /// `error` of a command that reads this kind of file from `path`, or, when `path` holds
+    /// another kind, one line naming the command that reads it.
+    fn or_hint(self, error: Error, path: &Path) -> Error {
+        match FileKind::of(path) {
+            Some(found) if found != self => Error::input(
+                path.display().to_string(),
+                "",
+                format!(
+                    "expected {}, found {}: use `{}`",
+                    self.words(),
+                    found.words(),
+                    found.command()
+                ),
+            ),
+            _ => error,
+        }
+    }
+}
+
+/// [`crate::study::validate::prepare`] with the hint for a file that is not a study spec.
+fn prepare(
+    spec: &Path,
+    allow_large: bool,
+) -> Result<(
+    crate::study::validate::Study,
+    Box<dyn crate::study::Objective>,
+)> {
+    crate::study::validate::prepare(spec, allow_large).map_err(|e| FileKind::Study.or_hint(e, spec))
 }

@@ -12,7 +12,7 @@ use crate::study::runner::{Mode, RunOptions};
 use crate::study::search;
 use crate::study::session::{OpenOptions, Opened, Session, Summary};
 use crate::study::store::{Layout, Shard};
-use crate::study::validate::{Cases, Study, prepare};
+use crate::study::validate::{Cases, Study};
 
 /// `pushrod validate SPEC`.
 #[derive(Debug, clap::Args)]
@@ -88,7 +88,7 @@ fn duration(seconds: f64) -> String {
 
 /// `validate`: check everything, time one evaluation, print the case count and an estimate.
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
-    let (study, objective) = prepare(&args.spec, args.allow_large)?;
+    let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
     if let Cases::Search(_) = study.cases() {
         let size = search::describe(&study, objective.as_ref())?;
         println!("{}: valid: study '{}': {size}", study.file(), study.name());
@@ -122,7 +122,7 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
 /// `run`: evaluate the study (or one shard of it) into the output folder, then render its
 /// reports.
 pub fn run(args: RunArgs) -> Result<ExitCode> {
-    let (study, objective) = prepare(&args.spec, args.allow_large)?;
+    let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
     if let Cases::Search(_) = study.cases() {
         search::describe(&study, objective.as_ref())?;
     }

@@ -12,7 +12,7 @@ use clap::{Args, Subcommand};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::tire::{invert_lateral_force, read_tir};
+use crate::tire::{TireProperties, invert_lateral_force, read_tir};
 
 /// Largest number of grid values one flag may expand to (an accidental `0:1e9:1` is an error).
 const MAX_GRID_VALUES: usize = 100_000;
@@ -147,6 +147,15 @@ fn parse_values(flag: &str, text: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
+/// Read a `.tir` file and print its warnings (once each) on standard error.
+fn read_tire(file: &std::path::Path) -> Result<TireProperties> {
+    let tire = read_tir(file)?;
+    for warning in &tire.warnings {
+        eprintln!("pushrod: warning: {warning}");
+    }
+    Ok(tire)
+}
+
 fn write_stdout(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
@@ -182,7 +191,7 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
                     MAX_GRID_VALUES * 10
                 )));
             }
-            let tire = read_tir(&file)?.magic_formula;
+            let tire = read_tire(&file)?.magic_formula;
             let mut csv = String::from("fz_n,alpha_rad,alpha_deg,camber_rad,fy_n\n");
             for &fz_n in &loads {
                 for &camber in &cambers {
@@ -211,7 +220,7 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
                 CAMBER_RANGE_DEG,
             )?
             .to_radians();
-            let tire = read_tir(&file)?.magic_formula;
+            let tire = read_tire(&file)?.magic_formula;
             let inv = invert_lateral_force(&tire, fz_n, gamma, fy_n);
             let report = InvertReport {
                 alpha_rad: inv.alpha_iso_rad,

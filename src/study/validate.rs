@@ -9,11 +9,13 @@ use serde_json::Value;
 use super::objective::{Objective, objective_for};
 use super::sampling::{Domain, Levels, Plan, SOBOL_MAX_DIMENSIONS, grid_count};
 use super::spec::{
-    ConstraintSpec, KindSpec, ObjectiveSpec, ObjectiveTermSpec, SamplingSpec, StudySpec,
+    CaseSpec, ConstraintSpec, KindSpec, ObjectiveSpec, ObjectiveTermSpec, SamplingSpec, StudySpec,
+    VariableSpec,
 };
 use crate::error::{Error, InputError, Result};
 use crate::json::{
     escape_pointer, from_value, kind_of, nearest, read_value, set_number, set_pointer,
+    struct_fields,
 };
 
 /// More cases than this need `--allow-large`.
@@ -84,25 +86,35 @@ impl Study {
     /// Read and resolve a spec file (without the objective's checks: see [`prepare`]).
     pub fn load(spec_path: &Path) -> Result<Study> {
         let value = read_value(spec_path)?;
-        let dir = spec_path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."))
-            .to_path_buf();
-        Study::from_value(value, &spec_path.display().to_string(), &dir)
+        Study::from_value(
+            value,
+            &spec_path.display().to_string(),
+            &spec_dir(spec_path),
+        )
     }
 
     /// Resolve a parsed spec; `file` names it in messages, `dir` resolves a vehicle path.
     /// Every section is checked and every problem reported at once; a check whose input
     /// already failed (a pointer into a vehicle file that could not be read) is skipped.
+    ///
+    /// A spec that serde cannot read (an unknown key, a wrong type) is checked section by
+    /// section instead, so that every such problem is listed, with the pointer checks that
+    /// still apply ([`structure_problems`]).
     pub fn from_value(value: Value, file: &str, dir: &Path) -> Result<Study> {
-        let spec: StudySpec = from_value(&value, file)?;
+        let spec: StudySpec = match from_value(&value, file) {
+            Ok(spec) => spec,
+            Err(first) => {
+                return Err(Error::from_list(structure_problems(
+                    &value, file, dir, first,
+                )));
+            }
+        };
         let mut p = Problems {
             file,
             list: Vec::new(),
         };
         check_header(&spec, &mut p);
-        let (base, vehicle_path) = base_document(&spec, dir, &mut p);
+        let (base, vehicle_path) = base_document(&spec.vehicle, dir, &mut p);
         let variables = resolve_variables(&spec, base.as_ref(), &mut p);
         check_constraints_and_search(&spec, &mut p);
         let cases = resolve_cases(&spec, base.as_ref(), &variables, &mut p);
@@ -307,40 +319,7 @@ impl Study {
     /// Check the metric names against the objective, fill in the default metric list and
     /// let the objective check the base document and the patched corner documents.
     pub fn check_with(&mut self, objective: &dyn Objective) -> Result<()> {
-        let known = objective.metric_names();
-        let mut errors = Vec::new();
-        let mut unknown = |location: String, metric: &str| {
-            if !known.contains(&metric) {
-                let hint = match nearest(metric, &known) {
-                    Some(name) => format!("did you mean '{name}'?"),
-                    None => format!("the objective's metrics are {}", known.join(", ")),
-                };
-                errors.push(InputError::new(
-                    &self.file,
-                    location,
-                    format!("expected a metric of the objective, found '{metric}'; {hint}"),
-                ));
-            }
-        };
-        for (i, m) in self.spec.metrics.iter().enumerate() {
-            unknown(format!("/metrics/{i}"), m);
-        }
-        for (i, o) in self.spec.objectives.iter().enumerate() {
-            unknown(format!("/objectives/{i}/metric"), &o.metric);
-        }
-        for (i, c) in self.spec.constraints.iter().enumerate() {
-            unknown(format!("/constraints/{i}/metric"), &c.metric);
-        }
-        let mut seen = BTreeSet::new();
-        for (i, m) in self.spec.metrics.iter().enumerate() {
-            if !seen.insert(m) {
-                errors.push(InputError::new(
-                    &self.file,
-                    format!("/metrics/{i}"),
-                    format!("expected each metric once, found '{m}' again"),
-                ));
-            }
-        }
+        let errors = metric_problems(&self.file, &self.spec_value, &objective.metric_names());
         if !errors.is_empty() {
             return Err(Error::from_list(errors));
         }
@@ -404,12 +383,208 @@ impl Study {
 
 /// Everything `validate` checks: spec, vehicle, variables, sampling, size, metrics and the
 /// objective's own checks of the patched documents. Returns the study and its objective.
+///
+/// The spec's metric names are checked in the same pass as the rest of the spec: a spec
+/// with an unknown key, a bad pointer and a misspelt metric lists all three.
 pub fn prepare(spec_path: &Path, allow_large: bool) -> Result<(Study, Box<dyn Objective>)> {
-    let mut study = Study::load(spec_path)?;
+    let value = read_value(spec_path)?;
+    let file = spec_path.display().to_string();
+    let mut study = match Study::from_value(value.clone(), &file, &spec_dir(spec_path)) {
+        Ok(study) => study,
+        Err(e) => {
+            let mut list = e.input_errors();
+            if list.is_empty() {
+                return Err(e);
+            }
+            for problem in metric_problems(&file, &value, &objective_metric_names(&value)) {
+                if !list.contains(&problem) {
+                    list.push(problem);
+                }
+            }
+            return Err(Error::from_list(list));
+        }
+    };
     study.check_size(allow_large)?;
     let objective = objective_for(&study)?;
     study.check_with(objective.as_ref())?;
     Ok((study, objective))
+}
+
+/// The folder a spec's relative paths start from.
+fn spec_dir(spec_path: &Path) -> PathBuf {
+    spec_path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf()
+}
+
+/// The metric names of the objective a raw spec asks for (the double lane change when its
+/// `objective` is absent or unreadable), without resolving the study.
+fn objective_metric_names(spec: &Value) -> Vec<&'static str> {
+    let objective = spec
+        .get("objective")
+        .and_then(|o| from_value::<ObjectiveSpec>(o, "").ok())
+        .unwrap_or(ObjectiveSpec::VehicleDlc);
+    match objective {
+        ObjectiveSpec::VehicleDlc => super::dlc::DoubleLaneChange::new(".").metric_names(),
+        ObjectiveSpec::AnalyticTest(_) => {
+            super::objective::AnalyticTest::new(Vec::new(), 0).metric_names()
+        }
+    }
+}
+
+/// Every metric name of a (raw) spec that is not one of `known` (with the nearest name as
+/// a hint), and every repeat in `metrics`.
+fn metric_problems(file: &str, spec: &Value, known: &[&str]) -> Vec<InputError> {
+    let list = |key: &str| {
+        spec.get(key)
+            .and_then(Value::as_array)
+            .cloned()
+            .unwrap_or_default()
+    };
+    let metrics = list("metrics");
+    let mut uses: Vec<(String, &str)> = Vec::new();
+    for (i, m) in metrics.iter().enumerate() {
+        if let Some(m) = m.as_str() {
+            uses.push((format!("/metrics/{i}"), m));
+        }
+    }
+    let (objectives, constraints) = (list("objectives"), list("constraints"));
+    for (key, entries) in [("objectives", &objectives), ("constraints", &constraints)] {
+        for (i, entry) in entries.iter().enumerate() {
+            if let Some(m) = entry.get("metric").and_then(Value::as_str) {
+                uses.push((format!("/{key}/{i}/metric"), m));
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    for (location, metric) in uses {
+        if !known.contains(&metric) {
+            let hint = match nearest(metric, known) {
+                Some(name) => format!("did you mean '{name}'?"),
+                None => format!("the objective's metrics are {}", known.join(", ")),
+            };
+            errors.push(InputError::new(
+                file,
+                location,
+                format!("expected a metric of the objective, found '{metric}'; {hint}"),
+            ));
+        }
+    }
+    let mut seen = BTreeSet::new();
+    for (i, m) in metrics.iter().enumerate() {
+        if let Some(m) = m.as_str()
+            && !seen.insert(m)
+        {
+            errors.push(InputError::new(
+                file,
+                format!("/metrics/{i}"),
+                format!("expected each metric once, found '{m}' again"),
+            ));
+        }
+    }
+    errors
+}
+
+/// The problems of a spec that serde cannot read, section by section: every unknown key of
+/// the top level and of each list entry (with the nearest expected name), the first problem
+/// serde finds in each other section or entry, and the variables' pointers into the base
+/// document. `first` (serde's own first error) is kept when nothing else names its place.
+fn structure_problems(value: &Value, file: &str, dir: &Path, first: InputError) -> Vec<InputError> {
+    let mut p = Problems {
+        file,
+        list: Vec::new(),
+    };
+    let Value::Object(map) = value else {
+        return vec![first];
+    };
+    unknown_keys(map, "", struct_fields::<StudySpec>(), &mut p);
+    for (key, section) in map {
+        let at = format!("/{}", escape_pointer(key));
+        match key.as_str() {
+            "schema_version" => alone::<u32>(section, &at, &mut p),
+            "name" => alone::<String>(section, &at, &mut p),
+            "objective" => alone::<Option<ObjectiveSpec>>(section, &at, &mut p),
+            "kind" => alone::<KindSpec>(section, &at, &mut p),
+            "variables" => each::<VariableSpec>(section, &at, &mut p),
+            "sampling" => alone::<Option<SamplingSpec>>(section, &at, &mut p),
+            "metrics" => alone::<Vec<String>>(section, &at, &mut p),
+            "objectives" => each::<ObjectiveTermSpec>(section, &at, &mut p),
+            "reference" => alone::<Option<Vec<f64>>>(section, &at, &mut p),
+            "constraints" => each::<ConstraintSpec>(section, &at, &mut p),
+            "cases" => each::<CaseSpec>(section, &at, &mut p),
+            "search" => alone::<Option<serde_json::Map<String, Value>>>(section, &at, &mut p),
+            _ => {}
+        }
+    }
+    let (base, _) = match map.get("vehicle") {
+        Some(vehicle) => base_document(vehicle, dir, &mut p),
+        None => (None, None),
+    };
+    if let (Some(base), Some(Value::Array(variables))) = (&base, map.get("variables")) {
+        for (i, v) in variables.iter().enumerate() {
+            if let Some(path) = v.get("path").and_then(Value::as_str)
+                && let Some(message) = number_pointer_problem(base, path)
+            {
+                p.at((format!("/variables/{i}/path"), message));
+            }
+        }
+    }
+    if !p.list.iter().any(|e| e.location == first.location) {
+        p.list.insert(0, first);
+    }
+    p.list
+}
+
+/// Each unknown key of `object` (at `at`), with the nearest of `fields` as a hint.
+fn unknown_keys(
+    object: &serde_json::Map<String, Value>,
+    at: &str,
+    fields: &[&str],
+    p: &mut Problems<'_>,
+) {
+    for key in object.keys().filter(|k| !fields.contains(&k.as_str())) {
+        let hint = match nearest(key, fields) {
+            Some(near) => format!("did you mean `{near}`?"),
+            None => format!("expected one of `{}`", fields.join("`, `")),
+        };
+        p.at((
+            format!("{at}/{}", escape_pointer(key)),
+            format!("unknown field `{key}`; {hint}"),
+        ));
+    }
+}
+
+/// serde's first problem with one section, at its place in the spec.
+fn alone<T: serde::de::DeserializeOwned>(section: &Value, at: &str, p: &mut Problems<'_>) {
+    if let Err(e) = from_value::<T>(section, p.file) {
+        let inner = if e.location == "/" { "" } else { &e.location };
+        p.at((format!("{at}{inner}"), e.message));
+    }
+}
+
+/// A list section entry by entry: each entry's unknown keys, then serde's first other problem.
+fn each<T: serde::de::DeserializeOwned>(section: &Value, at: &str, p: &mut Problems<'_>) {
+    let Value::Array(entries) = section else {
+        return alone::<Vec<T>>(section, at, p);
+    };
+    for (i, entry) in entries.iter().enumerate() {
+        let at = format!("{at}/{i}");
+        match entry {
+            Value::Object(object) => {
+                let fields = struct_fields::<T>();
+                unknown_keys(object, &at, fields, p);
+                let known: serde_json::Map<String, Value> = object
+                    .iter()
+                    .filter(|(k, _)| fields.contains(&k.as_str()))
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect();
+                alone::<T>(&Value::Object(known), &at, p);
+            }
+            other => alone::<T>(other, &at, p),
+        }
+    }
 }
 
 fn resolve_plan(
@@ -628,12 +803,12 @@ pub const MAX_ANALYTIC_DELAY_MS: u64 = 60_000;
 
 /// The base document (inline, or read from the vehicle path) and its path.
 fn base_document(
-    spec: &StudySpec,
+    vehicle: &Value,
     dir: &Path,
     p: &mut Problems<'_>,
 ) -> (Option<Value>, Option<PathBuf>) {
     let mut vehicle_path = None;
-    let base = match &spec.vehicle {
+    let base = match vehicle {
         Value::String(relative) => {
             let path = dir.join(relative);
             vehicle_path = Some(path.clone());

@@ -17,6 +17,10 @@
 //! equations, reading PKY4 (2 in MF 5.2); MF 6.x's extra camber and pressure terms (PKY5–PKY7,
 //! PEY5, PPY1–PPY5) are not read, so such a file is exact at γ = 0 and nominal pressure only.
 //!
+//! Warnings (returned in [`TireProperties::warnings`], printed once by the command layer):
+//! MF 6.x camber and pressure terms with non-zero values, and an `INFLPRES` other than
+//! `NOMPRES`, which the MF 5.2 equations ignore.
+//!
 //! Errors (all collected, one line each): a missing required key, a value that is not a
 //! finite number, an unknown unit, and non-physical values (FNOMIN ≤ 0, LFZO ≤ 0, Cy ≤ 0,
 //! Dy = 0 or Kya = 0 at nominal load, PKY2 = 0, VERTICAL_STIFFNESS or UNLOADED_RADIUS ≤ 0).
@@ -39,6 +43,10 @@ pub struct TireProperties {
     pub vertical_stiffness_n_per_m: Option<f64>,
     /// UNLOADED_RADIUS \[m\], if the file gives it.
     pub unloaded_radius_m: Option<f64>,
+    /// What the file says that the model ignores (MF 6.x camber and pressure terms, an
+    /// inflation pressure other than the nominal one), one sentence each naming the file,
+    /// for the command layer to print once.
+    pub warnings: Vec<String>,
 }
 
 /// Read and validate a `.tir` file.
@@ -301,6 +309,15 @@ const LATERAL_REQUIRED: [&str; 17] = [
 /// assert_eq!(tire.magic_formula, pushrod::tire::MagicFormula::pacejka_205_60r15());
 /// ```
 pub fn parse_tir(text: &str, file: &str) -> Result<TireProperties> {
+    let start = text.trim_start_matches('\u{feff}').trim_start();
+    if start.starts_with('{') {
+        return Err(Error::input(
+            file,
+            "line 1",
+            "expected a .tir property file ([SECTION] headers, KEY = value lines), found a \
+             JSON document; a vehicle file names its .tir file at /tire/file",
+        ));
+    }
     let doc = Document::parse(text, file).map_err(Error::from_list)?;
     let mut errors = Vec::new();
     doc.check_model(&mut errors);
@@ -432,7 +449,61 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireProperties> {
         fnomin_n: fnomin,
         vertical_stiffness_n_per_m: stiffness,
         unloaded_radius_m: radius,
+        warnings: doc.ignored(),
     })
+}
+
+/// MF 6.x lateral terms the MF 5.2 equations do not have: camber (PKY5–PKY7, PEY5) and
+/// inflation pressure (PPY1–PPY5).
+const MF6_LATERAL_TERMS: [&str; 9] = [
+    "PKY5", "PKY6", "PKY7", "PEY5", "PPY1", "PPY2", "PPY3", "PPY4", "PPY5",
+];
+
+impl Document<'_> {
+    /// The value of `key` in whichever section holds it.
+    fn anywhere(&self, key: &str) -> Option<&Entry> {
+        let mut found: Vec<(&(String, String), &Entry)> =
+            self.entries.iter().filter(|((_, k), _)| k == key).collect();
+        found.sort_by_key(|(_, e)| e.line);
+        found.first().map(|(_, e)| *e)
+    }
+
+    /// Warnings about what the file gives and the model ignores (see
+    /// [`TireProperties::warnings`]). Both pressures are in the file's own unit.
+    fn ignored(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        let terms: Vec<&str> = MF6_LATERAL_TERMS
+            .iter()
+            .copied()
+            .filter(|key| {
+                self.get("LATERAL_COEFFICIENTS", key)
+                    .is_some_and(|e| e.text.parse::<f64>().is_ok_and(|x| x != 0.0))
+            })
+            .collect();
+        if !terms.is_empty() {
+            warnings.push(format!(
+                "{}: the MF 6.x terms {} are ignored: the lateral force uses the MF 5.2 \
+                 equations, exact at zero camber and nominal pressure only",
+                self.file,
+                terms.join(", ")
+            ));
+        }
+        let number = |key: &str| {
+            self.anywhere(key)
+                .and_then(|e| e.text.parse::<f64>().ok().map(|x| (x, e.line)))
+        };
+        if let Some((pressure, line)) = number("INFLPRES") {
+            let differs = number("NOMPRES").is_none_or(|(nominal, _)| nominal != pressure);
+            if differs {
+                warnings.push(format!(
+                    "{}: line {line}, INFLPRES: the inflation pressure {pressure} is ignored: \
+                     the lateral force is that at the nominal pressure (NOMPRES)",
+                    self.file
+                ));
+            }
+        }
+        warnings
+    }
 }
 
 #[cfg(test)]

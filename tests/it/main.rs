@@ -5,6 +5,7 @@
 mod common;
 
 mod architecture;
+mod cli_errors;
 mod cli_eval;
 mod cli_mechanism;
 mod cli_report;
