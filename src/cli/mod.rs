@@ -11,7 +11,7 @@ mod tire;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 use crate::error::{Error, Result};
 
@@ -64,6 +64,29 @@ enum Command {
     },
     /// Magic Formula tire: force curves and slip-angle inversion from a .tir file.
     Tire(tire::TireArgs),
+    /// Print a shell completion script, e.g. `pushrod completions bash >
+    /// ~/.local/share/bash-completion/completions/pushrod`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the JSON Schema (draft 2020-12) of the vehicle file or of the study spec, for
+    /// editors and validators.
+    Schema {
+        /// Which file.
+        #[arg(value_enum)]
+        file: SchemaOf,
+    },
+}
+
+/// The files `pushrod schema` describes.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum SchemaOf {
+    /// The vehicle file (`pushrod simulate`).
+    Vehicle,
+    /// The study spec (`pushrod validate`, `run`, `eval`).
+    Study,
 }
 
 /// Parse the process arguments and run the chosen subcommand.
@@ -101,6 +124,22 @@ pub fn run() -> Result<ExitCode> {
             mechanism::run(&file).map_err(|e| FileKind::Mechanism.or_hint(e, &file))
         }
         Command::Tire(args) => tire::run(args),
+        Command::Completions { shell } => {
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "pushrod", &mut script);
+            write_stdout(&String::from_utf8_lossy(&script))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Schema { file } => {
+            let schema = match file {
+                SchemaOf::Vehicle => schemars::schema_for!(crate::vehicle::spec::VehicleSpec),
+                SchemaOf::Study => schemars::schema_for!(crate::study::spec::StudySpec),
+            };
+            let mut text = serde_json::to_string_pretty(&schema).expect("a schema serialises");
+            text.push('\n');
+            write_stdout(&text)?;
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 
@@ -182,4 +221,14 @@ fn prepare(
     Box<dyn crate::study::Objective>,
 )> {
     crate::study::validate::prepare(spec, allow_large).map_err(|e| FileKind::Study.or_hint(e, spec))
+}
+
+/// Write `text` to standard output; a closed pipe is an error naming `<stdout>`, not a
+/// panic.
+fn write_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| Error::io("<stdout>", e))
 }

@@ -4,7 +4,6 @@
 //! Values are taken as text and validated here (raw → validated), so every bad argument
 //! becomes one line naming the flag: `pushrod: <command line>: --alpha-deg: …`, exit code 2.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -156,13 +155,6 @@ fn read_tire(file: &std::path::Path) -> Result<TireProperties> {
     Ok(tire)
 }
 
-fn write_stdout(text: &str) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes())
-        .and_then(|()| out.flush())
-        .map_err(|e| Error::io("<stdout>", e))
-}
-
 /// Run `pushrod tire …`.
 pub fn run(args: TireArgs) -> Result<ExitCode> {
     match args.command {
@@ -203,7 +195,7 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
                     }
                 }
             }
-            write_stdout(&csv)?;
+            super::write_stdout(&csv)?;
         }
         TireCommand::Invert {
             file,
@@ -244,7 +236,7 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
                     inv.shortfall_n
                 )
             };
-            write_stdout(&text)?;
+            super::write_stdout(&text)?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -5,11 +5,12 @@
 
 use std::collections::BTreeMap;
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 /// A study spec (`schema_version: 1`).
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
     /// Must be 1.
@@ -54,7 +55,7 @@ pub struct StudySpec {
 }
 
 /// The objective choice: `"vehicle_dlc"` or `{"analytic_test": {...}}`.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize, PartialEq)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectiveSpec {
     /// The ISO 3888-2 double lane change of the vehicle document (provided by `vehicle`).
@@ -64,7 +65,7 @@ pub enum ObjectiveSpec {
 }
 
 /// Settings of the analytic test objective.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq, Default)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct AnalyticTestSpec {
     /// Sleep this long in each evaluation (ms), to imitate an expensive objective.
@@ -73,7 +74,7 @@ pub struct AnalyticTestSpec {
 }
 
 /// Study kinds.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum KindSpec {
     /// Evaluate the named `cases` and write their full outputs.
@@ -88,7 +89,7 @@ pub enum KindSpec {
 
 /// One design variable: a number of the base document addressed by a JSON pointer, either a
 /// range (`min`, `max`) or a list of `values`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VariableSpec {
     /// Column name (letters, digits, `-`, `_`), unique in the study.
@@ -111,7 +112,7 @@ pub struct VariableSpec {
 }
 
 /// Sampling plan, tagged by `method`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SamplingSpec {
     /// Full factorial: each range variable takes `counts[name]` evenly spaced values
@@ -143,7 +144,7 @@ pub enum SamplingSpec {
 }
 
 /// One optimisation objective.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveTermSpec {
     /// Metric name.
@@ -153,7 +154,7 @@ pub struct ObjectiveTermSpec {
 }
 
 /// Minimise or maximise.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Sense {
     /// Smaller is better.
@@ -163,7 +164,7 @@ pub enum Sense {
 }
 
 /// A bound on a metric.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConstraintSpec {
     /// Metric name.
@@ -177,7 +178,7 @@ pub struct ConstraintSpec {
 }
 
 /// One named case of a `simulate` study.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseSpec {
     /// Case name (letters, digits, `-`, `_`): it names the case's output folder.

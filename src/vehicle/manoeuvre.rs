@@ -8,6 +8,7 @@
 //! and Ackermann rule); `iso3888_2`, `iso3888_1` and `path` drive a track with the preview
 //! driver of [`super::driver`] (dynamic model only).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::driver::DriverParams;
@@ -16,7 +17,7 @@ use super::track::{BodyRect, Track, TrackKind};
 use crate::error::InputError;
 
 /// The manoeuvre section.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ManoeuvreSpec {
     /// The paper's steering sine (docs/model.md), as `steering.profile.sine`.
@@ -45,7 +46,7 @@ pub enum ManoeuvreSpec {
 }
 
 /// A driven track: entry speed, approach, body, driver (and the points of a user path).
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrackSpec {
     /// Constant speed through the track [km/h]; default: the file's `speed_kph`.
@@ -84,7 +85,7 @@ fn default_lead_out() -> f64 {
 }
 
 /// The body's plan-view rectangle (no defaults: physical data).
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Overall length \[m\] (Peugeot 307 hatchback: 4.202).
@@ -98,7 +99,7 @@ pub struct BodySpec {
 
 /// The preview driver's parameters ([`super::driver`]). Defaults tuned once on the paper's
 /// dynamic vehicle through ISO 3888-2 at 70 km/h (docs/manoeuvres.md), not per design.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DriverSpec {
     /// Preview time T_p \[s\]. Default 0.6 [tuned once: least maximum path deviation of the

@@ -5,6 +5,7 @@
 //! steering shape, conventions) have documented defaults. Units are SI unless the key says
 //! otherwise (`speed_kph`, `amplitude_deg`). `VehicleModel::from_spec` validates and converts.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::dynamic::spec::{DynamicSpec, ModelKind};
@@ -14,7 +15,7 @@ use super::manoeuvre::ManoeuvreSpec;
 pub type Point = [f64; 2];
 
 /// The whole vehicle file.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Must be 1.
@@ -69,7 +70,7 @@ pub struct VehicleSpec {
 }
 
 /// Centre of gravity of the sprung mass, in the vehicle frame at the static position.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CgSpec {
     /// Height above the road \[m\]. The paper's "Y = 0.8; Z = 0.3" is ambiguous: 0.80 is the
@@ -80,7 +81,7 @@ pub struct CgSpec {
 }
 
 /// Left-side hardpoints [y, z] in metres (docs/model.md).
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct HardpointsSpec {
@@ -99,7 +100,7 @@ pub struct HardpointsSpec {
 }
 
 /// The suspension spring.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpringSpec {
     /// Rate of the spring itself, along the strut [N/m]; the wheel rate is rate·MR².
@@ -107,7 +108,7 @@ pub struct SpringSpec {
 }
 
 /// The damper, on the strut line.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DamperSpec {
     /// Linear damping coefficient along the strut [N·s/m].
@@ -115,7 +116,7 @@ pub struct DamperSpec {
 }
 
 /// Bump (compression) and rebound (extension) stops on the strut.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BumpStopsSpec {
     /// Whether the stops act (the paper's vehicle: off).
@@ -129,7 +130,7 @@ pub struct BumpStopsSpec {
 }
 
 /// The tire.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TireSpec {
     /// Magic Formula property file (.tir), relative to the vehicle file.
@@ -144,7 +145,7 @@ pub struct TireSpec {
 }
 
 /// How the right-side tire relates to the property file.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RightTire {
     /// F_right(α, γ) = −F_file(−α, −γ): mounted as the mirror image.
@@ -155,7 +156,7 @@ pub enum RightTire {
 }
 
 /// The variable stiffness actuator, "variation of lever length" (paper §5.1).
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct VsaSpec {
     /// Rate k_v of each VSA spring [N/m].
@@ -181,7 +182,7 @@ fn default_steer_threshold_deg() -> f64 {
 }
 
 /// The lever position: fixed, or a range for switching.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(untagged)]
 pub enum LeverPosition {
     /// One position.
@@ -191,7 +192,7 @@ pub enum LeverPosition {
 }
 
 /// VSA settings schedule (docs/model.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VsaSchedule {
     /// One lever position for the whole run.
@@ -201,7 +202,7 @@ pub enum VsaSchedule {
 }
 
 /// Mass reference of the ride frequency.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RideFrequencyMass {
     /// m_s·PT, as eq. (4) reads (default).
@@ -212,7 +213,7 @@ pub enum RideFrequencyMass {
 }
 
 /// Steering of the inside (left) tire.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SteeringSpec {
     /// The profile.
@@ -229,7 +230,7 @@ pub struct SteeringSpec {
 }
 
 /// Steering profile shapes.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProfileSpec {
     /// The paper's: one full sine for the lane departure, then the return.
@@ -250,7 +251,7 @@ pub enum ProfileSpec {
 }
 
 /// How the lane return follows the lane departure.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LaneReturn {
     /// The departure's sine with the opposite sign (returning needs the opposite order).
@@ -261,7 +262,7 @@ pub enum LaneReturn {
 }
 
 /// Outside-tire steering rule.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Ackermann {
     /// cot δ_right = cot δ_left + t/L for both turn directions: the wheel on the inside of
@@ -275,7 +276,7 @@ pub enum Ackermann {
 }
 
 /// Numerical settings, all with documented defaults.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
     /// Time step \[s\] (default 1 ms).
@@ -300,7 +301,7 @@ impl Default for SimulationSpec {
 }
 
 /// Time integration of the strut lengths.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
     /// Explicit Euler, the paper's scheme (unstable for stiff designs).

@@ -10,6 +10,7 @@ mod cli_eval;
 mod cli_mechanism;
 mod cli_report;
 mod cli_safety;
+mod cli_schema;
 mod cli_search;
 mod cli_study;
 mod cli_tire;

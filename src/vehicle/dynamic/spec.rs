@@ -5,10 +5,11 @@
 //! C-segment values (docs/model-dynamic.md), so every one is marked `[recon]`. The section is
 //! read only when the file says `"model": "dynamic"`.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Which vehicle model a file runs.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     /// The paper's quasi-static roll-plane model of the front axle (docs/model.md; default).
@@ -26,7 +27,7 @@ impl ModelKind {
 }
 
 /// Which axles carry the VSA.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VsaAxles {
     /// The push-rod front suspension only (the paper's Figure 6; default).
@@ -38,7 +39,7 @@ pub enum VsaAxles {
 }
 
 /// The lateral tire law of the dynamic model.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LateralTireModel {
     /// The Magic Formula of the `.tir` file at each wheel's slip, load and inclination
@@ -53,7 +54,7 @@ pub enum LateralTireModel {
 }
 
 /// How the dynamic vehicle gets its lateral acceleration and slip angles.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TurnModel {
     /// Lateral and yaw dynamics from the tire forces (default).
@@ -84,7 +85,7 @@ fn is_one(x: &f64) -> bool {
 }
 
 /// The `dynamic` section: everything the dynamic model needs beyond the paper's vehicle.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DynamicSpec {
     /// Unsprung mass of each front corner (upright, wheel, brake) \[kg\]. Default 40 [recon:
@@ -184,7 +185,7 @@ impl Default for DynamicSpec {
 
 /// Progressive bump and rebound stops: beyond the gap x > 0, S_stop = k1·x + k3·x³, along
 /// each front strut and, with the same gaps and rates, at each rear wheel's travel.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProgressiveStopsSpec {
     /// Whether the stops act. Default true (docs/model-dynamic.md: on in the dynamic vehicle).
@@ -216,7 +217,7 @@ impl Default for ProgressiveStopsSpec {
 
 /// Stroke limits: the strut's own end of travel, distinct from the linkage's geometric
 /// toggle. Reaching one ends the run with the status `travel_limit`, reason `stroke limit: …`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StrokeSpec {
     /// Largest strut compression from static \[m\]. Default 0.100 [recon: bump gap + 35 mm of
@@ -240,7 +241,7 @@ impl Default for StrokeSpec {
 }
 
 /// Initial perturbation of the static, straight-running state.
-#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
     /// Initial roll angle \[deg\], positive lifting the left side (default 0).

@@ -1,0 +1,111 @@
+//! `pushrod schema` and `pushrod completions`: every shipped vehicle file and study spec is
+//! valid against the emitted JSON Schema, a file with an unknown key is not, and a shell
+//! gets a completion script.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::{Value, json};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stdout_of(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn validator(file: &str) -> jsonschema::Validator {
+    let schema: Value = serde_json::from_str(&stdout_of(&["schema", file])).unwrap();
+    jsonschema::validator_for(&schema).unwrap()
+}
+
+fn read(path: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The JSON files directly in `dir`.
+fn json_files(dir: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    files
+}
+
+fn assert_valid(validator: &jsonschema::Validator, path: &std::path::Path, doc: &Value) {
+    let errors: Vec<String> = validator
+        .iter_errors(doc)
+        .map(|e| format!("{}: {e}", e.instance_path()))
+        .collect();
+    assert!(errors.is_empty(), "{}: {errors:#?}", path.display());
+}
+
+#[test]
+fn every_shipped_file_is_valid_against_its_schema_and_an_unknown_key_is_not() {
+    let study = validator("study");
+    let vehicle = validator("vehicle");
+    let studies: Vec<PathBuf> = json_files("studies")
+        .into_iter()
+        .chain(json_files("examples"))
+        .chain([root().join("tests/data/sweep.json")])
+        .collect();
+    assert!(studies.len() >= 9, "{studies:?}");
+    for path in &studies {
+        let mut doc = read(path);
+        assert_valid(&study, path, &doc);
+        doc["colour"] = json!("red");
+        assert!(!study.is_valid(&doc), "{}: colour accepted", path.display());
+        let mut doc = read(path);
+        if let Some(Value::Array(variables)) = doc.get_mut("variables") {
+            variables[0]["colour"] = json!("red");
+            assert!(!study.is_valid(&doc), "{}: variable colour", path.display());
+        }
+    }
+    let vehicles = json_files("studies/base");
+    assert!(vehicles.len() >= 4, "{vehicles:?}");
+    for path in &vehicles {
+        let mut doc = read(path);
+        assert_valid(&vehicle, path, &doc);
+        doc["vsa"]["colour"] = json!("red");
+        assert!(!vehicle.is_valid(&doc), "{}: /vsa/colour", path.display());
+        let mut doc = read(path);
+        doc["spring"]["rate_n_per_m"] = json!("stiff");
+        assert!(!vehicle.is_valid(&doc), "{}: a string rate", path.display());
+        let mut doc = read(path);
+        doc.as_object_mut().unwrap().remove("hardpoints");
+        assert!(!vehicle.is_valid(&doc), "{}: no hardpoints", path.display());
+    }
+    // A vehicle file is no study spec and the other way round.
+    assert!(!study.is_valid(&read(&vehicles[0])));
+    assert!(!vehicle.is_valid(&read(&studies[0])));
+}
+
+#[test]
+fn completions_give_a_script_for_each_shell() {
+    let bash = stdout_of(&["completions", "bash"]);
+    assert!(bash.contains("_pushrod()"), "{bash}");
+    assert!(bash.contains("complete -F _pushrod"), "{bash}");
+    for command in [
+        "simulate",
+        "eval",
+        "schema",
+        "completions",
+        "--plain-headers",
+    ] {
+        assert!(bash.contains(command), "{command} missing");
+    }
+    assert!(stdout_of(&["completions", "zsh"]).starts_with("#compdef pushrod"));
+    assert!(stdout_of(&["completions", "fish"]).contains("complete -c pushrod"));
+}
