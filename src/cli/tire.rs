@@ -29,9 +29,10 @@ fn in_range(flag: &str, value: f64, (lo, hi): (f64, f64)) -> Result<f64> {
     if (lo..=hi).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::Usage(format!(
-            "{flag}: expected a value in [{lo}, {hi}], found {value}"
-        )))
+        Err(flag_error(
+            flag,
+            format!("expected a value in [{lo}, {hi}], found {value}"),
+        ))
     }
 }
 

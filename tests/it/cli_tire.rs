@@ -180,6 +180,14 @@ fn bad_arguments_exit_2_with_one_line_naming_the_flag() {
             "invert TIR --fz 4000 --fy 1 --camber-deg inf",
             "--camber-deg: expected a finite number, found `inf`",
         ),
+        (
+            "curve TIR --fz -100 --alpha-deg 1",
+            "--fz: expected a value in [0, 100000], found -100",
+        ),
+        (
+            "invert TIR --fz 4000 --fy 1 --camber-deg -45",
+            "--camber-deg: expected a value in [-30, 30], found -45",
+        ),
     ];
     for (args, message) in cases {
         let args: Vec<&str> = std::iter::once("tire")
