@@ -109,3 +109,109 @@ fn completions_give_a_script_for_each_shell() {
     assert!(stdout_of(&["completions", "zsh"]).starts_with("#compdef pushrod"));
     assert!(stdout_of(&["completions", "fish"]).contains("complete -c pushrod"));
 }
+
+/// The schema's keys of each spec struct are serde's own (after renames), unknown keys are
+/// refused, and the required keys are the physical ones: the derives stay faithful to the
+/// serde attributes.
+#[test]
+fn the_schemas_keys_are_serdes_keys() {
+    use pushrod::json::struct_fields;
+    use pushrod::study::spec as study;
+    use pushrod::vehicle::dynamic::spec as dynamic;
+    use pushrod::vehicle::{manoeuvre, spec as vehicle};
+
+    let schemas = [
+        serde_json::to_value(schemars::schema_for!(vehicle::VehicleSpec)).unwrap(),
+        serde_json::to_value(schemars::schema_for!(study::StudySpec)).unwrap(),
+    ];
+    let definition = |name: &str| -> Value {
+        for schema in &schemas {
+            if schema["title"] == name {
+                return schema.clone();
+            }
+            if let Some(d) = schema["$defs"].get(name) {
+                return d.clone();
+            }
+        }
+        panic!("no schema for {name}")
+    };
+    let keys = |schema: &Value, member: &str| -> Vec<String> {
+        let mut keys: Vec<String> = match &schema[member] {
+            Value::Object(map) => map.keys().cloned().collect(),
+            Value::Array(list) => list.iter().map(|v| v.as_str().unwrap().into()).collect(),
+            _ => Vec::new(),
+        };
+        keys.sort();
+        keys
+    };
+    let structs: Vec<(&str, &[&str])> = vec![
+        ("VehicleSpec", struct_fields::<vehicle::VehicleSpec>()),
+        ("CgSpec", struct_fields::<vehicle::CgSpec>()),
+        ("HardpointsSpec", struct_fields::<vehicle::HardpointsSpec>()),
+        ("SpringSpec", struct_fields::<vehicle::SpringSpec>()),
+        ("DamperSpec", struct_fields::<vehicle::DamperSpec>()),
+        ("BumpStopsSpec", struct_fields::<vehicle::BumpStopsSpec>()),
+        ("TireSpec", struct_fields::<vehicle::TireSpec>()),
+        ("VsaSpec", struct_fields::<vehicle::VsaSpec>()),
+        ("SteeringSpec", struct_fields::<vehicle::SteeringSpec>()),
+        ("SimulationSpec", struct_fields::<vehicle::SimulationSpec>()),
+        ("DynamicSpec", struct_fields::<dynamic::DynamicSpec>()),
+        (
+            "ProgressiveStopsSpec",
+            struct_fields::<dynamic::ProgressiveStopsSpec>(),
+        ),
+        ("StrokeSpec", struct_fields::<dynamic::StrokeSpec>()),
+        ("InitialSpec", struct_fields::<dynamic::InitialSpec>()),
+        ("TrackSpec", struct_fields::<manoeuvre::TrackSpec>()),
+        ("BodySpec", struct_fields::<manoeuvre::BodySpec>()),
+        ("DriverSpec", struct_fields::<manoeuvre::DriverSpec>()),
+        ("StudySpec", struct_fields::<study::StudySpec>()),
+        ("VariableSpec", struct_fields::<study::VariableSpec>()),
+        (
+            "ObjectiveTermSpec",
+            struct_fields::<study::ObjectiveTermSpec>(),
+        ),
+        ("ConstraintSpec", struct_fields::<study::ConstraintSpec>()),
+        ("CaseSpec", struct_fields::<study::CaseSpec>()),
+        (
+            "AnalyticTestSpec",
+            struct_fields::<study::AnalyticTestSpec>(),
+        ),
+    ];
+    for (name, fields) in structs {
+        let schema = definition(name);
+        let mut expected: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
+        expected.sort();
+        assert!(!expected.is_empty(), "{name}");
+        assert_eq!(keys(&schema, "properties"), expected, "{name}");
+        assert_eq!(schema["additionalProperties"], false, "{name}");
+        let properties = keys(&schema, "properties");
+        for key in keys(&schema, "required") {
+            assert!(
+                properties.contains(&key),
+                "{name}: required {key} is no key"
+            );
+        }
+    }
+    // Spot checks of serde attributes: defaults are optional, physics is required.
+    let vehicle = definition("VehicleSpec");
+    let required = keys(&vehicle, "required");
+    for key in ["sprung_mass_kg", "hardpoints", "spring", "vsa", "steering"] {
+        assert!(required.contains(&key.to_string()), "{key}");
+    }
+    for key in [
+        "model",
+        "dynamic",
+        "name",
+        "manoeuvre",
+        "simulation",
+        "ride_frequency_mass",
+    ] {
+        assert!(!required.contains(&key.to_string()), "{key}");
+    }
+    assert!(keys(&definition("DynamicSpec"), "required").is_empty());
+    assert_eq!(
+        keys(&definition("StudySpec"), "required"),
+        ["kind", "name", "schema_version", "vehicle"]
+    );
+}
