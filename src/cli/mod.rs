@@ -55,7 +55,10 @@ enum Command {
     Run(study::RunArgs),
     /// Merge the shards of a study run.
     Merge(study::MergeArgs),
-    /// Evaluate design points from a CSV file; prints a metrics CSV.
+    /// Evaluate design points from a CSV file (or stdin); print one CSV row per point.
+    ///
+    /// Rows come in file order: the inputs, the metrics, status and reason. The bridge to
+    /// external optimisers (pymoo, Optuna, SciPy; see examples/).
     Eval(eval::EvalArgs),
     /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
     Mechanism {
@@ -64,15 +67,19 @@ enum Command {
     },
     /// Magic Formula tire: force curves and slip-angle inversion from a .tir file.
     Tire(tire::TireArgs),
-    /// Print a shell completion script, e.g. `pushrod completions bash >
+    /// Print a shell completion script.
+    ///
+    /// For example `pushrod completions bash >
     /// ~/.local/share/bash-completion/completions/pushrod`.
     Completions {
         /// The shell.
         #[arg(value_enum)]
         shell: clap_complete::Shell,
     },
-    /// Print the JSON Schema (draft 2020-12) of the vehicle file or of the study spec, for
-    /// editors and validators.
+    /// Print the JSON Schema of the vehicle file or of the study spec.
+    ///
+    /// Draft 2020-12, derived from the file structs: keys, types, defaults and their
+    /// documentation, for editors and validators.
     Schema {
         /// Which file.
         #[arg(value_enum)]
