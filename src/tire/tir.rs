@@ -5,8 +5,8 @@
 //! Syntax: `[SECTION]` headers; `KEY = value` lines; strings in single quotes; `$` and `!`
 //! start a comment (also after a value, never inside quotes). Keys and section names are
 //! case-insensitive. Unknown sections, unknown keys and lines that are not `KEY = value`
-//! (the tables of `[SHAPE]`, for instance) are skipped. A key repeated within a section: the
-//! last one counts.
+//! (the tables of `[SHAPE]`, for instance) are skipped. A key repeated within a section is an
+//! error naming both lines.
 //!
 //! Units: the MF coefficients are dimensionless (angles in radians); `[UNITS]` converts the
 //! dimensional values read here: FNOMIN (FORCE), UNLOADED_RADIUS (LENGTH),
