@@ -9,7 +9,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pushrod::study::min_vsa::{Settings, search_all};
+use pushrod::study::threshold::{Settings, search_all};
 use pushrod::study::{Study, objective_for};
 use serde_json::json;
 

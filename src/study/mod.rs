@@ -4,8 +4,9 @@
 //! Pipeline: `spec` (raw serde) → `validate` (resolved [`Study`]) → `sampling` (case values
 //! from the case index) → `runner` (rayon pool, progress bar) → `store` (JSON lines) →
 //! `output` (`evaluations.csv`, `pareto.csv`, the typed `report.json`). `session` owns a run's
-//! output folder; `search`, `min_vsa` and `pareto_kind` are the search kinds. Rendering
-//! (HTML, Markdown, charts) is `report`'s, printing the command layer's.
+//! output folder; `search`, `threshold` (kinds `threshold` and `min_vsa`) and `pareto_kind`
+//! are the search kinds. Rendering (HTML, Markdown, charts) is `report`'s, printing the
+//! command layer's.
 //!
 //! ```
 //! use pushrod::study::{Study, objective_for};
@@ -28,7 +29,6 @@
 //! ```
 
 pub mod dlc;
-pub mod min_vsa;
 pub mod objective;
 pub mod output;
 pub mod pareto_kind;
@@ -38,6 +38,7 @@ pub mod search;
 pub mod session;
 pub mod spec;
 pub mod store;
+pub mod threshold;
 pub mod validate;
 
 pub use dlc::DoubleLaneChange;

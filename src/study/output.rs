@@ -130,6 +130,9 @@ pub struct StudyReport {
     /// The min_vsa search: its settings and one row per grid point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_vsa: Option<Value>,
+    /// The threshold search: its settings and one row per grid point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<Value>,
     /// The NSGA-II settings.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nsga2: Option<Value>,
@@ -315,6 +318,7 @@ pub fn report(study: &Study, objective: &dyn Objective, records: &[Record]) -> S
         failures_listed,
         pareto: None,
         min_vsa: None,
+        threshold: None,
         nsga2: None,
         generations: None,
     }
@@ -334,6 +338,8 @@ fn satisfies(c: &ConstraintSpec, r: &Record) -> bool {
 pub struct KindSections {
     /// `min_vsa`: its settings and rows.
     pub min_vsa: Option<Value>,
+    /// `threshold`: its settings and rows.
+    pub threshold: Option<Value>,
     /// `pareto`: the NSGA-II settings.
     pub nsga2: Option<Value>,
     /// `pareto`: the generation log.
@@ -361,6 +367,7 @@ pub fn write_results(
         report.pareto = Some(section);
     }
     report.min_vsa = sections.min_vsa;
+    report.threshold = sections.threshold;
     report.nsga2 = sections.nsga2;
     report.generations = sections.generations;
     Ok(report)

@@ -1,4 +1,4 @@
-//! Pareto outputs of a study and the search kinds `min_vsa` and `pareto`.
+//! Pareto outputs of a study and the search kinds `min_vsa`, `threshold` and `pareto`.
 //!
 //! ## From records to candidates ([`candidate`])
 //! Each objective `{metric, sense}` of the spec becomes one minimised value of a
@@ -239,7 +239,7 @@ pub(crate) fn spec_error(study: &Study, location: &str, message: impl Into<Strin
 /// Check a search study's settings; returns a line describing its size for `validate`.
 pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
     match study.spec().kind {
-        KindSpec::MinVsa => super::min_vsa::describe(study, objective),
+        KindSpec::MinVsa | KindSpec::Threshold => super::threshold::describe(study, objective),
         KindSpec::Pareto => super::pareto_kind::describe(study),
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }
@@ -252,7 +252,9 @@ pub fn run(
     options: &RunOptions,
 ) -> Result<Finished> {
     match session.study().spec().kind {
-        KindSpec::MinVsa => super::min_vsa::run(session, objective, options),
+        KindSpec::MinVsa | KindSpec::Threshold => {
+            super::threshold::run(session, objective, options)
+        }
         KindSpec::Pareto => super::pareto_kind::run(session, objective, options),
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }

@@ -33,7 +33,7 @@ pub struct StudySpec {
     /// Metrics to store; empty means every metric of the objective.
     #[serde(default)]
     pub metrics: Vec<String>,
-    /// Metrics to optimise, with their sense (reported; searched by the `min_vsa` and `pareto` kinds).
+    /// Metrics to optimise, with their sense (reported; searched by the `min_vsa`, `threshold` and `pareto` kinds).
     #[serde(default)]
     pub objectives: Vec<ObjectiveTermSpec>,
     /// Hypervolume reference point, one value per objective in the objectives' own units
@@ -46,8 +46,8 @@ pub struct StudySpec {
     /// Named cases (kind `simulate`).
     #[serde(default)]
     pub cases: Vec<CaseSpec>,
-    /// Search settings of kinds `min_vsa` and `pareto`, kept as an object here: each kind
-    /// reads it into its typed settings (`min_vsa::Settings`, the NSGA-II settings), and
+    /// Search settings of kinds `min_vsa`, `threshold` and `pareto`, kept as an object here: each kind
+    /// reads it into its typed settings (`threshold::Settings`, the NSGA-II settings), and
     /// `validate` does so before anything runs.
     #[serde(default)]
     pub search: Option<serde_json::Map<String, Value>>,
@@ -80,8 +80,11 @@ pub enum KindSpec {
     Simulate,
     /// Evaluate every sampled point of the variables.
     Sweep,
-    /// Least VSA stiffness that keeps the wheels down (`study::min_vsa`).
+    /// Least VSA stiffness that keeps the wheels down (`study::threshold`).
     MinVsa,
+    /// Least or greatest value of one variable for which a metric meets a target
+    /// (`study::threshold`).
+    Threshold,
     /// Multi-objective search with NSGA-II (`study::pareto_kind`).
     Pareto,
 }

@@ -171,6 +171,10 @@ impl Layout {
     pub const MIN_VSA_CSV: &'static str = "min_vsa.csv";
     /// Every simulation of a min_vsa search.
     pub const MIN_VSA_SAMPLES_CSV: &'static str = "min_vsa_samples.csv";
+    /// threshold answers, one row per grid point.
+    pub const THRESHOLD_CSV: &'static str = "threshold.csv";
+    /// Every simulation of a threshold search.
+    pub const THRESHOLD_SAMPLES_CSV: &'static str = "threshold_samples.csv";
     /// The rendered report (HTML).
     pub const REPORT_HTML: &'static str = "report.html";
     /// The rendered report (Markdown).
@@ -213,6 +217,8 @@ impl Layout {
             Self::NSGA2_STATE,
             Self::MIN_VSA_CSV,
             Self::MIN_VSA_SAMPLES_CSV,
+            Self::THRESHOLD_CSV,
+            Self::THRESHOLD_SAMPLES_CSV,
             Self::REPORT_HTML,
             Self::REPORT_MD,
             Self::SUMMARY_MD,

@@ -46,7 +46,7 @@ pub enum Cases {
     Sampled(Plan),
     /// Named cases (`simulate`).
     Named(Vec<NamedCase>),
-    /// A search (`min_vsa`, `pareto`, see `study::search`): its cases are made as it runs.
+    /// A search (`min_vsa`, `threshold`, `pareto`, see `study::search`): its cases are made as it runs.
     Search(KindSpec),
 }
 
@@ -789,12 +789,17 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
             ),
         ));
     }
-    if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
+    if spec.search.is_some()
+        && !matches!(
+            spec.kind,
+            KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto
+        )
+    {
         p.at((
             "/search".into(),
-            "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
-             one"
-            .into(),
+            "\"search\" applies to kinds \"min_vsa\", \"threshold\" and \"pareto\"; \
+             expected none, found one"
+                .into(),
         ));
     }
 }
@@ -880,7 +885,7 @@ fn resolve_cases(
                 Some(_) => None,
             }
         }
-        kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
+        kind @ (KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto) => {
             if spec.search.is_none() {
                 p.at((
                     "/search".into(),

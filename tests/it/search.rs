@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use pushrod::pareto::Candidate;
-use pushrod::study::min_vsa::{Row, STRIDE, Settings, search_all};
 use pushrod::study::search::{candidate, reference_point};
+use pushrod::study::threshold::{Row, STRIDE, Settings, search_all};
 use pushrod::study::{CaseStatus, Objective, Record, Study, objective_for};
 use serde_json::{Value, json};
 
@@ -233,4 +233,112 @@ fn records_map_to_minimised_candidates_with_relative_violations() {
     let r = reference_point(&study, &[c, ok, Candidate::failed(2)]);
     assert!((r[0] - (-0.1 + 0.04)).abs() < 1e-15, "{r:?}");
     assert!((r[1] - (0.25 + 0.125)).abs() < 1e-15, "{r:?}");
+}
+
+/// A `threshold` study on the analytic objective: f2 = 1 − √x1 with x1 = a/0.8 (b has one
+/// value, so g = 1), decreasing in a.
+fn greatest_spec(find: &str, meets: &str) -> Value {
+    json!({
+        "schema_version": 1, "name": "t", "objective": {"analytic_test": {}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "threshold",
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0.0, "max": 0.8},
+            {"name": "b", "path": "/b", "values": [0.0]}
+        ],
+        "search": {"variable": "a", "find": find, "metric": "f2", "meets": meets,
+                   "target": 0.5, "tolerance": 1e-6}
+    })
+}
+
+#[test]
+fn threshold_finds_the_greatest_value_and_the_at_most_sense_in_closed_form() {
+    // f2 ≥ 0.5 ⇔ x1 ≤ 0.25 ⇔ a ≤ 0.2: the greatest such a is 0.2, reported from the met side.
+    let exact = 0.25 * 0.8;
+    let (_, _, rows, _) = min_vsa(greatest_spec("greatest", "at_least"), 1);
+    let row = &rows[0];
+    assert_eq!(row.status, "found", "{row:?}");
+    let s = row.answer.unwrap();
+    assert!(s <= exact && s >= exact * (1.0 - 1e-6), "{s} vs {exact}");
+    assert!(row.metric_at_answer.unwrap() >= 0.5);
+    assert_eq!(row.limited_by, "below target");
+    // f2 ≤ 0.5 ⇔ a ≥ 0.2: the least such a, again from the met side. Above a = 0.72
+    // (x1 > 0.9) the analytic objective fails, which counts as not met: a second crossing.
+    let (_, _, rows, _) = min_vsa(greatest_spec("least", "at_most"), 1);
+    let row = &rows[0];
+    assert_eq!(row.status, "not_monotone", "{row:?}");
+    assert_eq!(row.crossings.len(), 2, "{row:?}");
+    let failure_edge = 0.9 * 0.8;
+    assert!(row.crossings[1] <= failure_edge && row.crossings[1] >= failure_edge * (1.0 - 1e-6));
+    let s = row.answer.unwrap();
+    assert!(s >= exact && s <= exact * (1.0 + 1e-6), "{s} vs {exact}");
+    assert!(row.metric_at_answer.unwrap() <= 0.5);
+    assert_eq!(row.limited_by, "above target");
+    // f2 ≤ 1 holds wherever the objective evaluates: the greatest a is the failure edge.
+    let mut spec = greatest_spec("greatest", "at_most");
+    spec["search"]["target"] = json!(1.0);
+    let (_, _, rows, _) = min_vsa(spec, 1);
+    assert_eq!(rows[0].status, "found");
+    assert!(rows[0].answer.unwrap() <= failure_edge);
+    assert_eq!(rows[0].limited_by, "failed");
+    // Met over the whole range: the greatest is its top.
+    let mut spec = analytic_spec(1.0, &[0.0]);
+    spec["kind"] = json!("threshold");
+    spec["search"]["find"] = json!("greatest");
+    let (_, _, rows, _) = min_vsa(spec, 1);
+    assert_eq!(
+        (rows[0].status, rows[0].answer),
+        ("met_at_max", Some(200.0))
+    );
+    assert_eq!(rows[0].limited_by, "");
+}
+
+#[test]
+fn min_vsa_refuses_greatest_and_threshold_needs_its_variable() {
+    let mut spec = analytic_spec(3.0, &[0.0]);
+    spec["search"]["find"] = json!("greatest");
+    let (min_vsa_study, _) = study(spec);
+    let e = Settings::of(&min_vsa_study).unwrap_err().to_string();
+    assert!(e.contains("/search/find") && e.contains("threshold"), "{e}");
+    let mut spec = greatest_spec("greatest", "at_least");
+    spec["search"].as_object_mut().unwrap().remove("variable");
+    let (threshold_study, _) = study(spec);
+    let e = Settings::of(&threshold_study).unwrap_err().to_string();
+    assert!(e.contains("/search/variable"), "{e}");
+}
+
+/// The greatest amplitude of the paper's steering sine that the dynamic paper vehicle runs
+/// without a wheel lift, checked by separate simulations just inside and just beyond it.
+#[test]
+fn greatest_steer_amplitude_without_lift_is_a_lift_threshold() {
+    let tol = 1e-3;
+    let spec = json!({
+        "schema_version": 1, "name": "t", "vehicle": "base/peugeot307_dynamic.json",
+        "kind": "threshold",
+        "variables": [
+            {"name": "amplitude", "path": "/steering/profile/sine/amplitude_deg",
+             "min": 1.0, "max": 10.8}
+        ],
+        "metrics": ["wheel_lift_margin", "ride_frequency_hz", "lift_time_s",
+                    "lift_time_front_left_s", "lift_time_front_right_s",
+                    "lift_time_rear_left_s", "lift_time_rear_right_s"],
+        "search": {"variable": "amplitude", "find": "greatest", "target": 0.0,
+                   "tolerance": tol}
+    });
+    let (study, objective, rows, records) = min_vsa(spec, 2);
+    let row = &rows[0];
+    assert_eq!(row.status, "found", "{row:?}");
+    assert!(row.limited_by.starts_with("lift"), "{row:?}");
+    assert!(row.simulations <= 30, "{row:?}");
+    assert_eq!(row.simulations, records.len() as u64);
+    let a = row.answer.unwrap();
+    let lift_margin = |amplitude: f64| {
+        let mut doc = study.base_document().clone();
+        pushrod::json::set_number(&mut doc, "/steering/profile/sine/amplitude_deg", amplitude)
+            .unwrap();
+        let r = objective.evaluate(&doc);
+        assert!(r.is_ok(), "{r:?}");
+        r.metrics["wheel_lift_margin"].unwrap()
+    };
+    assert!(lift_margin(a * (1.0 - tol)) >= 0.0);
+    assert!(lift_margin(a * (1.0 + tol)) < 0.0);
 }

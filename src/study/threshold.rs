@@ -1,43 +1,51 @@
-//! Kind `min_vsa`: the least value of one variable for which a metric reaches a target, for
-//! each point of the grid of the other variables.
+//! Threshold searches, kinds `threshold` and `min_vsa`: the least (or greatest) value of one
+//! variable for which a metric meets a target, for each point of the grid of the other
+//! variables.
 //!
-//! `"search": {"variable": NAME, "metric": "wheel_lift_margin", "target": 0, "presample": 9,
-//! "tolerance": 1e-4, "max_iterations": 100}`, every field optional. `variable` defaults to
-//! the variable whose path is `/vsa/spring_rate_n_per_m` (name a `/vsa/lever_position_m`
-//! variable to search the lever position instead); it needs `min < max`. Every other variable
-//! is a grid axis and lists its `values`; grid points are numbered with the last variable
-//! fastest.
+//! `"search": {"variable": NAME, "find": "least", "metric": "wheel_lift_margin",
+//! "meets": "at_least", "target": 0, "presample": 9, "tolerance": 1e-4,
+//! "max_iterations": 100}`. Kind `threshold` names its `variable`; `find` is `least`
+//! (default) or `greatest`, `meets` is `at_least` (m ≥ target, default) or `at_most`
+//! (m ≤ target). Kind `min_vsa` is the VSA case of it: `find` is always `least` and
+//! `variable` defaults to the variable whose path is `/vsa/spring_rate_n_per_m` (name a
+//! `/vsa/lever_position_m` variable to search the lever position instead). The searched
+//! variable needs `min < max`. Every other variable is a grid axis and lists its `values`;
+//! grid points are numbered with the last variable fastest. Examples: the least VSA stiffness
+//! with no wheel lift; the greatest steering amplitude of the paper's sine, or the greatest
+//! ISO 3888-2 entry speed, with `wheel_lift_margin` at least 0.
 //!
-//! Per grid point, with m(x) the metric at x and "met" meaning the case is `ok` and
-//! m(x) ≥ target (**a case whose status is not `ok`, e.g. `travel_limit`, counts as not
+//! Per grid point, with m(x) the metric at x and "met" meaning the case is `ok` and m(x)
+//! meets the target (**a case whose status is not `ok`, e.g. `travel_limit`, counts as not
 //! meeting the target**, whatever its metric):
 //! 1. presample `presample` evenly spaced points over [min, max] (both ends included);
 //! 2. every adjacent pair whose met/not-met differs brackets a crossing (so the bracket never
 //!    leaves [min, max]);
 //! 3. each crossing is refined by argmin's Brent root finder (`numerics::find_root`) on
-//!    f(x) = m(x) − target, with f = −1 for a non-ok case: the resulting step is harmless
-//!    because Brent keeps a sign-changing bracket and falls back to bisection whenever
-//!    interpolation misbehaves. Brent is restarted on the tightened bracket until its width
-//!    is at most `tolerance`·|x_met| (the reported crossing x_met is the met end of the
-//!    bracket, so m ≥ target at x_met and the crossing lies within a relative `tolerance`
-//!    below it).
+//!    f(x) = m(x) − target (target − m(x) for `at_most`), with f = −1 for a non-ok case: the
+//!    resulting step is harmless because Brent keeps a sign-changing bracket and falls back to
+//!    bisection whenever interpolation misbehaves. Brent is restarted on the tightened bracket
+//!    until its width is at most `tolerance`·|x_met| (the reported crossing x_met is the met
+//!    end of the bracket, so the target is met at x_met and the crossing lies within a
+//!    relative `tolerance` of it, on its not-met side).
 //!
-//! Status: `met_at_min` (every presample point met: answer = min), `none_in_range` (none met,
-//! not even at max: no answer), `found` (exactly one crossing, from not met to met), or
-//! `not_monotone` (any other pattern: answer = min when met there, else the smallest
-//! not-met-to-met crossing; every refined crossing is listed). A dip narrower than the
+//! The answer, in the search direction (increasing x for `least`, decreasing for
+//! `greatest`; "first" is the end of the range the search starts from): status `met_at_min`
+//! / `met_at_max` (every presample point met: answer = that end), `none_in_range` (none met:
+//! no answer), `found` (exactly one crossing, from not met to met in the search direction),
+//! or `not_monotone` (any other pattern: answer = the starting end when met there, else the
+//! first not-met-to-met crossing; every refined crossing is listed). A dip narrower than the
 //! presample spacing cannot be seen.
 //!
-//! Outputs:
-//! - `min_vsa.csv`: one row per grid point: `<grid variables…>,answer,status,crossings,
-//!   metric_at_answer,ride_frequency_hz,simulations,grid_equivalent` (`answer` empty when
-//!   none; `crossings` separated by `;`; `ride_frequency_hz` of the case at the answer;
-//!   `simulations` used at this grid point; `grid_equivalent` = ceil((max − min)/(tolerance ·
-//!   answer)) + 1, the points of a uniform grid of the same precision, empty when the answer
-//!   is missing or 0);
-//! - `min_vsa_samples.csv`: `grid_point,x,metric,status`, every evaluation in evaluation
+//! Outputs (`<kind>` is `min_vsa` or `threshold`):
+//! - `<kind>.csv`: one row per grid point: `<grid variables…>,answer,status,crossings,
+//!   metric_at_answer,ride_frequency_hz,simulations,grid_equivalent,limited_by` (`answer`
+//!   empty when none; `crossings` separated by `;`; `ride_frequency_hz` of the case at the
+//!   answer; `simulations` used at this grid point; `grid_equivalent` = ceil((max −
+//!   min)/(tolerance · |answer|)) + 1, the points of a uniform grid of the same precision,
+//!   empty when the answer is missing or 0; `limited_by`: see [`Row::limited_by`]);
+//! - `<kind>_samples.csv`: `grid_point,x,metric,status`, every evaluation in evaluation
 //!   order;
-//! - `report.json` gains `"min_vsa"` (settings and the rows); `evaluations.csv` and
+//! - `report.json` gains `"<kind>"` (settings and the rows); `evaluations.csv` and
 //!   `evaluations.jsonl` hold every evaluation as case `grid_point·10000 + n` (n-th evaluation
 //!   of the grid point).
 //!
@@ -59,6 +67,7 @@ use super::runner::{evaluate_point, pool};
 use super::sampling::Domain;
 use super::search::{search_settings, spec_error};
 use super::session::{Finished, Session};
+use super::spec::KindSpec;
 use super::store::Layout;
 use super::store::{Appender, Record};
 use super::validate::{Case, Study};
@@ -76,8 +85,12 @@ const ROUNDS: usize = 12;
 struct SearchSpec {
     #[serde(default)]
     variable: Option<String>,
+    #[serde(default)]
+    find: Find,
     #[serde(default = "default_metric")]
     metric: String,
+    #[serde(default)]
+    meets: Meets,
     #[serde(default)]
     target: f64,
     #[serde(default = "default_presample")]
@@ -101,7 +114,29 @@ fn default_max_iterations() -> u64 {
     100
 }
 
-/// Resolved settings of a `min_vsa` study.
+/// Which end of the met region a threshold search reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Find {
+    /// The least value of the variable that meets the target.
+    #[default]
+    Least,
+    /// The greatest value of the variable that meets the target.
+    Greatest,
+}
+
+/// How a metric meets the target.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Meets {
+    /// metric ≥ target.
+    #[default]
+    AtLeast,
+    /// metric ≤ target.
+    AtMost,
+}
+
+/// Resolved settings of a threshold search.
 #[derive(Debug, Clone, Serialize)]
 pub struct Settings {
     /// Name of the searched variable.
@@ -109,12 +144,16 @@ pub struct Settings {
     /// Its index among the study's variables.
     #[serde(skip)]
     pub index: usize,
+    /// Least or greatest.
+    pub find: Find,
     /// Its range.
     pub min: f64,
     /// Its range.
     pub max: f64,
-    /// The metric that must reach the target.
+    /// The metric that must meet the target.
     pub metric: String,
+    /// At least or at most.
+    pub meets: Meets,
     /// The target.
     pub target: f64,
     /// Presample points.
@@ -130,8 +169,13 @@ pub struct Settings {
     axes: Vec<(usize, Vec<f64>)>,
 }
 
+/// True for kind `min_vsa`, false for kind `threshold`.
+fn is_min_vsa(study: &Study) -> bool {
+    study.spec().kind == KindSpec::MinVsa
+}
+
 impl Settings {
-    /// Read and check the `search` object of a `min_vsa` study (after `check_with`).
+    /// Read and check the `search` object of a threshold study (after `check_with`).
     pub fn of(study: &Study) -> Result<Settings> {
         let spec: SearchSpec = search_settings(study, &[])?;
         let vars = study.variables();
@@ -143,7 +187,7 @@ impl Settings {
                     format!("expected the name of a variable, found '{name}'"),
                 )
             })?,
-            None => vars
+            None if is_min_vsa(study) => vars
                 .iter()
                 .position(|v| v.path == "/vsa/spring_rate_n_per_m")
                 .ok_or_else(|| {
@@ -154,6 +198,13 @@ impl Settings {
                          /vsa/spring_rate_n_per_m to search by default, found neither",
                     )
                 })?,
+            None => {
+                return Err(spec_error(
+                    study,
+                    "/search/variable",
+                    "expected the name of the variable to search, found none",
+                ));
+            }
         };
         let (min, max) = match vars[index].domain {
             Domain::Range { min, max } if min < max => (min, max),
@@ -166,6 +217,14 @@ impl Settings {
             }
         };
         let mut problems = Vec::new();
+        if is_min_vsa(study) && spec.find == Find::Greatest {
+            problems.push(spec_error(
+                study,
+                "/search/find",
+                "kind \"min_vsa\" finds the least value; for the greatest use kind \
+                 \"threshold\"",
+            ));
+        }
         if !study.metrics().contains(&spec.metric) {
             problems.push(spec_error(
                 study,
@@ -215,7 +274,7 @@ impl Settings {
                 Domain::Range { .. } => problems.push(spec_error(
                     study,
                     &format!("/variables/{i}"),
-                    "a grid variable of kind \"min_vsa\" lists its \"values\"; found a range",
+                    "a grid variable of a threshold search lists its \"values\"; found a range",
                 )),
             }
         }
@@ -235,9 +294,15 @@ impl Settings {
         Ok(Settings {
             variable: vars[index].name.clone(),
             index,
+            find: if is_min_vsa(study) {
+                Find::Least
+            } else {
+                spec.find
+            },
             min,
             max,
             metric: spec.metric,
+            meets: spec.meets,
             target: spec.target,
             presample: spec.presample,
             tolerance: spec.tolerance,
@@ -275,20 +340,35 @@ impl Settings {
     }
 }
 
-/// `validate`'s description of a min_vsa study.
+/// `validate`'s description of a threshold study.
 pub fn describe(study: &Study, _objective: &dyn Objective) -> Result<String> {
     let s = Settings::of(study)?;
+    let find = match s.find {
+        Find::Least => "least",
+        Find::Greatest => "greatest",
+    };
     Ok(format!(
-        "least '{}' in [{}, {}] with {} ≥ {} at {} grid points ({} presample simulations \
+        "{find} '{}' in [{}, {}] with {} {} {} at {} grid points ({} presample simulations \
          each, then Brent)",
         s.variable,
         s.min,
         s.max,
         s.metric,
+        s.meets.symbol(),
         s.target,
         s.grid_points(),
         s.presample
     ))
+}
+
+impl Meets {
+    /// `≥` or `≤`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Meets::AtLeast => "≥",
+            Meets::AtMost => "≤",
+        }
+    }
 }
 
 /// The answer at one grid point.
@@ -298,9 +378,9 @@ pub struct Row {
     pub grid_point: u64,
     /// Grid variable values by name.
     pub grid: BTreeMap<String, f64>,
-    /// The least value reaching the target (None when there is none).
+    /// The least (greatest) value meeting the target (None when there is none).
     pub answer: Option<f64>,
-    /// `found`, `none_in_range`, `met_at_min` or `not_monotone`.
+    /// `found`, `none_in_range`, `met_at_min`, `met_at_max` or `not_monotone`.
     pub status: &'static str,
     /// Every refined crossing in increasing x.
     pub crossings: Vec<f64>,
@@ -312,15 +392,16 @@ pub struct Row {
     pub simulations: u64,
     /// Simulations of a uniform grid of the same precision.
     pub grid_equivalent: Option<u64>,
-    /// What the design just below the answer ran into: `lift front_left` (a wheel lifted: the
-    /// answer is a lift threshold), `below target` (the metric fell short without a lift),
-    /// or a status (`travel_limit`: the linkage toggled; `stroke_limit`, `rollover`). Empty
-    /// without an answer below the range's top.
+    /// What the nearest evaluated design beyond the answer (below it for `least`, above it
+    /// for `greatest`) ran into: `lift front_left` (a wheel lifted: the answer is a lift
+    /// threshold), `below target` / `above target` (the metric missed the target without a
+    /// lift), or a status (`travel_limit`: the linkage toggled; `stroke_limit`, `rollover`).
+    /// Empty without an answer inside the range.
     pub limited_by: String,
 }
 
 /// What limited a design that missed the target (see [`Row::limited_by`]).
-fn limit_of(record: &Record) -> String {
+fn limit_of(record: &Record, meets: Meets) -> String {
     if !record.status.is_ok() {
         return record.status.to_string();
     }
@@ -339,7 +420,10 @@ fn limit_of(record: &Record) -> String {
     match (first, record.metrics.get("lift_time_s").copied().flatten()) {
         (Some((_, wheel)), _) => format!("lift {wheel}"),
         (None, Some(_)) => "lift".to_string(),
-        (None, None) => "below target".to_string(),
+        (None, None) => match meets {
+            Meets::AtLeast => "below target".to_string(),
+            Meets::AtMost => "above target".to_string(),
+        },
     }
 }
 
@@ -358,7 +442,8 @@ struct Point<'a> {
 }
 
 impl Point<'_> {
-    /// f(x) = metric − target, or −1 for a non-ok case (see the module docs).
+    /// f(x) = metric − target (target − metric for `at_most`), or −1 for a non-ok case (see
+    /// the module docs): the target is met where f ≥ 0.
     fn f(&mut self, x: f64) -> f64 {
         let n = match self.by_x.get(&x.to_bits()) {
             Some(&n) => n,
@@ -370,9 +455,13 @@ impl Point<'_> {
                 }
             },
         };
-        match metric_of(&self.log[n], &self.settings.metric) {
-            Some(m) => m - self.settings.target,
-            None => -1.0,
+        match (
+            metric_of(&self.log[n], &self.settings.metric),
+            self.settings.meets,
+        ) {
+            (Some(m), Meets::AtLeast) => m - self.settings.target,
+            (Some(m), Meets::AtMost) => self.settings.target - m,
+            (None, _) => -1.0,
         }
     }
 
@@ -471,7 +560,7 @@ impl Point<'_> {
     fn search(&mut self) -> Result<Row> {
         let s = self.settings;
         let n = s.presample;
-        let xs: Vec<f64> = (0..n)
+        let mut xs: Vec<f64> = (0..n)
             .map(|i| {
                 if i + 1 == n {
                     s.max
@@ -480,41 +569,60 @@ impl Point<'_> {
                 }
             })
             .collect();
+        // The presample in the search direction: a `greatest` search is a `least` search
+        // with the range walked downwards.
+        if s.find == Find::Greatest {
+            xs.reverse();
+        }
         let met: Vec<bool> = xs.iter().map(|&x| self.f(x) >= 0.0).collect();
         let mut crossings = Vec::new();
-        let mut upward = Vec::new();
+        let mut onward = Vec::new();
         for i in 0..n - 1 {
             if met[i] != met[i + 1] {
-                let (below, up) = if met[i + 1] {
+                let (missed, hit) = if met[i + 1] {
                     (xs[i], xs[i + 1])
                 } else {
                     (xs[i + 1], xs[i])
                 };
-                let x = self.refine(below, up);
+                let x = self.refine(missed, hit);
                 crossings.push(x);
                 if met[i + 1] {
-                    upward.push(x);
+                    onward.push(x);
                 }
             }
         }
+        crossings.sort_by(f64::total_cmp);
+        let met_at_start = match s.find {
+            Find::Least => "met_at_min",
+            Find::Greatest => "met_at_max",
+        };
         let (status, answer) = match (crossings.len(), met[0]) {
-            (0, true) => ("met_at_min", Some(s.min)),
+            (0, true) => (met_at_start, Some(xs[0])),
             (0, false) => ("none_in_range", None),
-            (1, false) => ("found", Some(upward[0])),
-            (_, true) => ("not_monotone", Some(s.min)),
-            (_, false) => ("not_monotone", upward.first().copied()),
+            (1, false) => ("found", Some(onward[0])),
+            (_, true) => ("not_monotone", Some(xs[0])),
+            (_, false) => ("not_monotone", onward.first().copied()),
         };
         if let Some(e) = self.error.take() {
             return Err(e);
         }
         let at = answer.map(|x| &self.log[self.by_x[&x.to_bits()]]);
+        // The nearest evaluated design on the not-met side of the answer.
+        let beyond = |x: f64, a: f64| match s.find {
+            Find::Least => x < a,
+            Find::Greatest => x > a,
+        };
         let limited_by = match answer {
-            Some(a) if a > s.min => self
+            Some(a) if a != xs[0] => self
                 .log
                 .iter()
-                .filter(|r| r.values[&s.variable] < a)
-                .max_by(|p, q| p.values[&s.variable].total_cmp(&q.values[&s.variable]))
-                .map(limit_of)
+                .filter(|r| beyond(r.values[&s.variable], a))
+                .min_by(|p, q| {
+                    (p.values[&s.variable] - a)
+                        .abs()
+                        .total_cmp(&(q.values[&s.variable] - a).abs())
+                })
+                .map(|r| limit_of(r, s.meets))
                 .unwrap_or_default(),
             _ => String::new(),
         };
@@ -534,8 +642,8 @@ impl Point<'_> {
                 .and_then(|r| r.metrics.get("ride_frequency_hz").copied().flatten()),
             simulations: self.log.len() as u64,
             grid_equivalent: answer
-                .filter(|&a| a > 0.0)
-                .map(|a| ((s.max - s.min) / (s.tolerance * a)).ceil() as u64 + 1),
+                .filter(|&a| a != 0.0)
+                .map(|a| ((s.max - s.min) / (s.tolerance * a.abs())).ceil() as u64 + 1),
             limited_by,
         })
     }
@@ -647,8 +755,17 @@ pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
     out
 }
 
-/// Run a min_vsa study in `session` (see the module docs); writes `min_vsa.csv` and
-/// `min_vsa_samples.csv` and returns the records with the `min_vsa` report section.
+/// The output file names and report section of a threshold study's kind (`min_vsa.csv`,
+/// `min_vsa_samples.csv`, `"min_vsa"`, or the same with `threshold`).
+pub fn outputs(kind: KindSpec) -> (&'static str, &'static str) {
+    match kind {
+        KindSpec::MinVsa => (Layout::MIN_VSA_CSV, Layout::MIN_VSA_SAMPLES_CSV),
+        _ => (Layout::THRESHOLD_CSV, Layout::THRESHOLD_SAMPLES_CSV),
+    }
+}
+
+/// Run a threshold study in `session` (see the module docs); writes its two tables and
+/// returns the records with its report section.
 pub fn run(
     session: &Session<'_>,
     objective: &dyn Objective,
@@ -673,23 +790,26 @@ pub fn run(
         .filter(|r| stored.contains_key(&r.case))
         .count() as u64;
     let layout = session.layout();
-    fsio::write_text(
-        &layout.file(Layout::MIN_VSA_CSV),
-        &rows_csv(&settings, &rows),
-    )?;
-    fsio::write_text(
-        &layout.file(Layout::MIN_VSA_SAMPLES_CSV),
-        &samples_csv(&settings, &records),
-    )?;
+    let (table, samples) = outputs(study.spec().kind);
+    fsio::write_text(&layout.file(table), &rows_csv(&settings, &rows))?;
+    fsio::write_text(&layout.file(samples), &samples_csv(&settings, &records))?;
     let mut section = json!(settings);
     section["rows"] = json!(rows);
+    let sections = if is_min_vsa(study) {
+        KindSections {
+            min_vsa: Some(section),
+            ..KindSections::default()
+        }
+    } else {
+        KindSections {
+            threshold: Some(section),
+            ..KindSections::default()
+        }
+    };
     Ok(Finished {
         evaluated: records.len() as u64 - resumed,
         resumed,
         records,
-        sections: KindSections {
-            min_vsa: Some(section),
-            ..KindSections::default()
-        },
+        sections,
     })
 }
