@@ -63,7 +63,7 @@ pub fn simulate_command(
         }
     }
     let mut recorder = Recorder::default();
-    let outcome = crate::vehicle::simulate(&model, &mut recorder);
+    let outcome = crate::vehicle::run(&model, &mut recorder);
     write_run_with(&dir, &model, &outcome, &recorder.rows, sets)?;
     Ok(summary_line(&outcome, &dir))
 }

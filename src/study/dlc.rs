@@ -10,8 +10,28 @@ use serde_json::Value;
 
 use super::objective::{CaseResult, Objective, Recorded};
 use crate::error::{InputError, Result};
+use crate::vehicle::metrics::MetricDef;
 use crate::vehicle::sim::{Discard, Recorder};
-use crate::vehicle::{Metrics, VehicleModel, simulate};
+use crate::vehicle::{Metrics, VehicleModel, run};
+
+/// Why the runs of `base` do not compute metric `d`, or `None` when they do.
+fn unavailable(base: &Value, d: &MetricDef) -> Option<&'static str> {
+    let dynamic = base.get("model").and_then(Value::as_str) == Some("dynamic");
+    let manoeuvre = base.get("manoeuvre").and_then(Value::as_object);
+    let track = manoeuvre.is_some_and(|m| TRACK_KEYS.iter().any(|k| m.contains_key(*k)));
+    if d.dynamic && !dynamic {
+        Some("only the dynamic model computes it (\"model\": \"dynamic\")")
+    } else if d.track && !track {
+        Some("only a driven track computes it (manoeuvre iso3888_2, iso3888_1 or path)")
+    } else if d.critical && base.get("critical_speed").is_none() {
+        Some("only a critical-speed search computes it (the vehicle file's critical_speed section)")
+    } else {
+        None
+    }
+}
+
+/// The manoeuvre keys of a driven track.
+const TRACK_KEYS: [&str; 3] = ["iso3888_2", "iso3888_1", "path"];
 
 /// The double lane change (docs/model.md) as an [`Objective`].
 #[derive(Debug, Clone)]
@@ -38,14 +58,19 @@ impl Objective for DoubleLaneChange {
         Metrics::names()
     }
 
-    /// The quasi-static model's metrics, and the dynamic model's too for a dynamic vehicle.
+    /// The metrics this base document's runs compute: the quasi-static model's, the dynamic
+    /// model's too for a dynamic vehicle, a driven track's for a track manoeuvre, the critical
+    /// speed's for a vehicle with a `critical_speed` section.
     fn default_metrics(&self, base: &Value) -> Vec<&'static str> {
-        let dynamic = base.get("model").and_then(Value::as_str) == Some("dynamic");
         crate::vehicle::metrics::METRICS
             .iter()
-            .filter(|d| dynamic || !d.dynamic)
+            .filter(|d| unavailable(base, d).is_none())
             .map(|d| d.name)
             .collect()
+    }
+
+    fn unavailable(&self, base: &Value, metric: &str) -> Option<&'static str> {
+        crate::vehicle::metrics::metric(metric).and_then(|d| unavailable(base, d))
     }
 
     fn metric_unit(&self, metric: &str) -> &'static str {
@@ -68,7 +93,7 @@ impl Objective for DoubleLaneChange {
 
     fn evaluate(&self, document: &Value) -> CaseResult {
         match self.model(document, "case") {
-            Ok(model) => CaseResult::of_run(&simulate(&model, &mut Discard)),
+            Ok(model) => CaseResult::of_run(&run(&model, &mut Discard)),
             Err(e) => CaseResult::invalid(e.to_string()),
         }
     }
@@ -76,7 +101,7 @@ impl Objective for DoubleLaneChange {
     fn evaluate_recorded(&self, document: &Value) -> Result<Recorded> {
         let model = self.model(document, "case")?;
         let mut recorder = Recorder::default();
-        let outcome = simulate(&model, &mut recorder);
+        let outcome = run(&model, &mut recorder);
         Ok(Recorded::Vehicle {
             model: Box::new(model),
             outcome,

@@ -39,6 +39,11 @@ pub trait Objective: Send + Sync {
     fn default_metrics(&self, _base: &Value) -> Vec<&'static str> {
         self.metric_names()
     }
+    /// Why the runs of this base document do not compute `metric` (one of
+    /// [`Objective::metric_names`]), or `None` when they do.
+    fn unavailable(&self, _base: &Value, _metric: &str) -> Option<&'static str> {
+        None
+    }
     /// Unit of a metric, for CSV headers (`1` for dimensionless; empty when unknown).
     fn metric_unit(&self, _metric: &str) -> &'static str {
         ""

@@ -307,8 +307,15 @@ impl Study {
     pub fn check_with(&mut self, objective: &dyn Objective) -> Result<()> {
         let known = objective.metric_names();
         let mut errors = Vec::new();
+        let base = &self.base;
         let mut unknown = |location: String, metric: &str| {
-            if !known.contains(&metric) {
+            if let Some(why) = objective.unavailable(base, metric) {
+                errors.push(InputError::new(
+                    &self.file,
+                    location,
+                    format!("metric '{metric}' is not computed for this vehicle: {why}"),
+                ));
+            } else if !known.contains(&metric) {
                 let hint = match nearest(metric, &known) {
                     Some(name) => format!("did you mean '{name}'?"),
                     None => format!("the objective's metrics are {}", known.join(", ")),

@@ -8,9 +8,126 @@
 //! preview time steers less at high speed and may run straight over the cones without a
 //! lift. The search therefore wants the *first* pass/fail boundary above the bracket's lower
 //! end (see [`critical_entry_speed`]).
+//!
+//! ## As a metric (the vehicle file's `critical_speed` section)
+//! `"critical_speed": {"min_kph": 20, "max_kph": 100, "resolution_kph": 0.1}` (every field
+//! optional, these are the defaults) makes every run of the file a critical-speed search
+//! ([`run`]): the search runs at most 9 + ⌈log₂((max − min)/(8·resolution))⌉ simulations
+//! (16 for the defaults), then the vehicle is run once more at the answer (or at `min_kph`
+//! when no speed passes) and that run's outputs and metrics are the case's, with
+//! `critical_speed_kph` (empty when no speed passes), `critical_speed_simulations` (every
+//! simulation, the final run included) and `critical_speed_saturated` (1 when `max_kph`
+//! passed, so the critical speed is above the range). The file's own `speed_kph` and
+//! `entry_speed_kph` are not used. The metrics of the run at the critical speed compare
+//! designs at equal severity: each at its own limit.
+
+use serde::{Deserialize, Serialize};
 
 use super::model::VehicleModel;
-use super::sim::{Discard, RunOutcome, RunStatus, simulate};
+use super::sim::{Discard, Observer, RunOutcome, RunStatus, simulate};
+use crate::error::InputError;
+
+/// The vehicle file's `critical_speed` section (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticalSpeedSpec {
+    /// Lower end of the searched speeds \[km/h\].
+    #[serde(default = "default_min_kph")]
+    pub min_kph: f64,
+    /// Upper end of the searched speeds \[km/h\].
+    #[serde(default = "default_max_kph")]
+    pub max_kph: f64,
+    /// Width of the final bracket \[km/h\].
+    #[serde(default = "default_resolution_kph")]
+    pub resolution_kph: f64,
+}
+
+fn default_min_kph() -> f64 {
+    20.0
+}
+fn default_max_kph() -> f64 {
+    100.0
+}
+fn default_resolution_kph() -> f64 {
+    0.1
+}
+
+/// Highest searched speed accepted \[km/h\].
+const MAX_SPEED_KPH: f64 = 300.0;
+/// Equal steps of the ascending scan.
+const SCAN_STEPS: u32 = 8;
+
+impl CriticalSpeedSpec {
+    /// The problems of the section, each at its pointer under `/critical_speed`.
+    pub fn check(&self, file: &str) -> Vec<InputError> {
+        let mut errors = Vec::new();
+        let mut fail = |key: &str, message: String| {
+            errors.push(InputError::new(
+                file,
+                format!("/critical_speed/{key}"),
+                message,
+            ));
+        };
+        if !(self.min_kph.is_finite() && self.min_kph > 0.0) {
+            fail(
+                "min_kph",
+                format!("expected a speed > 0, found {}", self.min_kph),
+            );
+        }
+        if !(self.max_kph.is_finite()
+            && self.max_kph > self.min_kph
+            && self.max_kph <= MAX_SPEED_KPH)
+        {
+            fail(
+                "max_kph",
+                format!(
+                    "expected a speed above min_kph ({}) and at most {MAX_SPEED_KPH}, found {}",
+                    self.min_kph, self.max_kph
+                ),
+            );
+        }
+        let widest = (self.max_kph - self.min_kph) / f64::from(SCAN_STEPS);
+        if !(self.resolution_kph > 0.0 && self.resolution_kph <= widest) {
+            fail(
+                "resolution_kph",
+                format!(
+                    "expected a width > 0 and at most (max_kph − min_kph)/{SCAN_STEPS} = \
+                     {widest}, found {}",
+                    self.resolution_kph
+                ),
+            );
+        }
+        errors
+    }
+}
+
+/// The critical-speed metrics of a run made by [`run`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CriticalMetrics {
+    /// Greatest passing entry speed \[km/h\], `None` when even `min_kph` fails.
+    pub speed_kph: Option<f64>,
+    /// Simulations run, the final run at the answer included.
+    pub simulations: u32,
+    /// `max_kph` passed: the critical speed is above the searched range.
+    pub saturated: bool,
+}
+
+/// Run the vehicle: one simulation, or with a `critical_speed` section the critical-speed
+/// search and the run at its answer (see the module docs). What `simulate` and studies run.
+pub fn run(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
+    let Some(spec) = model.critical_speed else {
+        return simulate(model, observer);
+    };
+    let found = critical_entry_speed(model, spec.min_kph, spec.max_kph, spec.resolution_kph);
+    let speed = found.speed_kph.unwrap_or(spec.min_kph);
+    let mut outcome = simulate(&at_entry_speed(model, speed), observer);
+    outcome.metrics.critical = Some(CriticalMetrics {
+        speed_kph: found.speed_kph,
+        simulations: found.evaluations + 1,
+        saturated: found.saturated,
+    });
+    outcome
+}
 
 /// The result of a critical-speed search.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,7 +179,7 @@ pub fn critical_entry_speed(
         evaluations += 1;
         passes_without_lift(&simulate(&at_entry_speed(model, v), &mut Discard))
     };
-    let steps = 8;
+    let steps = SCAN_STEPS;
     let speed = |i: u32| low_kph + (high_kph - low_kph) * f64::from(i) / f64::from(steps);
     let mut last_pass = None;
     let mut first_fail = None;

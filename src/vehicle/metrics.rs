@@ -5,6 +5,7 @@
 
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
+use super::critical::CriticalMetrics;
 use super::dynamic::{DynamicMetrics, WheelMetrics};
 use super::manoeuvre::TrackMetrics;
 
@@ -50,6 +51,8 @@ pub struct Metrics {
     pub dynamic: Option<Box<DynamicMetrics>>,
     /// Metrics of a driven track (cones, path, steering); `None` for other manoeuvres.
     pub track: Option<Box<TrackMetrics>>,
+    /// The critical-speed search of a vehicle file with a `critical_speed` section.
+    pub critical: Option<CriticalMetrics>,
 }
 
 /// How a metric's number is written in `metrics.json`.
@@ -76,6 +79,8 @@ pub struct MetricDef {
     pub dynamic: bool,
     /// Whether only a driven track has it (left out of `metrics.json` for other manoeuvres).
     pub track: bool,
+    /// Whether only a critical-speed search has it (left out of `metrics.json` without one).
+    pub critical: bool,
 }
 
 impl MetricDef {
@@ -107,6 +112,7 @@ macro_rules! real {
             get: |m| Some(m.$name),
             dynamic: false,
             track: false,
+            critical: false,
         }
     };
 }
@@ -119,6 +125,7 @@ macro_rules! count {
             get: |m| Some(m.$name as f64),
             dynamic: false,
             track: false,
+            critical: false,
         }
     };
 }
@@ -135,6 +142,7 @@ macro_rules! dynamic {
             },
             dynamic: true,
             track: false,
+            critical: false,
         }
     };
 }
@@ -151,6 +159,7 @@ macro_rules! wheel {
             },
             dynamic: true,
             track: false,
+            critical: false,
         }
     };
 }
@@ -167,6 +176,23 @@ macro_rules! track {
             },
             dynamic: true,
             track: true,
+            critical: false,
+        }
+    };
+}
+
+macro_rules! critical {
+    ($name:expr, $kind:ident, $get:expr) => {
+        MetricDef {
+            name: $name,
+            kind: Kind::$kind,
+            get: |m| {
+                let get: fn(&CriticalMetrics) -> Option<f64> = $get;
+                m.critical.as_ref().and_then(get)
+            },
+            dynamic: false,
+            track: false,
+            critical: true,
         }
     };
 }
@@ -181,6 +207,7 @@ pub const METRICS: &[MetricDef] = &[
         get: |m| m.lift_time_s,
         dynamic: false,
         track: false,
+        critical: false,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -262,6 +289,14 @@ pub const METRICS: &[MetricDef] = &[
     track!("max_path_deviation_m", Real, |t| t.max_path_deviation_m),
     track!("peak_steer_deg", Real, |t| t.peak_steer_deg),
     track!("peak_steer_rate_deg_s", Real, |t| t.peak_steer_rate_deg_s),
+    // A critical-speed search's (the vehicle file's `critical_speed` section).
+    critical!("critical_speed_kph", Real, |c| c.speed_kph),
+    critical!("critical_speed_simulations", Count, |c| Some(f64::from(
+        c.simulations
+    ))),
+    critical!("critical_speed_saturated", Count, |c| Some(f64::from(
+        u8::from(c.saturated)
+    ))),
 ];
 
 /// The table entry of a metric name.
@@ -301,6 +336,7 @@ impl Serialize for Metrics {
             .iter()
             .filter(|d| !d.dynamic || self.dynamic.is_some())
             .filter(|d| !d.track || self.track.is_some())
+            .filter(|d| !d.critical || self.critical.is_some())
             .map(|d| {
                 let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,
@@ -343,7 +379,12 @@ mod tests {
         };
         let value = serde_json::to_value(&m).unwrap();
         for d in METRICS {
-            assert_eq!(value.get(d.name).is_some(), !d.dynamic, "{}", d.name);
+            assert_eq!(
+                value.get(d.name).is_some(),
+                !d.dynamic && !d.critical,
+                "{}",
+                d.name
+            );
         }
         assert_eq!(value["steps"], 3);
         assert!(value["wheel_lift_margin"].is_null());

@@ -17,6 +17,7 @@ pub mod steering;
 pub mod step;
 pub mod track;
 
+pub use critical::run;
 pub use model::{GRAVITY, VehicleModel};
 pub use sim::{Metrics, RunOutcome, RunStatus, simulate};
 pub use spec::VehicleSpec;

@@ -5,6 +5,7 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::corner::Corner;
+use super::critical::CriticalSpeedSpec;
 use super::dynamic::{DynamicModel, ModelKind};
 use super::manoeuvre::{Manoeuvre, resolve_track};
 use super::spec::{
@@ -131,6 +132,8 @@ pub struct VehicleModel {
     pub dynamic: Option<DynamicModel>,
     /// The manoeuvre (default: the steering profile against time).
     pub manoeuvre: Manoeuvre,
+    /// A critical-speed search replaces the single run (`super::critical`).
+    pub critical_speed: Option<CriticalSpeedSpec>,
 }
 
 /// Collects validation problems with their JSON pointers.
@@ -223,6 +226,9 @@ impl VehicleModel {
         let override_profile = spec.manoeuvre.as_ref().and_then(|m| m.profile());
         let profile = override_profile.as_ref().unwrap_or(&spec.steering.profile);
         check_steering(&spec.steering, profile, override_profile.is_some(), &mut c);
+        if let Some(critical) = &spec.critical_speed {
+            c.errors.extend(critical.check(file));
+        }
         let sim = &spec.simulation;
         c.positive("/simulation/dt_s", sim.dt_s);
         c.positive("/simulation/slip_tolerance_rad", sim.slip_tolerance_rad);
@@ -353,6 +359,7 @@ impl VehicleModel {
             duration_s,
             dynamic,
             manoeuvre,
+            critical_speed: spec.critical_speed,
         })
     }
 }

@@ -66,6 +66,9 @@ pub struct VehicleSpec {
     /// Numerical settings.
     #[serde(default)]
     pub simulation: SimulationSpec,
+    /// Run a critical-speed search instead of one run (see [`super::critical`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub critical_speed: Option<super::critical::CriticalSpeedSpec>,
 }
 
 /// Centre of gravity of the sprung mass, in the vehicle frame at the static position.

@@ -474,3 +474,105 @@ fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
     assert!(info["resumed"].as_u64().unwrap() > 0, "{info}");
     assert!(info["evaluated"].as_u64().unwrap() > 0, "{info}");
 }
+
+/// The ISO 3888-2 vehicle with a `critical_speed` section, written beside the spec.
+fn critical_vehicle(dir: &Path) -> PathBuf {
+    let base = root().join("studies/base");
+    let mut doc: Value =
+        serde_json::from_str(&read(&base.join("peugeot307_iso3888_2.json"))).unwrap();
+    doc["vsa"]["springs"] = json!(0);
+    doc["tire"]["file"] = json!(base.join("tire_205_60R15.tir").display().to_string());
+    doc["critical_speed"] = json!({"min_kph": 20, "max_kph": 100, "resolution_kph": 0.1});
+    let path = dir.join("vehicle.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    path
+}
+
+/// The critical speed as a study metric (a nested search per case): a sweep over the front
+/// anti-roll bar gives the same outputs with 1 and 2 threads, reports each case's
+/// simulation count (at most 20 at 0.1 km/h), and the stiffer bar passes faster.
+#[test]
+fn critical_speed_is_a_study_metric_identical_across_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicle = critical_vehicle(dir.path());
+    let spec = json!({
+        "schema_version": 1, "name": "critical", "vehicle": vehicle.display().to_string(),
+        "kind": "sweep",
+        "variables": [{"name": "front_arb", "path": "/dynamic/front_anti_roll_bar_nm_per_rad",
+                       "values": [0, 20000]}],
+        "sampling": {"method": "grid"},
+        "metrics": ["critical_speed_kph", "critical_speed_simulations",
+                    "critical_speed_saturated", "ride_frequency_hz", "lift_time_s"]
+    });
+    let path = dir.path().join("spec.json");
+    std::fs::write(&path, spec.to_string()).unwrap();
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    run(&path, &one, &["--threads", "1"]);
+    run(&path, &two, &["--threads", "2"]);
+    for f in ["evaluations.csv", "report.json"] {
+        assert!(read(&one.join(f)) == read(&two.join(f)), "{f} differs");
+    }
+    let csv = read(&one.join("evaluations.csv"));
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let speeds: Vec<f64> = rows
+        .iter()
+        .map(|r| r[col("critical_speed_kph")].parse().unwrap())
+        .collect();
+    for r in &rows {
+        let n: u32 = r[col("critical_speed_simulations")].parse().unwrap();
+        assert!((2..=20).contains(&n), "{n} simulations");
+        assert_eq!(r[col("critical_speed_saturated")], "0");
+        assert_eq!(
+            r[col("lift_time_s")],
+            "",
+            "the run at the critical speed keeps its wheels down"
+        );
+    }
+    assert!(speeds[1] > speeds[0] + 1.0, "{speeds:?}");
+}
+
+/// A critical-speed metric without the vehicle's `critical_speed` section, and a broken
+/// section, are refused with their pointers.
+#[test]
+fn critical_speed_metric_needs_its_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = json!({
+        "schema_version": 1, "name": "critical",
+        "vehicle": root().join("studies/base/peugeot307_iso3888_2.json").display().to_string(),
+        "kind": "sweep",
+        "variables": [{"name": "k", "path": "/spring/rate_n_per_m", "values": [40000]}],
+        "sampling": {"method": "grid"},
+        "metrics": ["critical_speed_kph"]
+    });
+    let path = dir.path().join("spec.json");
+    std::fs::write(&path, spec.to_string()).unwrap();
+    let out = bin()
+        .args(["validate", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("/metrics/0") && err.contains("critical_speed section"),
+        "{err}"
+    );
+    let vehicle = critical_vehicle(dir.path());
+    let mut doc: Value = serde_json::from_str(&read(&vehicle)).unwrap();
+    doc["critical_speed"] = json!({"min_kph": 50, "max_kph": 40, "resolution_kph": 0});
+    std::fs::write(&vehicle, doc.to_string()).unwrap();
+    let out = bin()
+        .args(["simulate", vehicle.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("/critical_speed/max_kph"), "{err}");
+    assert!(err.contains("/critical_speed/resolution_kph"), "{err}");
+    assert!(!dir.path().join("out").exists());
+}

@@ -432,3 +432,35 @@ fn track_simulate_writes_the_track_figures() {
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     assert!(metrics["metrics"]["cones_struck"].is_u64());
 }
+
+/// A vehicle with a `critical_speed` section runs the search and then the vehicle at its
+/// answer: the outputs are those of a separate run at that speed, with the search's
+/// metrics added.
+#[test]
+fn track_critical_speed_section_runs_the_vehicle_at_its_answer() {
+    use pushrod::vehicle::critical::{CriticalSpeedSpec, at_entry_speed};
+    let mut model = iso(&[]);
+    model.critical_speed = Some(CriticalSpeedSpec {
+        min_kph: 20.0,
+        max_kph: 100.0,
+        resolution_kph: 0.1,
+    });
+    let out = pushrod::vehicle::run(&model, &mut Discard);
+    let c = out.metrics.critical.expect("critical metrics");
+    let v = c.speed_kph.expect("a critical speed");
+    assert!(c.simulations <= 20 && !c.saturated, "{c:?}");
+    assert_eq!(out.status, RunStatus::Ok);
+    assert!(out.metrics.lift_time_s.is_none());
+    model.critical_speed = None;
+    let separate = simulate(&at_entry_speed(&model, v), &mut Discard);
+    assert_eq!(
+        out.metrics.wheel_lift_margin,
+        separate.metrics.wheel_lift_margin
+    );
+    assert_eq!(out.metrics.steps, separate.metrics.steps);
+    let faster = simulate(&at_entry_speed(&model, v + 0.1), &mut Discard);
+    assert!(
+        faster.status != RunStatus::Ok || faster.metrics.lift_time_s.is_some(),
+        "fails within the resolution above the answer {v}"
+    );
+}
