@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pushrod::study::threshold::{Settings, search_all};
-use pushrod::study::{Study, objective_for};
+use pushrod::study::{RunOptions, Study, objective_for};
 use serde_json::json;
 
 fn bench(c: &mut Criterion) {
@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
                 &study,
                 objective.as_ref(),
                 &settings,
-                1,
+                &RunOptions::quiet(1),
                 &BTreeMap::new(),
                 &|_| Ok(()),
             )

@@ -71,10 +71,7 @@ fn run_discarding(study: &Study, objective: &dyn Objective, indices: &[u64], opt
 fn overhead(c: &mut Criterion) {
     let study = study((64, 64), 0);
     let indices: Vec<u64> = (0..study.case_count()).collect();
-    let options = RunOptions {
-        threads: 1,
-        progress: false,
-    };
+    let options = RunOptions::quiet(1);
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("evaluations.jsonl");
     let mut group = c.benchmark_group("study_overhead");
@@ -113,10 +110,7 @@ fn scaling(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(indices.len() as u64));
     for threads in [1, 2] {
-        let options = RunOptions {
-            threads,
-            progress: false,
-        };
+        let options = RunOptions::quiet(threads);
         group.bench_function(format!("{threads}_threads"), |b| {
             b.iter(|| run_discarding(&study, objective.as_ref(), &indices, &options))
         });

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use crate::error::{Error, InputError, Result};
 use crate::study::output::csv_line;
-use crate::study::runner::{Mode, RunOptions, collect_cases};
+use crate::study::runner::{Mode, Progress, RunOptions, collect_cases};
 use crate::study::search;
 use crate::study::session::{OpenOptions, Opened, Session, Summary};
 use crate::study::store::{Layout, Shard};
@@ -102,9 +102,23 @@ fn duration(seconds: f64) -> String {
 /// `validate`: check everything, time one evaluation, print the case count and an estimate.
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = prepare(&args.spec, args.allow_large)?;
+    let workers = threads(None)?;
     if let Cases::Search(_) = study.cases() {
         let size = search::describe(&study, objective.as_ref())?;
         println!("{}: valid: study '{}': {size}", study.file(), study.name());
+        let (n, exact) = search::planned_simulations(&study)?;
+        // A search's design points are made as it runs: time the base document.
+        let start = Instant::now();
+        let result = objective.evaluate(study.base_document());
+        let one = start.elapsed().as_secs_f64();
+        println!(
+            "one evaluation (the base document, status {}) took {}; {}{n} simulations, \
+             estimated run time {} on {workers} threads",
+            result.status,
+            duration(one),
+            if exact { "" } else { "about " },
+            duration(one * n as f64 / workers as f64)
+        );
         return Ok(ExitCode::SUCCESS);
     }
     let n = study.case_count();
@@ -117,7 +131,6 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let result = objective.evaluate(&doc);
     let one = start.elapsed().as_secs_f64();
-    let workers = threads(None)?;
     println!(
         "{}: valid: study '{}' with {n} cases",
         study.file(),
@@ -167,9 +180,10 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     };
     let options = RunOptions {
         threads,
-        progress: !args.quiet && std::io::stderr().is_terminal(),
+        progress: Progress::new(!args.quiet && std::io::stderr().is_terminal()),
     };
     let dir = session.layout().dir.clone();
+    on_interrupt_explain_resume(&args, &dir);
     let finished = match study.cases() {
         Cases::Search(_) => search::run(&session, objective.as_ref(), &options)?,
         Cases::Named(_) => {
@@ -207,6 +221,24 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// On Ctrl-C (or SIGTERM), say how to take the run up again, then exit with 130 as the
+/// signal would have: every stored record is a complete line, and `--resume` keeps them.
+fn on_interrupt_explain_resume(args: &RunArgs, dir: &Path) {
+    let mut command = format!(
+        "pushrod run {} --out {} --resume",
+        args.spec.display(),
+        dir.display()
+    );
+    if let Some(shard) = &args.shard {
+        command.push_str(&format!(" --shard {shard}"));
+    }
+    // A second handler cannot be set (one run per process); keep the first.
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("\ninterrupted; the finished cases are stored. Resume with:\n  {command}");
+        std::process::exit(130);
+    });
 }
 
 /// Whether the rendered reports of a finished run are all there.
@@ -292,7 +324,7 @@ pub fn eval(args: EvalArgs) -> Result<ExitCode> {
     }
     let options = RunOptions {
         threads: threads(args.threads)?,
-        progress: std::io::stderr().is_terminal(),
+        progress: Progress::new(std::io::stderr().is_terminal()),
     };
     let results = collect_cases(objective.as_ref(), &documents, &options)?;
     print!("{}", eval_csv(&study, objective.as_ref(), &results));

@@ -194,9 +194,16 @@ pub fn run(
     let mut stored = session.stored_records()?;
     let appender = Appender::open(&records_path)?;
     let population = nsga2_settings.population as u64;
+    let generations = nsga2_settings.generations as u64;
     let mut evaluated = 0u64;
+    options
+        .progress
+        .start(population * generations - stored.len() as u64, "sims");
     while !opt.finished() {
         let g = opt.generation() as u64;
+        options
+            .progress
+            .stage(format!("sims, gen {}/{generations}", g + 1));
         let cases: Vec<Case> = opt
             .ask()
             .iter()
@@ -250,11 +257,12 @@ pub fn run(
         opt = round_trip(&state).nsga2;
     }
     drop(appender);
+    options.progress.finish();
 
     let mut records: Vec<Record> = read_records(&records_path)?.0;
     records.sort_by_key(|r| r.case);
     records.dedup_by_key(|r| r.case);
-    let expected = population * nsga2_settings.generations as u64;
+    let expected = population * generations;
     if records.len() as u64 != expected {
         return Err(Error::Usage(format!(
             "{}: expected {expected} records after the run, found {}",

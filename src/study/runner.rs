@@ -1,14 +1,16 @@
 //! Parallel evaluation of cases: a local rayon pool of the requested size, one indicatif
-//! bar, each finished case handed to a sink (the store) at once.
+//! bar over the whole run ([`Progress`]), each finished case handed to a sink (the store) at
+//! once.
 //!
 //! Each case is a pure function of (study, case index): it patches its own copy of the base
 //! document, so results do not depend on the thread count or on scheduling. Nothing here
 //! reduces floats across threads.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
 
 use super::objective::{CaseResult, CaseStatus, Objective};
@@ -21,8 +23,102 @@ use crate::error::{Error, Result};
 pub struct RunOptions {
     /// Worker threads (≥ 1).
     pub threads: usize,
-    /// Draw the progress bar (on stderr).
-    pub progress: bool,
+    /// The run's progress bar ([`Progress::hidden`] for none).
+    pub progress: Progress,
+}
+
+impl RunOptions {
+    /// `threads` workers, no progress bar.
+    pub fn quiet(threads: usize) -> Self {
+        Self {
+            threads,
+            progress: Progress::hidden(),
+        }
+    }
+}
+
+/// One progress bar over a whole run (on stderr), so that its rate and ETA hold across a
+/// search's stages: `[bar] 512/1280 sims, gen 9/20  41.3/s  ETA 18s  2 failed`, at most 80
+/// columns. The run's kind sets the total and the stage; the runner counts cases and failures.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    bar: ProgressBar,
+    visible: bool,
+    failed: Arc<AtomicU64>,
+}
+
+impl Progress {
+    /// A bar that draws nothing.
+    pub fn hidden() -> Self {
+        Self {
+            bar: ProgressBar::hidden(),
+            visible: false,
+            failed: Arc::default(),
+        }
+    }
+
+    /// A bar on stderr (hidden unless `visible`); its total is set by the run's kind.
+    pub fn new(visible: bool) -> Self {
+        if !visible {
+            return Self::hidden();
+        }
+        let style =
+            ProgressStyle::with_template("{bar:20} {pos}/{len} {prefix}  {rate}  ETA {eta}  {msg}")
+                .expect("valid template")
+                .with_key(
+                    "rate",
+                    |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{}/s", three_digits(state.per_sec()));
+                    },
+                );
+        // Drawn from `start` on, once the total is known.
+        let bar =
+            ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::hidden()).with_style(style);
+        Self {
+            bar,
+            visible: true,
+            failed: Arc::default(),
+        }
+    }
+
+    /// Start counting `total` items of `unit` (`cases`, `sims`, `grid points`).
+    pub fn start(&self, total: u64, unit: &str) {
+        self.bar.set_length(total);
+        self.bar.set_position(0);
+        self.bar.reset_eta();
+        self.bar.set_prefix(unit.to_string());
+        if self.bar.is_hidden() && self.visible {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+
+    /// Name the stage in progress after the unit (`sims, gen 3/20`).
+    pub fn stage(&self, unit_and_stage: String) {
+        self.bar.set_prefix(unit_and_stage);
+    }
+
+    /// One item done; `ok` false counts a failure.
+    pub fn done(&self, ok: bool) {
+        if !ok {
+            let n = self.failed.fetch_add(1, Ordering::Relaxed) + 1;
+            self.bar.set_message(format!("{n} failed"));
+        }
+        self.bar.inc(1);
+    }
+
+    /// Remove the bar from the terminal.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// A rate with three significant digits (`0.412`, `41.2`, `412`, `4120`).
+fn three_digits(x: f64) -> String {
+    if !x.is_finite() || x <= 0.0 {
+        return "0".into();
+    }
+    let decimals = (2 - x.log10().floor() as i32).clamp(0, 3) as usize;
+    format!("{x:.decimals$}")
 }
 
 /// Evaluates a named case and writes its full outputs: (case name, patched document) →
@@ -177,25 +273,20 @@ fn run_each<T: Sync>(
     mode: Mode<'_>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<u64> {
-    let bar = progress_bar(items.len() as u64, options.progress);
     let failures = AtomicU64::new(0);
     pool(options.threads)?.install(|| {
-        items
-            .par_iter()
-            .progress_with(bar.clone())
-            .try_for_each_init(
-                || study.base_document().clone(),
-                |doc, item| {
-                    let record = evaluate_in(study, objective, to_case(item), mode, doc)?;
-                    if !record.status.is_ok() {
-                        let n = failures.fetch_add(1, Ordering::Relaxed) + 1;
-                        bar.set_message(format!("{n} failed"));
-                    }
-                    sink(&record)
-                },
-            )
+        items.par_iter().try_for_each_init(
+            || study.base_document().clone(),
+            |doc, item| {
+                let record = evaluate_in(study, objective, to_case(item), mode, doc)?;
+                if !record.status.is_ok() {
+                    failures.fetch_add(1, Ordering::Relaxed);
+                }
+                options.progress.done(record.status.is_ok());
+                sink(&record)
+            },
+        )
     })?;
-    bar.finish_and_clear();
     Ok(failures.into_inner())
 }
 
@@ -205,27 +296,29 @@ pub fn collect_cases(
     documents: &[serde_json::Value],
     options: &RunOptions,
 ) -> Result<Vec<CaseResult>> {
-    let bar = progress_bar(documents.len() as u64, options.progress);
+    options.progress.start(documents.len() as u64, "points");
     let results = pool(options.threads)?.install(|| {
         documents
             .par_iter()
-            .progress_with(bar.clone())
-            .map(|doc| objective.evaluate(doc))
+            .map(|doc| {
+                let result = objective.evaluate(doc);
+                options.progress.done(result.is_ok());
+                result
+            })
             .collect::<Vec<_>>()
     });
-    bar.finish_and_clear();
+    options.progress.finish();
     Ok(results)
 }
 
-fn progress_bar(len: u64, visible: bool) -> ProgressBar {
-    if !visible {
-        return ProgressBar::hidden();
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn rates_have_three_significant_digits() {
+        assert_eq!(super::three_digits(0.41234), "0.412");
+        assert_eq!(super::three_digits(41.234), "41.2");
+        assert_eq!(super::three_digits(412.34), "412");
+        assert_eq!(super::three_digits(4123.4), "4123");
+        assert_eq!(super::three_digits(f64::NAN), "0");
     }
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} cases  {per_sec}  {msg}  ETA {eta}")
-            .expect("valid template"),
-    );
-    bar.set_message("0 failed");
-    bar
 }

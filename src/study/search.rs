@@ -245,6 +245,23 @@ pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
     }
 }
 
+/// The simulations a search plans: exact for NSGA-II (population × generations); for a
+/// threshold search, its presample plus a typical refinement (about 12 Brent evaluations per
+/// grid point for a single crossing at the default tolerance), so `exact` is false.
+pub fn planned_simulations(study: &Study) -> Result<(u64, bool)> {
+    match study.spec().kind {
+        KindSpec::MinVsa | KindSpec::Threshold => {
+            let s = super::threshold::Settings::of(study)?;
+            Ok((s.grid_points() * (s.presample as u64 + 12), false))
+        }
+        KindSpec::Pareto => {
+            let (_, s) = super::pareto_kind::settings(study)?;
+            Ok((s.population as u64 * s.generations as u64, true))
+        }
+        other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
+    }
+}
+
 /// `run` of a search kind in an opened session: its records, for [`Session::finish`].
 pub fn run(
     session: &Session<'_>,

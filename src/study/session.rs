@@ -354,9 +354,11 @@ impl<'a> Session<'a> {
             .collect();
         let resumed = (wanted.len() - pending.len()) as u64;
         let appender = Appender::open(&records_path)?;
+        options.progress.start(pending.len() as u64, "cases");
         run_cases(study, objective, &pending, options, mode, &|r| {
             appender.append(r)
         })?;
+        options.progress.finish();
         drop(appender);
         let records: Vec<Record> = checked_records(study, &records_path)?
             .into_values()

@@ -662,12 +662,14 @@ pub fn search_all(
     study: &Study,
     objective: &dyn Objective,
     settings: &Settings,
-    threads: usize,
+    options: &RunOptions,
     stored: &BTreeMap<u64, Record>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<(Vec<Row>, Vec<Record>)> {
     let grid: Vec<u64> = (0..settings.grid_points()).collect();
-    let results: Vec<(Row, Vec<Record>)> = pool(threads)?.install(|| {
+    let progress = &options.progress;
+    progress.start(grid.len() as u64, "grid points");
+    let results: Vec<(Row, Vec<Record>)> = pool(options.threads)?.install(|| {
         grid.par_iter()
             .map(|&g| {
                 let mut point = Point {
@@ -683,10 +685,12 @@ pub fn search_all(
                     error: None,
                 };
                 let row = point.search()?;
+                progress.done(row.answer.is_some());
                 Ok((row, point.log))
             })
             .collect::<Result<Vec<_>>>()
     })?;
+    progress.finish();
     let mut rows = Vec::new();
     let mut records = Vec::new();
     for (row, log) in results {
@@ -775,14 +779,9 @@ pub fn run(
     let settings = Settings::of(study)?;
     let stored = session.stored_records()?;
     let appender = Appender::open(&session.records_path())?;
-    let (rows, mut records) = search_all(
-        study,
-        objective,
-        &settings,
-        options.threads,
-        &stored,
-        &|r| appender.append(r),
-    )?;
+    let (rows, mut records) = search_all(study, objective, &settings, options, &stored, &|r| {
+        appender.append(r)
+    })?;
     drop(appender);
     records.sort_by_key(|r| r.case);
     let resumed = records

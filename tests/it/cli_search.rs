@@ -576,3 +576,73 @@ fn critical_speed_metric_needs_its_section() {
     assert!(err.contains("/critical_speed/resolution_kph"), "{err}");
     assert!(!dir.path().join("out").exists());
 }
+
+/// Ctrl-C (SIGINT) during a run prints how to resume, exits with 130, and the printed
+/// command completes the run to the uninterrupted result.
+#[test]
+fn an_interrupted_run_says_how_to_resume() {
+    let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
+    let cut = dir.path().join("cut");
+    let child = bin()
+        .args([
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            cut.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let records = cut.join("evaluations.jsonl");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&records).map_or(0, |t| t.lines().count()) < 10 {
+        assert!(started.elapsed().as_secs() < 60, "no records after 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let command = stderr
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with("pushrod run"))
+        .unwrap_or_else(|| panic!("no resume command in: {stderr}"));
+    assert!(command.ends_with("--resume"), "{command}");
+    assert!(!cut.join("report.json").exists());
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let resumed = bin().args(&args).arg("--quiet").output().unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let full = dir.path().join("full");
+    run(&spec, &full, &[]);
+    assert_same_outputs(&full, &cut);
+}
+
+/// `validate` of a search estimates its run time from the planned simulation count.
+#[test]
+fn validate_estimates_a_search_from_its_planned_simulations() {
+    let (_dir, spec) = setup(&analytic_pareto(0, 8, 10));
+    let out = bin()
+        .args(["validate", spec.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("; 80 simulations, estimated run time "),
+        "{text}"
+    );
+}

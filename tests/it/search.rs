@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use pushrod::pareto::Candidate;
 use pushrod::study::search::{candidate, reference_point};
 use pushrod::study::threshold::{Row, STRIDE, Settings, search_all};
-use pushrod::study::{CaseStatus, Objective, Record, Study, objective_for};
+use pushrod::study::{CaseStatus, Objective, Record, RunOptions, Study, objective_for};
 use serde_json::{Value, json};
 
 fn root() -> PathBuf {
@@ -30,7 +30,7 @@ fn min_vsa(spec: Value, threads: usize) -> (Study, Box<dyn Objective>, Vec<Row>,
         &study,
         objective.as_ref(),
         &settings,
-        threads,
+        &RunOptions::quiet(threads),
         &BTreeMap::new(),
         &|_| Ok(()),
     )

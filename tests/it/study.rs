@@ -273,10 +273,7 @@ fn the_runner_hands_every_case_to_the_sink_once_whatever_the_thread_count() {
             &study,
             &SumOfRates,
             &indices,
-            &RunOptions {
-                threads,
-                progress: false,
-            },
+            &RunOptions::quiet(threads),
             Mode::Evaluate,
             &|r| {
                 sink.lock().unwrap().push(r.clone());
