@@ -2,6 +2,7 @@
 //! the terminal; library modules return values and write files through `fsio`. Nothing
 //! imports this module but `main.rs`.
 
+mod case;
 mod mechanism;
 mod simulate;
 mod study;
@@ -56,6 +57,9 @@ enum Command {
     Merge(study::MergeArgs),
     /// Evaluate design points from a CSV file; prints a metrics CSV.
     Eval(study::EvalArgs),
+    /// Case N of a study run: simulate it again with full outputs (--out), or write its
+    /// vehicle file (--export).
+    Case(case::CaseArgs),
     /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
     Mechanism {
         /// The mechanism file (JSON).
@@ -95,6 +99,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Run(args) => study::run(args),
         Command::Merge(args) => study::merge(args),
         Command::Eval(args) => study::eval(args),
+        Command::Case(args) => case::run(args),
         Command::Mechanism { file } => mechanism::run(&file),
         Command::Tire(args) => tire::run(args),
     }

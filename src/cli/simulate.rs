@@ -35,8 +35,6 @@ pub fn simulate_command(
     }
     let file = vehicle.display().to_string();
     let base = vehicle.parent().unwrap_or(Path::new("."));
-    let model = VehicleModel::from_document(&document, &file, base)
-        .map_err(|e| blame_overrides(e, sets))?;
     let dir = match out {
         Some(dir) => dir.to_path_buf(),
         None => {
@@ -47,9 +45,25 @@ pub fn simulate_command(
             Path::new("results").join(stem)
         }
     };
+    simulate_document(&document, &file, base, &dir, sets, force)
+}
+
+/// Validate a vehicle document (`file` names it in messages, `base` is the folder its
+/// relative paths start from), run it and write its outputs into `dir`, recording `sets`
+/// as the overrides it was given. Returns the one-line summary to print.
+pub fn simulate_document(
+    document: &serde_json::Value,
+    file: &str,
+    base: &Path,
+    dir: &Path,
+    sets: &[String],
+    force: bool,
+) -> Result<String> {
+    let model =
+        VehicleModel::from_document(document, file, base).map_err(|e| blame_overrides(e, sets))?;
     if dir.exists() {
-        let empty = std::fs::read_dir(&dir).is_ok_and(|mut d| d.next().is_none());
-        if !empty && !RunFiles::is_run_folder(&dir) {
+        let empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none());
+        if !empty && !RunFiles::is_run_folder(dir) {
             return Err(Error::Usage(format!(
                 "{}: exists and was not written by pushrod; choose another --out",
                 dir.display()
@@ -64,8 +78,8 @@ pub fn simulate_command(
     }
     let mut recorder = Recorder::default();
     let outcome = crate::vehicle::run(&model, &mut recorder);
-    write_run_with(&dir, &model, &outcome, &recorder.rows, sets)?;
-    Ok(summary_line(&outcome, &dir))
+    write_run_with(dir, &model, &outcome, &recorder.rows, sets)?;
+    Ok(summary_line(&outcome, dir))
 }
 
 /// Problems of the patched vehicle document at an entry a `--set` changed are the flag's,

@@ -17,7 +17,6 @@
 //! sleeps `delay_ms` before returning, to imitate an expensive objective.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -208,13 +207,7 @@ impl CaseResult {
 /// `analytic_test` is the built-in closed-form test function.
 pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
     match study.objective() {
-        ObjectiveSpec::VehicleDlc => {
-            let base = study
-                .vehicle_path()
-                .and_then(Path::parent)
-                .unwrap_or_else(|| study.spec_dir());
-            Ok(Box::new(DoubleLaneChange::new(base)))
-        }
+        ObjectiveSpec::VehicleDlc => Ok(Box::new(DoubleLaneChange::new(study.vehicle_dir()))),
         ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
             study
                 .variables()

@@ -16,7 +16,7 @@ use super::runner::{Mode, RunOptions, run_cases};
 use super::store::{
     Appender, Layout, Record, RunFiles, Shard, Snapshot, read_records, read_snapshot,
 };
-use super::validate::{Cases, Study};
+use super::validate::{Case, Cases, Study};
 use crate::error::{Error, Result};
 use crate::fsio;
 
@@ -538,21 +538,7 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     // Read first: a folder without a study is refused before anything (the lock) is written.
     let snapshot = read_snapshot(&layout.study())?;
     let _lock = lock_folder(&layout)?;
-    let mut study = Study::from_value(
-        snapshot.spec.clone(),
-        &snapshot.spec_file,
-        &snapshot.spec_dir,
-    )?;
-    if study.study_key() != snapshot.study_key {
-        return Err(usage(format!(
-            "{}: the spec or the vehicle changed since the shards ran (study key {} then, {} now)",
-            layout.study().display(),
-            snapshot.study_key,
-            study.study_key()
-        )));
-    }
-    let objective = objective_for(&study)?;
-    study.check_with(objective.as_ref())?;
+    let (study, objective) = study_of_snapshot(&layout, &snapshot)?;
 
     let shards_dir = layout.shards();
     let entries = std::fs::read_dir(&shards_dir).map_err(|e| Error::io(&shards_dir, e))?;
@@ -669,4 +655,90 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
         lock: Some(_lock),
         ..summary
     })
+}
+
+/// The study of a run folder, rebuilt from its `study.json` snapshot (the spec as it ran, and
+/// its folder, so the base vehicle is read again) and checked against the snapshot's study
+/// key: a spec or vehicle changed since the run is refused.
+pub fn study_of_run(dir: &Path) -> Result<(Study, Box<dyn Objective>)> {
+    let layout = Layout::at(dir);
+    let snapshot = read_snapshot(&layout.study())?;
+    study_of_snapshot(&layout, &snapshot)
+}
+
+fn study_of_snapshot(layout: &Layout, snapshot: &Snapshot) -> Result<(Study, Box<dyn Objective>)> {
+    let mut study = Study::from_value(
+        snapshot.spec.clone(),
+        &snapshot.spec_file,
+        &snapshot.spec_dir,
+    )?;
+    if study.study_key() != snapshot.study_key {
+        return Err(usage(format!(
+            "{}: the spec or the vehicle changed since the run (study key {} then, {} now)",
+            layout.study().display(),
+            snapshot.study_key,
+            study.study_key()
+        )));
+    }
+    let objective = objective_for(&study)?;
+    study.check_with(objective.as_ref())?;
+    Ok((study, objective))
+}
+
+/// Case `index` of a run folder's study: its stored record (checked against the plan) and
+/// its document, the base document with the case's values (or a named case's entries).
+pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, serde_json::Value)> {
+    let layout = Layout::at(dir);
+    let path = layout.evaluations();
+    if !path.exists() {
+        return Err(usage(format!(
+            "{}: no stored cases (a sharded run is merged first: pushrod merge {})",
+            path.display(),
+            dir.display()
+        )));
+    }
+    // A search's cases are not a function of their index: its records are checked below,
+    // by the key of their own values.
+    let found = match study.cases() {
+        Cases::Search(_) => read_records(&path)?.0.into_iter().find(|r| r.case == index),
+        _ => checked_records(study, &path)?.remove(&index),
+    };
+    let record = found.ok_or_else(|| {
+        usage(format!(
+            "{}: no case {index} (the case column of evaluations.csv)",
+            path.display()
+        ))
+    })?;
+    let values = match study.cases() {
+        Cases::Named(_) => Vec::new(),
+        _ => study
+            .variables()
+            .iter()
+            .map(|v| {
+                record.values.get(&v.name).copied().ok_or_else(|| {
+                    usage(format!(
+                        "{}: case {index} has no value of variable '{}'",
+                        path.display(),
+                        v.name
+                    ))
+                })
+            })
+            .collect::<Result<Vec<f64>>>()?,
+    };
+    let case = Case {
+        index,
+        name: record.name.clone(),
+        values,
+    };
+    if study.case_key(&case) != record.key {
+        return Err(usage(format!(
+            "{}: case {index} (key {}) was not written by this spec and vehicle",
+            path.display(),
+            record.key
+        )));
+    }
+    let document = study
+        .document(&case)
+        .map_err(|m| usage(format!("case {index}: {m}")))?;
+    Ok((record, document))
 }

@@ -148,6 +148,13 @@ impl Study {
     pub fn vehicle_path(&self) -> Option<&Path> {
         self.vehicle_path.as_deref()
     }
+    /// The folder that relative paths in the base document (the tire file) start from: the
+    /// vehicle file's, or the spec's for an inline vehicle.
+    pub fn vehicle_dir(&self) -> &Path {
+        self.vehicle_path()
+            .and_then(Path::parent)
+            .unwrap_or_else(|| self.spec_dir())
+    }
     /// The file name to use in messages about the base document.
     pub fn vehicle_file(&self) -> String {
         match &self.vehicle_path {

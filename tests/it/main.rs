@@ -5,6 +5,7 @@
 mod common;
 
 mod architecture;
+mod cli_case;
 mod cli_mechanism;
 mod cli_report;
 mod cli_safety;
