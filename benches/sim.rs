@@ -97,6 +97,7 @@ fn bench(c: &mut Criterion) {
         Some(step::SlipHint {
             center: alpha + 1e-5,
             half_width: 4e-5,
+            slope: None,
         }),
     );
     c.bench_function("step evaluation, warm slip solve", |b| {

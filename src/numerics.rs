@@ -8,17 +8,22 @@
 //! They sit on the hot path of the vehicle simulation (thousands of calls per manoeuvre), so
 //! they drive argmin's solvers directly (`drive`: `init`, then `next_iter` until the solver
 //! terminates or `max_iters`), without the `Executor`'s timer, observers, interrupt handler
-//! and checkpointing; what remains per solve is the `Problem` wrapper's evaluation-count map
-//! (one allocation). The measured cost is in docs/performance.md.
+//! and checkpointing. argmin's own solvers evaluate through `Problem::cost`, which counts
+//! every call in a `HashMap` (SipHash; one allocation per solve); the warm-started secant
+//! solver of this module ([`find_root_near`], an argmin [`Solver`]) reads the function
+//! through `Problem`'s public `problem` field instead, so its evaluations are neither hashed
+//! nor counted. The measured cost is in docs/performance.md.
 //!
 //! # References
 //! - R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973,
 //!   ch. 4 (root finding) and ch. 5 (minimisation).
+//! - J. E. Dennis, R. B. Schnabel, *Numerical Methods for Unconstrained Optimization and
+//!   Nonlinear Equations*, SIAM 1996, §2.6 (the secant method and its stopping test).
 
 use std::fmt;
 
 use argmin::core::{
-    CostFunction, Error as ArgminError, IterState, Problem, Solver, State, TerminationReason,
+    CostFunction, Error as ArgminError, IterState, KV, Problem, Solver, State, TerminationReason,
     TerminationStatus,
 };
 use argmin::solver::brent::{BrentOpt, BrentRoot};
@@ -140,6 +145,218 @@ impl fmt::Display for NumericsFailure {
 
 impl std::error::Error for NumericsFailure {}
 
+/// Settings of [`find_root_near`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecantSettings {
+    /// Absolute tolerance on the root, in the unit of `x`: the solve stops at an evaluated
+    /// point whose Newton correction −f(x)/f′ (f′ the secant slope) is at most this.
+    pub tol: f64,
+    /// Largest step \[unit of `x`\]: a longer predicted step means the start was poor, and is
+    /// shortened to this.
+    pub max_step: f64,
+    /// Maximum number of evaluations after the first (default 8: the secant converges with
+    /// order 1.6 from a warm start, typically in 1–2).
+    pub max_iters: u64,
+}
+
+impl Default for SecantSettings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-10,
+            max_step: 0.05,
+            max_iters: 8,
+        }
+    }
+}
+
+/// A root found by [`find_root_near`], with what the next warm start needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearRoot {
+    /// The root (an evaluated point: `fx` is f there, not a re-evaluation).
+    pub x: f64,
+    /// The function value there.
+    pub fx: f64,
+    /// The last secant slope df/dx (the start's slope if one step sufficed).
+    pub slope: f64,
+    /// Function evaluations made (the start included).
+    pub evaluations: u64,
+}
+
+/// Why [`find_root_near`] gave no answer, with the sign change it met on the way, if any
+/// (two evaluated points `(x, f(x))` with f of opposite signs, `lo < hi`), so that a
+/// bracketing solver can take over without evaluating those again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NearMiss {
+    /// Why the secant iteration stopped.
+    pub failure: NumericsFailure,
+    /// A bracket of evaluated points around a sign change.
+    pub bracket: Option<[(f64, f64); 2]>,
+}
+
+/// The secant method from a warm start, as an argmin [`Solver`]: x₀ and a slope s₀ known
+/// from a neighbouring solve (the previous time step), then xₖ₊₁ = xₖ − f(xₖ)/sₖ with sₖ the
+/// slope of the last two points. It stops at the first evaluated xₖ whose correction
+/// |f(xₖ)/sₖ| ≤ tol (Dennis and Schnabel 1996, §2.6): with superlinear convergence the error
+/// of xₖ is then about that correction, and xₖ's own evaluation is the answer's (no
+/// re-evaluation). A change of the slope's sign (the function is not monotone there) or a
+/// non-finite value stops it with `SolverExit`.
+///
+/// It evaluates through `Problem::problem` directly, not `Problem::cost`, so argmin's
+/// per-call count (a `HashMap` update) is skipped; it keeps the sign changes it meets.
+struct WarmSecant {
+    x: f64,
+    fx: f64,
+    slope: f64,
+    tol: f64,
+    max_step: f64,
+    evaluations: u64,
+    bracket: Option<[(f64, f64); 2]>,
+}
+
+impl WarmSecant {
+    /// f(x) without argmin's count.
+    #[inline]
+    fn eval<O: CostFunction<Param = f64, Output = f64>>(
+        &mut self,
+        problem: &Problem<O>,
+        x: f64,
+    ) -> Result<f64, ArgminError> {
+        self.evaluations += 1;
+        match problem.problem.as_ref() {
+            Some(p) => p.cost(&x),
+            None => Err(ArgminError::msg("the problem was taken")),
+        }
+    }
+}
+
+/// `SolverExit` with a fixed reason (no allocation on the success path).
+fn exit(state: ScalarState, reason: &str) -> ScalarState {
+    state.terminate_with(TerminationReason::SolverExit(reason.to_string()))
+}
+
+impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, ScalarState> for WarmSecant {
+    fn name(&self) -> &str {
+        "warm-started secant"
+    }
+
+    fn init(
+        &mut self,
+        problem: &mut Problem<O>,
+        state: ScalarState,
+    ) -> Result<(ScalarState, Option<KV>), ArgminError> {
+        self.fx = self.eval(problem, self.x)?;
+        let state = state.param(self.x).cost(self.fx.abs());
+        if !self.fx.is_finite() {
+            return Ok((exit(state, NON_FINITE), None));
+        }
+        Ok((state, None))
+    }
+
+    fn next_iter(
+        &mut self,
+        problem: &mut Problem<O>,
+        state: ScalarState,
+    ) -> Result<(ScalarState, Option<KV>), ArgminError> {
+        let correction = -self.fx / self.slope;
+        if self.fx == 0.0 || correction.abs() <= self.tol {
+            let state = state.param(self.x).cost(self.fx.abs());
+            return Ok((
+                state.terminate_with(TerminationReason::SolverConverged),
+                None,
+            ));
+        }
+        if !correction.is_finite() {
+            return Ok((exit(state, NON_FINITE), None));
+        }
+        let x_new = self.x + correction.clamp(-self.max_step, self.max_step);
+        let f_new = self.eval(problem, x_new)?;
+        let state = state.param(x_new).cost(f_new.abs());
+        if !f_new.is_finite() {
+            return Ok((exit(state, NON_FINITE), None));
+        }
+        if (f_new < 0.0) != (self.fx < 0.0) || f_new == 0.0 {
+            let (a, b) = ((self.x, self.fx), (x_new, f_new));
+            self.bracket = Some(if a.0 < b.0 { [a, b] } else { [b, a] });
+        }
+        let slope = (f_new - self.fx) / (x_new - self.x);
+        self.x = x_new;
+        self.fx = f_new;
+        if slope.is_finite() && slope != 0.0 {
+            if (slope < 0.0) != (self.slope < 0.0) {
+                return Ok((exit(state, NOT_MONOTONE), None));
+            }
+            self.slope = slope;
+        }
+        Ok((state, None))
+    }
+}
+
+/// `SolverExit` reasons of [`WarmSecant`].
+const NON_FINITE: &str = "non-finite value";
+const NOT_MONOTONE: &str = "the slope changed sign";
+
+/// A root of `f` near `x0` by the warm-started secant method (an argmin [`Solver`] driven
+/// like the others), given the slope `slope0` of f expected there (from a neighbouring
+/// solve; its sign must be right, its size only speeds convergence).
+///
+/// On success the root is an evaluated point and its value is returned with the last slope,
+/// for the next warm start. On failure ([`NearMiss`]) any sign change met on the way is
+/// returned, so that [`find_root_between`] can certify the root on it.
+///
+/// ```
+/// use pushrod::numerics::{find_root_near, SecantSettings};
+/// let root = find_root_near(|x| 2.0 - x * x, 1.4, -2.8, &SecantSettings::default()).unwrap();
+/// assert!((root.x - 2f64.sqrt()).abs() < 1e-10 && root.evaluations <= 4);
+/// ```
+pub fn find_root_near(
+    f: impl Fn(f64) -> f64,
+    x0: f64,
+    slope0: f64,
+    settings: &SecantSettings,
+) -> Result<NearRoot, NearMiss> {
+    let miss = |failure, bracket| Err(NearMiss { failure, bracket });
+    if !x0.is_finite() || !slope0.is_finite() || slope0 == 0.0 || settings.tol.is_nan() {
+        return miss(NumericsFailure::NonFinite { x: x0 }, None);
+    }
+    let mut solver = WarmSecant {
+        x: x0,
+        fx: f64::NAN,
+        slope: slope0,
+        tol: settings.tol,
+        max_step: settings.max_step,
+        evaluations: 0,
+        bracket: None,
+    };
+    let state = match drive(Scalar(&f), &mut solver, settings.max_iters) {
+        Ok((state, _)) => state,
+        Err(failure) => return miss(failure, solver.bracket),
+    };
+    let (x, fx) = (solver.x, solver.fx);
+    match state.get_termination_reason() {
+        Some(TerminationReason::SolverConverged) => Ok(NearRoot {
+            x,
+            fx,
+            slope: solver.slope,
+            evaluations: solver.evaluations,
+        }),
+        Some(TerminationReason::MaxItersReached) => miss(
+            NumericsFailure::NotConverged {
+                x,
+                fx,
+                iterations: state.get_iter(),
+            },
+            solver.bracket,
+        ),
+        Some(TerminationReason::SolverExit(reason)) if reason == NON_FINITE => {
+            miss(NumericsFailure::NonFinite { x }, solver.bracket)
+        }
+        other => miss(
+            NumericsFailure::Solver(format!("{other:?}")),
+            solver.bracket,
+        ),
+    }
+}
+
 /// A closure seen as an argmin cost function.
 struct Scalar<F>(F);
 
@@ -154,10 +371,13 @@ impl<F: Fn(f64) -> f64> CostFunction for Scalar<F> {
 }
 
 /// A closure whose values at the bracket ends are already known (argmin's `BrentRoot`
-/// evaluates the ends again in its `init`; this saves those two evaluations).
+/// evaluates the ends again in its `init`; this saves those two evaluations). It remembers
+/// its last evaluation, which is usually the point Brent's method returns, so the answer's
+/// value is not computed twice.
 struct Bracketed<F> {
     f: F,
     ends: [(f64, f64); 2],
+    last: std::cell::Cell<(f64, f64)>,
 }
 
 impl<F: Fn(f64) -> f64> CostFunction for Bracketed<F> {
@@ -172,7 +392,9 @@ impl<F: Fn(f64) -> f64> CostFunction for Bracketed<F> {
         } else if *x == hi {
             f_hi
         } else {
-            (self.f)(*x)
+            let fx = (self.f)(*x);
+            self.last.set((*x, fx));
+            fx
         })
     }
 }
@@ -186,7 +408,11 @@ type ScalarState = IterState<f64, (), (), (), (), f64>;
 /// checkpoints, and the function-count map copied into the state with a fresh `String` per
 /// iteration), which costs more than the iterations themselves on the simulation's hot path:
 /// measured, the tire inverse drops from 0.50 to 0.41 µs and a paper run by 11 %.
-fn drive<P, S>(problem: P, mut solver: S, max_iters: u64) -> Result<ScalarState, NumericsFailure>
+fn drive<P, S>(
+    problem: P,
+    solver: &mut S,
+    max_iters: u64,
+) -> Result<(ScalarState, P), NumericsFailure>
 where
     S: Solver<P, ScalarState>,
 {
@@ -202,7 +428,10 @@ where
             state = state.terminate_with(reason);
         }
         if state.terminated() {
-            return Ok(state);
+            let problem = problem.take_problem().ok_or_else(|| {
+                NumericsFailure::Solver("argmin did not hand the problem back".to_string())
+            })?;
+            return Ok((state, problem));
         }
         let (next, _) = solver.next_iter(&mut problem, state).map_err(fail)?;
         state = next;
@@ -234,6 +463,23 @@ pub fn find_root(
     }
     let f_lo = f(lo);
     let f_hi = f(hi);
+    find_root_between(f, (lo, f_lo), (hi, f_hi), settings)
+}
+
+/// [`find_root`] on a bracket whose end values are already known, `(lo, f(lo))` and
+/// `(hi, f(hi))` (e.g. the sign change a [`find_root_near`] miss reports): Brent's method
+/// without evaluating the ends again.
+pub fn find_root_between(
+    f: impl Fn(f64) -> f64,
+    (lo, f_lo): (f64, f64),
+    (hi, f_hi): (f64, f64),
+    settings: &RootSettings,
+) -> Result<Root, NumericsFailure> {
+    if !lo.is_finite() || !hi.is_finite() || settings.tol.is_nan() || settings.tol < 0.0 {
+        return Err(NumericsFailure::NonFinite {
+            x: if lo.is_finite() { hi } else { lo },
+        });
+    }
     if !f_lo.is_finite() {
         return Err(NumericsFailure::NonFinite { x: lo });
     }
@@ -251,18 +497,22 @@ pub fn find_root(
     if f_lo.signum() == f_hi.signum() {
         return Err(NumericsFailure::NoSignChange { lo, hi, f_lo, f_hi });
     }
-    let solver = BrentRoot::new(lo, hi, settings.tol);
+    let mut solver = BrentRoot::new(lo, hi, settings.tol);
     let problem = Bracketed {
         f: &f,
         ends: [(lo, f_lo), (hi, f_hi)],
+        last: std::cell::Cell::new((f64::NAN, f64::NAN)),
     };
-    let state = drive(problem, solver, settings.max_iters)?;
+    let (state, problem) = drive(problem, &mut solver, settings.max_iters)?;
+    let (last_x, last_fx) = problem.last.get();
     let x = state.get_param().copied().unwrap_or(f64::NAN);
-    // argmin keeps only |f(x)|; reuse an end value when the answer is an end of the bracket.
+    // argmin keeps only |f(x)|: reuse the evaluation at x (an end, or Brent's last point).
     let fx = if x == lo {
         f_lo
     } else if x == hi {
         f_hi
+    } else if x == last_x {
+        last_fx
     } else if x.is_finite() {
         f(x)
     } else {
@@ -328,7 +578,8 @@ pub fn minimize_bounded(
         });
     }
     let solver = BrentOpt::new(lo, hi).set_tolerance(settings.rel_tol, settings.abs_tol);
-    let state = drive(Scalar(&f), solver, settings.max_iters)?;
+    let mut solver = solver;
+    let (state, _) = drive(Scalar(&f), &mut solver, settings.max_iters)?;
     let x = state.get_param().copied().unwrap_or(f64::NAN);
     let (x, fx, iterations) = conclude(x, state.get_cost(), &state)?;
     Ok(Minimum { x, fx, iterations })

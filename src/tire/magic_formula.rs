@@ -157,23 +157,120 @@ impl LateralFactors {
         svy: 0.0,
     };
 
-    /// Fy \[N\] at ISO slip angle `alpha_rad`, from these factors.
+    /// x = By·αy and the curvature factor Ey of its side, at ISO slip angle `alpha_rad`.
     #[inline]
-    pub fn force(&self, alpha_rad: f64) -> f64 {
+    fn shifted(&self, alpha_rad: f64) -> (f64, f64) {
         let alpha_y = alpha_rad + self.shy;
         let ey = if alpha_y >= 0.0 {
             self.ey_positive
         } else {
             self.ey_negative
         };
-        let bx = self.by * alpha_y;
+        (self.by * alpha_y, ey)
+    }
+
+    /// Fy \[N\] at ISO slip angle `alpha_rad`, from these factors.
+    #[inline]
+    pub fn force(&self, alpha_rad: f64) -> f64 {
+        let (bx, ey) = self.shifted(alpha_rad);
         self.dy * (self.cy * (bx - ey * (bx - bx.atan())).atan()).sin() + self.svy
+    }
+
+    /// The slope dFy/dα \[N/rad\] at ISO slip angle `alpha_rad`, in closed form: with
+    /// x = By·αy, g = x − Ey·(x − atan x) and θ = Cy·atan g,
+    /// dFy/dα = Dy·cos θ·Cy·By·g′(x)/(1 + g²), g′(x) = 1 − Ey·x²/(1 + x²) (≥ 0 for Ey ≤ 1).
+    /// Its sign turns where θ passes ±π/2, the peak of the curve.
+    #[inline]
+    pub fn slope(&self, alpha_rad: f64) -> f64 {
+        let (x, ey) = self.shifted(alpha_rad);
+        let x2 = x * x;
+        let g = x - ey * (x - x.atan());
+        let dg = 1.0 - ey * x2 / (1.0 + x2);
+        self.dy * (self.cy * g.atan()).cos() * self.cy * self.by * dg / (1.0 + g * g)
     }
 
     /// Cornering stiffness dFy/dα at αy = 0: By·Cy·Dy \[N/rad\] (negative in ISO sign).
     #[inline]
     pub fn cornering_stiffness(&self) -> f64 {
         self.by * self.cy * self.dy
+    }
+}
+
+/// A [`MagicFormula`] at one inclination (from [`MagicFormula::at_inclination`]): each
+/// factor is its camber-dependent coefficient (computed once) times a polynomial in
+/// dfz = (Fz − Fz0′)/Fz0′, so the factors at a load cost a few multiplications and no
+/// transcendental call for the MF 5.2 case (PKY4 = 2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InclinedTire {
+    /// Fz0′ = FNOMIN·LFZO \[N\].
+    fz0: f64,
+    /// SHy = shy\[0\] + shy\[1\]·dfz \[rad\].
+    shy: [f64; 2],
+    /// Cy.
+    cy: f64,
+    /// μy = mu_y\[0\] + mu_y\[1\]·dfz.
+    mu_y: [f64; 2],
+    /// Ey before its asymmetry, (PEY1 + PEY2·dfz)·LEY.
+    ey: [f64; 2],
+    /// The asymmetry factors 1 ∓ (PEY3 + PEY4·γy) for αy > 0 and αy < 0.
+    ey_sides: [f64; 2],
+    /// PKY2·Fz0′ \[N\].
+    pky2_fz0: f64,
+    /// PKY4.
+    pky4: f64,
+    /// PKY1·Fz0′·(1 − PKY3·|γy|)·LKY \[N/rad\].
+    kya_scale: f64,
+    /// SVy/Fz = svy\[0\] + svy\[1\]·dfz.
+    svy: [f64; 2],
+}
+
+impl InclinedTire {
+    /// The factors at normal load `fz_n` \[N\] (zero for `fz_n <= 0`): the formulas of
+    /// [`MagicFormula::factors`].
+    #[inline]
+    pub fn factors(&self, fz_n: f64) -> LateralFactors {
+        if !is_on_ground(fz_n) {
+            return LateralFactors::OFF_GROUND;
+        }
+        let dfz = (fz_n - self.fz0) / self.fz0;
+        let shy = self.shy[0] + self.shy[1] * dfz;
+        let dy = (self.mu_y[0] + self.mu_y[1] * dfz) * fz_n;
+        let e0 = self.ey[0] + self.ey[1] * dfz;
+        let u = fz_n / self.pky2_fz0;
+        // sin(2·atan u) = 2u/(1 + u²): the MF 5.2 case without two transcendental calls.
+        let load_shape = if self.pky4 == 2.0 {
+            2.0 * u / (1.0 + u * u)
+        } else {
+            (self.pky4 * u.atan()).sin()
+        };
+        let svy = fz_n * (self.svy[0] + self.svy[1] * dfz);
+        if dy == 0.0 {
+            // μy vanishes at this load: no grip, only the vertical shift (also 0 by μy).
+            return LateralFactors {
+                svy,
+                shy,
+                ..LateralFactors::OFF_GROUND
+            };
+        }
+        LateralFactors {
+            by: self.kya_scale * load_shape / (self.cy * dy),
+            cy: self.cy,
+            dy,
+            ey_positive: (e0 * self.ey_sides[0]).min(1.0),
+            ey_negative: (e0 * self.ey_sides[1]).min(1.0),
+            shy,
+            svy,
+        }
+    }
+
+    /// Lateral force Fy \[N\], ISO sign, at load `fz_n` \[N\] and ISO slip `alpha_iso_rad`
+    /// \[rad\]; 0.0 for `fz_n <= 0`.
+    #[inline]
+    pub fn lateral_force(&self, fz_n: f64, alpha_iso_rad: f64) -> f64 {
+        if !is_on_ground(fz_n) {
+            return 0.0;
+        }
+        self.factors(fz_n).force(alpha_iso_rad)
     }
 }
 
@@ -226,48 +323,34 @@ impl MagicFormula {
     /// For `fz_n <= 0` all factors are zero (the force is zero).
     #[inline]
     pub fn factors(&self, fz_n: f64, gamma_rad: f64) -> LateralFactors {
-        if !is_on_ground(fz_n) {
-            return LateralFactors::OFF_GROUND;
-        }
+        self.at_inclination(gamma_rad).factors(fz_n)
+    }
+
+    /// The tyre at a fixed inclination `gamma_rad` \[rad\]: the camber-dependent parts of the
+    /// factors of [`MagicFormula::factors`] computed once, for many loads and slips at that
+    /// inclination (a vehicle's slip solve within one time step).
+    #[inline]
+    pub fn at_inclination(&self, gamma_rad: f64) -> InclinedTire {
         let s = &self.scaling;
         let p = &self.lateral;
         let fz0 = self.fnomin * s.lfzo;
-        let dfz = (fz_n - fz0) / fz0;
         let gamma_y = gamma_rad * s.lgay;
-        let shy = (p.phy1 + p.phy2 * dfz) * s.lhy + p.phy3 * gamma_y;
-        let cy = p.pcy1 * s.lcy;
-        let mu_y = (p.pdy1 + p.pdy2 * dfz) * (1.0 - p.pdy3 * gamma_y * gamma_y) * s.lmuy;
-        let dy = mu_y * fz_n;
-        let e0 = (p.pey1 + p.pey2 * dfz) * s.ley;
+        let camber_mu = (1.0 - p.pdy3 * gamma_y * gamma_y) * s.lmuy;
         let asym = p.pey3 + p.pey4 * gamma_y;
-        let ey_positive = (e0 * (1.0 - asym)).min(1.0);
-        let ey_negative = (e0 * (1.0 + asym)).min(1.0);
-        let u = fz_n / (p.pky2 * fz0);
-        // sin(2·atan u) = 2u/(1 + u²): the MF 5.2 case without two transcendental calls.
-        let load_shape = if p.pky4 == 2.0 {
-            2.0 * u / (1.0 + u * u)
-        } else {
-            (p.pky4 * u.atan()).sin()
-        };
-        let kya = p.pky1 * fz0 * load_shape * (1.0 - p.pky3 * gamma_y.abs()) * s.lky;
-        let svy =
-            fz_n * ((p.pvy1 + p.pvy2 * dfz) * s.lvy + (p.pvy3 + p.pvy4 * dfz) * gamma_y) * s.lmuy;
-        if dy == 0.0 {
-            // μy vanishes at this load: no grip, only the vertical shift (also 0 by μy).
-            return LateralFactors {
-                svy,
-                shy,
-                ..LateralFactors::OFF_GROUND
-            };
-        }
-        LateralFactors {
-            by: kya / (cy * dy),
-            cy,
-            dy,
-            ey_positive,
-            ey_negative,
-            shy,
-            svy,
+        InclinedTire {
+            fz0,
+            shy: [p.phy1 * s.lhy + p.phy3 * gamma_y, p.phy2 * s.lhy],
+            cy: p.pcy1 * s.lcy,
+            mu_y: [p.pdy1 * camber_mu, p.pdy2 * camber_mu],
+            ey: [p.pey1 * s.ley, p.pey2 * s.ley],
+            ey_sides: [1.0 - asym, 1.0 + asym],
+            pky2_fz0: p.pky2 * fz0,
+            pky4: p.pky4,
+            kya_scale: p.pky1 * fz0 * (1.0 - p.pky3 * gamma_y.abs()) * s.lky,
+            svy: [
+                (p.pvy1 * s.lvy + p.pvy3 * gamma_y) * s.lmuy,
+                (p.pvy2 * s.lvy + p.pvy4 * gamma_y) * s.lmuy,
+            ],
         }
     }
 
@@ -575,6 +658,28 @@ mod tests {
     const fn assert_send_sync<T: Send + Sync>() {}
     const _: () = assert_send_sync::<MagicFormula>();
     const _: () = assert_send_sync::<SimpleMagicFormula>();
+
+    /// The closed-form slope against a central difference of the force, on both sides of the
+    /// peak and of αy = 0, at several loads and inclinations.
+    #[test]
+    fn slope_matches_the_finite_difference() {
+        let tire = MagicFormula::pacejka_205_60r15();
+        let h = 1e-6;
+        for fz in [800.0, 4000.0, 7000.0] {
+            for gamma in [-0.05, 0.0, 0.04] {
+                let f = tire.at_inclination(gamma).factors(fz);
+                assert_eq!(f, tire.factors(fz, gamma));
+                for alpha in [-0.6, -0.25, -0.02, 0.01, 0.3, 0.7] {
+                    let fd = (f.force(alpha + h) - f.force(alpha - h)) / (2.0 * h);
+                    let slope = f.slope(alpha);
+                    assert!(
+                        (slope - fd).abs() <= 1e-6 * f.cornering_stiffness().abs(),
+                        "Fz {fz}, γ {gamma}, α {alpha}: {slope} vs {fd}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn bracket_contains_the_solution() {

@@ -14,7 +14,7 @@ mod tir;
 
 pub use inverse::{Inversion, invert_lateral_force};
 pub use magic_formula::{
-    LateralCoefficients, LateralFactors, LateralTire, MagicFormula, SLIP_LIMIT_RAD,
+    InclinedTire, LateralCoefficients, LateralFactors, LateralTire, MagicFormula, SLIP_LIMIT_RAD,
     ScalingCoefficients, SimpleMagicFormula,
 };
 pub use random_search::random_search;

@@ -33,16 +33,32 @@ pub fn rotate(r: P2, angle: f64) -> P2 {
     P2::new(c * r.x - s * r.y, s * r.x + c * r.y)
 }
 
+/// Rotate `r` by the rotation whose (cos, sin) is `rotation` (a unit vector), about +x: the
+/// same as [`rotate`] by its angle, without evaluating a sine or cosine.
+#[inline]
+pub fn turn_by(r: P2, rotation: P2) -> P2 {
+    let (c, s) = (rotation.x, rotation.y);
+    P2::new(c * r.x - s * r.y, s * r.x + c * r.y)
+}
+
+/// The rotation (cos, sin) that turns `from` onto the direction of `to`: (from·to,
+/// from × to)/(|from|·|to|). For a rigid body turning about a pivot, from and to are one
+/// body point's arm before and after.
+#[inline]
+fn rotation_between(from: P2, to: P2) -> P2 {
+    P2::new(from.dot(&to), cross(from, to)) / (from.norm_squared() * to.norm_squared()).sqrt()
+}
+
+/// The angle of a rotation (cos, sin) \[rad\].
+#[inline]
+pub fn angle_of(rotation: P2) -> f64 {
+    rotation.y.atan2(rotation.x)
+}
+
 /// z-component of the planar cross product a × b (about +x).
 #[inline]
 pub fn cross(a: P2, b: P2) -> f64 {
     a.x * b.y - a.y * b.x
-}
-
-/// Signed angle that rotates `from` onto the direction of `to`.
-#[inline]
-fn angle_between(from: P2, to: P2) -> f64 {
-    cross(from, to).atan2(from.dot(&to))
 }
 
 /// Intersection of the circle (c1, r1) with the circle (c2, r2) on the side `side` (+1: to the
@@ -98,16 +114,22 @@ pub struct Corner {
 }
 
 /// Pose of a corner for one strut length, with its rates per unit strut rate.
+///
+/// The links' rotations from static are kept as (cos, sin) pairs, taken from the solved
+/// points themselves; only the upright's is turned into an angle (one `atan2` per pose), the
+/// others on request.
 #[derive(Debug, Clone, Copy)]
 pub struct CornerPose {
     /// Strut length ℓ \[m\].
     pub strut_length: f64,
-    /// Rocker rotation from static \[rad\].
-    pub rocker_angle: f64,
-    /// LCA rotation from static \[rad\].
-    pub lca_angle: f64,
-    /// UCA rotation from static \[rad\].
-    pub uca_angle: f64,
+    /// Rocker rotation from static, (cos, sin).
+    pub rocker_rotation: P2,
+    /// LCA rotation from static, (cos, sin).
+    pub lca_rotation: P2,
+    /// UCA rotation from static, (cos, sin).
+    pub uca_rotation: P2,
+    /// Upright rotation from static, relative to the chassis, (cos, sin).
+    pub upright_rotation: P2,
     /// Upright rotation from static \[rad\], relative to the chassis.
     pub upright_angle: f64,
     /// Contact point (chassis frame) \[m\].
@@ -122,6 +144,23 @@ pub struct CornerPose {
     pub vsa_rate: f64,
     /// Moving joint centres, for closure checks and outputs.
     pub joints: CornerJoints,
+}
+
+impl CornerPose {
+    /// Rocker rotation from static \[rad\].
+    pub fn rocker_angle(&self) -> f64 {
+        angle_of(self.rocker_rotation)
+    }
+
+    /// LCA rotation from static \[rad\].
+    pub fn lca_angle(&self) -> f64 {
+        angle_of(self.lca_rotation)
+    }
+
+    /// UCA rotation from static \[rad\].
+    pub fn uca_angle(&self) -> f64 {
+        angle_of(self.uca_rotation)
+    }
 }
 
 /// Positions of the moving joint centres of one corner (chassis frame).
@@ -268,9 +307,9 @@ impl Corner {
             self.side_rocker,
         )
         .ok_or(PoseFailure::NoClosure("strut–rocker"))?;
-        let rocker_angle = angle_between(self.strut_rocker - pr, strut_rocker - pr);
-        let pushrod_rocker = pr + rotate(self.pushrod_rocker - pr, rocker_angle);
-        let vsa_rocker = pr + rotate(self.vsa_rocker - pr, rocker_angle);
+        let rocker_rotation = rotation_between(self.strut_rocker - pr, strut_rocker - pr);
+        let pushrod_rocker = pr + turn_by(self.pushrod_rocker - pr, rocker_rotation);
+        let vsa_rocker = pr + turn_by(self.vsa_rocker - pr, rocker_rotation);
         // LCA: push-rod end on the circle about the LCA pivot at push-rod length.
         let al = self.lca_inner;
         let pushrod_lca = circle_intersection(
@@ -281,8 +320,8 @@ impl Corner {
             self.side_lca,
         )
         .ok_or(PoseFailure::NoClosure("push rod–LCA"))?;
-        let lca_angle = angle_between(self.pushrod_lca - al, pushrod_lca - al);
-        let lca_outer = al + rotate(self.lca_outer - al, lca_angle);
+        let lca_rotation = rotation_between(self.pushrod_lca - al, pushrod_lca - al);
+        let lca_outer = al + turn_by(self.lca_outer - al, lca_rotation);
         // UCA: upper ball joint on the circle about the UCA pivot at upright length.
         let au = self.uca_inner;
         let uca_outer = circle_intersection(
@@ -293,9 +332,11 @@ impl Corner {
             self.side_uca,
         )
         .ok_or(PoseFailure::NoClosure("wishbone–upright"))?;
-        let uca_angle = angle_between(self.uca_outer - au, uca_outer - au);
-        let upright_angle = angle_between(self.uca_outer - self.lca_outer, uca_outer - lca_outer);
-        let contact = lca_outer + rotate(self.contact - self.lca_outer, upright_angle);
+        let uca_rotation = rotation_between(self.uca_outer - au, uca_outer - au);
+        let upright_rotation =
+            rotation_between(self.uca_outer - self.lca_outer, uca_outer - lca_outer);
+        let upright_angle = angle_of(upright_rotation);
+        let contact = lca_outer + turn_by(self.contact - self.lca_outer, upright_rotation);
 
         // Velocities per unit strut rate (circuit law of each loop, closed form).
         let strut_dir = (strut_rocker - self.strut_chassis) / strut_length;
@@ -333,9 +374,10 @@ impl Corner {
         };
         Ok(CornerPose {
             strut_length,
-            rocker_angle,
-            lca_angle,
-            uca_angle,
+            rocker_rotation,
+            lca_rotation,
+            uca_rotation,
+            upright_rotation,
             upright_angle,
             contact,
             contact_rate,

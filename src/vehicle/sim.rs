@@ -97,11 +97,21 @@ pub struct Row {
 pub trait Observer {
     /// Called once per time step, in time order.
     fn on_row(&mut self, _row: &Row) {}
+
+    /// Whether this observer looks at rows at all (false: the run skips building them, e.g.
+    /// the dynamic model's front-axle view).
+    fn wants_rows(&self) -> bool {
+        true
+    }
 }
 
 /// An observer that keeps nothing (studies).
 pub struct Discard;
-impl Observer for Discard {}
+impl Observer for Discard {
+    fn wants_rows(&self) -> bool {
+        false
+    }
+}
 
 /// An observer that keeps every row (the `simulate` command).
 #[derive(Default)]
@@ -207,23 +217,49 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     };
     let mut r = initial_lever_position(model);
     let mut previous: Option<StepOutputs> = None;
-    // Inside slip angles of the last two steps, for the warm start of the slip solve.
-    let mut slip_history: [Option<f64>; 2] = [None, None];
+    // Inside slip angles of the last three steps' first evaluations, for the warm start of
+    // the stages' slip solves; the last stage's root and slope start the next step's.
+    let mut slip_history: [Option<f64>; 3] = [None; 3];
+    let mut last_stage: Option<(f64, Option<f64>)> = None;
+    let mut previous_slope: Option<f64> = None;
     for n in 0..=steps {
         let t = n as f64 * dt;
         let k_vsa = model.vsa.stiffness(r);
+        let first_hint = extrapolate(slip_history).map(|h| match last_stage {
+            Some((alpha, slope)) => SlipHint {
+                center: alpha,
+                slope,
+                ..h
+            },
+            // Explicit Euler has no stage: the extrapolation and the last step's slope.
+            None => SlipHint {
+                slope: previous_slope,
+                ..h
+            },
+        });
         let first_inputs = Inputs {
             detail: true,
-            ..Inputs::at(model, t, k_vsa, extrapolate(slip_history))
+            ..Inputs::at(model, t, k_vsa, first_hint)
         };
         let first = match step::evaluate(model, &statics, &first_inputs, &state) {
             Ok(e) => e,
             Err(e) => return fail(metrics, t, n, e),
         };
-        slip_history = [Some(first.outputs.alpha_rad[0]), slip_history[0]];
-        let hint = extrapolate(slip_history);
+        slip_history = [
+            Some(first.outputs.alpha_rad[0]),
+            slip_history[0],
+            slip_history[1],
+        ];
+        previous_slope = first.slip_slope;
+        let hint = extrapolate(slip_history).map(|h| SlipHint {
+            slope: first.slip_slope,
+            ..h
+        });
+        let stage = std::cell::Cell::new(None);
         let f = |t: f64, x: &State| {
-            step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)
+            let e = step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)?;
+            stage.set(Some((e.outputs.alpha_rad[0], e.slip_slope)));
+            Ok(e)
         };
         record(
             model,
@@ -247,6 +283,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             Ok(_) => return fail(metrics, t + dt, n + 1, StepFailure::NonFinite("state")),
             Err(e) => return fail(metrics, t, n, e),
         };
+        last_stage = stage.get();
         r = model
             .vsa
             .next_position(r, model.steering.inside_angle(t + dt), dt);
@@ -258,18 +295,21 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     }
 }
 
-/// Linear extrapolation of the inside slip angle one step ahead, with a bracket half-width
-/// that covers the curvature of its history.
-fn extrapolate(history: [Option<f64>; 2]) -> Option<SlipHint> {
+/// Extrapolation of the inside slip angle one step ahead (quadratic through the last three
+/// steps, linear through two), with a bracket half-width that covers the curvature of its
+/// history; no slope (the caller adds the neighbouring solve's).
+fn extrapolate(history: [Option<f64>; 3]) -> Option<SlipHint> {
+    let hint = |center: f64, half_width: f64| {
+        Some(SlipHint {
+            center,
+            half_width,
+            slope: None,
+        })
+    };
     match history {
-        [Some(a1), Some(a0)] => Some(SlipHint {
-            center: 2.0 * a1 - a0,
-            half_width: 2e-5 + 0.25 * (a1 - a0).abs(),
-        }),
-        [Some(a1), None] => Some(SlipHint {
-            center: a1,
-            half_width: 1e-3,
-        }),
+        [Some(a2), Some(a1), Some(a0)] => hint(3.0 * (a2 - a1) + a0, 2e-5 + 0.25 * (a2 - a1).abs()),
+        [Some(a1), Some(a0), None] => hint(2.0 * a1 - a0, 2e-5 + 0.25 * (a1 - a0).abs()),
+        [Some(a1), None, None] => hint(a1, 1e-3),
         _ => None,
     }
 }
@@ -326,6 +366,9 @@ fn record(
     metrics.least_squares_steps += u64::from(out.least_squares);
     metrics.saturated_steps += u64::from(saturated[0] || saturated[1]);
     metrics.max_closure_error_m = metrics.max_closure_error_m.max(out.closure_error_m);
+    if !observer.wants_rows() {
+        return;
+    }
     observer.on_row(&Row {
         outputs: *out,
         saturated,

@@ -14,18 +14,23 @@
 //! 2. Lateral balance. With F_N known as a function of a_y, the slip-angle solve has one
 //!    unknown, the inside slip angle α_i: the turn geometry gives κ, a_y = V²·κ and α_o, the
 //!    tire law gives F_L on each side, and the residual is F_L,left + F_L,right − m·a_y
-//!    (argmin's Brent root finder; least squares where no sign change is found).
+//!    (a warm-started secant solve from the neighbouring step's root and slope, with argmin's
+//!    Brent root finder on a bracket as its fallback; least squares where no sign change is
+//!    found). The tires' camber-dependent coefficients are computed once per evaluation, at
+//!    its inclination, and the forces at the root are the solver's last evaluation.
 //! 3. Strut forces. With the chassis held, a corner has one freedom (its strut length ℓ);
 //!    virtual power on it gives the strut force the linkage needs,
 //!    S = −F·(dp/dℓ) − S_VSA·(dℓ_VSA/dℓ), with F the road force on the upright in the
 //!    chassis frame and p the contact point. The damper takes what the spring, the VSA and the
 //!    stops do not: ℓ̇ = −(S − S_spring − S_VSA − S_stop)/C.
 
-use super::corner::{CornerPose, P2, PoseFailure, rotate};
+use std::cell::Cell;
+
+use super::corner::{CornerPose, P2, PoseFailure, turn_by};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
-use crate::numerics::{self, MinimizeSettings, RootSettings};
-use crate::tire::slip;
+use crate::numerics::{self, MinimizeSettings, RootSettings, SecantSettings};
+use crate::tire::{InclinedTire, MagicFormula, slip};
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,6 +124,9 @@ pub struct Evaluation {
     /// side [1/s]: the stiff, linear part of the strut equation (the linkage's own
     /// dependence on ℓ is geometric and slow).
     pub elastic_rate_per_s: [f64; 2],
+    /// Slope d(residual)/dα_i of the lateral balance at the root [N/rad], for the next
+    /// solve's warm start (`None` when the solve gave none, e.g. least squares).
+    pub slip_slope: Option<f64>,
     /// The outputs.
     pub outputs: StepOutputs,
 }
@@ -138,6 +146,8 @@ struct Geometry {
     /// d(contact)/dℓ, chassis frame.
     contact_rate: [P2; 2],
     roll: f64,
+    /// (cos, sin) of the roll.
+    roll_rotation: P2,
     /// Road-frame contact y and CG (y, z), all relative to the road origin at the left
     /// contact's initial position minus its static y.
     contact_y: [f64; 2],
@@ -156,29 +166,35 @@ fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure
     let contact_rate = [left.contact_rate, mirror(right.contact_rate)];
     let d = contact[0] - contact[1];
     let roll = (-d.y).atan2(d.x);
-    let left_ground = rotate(contact[0], roll);
+    // The roll's rotation from the contacts themselves: no sine or cosine of the angle.
+    let roll_rotation = P2::new(d.x, -d.y) / d.norm();
+    let left_ground = turn_by(contact[0], roll_rotation);
     let offset = P2::new(
         model.corner.contact.x + state.drift_m - left_ground.x,
         -left_ground.y,
     );
-    let right_ground = rotate(contact[1], roll) + offset;
-    let cg = rotate(P2::new(model.cg[0], model.cg[1]), roll) + offset;
+    let right_ground = turn_by(contact[1], roll_rotation) + offset;
+    let cg = turn_by(P2::new(model.cg[0], model.cg[1]), roll_rotation) + offset;
     Ok(Geometry {
         left,
         right,
         contact,
         contact_rate,
         roll,
+        roll_rotation,
         contact_y: [model.corner.contact.x + state.drift_m, right_ground.x],
         cg,
     })
 }
 
 /// Whether a tire at normal load `fz` works past the peak of its curve at slip `alpha` and
-/// inclination `gamma` (the saturation flag of both models). The curve is odd (F(−α) =
-/// −F(α) without offsets), so its slope is even: past the peak on either side dF/dα < 0.
-/// (Before issue 10 the test was `slope·sign(α) < 0`, which flagged every step with α < 0
-/// before the peak and none past it.) A wheel off the ground is never saturated.
+/// inclination `gamma` (the saturation flag of both models): the slope dF/dα < 0, from the
+/// closed form of [`crate::tire::LateralFactors::slope`] (the sign of cos θ, θ the sine's
+/// argument). The curve is odd (F(−α) = −F(α) without offsets), so its slope is even: past
+/// the peak on either side dF/dα < 0. (Before issue 10 the test was `slope·sign(α) < 0`,
+/// which flagged every step with α < 0 before the peak and none past it; before issue 14
+/// the slope was a central difference, four tire evaluations.) A wheel off the ground, or
+/// at zero slip (|α| ≤ 1 µrad), is never saturated.
 pub(crate) fn past_peak(
     model: &VehicleModel,
     side: usize,
@@ -186,35 +202,72 @@ pub(crate) fn past_peak(
     alpha: f64,
     gamma: f64,
 ) -> bool {
-    if fz <= 0.0 {
-        return false;
-    }
-    let h = 1e-6;
-    let f = |a: f64| tire_force(model, side, fz, a, gamma);
-    let slope = (f(alpha + h) - f(alpha - h)) / (2.0 * h);
-    slope < 0.0 && alpha.abs() > h
+    fz > 0.0 && alpha.abs() > 1e-6 && SideTire::new(model, side, gamma).slope(fz, alpha) < 0.0
 }
 
-/// Lateral force of the tire on `side` (0 left, 1 right) in the vehicle's convention (+y,
+/// The tire on `side` (0 left, 1 right) at one inclination, in the vehicle's convention (+y,
 /// slip positive toward the turn; the ISO conversion is `tire::slip`'s). The right tire is
 /// the mirror image of the file's tire unless told otherwise: mirroring y flips the slip, the
-/// inclination and the force, F_R(α, γ) = −F(−α, −γ).
-#[inline]
-pub(crate) fn tire_force(
-    model: &VehicleModel,
-    side: usize,
-    fz: f64,
-    alpha: f64,
-    gamma: f64,
-) -> f64 {
-    if side == 1 && model.right_tire == RightTire::Mirrored {
-        -slip::vehicle_lateral_force(&model.tire, fz, -alpha, -gamma)
-    } else {
-        slip::vehicle_lateral_force(&model.tire, fz, alpha, gamma)
+/// inclination and the force, F_R(α, γ) = −F(−α, −γ), so it is the file's tire at −γ with
+/// the force's sign turned.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SideTire {
+    tire: InclinedTire,
+    mirrored: bool,
+}
+
+impl SideTire {
+    /// The vehicle's (front) tire of `side` at inclination `gamma` \[rad\].
+    #[inline]
+    pub(crate) fn new(model: &VehicleModel, side: usize, gamma: f64) -> Self {
+        Self::of(&model.tire, model, side, gamma)
+    }
+
+    /// The tire law `tire` on `side` of `model` (its right-tire convention) at inclination
+    /// `gamma` \[rad\].
+    #[inline]
+    pub(crate) fn of(tire: &MagicFormula, model: &VehicleModel, side: usize, gamma: f64) -> Self {
+        let mirrored = side == 1 && model.right_tire == RightTire::Mirrored;
+        let gamma = if mirrored { -gamma } else { gamma };
+        Self {
+            tire: tire.at_inclination(gamma),
+            mirrored,
+        }
+    }
+
+    /// ISO slip of the file's tire for vehicle slip `alpha`: −α, or α for the mirrored one.
+    #[inline]
+    fn iso_slip(&self, alpha: f64) -> f64 {
+        let iso = slip::iso_slip(alpha);
+        if self.mirrored { -iso } else { iso }
+    }
+
+    /// ±1: the sign between the file's ISO force (and ISO slip) and the vehicle's F_L.
+    #[inline]
+    fn sign(&self) -> f64 {
+        if self.mirrored { -1.0 } else { 1.0 }
+    }
+
+    /// Lateral force F_L \[N\] at normal load `fz` and vehicle slip `alpha`.
+    #[inline]
+    pub(crate) fn force(&self, fz: f64, alpha: f64) -> f64 {
+        self.sign() * self.tire.lateral_force(fz, self.iso_slip(alpha))
+    }
+
+    /// dF_L/dα \[N/rad\] at normal load `fz` and vehicle slip `alpha` (0 off the ground).
+    /// The ISO slip is −α (α mirrored) and the force sign 1 (−1), so both conventions give
+    /// dF_L/dα = −dFy/dα_ISO.
+    #[inline]
+    pub(crate) fn slope(&self, fz: f64, alpha: f64) -> f64 {
+        if fz <= 0.0 {
+            return 0.0;
+        }
+        -self.tire.factors(fz).slope(self.iso_slip(alpha))
     }
 }
 
 /// Slip angles, curvature and tire forces at inside slip `alpha_left`.
+#[derive(Debug, Clone, Copy)]
 struct Turn {
     curvature: f64,
     ay: f64,
@@ -230,12 +283,15 @@ struct TurnSetup<'a> {
     /// F_N,left = a + b·a_y.
     normal_a: f64,
     normal_b: f64,
-    inclination: [f64; 2],
+    /// The tires at this evaluation's inclinations.
+    tires: [SideTire; 2],
 }
 
 impl TurnSetup<'_> {
+    /// The turn at inside slip `alpha_left` and the residual of the lateral balance,
+    /// F_L,left + F_L,right − m·a_y \[N\].
     #[inline]
-    fn turn(&self, alpha_left: f64) -> Turn {
+    fn turn(&self, alpha_left: f64) -> (f64, Turn) {
         let m = self.model;
         let l = m.wheelbase_m;
         // tan(δ_i − α_i) = L·κ/(1 − κ·t/2)  ⇒  κ = T/(L + T·t/2)
@@ -247,25 +303,18 @@ impl TurnSetup<'_> {
         let ay = m.speed_m_per_s * m.speed_m_per_s * curvature;
         let fn_left = self.normal_a + self.normal_b * ay;
         let fn_right = m.axle_mass_kg * GRAVITY - fn_left;
-        let alpha = [alpha_left, alpha_right];
-        let normal = [fn_left, fn_right];
         let lateral = [
-            tire_force(m, 0, fn_left, alpha_left, self.inclination[0]),
-            tire_force(m, 1, fn_right, alpha_right, self.inclination[1]),
+            self.tires[0].force(fn_left, alpha_left),
+            self.tires[1].force(fn_right, alpha_right),
         ];
-        Turn {
+        let turn = Turn {
             curvature,
             ay,
-            alpha,
-            normal,
+            alpha: [alpha_left, alpha_right],
+            normal: [fn_left, fn_right],
             lateral,
-        }
-    }
-
-    #[inline]
-    fn residual(&self, alpha_left: f64) -> f64 {
-        let t = self.turn(alpha_left);
-        t.lateral[0] + t.lateral[1] - self.model.axle_mass_kg * t.ay
+        };
+        (lateral[0] + lateral[1] - m.axle_mass_kg * ay, turn)
     }
 }
 
@@ -278,44 +327,128 @@ const BRACKET_WIDENING_RAD: [f64; 4] = [0.0, 0.02, 0.1, 0.5];
 pub struct SlipHint {
     /// Predicted α_i (e.g. extrapolated from the previous steps).
     pub center: f64,
-    /// Half-width of the first bracket tried.
+    /// Half-width of the first bracket tried when the secant start fails (or without a
+    /// slope).
     pub half_width: f64,
+    /// The residual's slope d(residual)/dα_i near the root [N/rad] (from the neighbouring
+    /// solve): with it the solve starts with the secant method at `center`.
+    pub slope: Option<f64>,
 }
 
 /// Half-width of the second, wider warm-start bracket [rad].
 const HINT_FALLBACK_RAD: f64 = 2e-3;
 
-/// Solve the lateral balance for the inside slip angle; returns it and the least-squares flag.
+/// The answer of [`solve_slip`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SlipSolution<T> {
+    /// Inside slip angle α_i \[rad\] (NaN when even least squares failed).
+    pub alpha: f64,
+    /// Whether it is a least-squares answer (no sign change found).
+    pub least_squares: bool,
+    /// The residual's slope near the root, for the next warm start.
+    pub slope: Option<f64>,
+    /// What the residual function computed at `alpha` (its last evaluation there, reused).
+    pub at: T,
+}
+
+/// The last two evaluations of a slip solve's residual, with what the residual function
+/// computed besides the residual: the solve's answer is almost always one of them (so its
+/// outputs are not computed again) and their secant is the next solve's slope.
+struct Evaluated<T: Copy> {
+    points: Cell<[Option<(f64, f64, T)>; 2]>,
+}
+
+impl<T: Copy> Evaluated<T> {
+    fn record(&self, x: f64, r: f64, payload: T) {
+        let [newest, _] = self.points.get();
+        self.points.set([Some((x, r, payload)), newest]);
+    }
+
+    fn at(&self, x: f64) -> Option<T> {
+        self.points
+            .get()
+            .into_iter()
+            .flatten()
+            .find(|p| p.0 == x)
+            .map(|p| p.2)
+    }
+
+    /// The secant slope of the last two evaluations, if finite and nonzero.
+    fn slope(&self) -> Option<f64> {
+        match self.points.get() {
+            [Some((x1, r1, _)), Some((x0, r0, _))] if x1 != x0 => {
+                let s = (r1 - r0) / (x1 - x0);
+                (s.is_finite() && s != 0.0).then_some(s)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Solve the lateral balance for the inside slip angle. `turn(α)` returns the residual and
+/// whatever else it computed (the forces), which the answer reuses.
 ///
-/// With a `hint` the root is first sought in [center ± half-width], then in
-/// [center ± 2 mrad], which saves Brent iterations; without a sign change there the full
-/// bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is unique there
-/// (the demand m·a_y falls with α_i much faster than any tire curve past its peak), so the
-/// hint changes the answer only within the solver tolerance.
-pub(crate) fn solve_slip(
-    residual: impl Fn(f64) -> f64,
+/// With a `hint` that carries a slope, the secant method starts at its centre
+/// ([`numerics::find_root_near`]: usually one or two residuals from the previous step's
+/// root); if it fails, Brent's method certifies the root on the sign change the secant
+/// steps met, else on [center ± half-width], then [center ± 2 mrad]. Without a sign change
+/// there the full bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is
+/// unique there (the demand m·a_y falls with α_i much faster than any tire curve past its
+/// peak), so the hint changes the answer only within the solver tolerance.
+pub(crate) fn solve_slip<T: Copy>(
+    turn: impl Fn(f64) -> (f64, T),
     steer_inside: f64,
     tolerance: f64,
     hint: Option<SlipHint>,
-) -> (f64, bool) {
+) -> SlipSolution<T> {
     let settings = RootSettings {
         tol: tolerance,
         max_iters: 200,
     };
+    let seen = Evaluated {
+        points: Cell::new([None, None]),
+    };
+    let residual = |a: f64| {
+        let (r, payload) = turn(a);
+        seen.record(a, r, payload);
+        r
+    };
+    let answer = |alpha: f64, least_squares: bool, slope: Option<f64>| SlipSolution {
+        alpha,
+        least_squares,
+        slope,
+        at: seen.at(alpha).unwrap_or_else(|| turn(alpha).1),
+    };
     let residual = &residual;
     if let Some(h) = hint {
+        if let Some(slope) = h.slope {
+            let secant = SecantSettings {
+                tol: tolerance,
+                ..SecantSettings::default()
+            };
+            match numerics::find_root_near(residual, h.center, slope, &secant) {
+                Ok(root) => return answer(root.x, false, Some(root.slope)),
+                Err(miss) => {
+                    if let Some([lo, hi]) = miss.bracket
+                        && let Ok(root) = numerics::find_root_between(residual, lo, hi, &settings)
+                    {
+                        return answer(root.x, false, seen.slope());
+                    }
+                }
+            }
+        }
         for width in [h.half_width, HINT_FALLBACK_RAD] {
             if let Ok(root) =
                 numerics::find_root(residual, h.center - width, h.center + width, &settings)
             {
-                return (root.x, false);
+                return answer(root.x, false, seen.slope());
             }
         }
     }
     let (lo0, hi0) = (steer_inside.min(0.0), steer_inside.max(0.0));
     for widen in BRACKET_WIDENING_RAD {
         if let Ok(root) = numerics::find_root(residual, lo0 - widen, hi0 + widen, &settings) {
-            return (root.x, false);
+            return answer(root.x, false, seen.slope());
         }
     }
     // No sign change: least squares over the widest bracket (argmin's Brent minimiser). A
@@ -325,7 +458,7 @@ pub(crate) fn solve_slip(
     let squared = |a: f64| residual(a).powi(2);
     let best = numerics::minimize_bounded(squared, lo, hi, &MinimizeSettings::default())
         .map_or(f64::NAN, |m| m.x);
-    (best, true)
+    answer(best, true, None)
 }
 
 /// What one evaluation needs besides the state.
@@ -389,15 +522,18 @@ pub fn evaluate(
         track,
         normal_a: m * GRAVITY * (g.cg.x - g.contact_y[1]) / track,
         normal_b: -m * g.cg.y / track,
-        inclination,
+        tires: [
+            SideTire::new(model, 0, inclination[0]),
+            SideTire::new(model, 1, inclination[1]),
+        ],
     };
-    let (alpha_left, least_squares) = solve_slip(
-        |a| setup.residual(a),
+    let slip = solve_slip(
+        |a| setup.turn(a),
         steer[0],
         model.simulation.slip_tolerance_rad,
         slip_hint,
     );
-    let turn = setup.turn(alpha_left);
+    let (alpha_left, least_squares, turn) = (slip.alpha, slip.least_squares, slip.at);
 
     // Strut forces by virtual power on each corner (chassis frame).
     let poses = [&g.left, &g.right];
@@ -423,7 +559,8 @@ pub fn evaluate(
     for side in 0..2 {
         let pose = poses[side];
         let road_force = P2::new(turn.lateral[side], turn.normal[side]);
-        let force = rotate(road_force, -g.roll);
+        let unroll = P2::new(g.roll_rotation.x, -g.roll_rotation.y);
+        let force = turn_by(road_force, unroll);
         let length = state.strut_m[side];
         let vsa_force = vsa_stiffness * (statics.vsa_m[side] - pose.vsa_length);
         let needed = -force.dot(&g.contact_rate[side]) - vsa_force * pose.vsa_rate;
@@ -460,6 +597,7 @@ pub fn evaluate(
     Ok(Evaluation {
         rate,
         elastic_rate_per_s,
+        slip_slope: slip.slope,
         outputs: out,
     })
 }
@@ -522,31 +660,57 @@ pub fn statics(model: &VehicleModel) -> Result<Statics, StepFailure> {
 mod tests {
     use super::*;
 
+    /// `solve_slip` on a plain residual: (α, least squares, slope).
+    fn solve(residual: impl Fn(f64) -> f64, hint: Option<SlipHint>) -> (f64, bool, Option<f64>) {
+        let s = solve_slip(|a| (residual(a), a), 0.15, 1e-12, hint);
+        assert!(s.at == s.alpha || s.alpha.is_nan());
+        (s.alpha, s.least_squares, s.slope)
+    }
+
     #[test]
     fn slip_solve_finds_the_root_with_or_without_a_hint() {
         let residual = |a: f64| 1e5 * (0.07 - a);
-        let (a, ls) = solve_slip(residual, 0.15, 1e-12, None);
+        let (a, ls, slope) = solve(residual, None);
         assert!((a - 0.07).abs() < 1e-11 && !ls);
+        assert!((slope.unwrap() + 1e5).abs() < 1e-3);
         // A hint that misses the root falls back to the wider brackets.
         let hint = SlipHint {
             center: 0.2,
             half_width: 1e-4,
+            slope: None,
         };
-        let (a, ls) = solve_slip(residual, 0.15, 1e-12, Some(hint));
+        let (a, ls, _) = solve(residual, Some(hint));
         assert!((a - 0.07).abs() < 1e-11 && !ls);
         // A root just outside [0, δ] (tire offsets, lateral CG) is found by widening.
-        let (a, ls) = solve_slip(|a: f64| 1e5 * (-0.01 - a), 0.15, 1e-12, None);
+        let (a, ls, _) = solve(|a: f64| 1e5 * (-0.01 - a), None);
         assert!((a + 0.01).abs() < 1e-11 && !ls);
+    }
+
+    #[test]
+    fn slip_solve_warm_starts_with_the_secant_and_falls_back_to_brent() {
+        let residual = |a: f64| 1e5 * (0.07 - a) - 2e5 * (a - 0.07).powi(3);
+        let hint = |center: f64, slope: f64| SlipHint {
+            center,
+            half_width: 1e-4,
+            slope: Some(slope),
+        };
+        // A close start with a rough slope: the secant method.
+        let (a, ls, slope) = solve(residual, Some(hint(0.0701, -0.8e5)));
+        assert!((a - 0.07).abs() < 1e-12 && !ls, "{a}");
+        assert!((slope.unwrap() + 1e5).abs() < 1e2);
+        // A slope of the wrong sign walks away from the root: Brent takes over.
+        let (a, ls, _) = solve(residual, Some(hint(0.0701, 1e5)));
+        assert!((a - 0.07).abs() < 1e-11 && !ls, "{a}");
     }
 
     #[test]
     fn slip_solve_falls_back_to_least_squares_without_a_sign_change() {
         // (a − 0.1)² + 1 never vanishes: the least-squares answer is its minimum, flagged.
-        let (a, ls) = solve_slip(|a: f64| (a - 0.1).powi(2) + 1.0, 0.15, 1e-12, None);
+        let (a, ls, _) = solve(|a: f64| (a - 0.1).powi(2) + 1.0, None);
         assert!(ls);
         assert!((a - 0.1).abs() < 1e-6, "{a}");
         // Non-finite residuals give NaN (the run then ends as non_finite).
-        let (a, ls) = solve_slip(|_| f64::NAN, 0.15, 1e-12, None);
+        let (a, ls, _) = solve(|_| f64::NAN, None);
         assert!(ls && a.is_nan());
     }
 }

@@ -4,6 +4,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod accuracy;
 mod architecture;
 mod cli_mechanism;
 mod cli_report;

@@ -52,10 +52,14 @@ fn lateral_and_roll_moment_balance_at_every_step() {
 }
 
 /// δ = 0: the loads stay at PT·m_s·g/2, no roll, struts at rest (to the slip solve's
-/// tolerance: the root α_i = 0 is found to 1e-10 rad).
+/// tolerance, here 1e-12 rad: an error of ε in the root α_i = 0 moves the struts at about
+/// 30·ε m/s, so the default 1e-10 rad would allow 3e-9 m/s).
 #[test]
 fn straight_run_keeps_static_loads() {
-    let model = vehicle_with(&[("/steering/profile/sine/amplitude_deg", json!(0.0))]);
+    let model = vehicle_with(&[
+        ("/steering/profile/sine/amplitude_deg", json!(0.0)),
+        ("/simulation/slip_tolerance_rad", json!(1e-12)),
+    ]);
     let (outcome, rows) = run(&model);
     assert_eq!(outcome.status, RunStatus::Ok);
     let half = 0.5 * model.axle_mass_kg * GRAVITY;

@@ -29,11 +29,10 @@ use nalgebra::{Matrix2, SMatrix, Vector2};
 
 use super::model::DynamicModel;
 use super::spec::{LateralTireModel, TurnModel, VsaAxles};
-use crate::tire::{MagicFormula, slip};
-use crate::vehicle::corner::{CornerPose, P2, PoseFailure, perp, rotate};
+use crate::tire::MagicFormula;
+use crate::vehicle::corner::{CornerPose, P2, PoseFailure, cross, perp, rotate, turn_by};
 use crate::vehicle::model::{GRAVITY, VehicleModel};
-use crate::vehicle::spec::RightTire;
-use crate::vehicle::step::{StepFailure, solve_slip};
+use crate::vehicle::step::{SideTire, StepFailure, solve_slip};
 
 /// Number of states.
 pub const N: usize = 16;
@@ -207,31 +206,48 @@ fn mirror(v: P2) -> P2 {
     P2::new(-v.x, v.y)
 }
 
-/// Lateral force in the vehicle convention (+y, slip positive toward the turn) of the tire
-/// `tire` on side `side` (0 left, 1 right; the right tire mirrored unless told otherwise).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn lateral_force(
-    model: &VehicleModel,
-    law: LateralTireModel,
-    tire: &MagicFormula,
-    side: usize,
-    fz: f64,
-    alpha: f64,
-    gamma: f64,
-    cornering_per_load: f64,
-) -> f64 {
-    if fz <= 0.0 {
-        return 0.0;
-    }
-    match law {
-        LateralTireModel::Linear => cornering_per_load * fz * alpha,
-        LateralTireModel::MagicFormula => {
-            if side == 1 && model.right_tire == RightTire::Mirrored {
-                -slip::vehicle_lateral_force(tire, fz, -alpha, -gamma)
-            } else {
-                slip::vehicle_lateral_force(tire, fz, alpha, gamma)
+/// One wheel's lateral tire law in the vehicle convention (+y, slip positive toward the
+/// turn) at the evaluation's inclination: the Magic Formula with its camber-dependent
+/// coefficients computed once ([`SideTire`]: the right tire mirrored unless told otherwise),
+/// or the `linear` law F_L = (C_α/F_N,0)·F_N·α.
+#[derive(Clone, Copy)]
+enum WheelTire {
+    Magic(SideTire),
+    Linear(f64),
+}
+
+impl WheelTire {
+    /// The law of wheel `wheel` (FL, FR, RL, RR) at inclination `gamma` \[rad\].
+    #[inline]
+    fn new(
+        model: &VehicleModel,
+        dm: &DynamicModel,
+        statics: &DynStatics,
+        wheel: usize,
+        gamma: f64,
+    ) -> Self {
+        match dm.lateral_tire_model {
+            LateralTireModel::Linear => Self::Linear(statics.cornering_per_load[wheel]),
+            LateralTireModel::MagicFormula => {
+                let tire = if wheel < 2 {
+                    &model.tire
+                } else {
+                    &dm.rear_tire
+                };
+                Self::Magic(SideTire::of(tire, model, wheel % 2, gamma))
             }
+        }
+    }
+
+    /// Lateral force \[N\] at normal load `fz` and slip `alpha` (0 off the ground).
+    #[inline]
+    fn force(&self, fz: f64, alpha: f64) -> f64 {
+        if fz <= 0.0 {
+            return 0.0;
+        }
+        match self {
+            Self::Linear(per_load) => per_load * fz * alpha,
+            Self::Magic(tire) => tire.force(fz, alpha),
         }
     }
 }
@@ -269,6 +285,14 @@ struct FrontCorner {
     /// δ̇ without the strut's own rate.
     deflection_rate_body: f64,
     gamma: f64,
+}
+
+/// The front ARB's twist θ_L − θ_R \[rad\]: the angle of the left rocker's rotation relative
+/// to the right one's (one `atan2`).
+#[inline]
+fn arb_twist(front: &[FrontCorner; 2]) -> f64 {
+    let (l, r) = (front[0].pose.rocker_rotation, front[1].pose.rocker_rotation);
+    cross(r, l).atan2(r.dot(&l))
 }
 
 /// Wheel-level results.
@@ -330,7 +354,7 @@ pub fn evaluate(
         let mir = |q: P2| if side == 1 { mirror(q) } else { q };
         let c = mir(pose.contact);
         let c_rate = mir(pose.contact_rate);
-        let arm = rotate(P2::new(0.0, h_wc), pose.upright_angle);
+        let arm = turn_by(P2::new(0.0, h_wc), pose.upright_rotation);
         let wc_local = mir(pose.contact + arm);
         let wc_rate_local = mir(pose.contact_rate + perp(arm) * pose.upright_rate);
         let rc = rotate(c, phi);
@@ -418,8 +442,11 @@ pub fn evaluate(
 
     // Front strut balance pieces independent of the normal and lateral forces.
     let k_s = model.spring_rate_n_per_m;
-    let twist = front[0].pose.rocker_angle - front[1].pose.rocker_angle;
-    let arb_torque = dm.front_arb * twist;
+    let arb_torque = if dm.front_arb == 0.0 {
+        0.0
+    } else {
+        dm.front_arb * arb_twist(&front)
+    };
     let m_uf = dm.front_unsprung_kg;
     let m_ur = dm.rear_unsprung_kg;
     let mut spring = [0.0; 2];
@@ -450,7 +477,6 @@ pub fn evaluate(
     let c_rear = dm.rear_damping_per_wheel;
 
     let relaxed = dm.relaxation_length_m.is_some();
-    let law = dm.lateral_tire_model;
     let mut strut_rate = [0.0; 2];
     let mut rear_rate = [0.0; 2];
     let mut forces = [WheelForces::default(); 4];
@@ -461,8 +487,9 @@ pub fn evaluate(
     // The kinematic turn (verification mode, `turn = "kinematic"`): the quasi-static model's
     // geometric model in turn and slip solve (docs/model.md) at the current
     // loads; it does not depend on the strut rates (c_p enters only the rates).
-    let kinematic_turn =
-        kinematic.then(|| kinematic_turn(model, dm, statics, &front, &load, steer));
+    let tires: [WheelTire; 4] =
+        std::array::from_fn(|i| WheelTire::new(model, dm, statics, i, gamma[i]));
+    let kinematic_turn = kinematic.then(|| kinematic_turn(model, &tires, dm, &front, &load, steer));
     let passes = if relaxed || kinematic { 1 } else { 2 };
     for _ in 0..passes {
         alpha = slip(strut_rate);
@@ -480,17 +507,7 @@ pub fn evaluate(
             if kinematic {
                 break;
             }
-            let tire = if i < 2 { &model.tire } else { &dm.rear_tire };
-            lateral[i] = lateral_force(
-                model,
-                law,
-                tire,
-                i % 2,
-                load[i],
-                alpha_used[i],
-                gamma[i],
-                statics.cornering_per_load[i],
-            );
+            lateral[i] = tires[i].force(load[i], alpha_used[i]);
         }
         let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_all[i].cos()).sum();
         let a_estimate = match &kinematic_turn {
@@ -948,7 +965,7 @@ fn energy(
         let wheel = statics.deflection_m[2 + s] - deflection[2 + s];
         potential += dm.rear_unsprung_kg * GRAVITY * wheel;
     }
-    let twist = front[0].pose.rocker_angle - front[1].pose.rocker_angle;
+    let twist = arb_twist(front);
     potential += 0.5 * dm.front_arb * twist * twist;
     let roll_travel = (x[REAR + 1] - x[REAR]) / dm.rear_track_m;
     potential += 0.5 * dm.rear_anti_roll * roll_travel * roll_travel;
@@ -976,8 +993,8 @@ struct KinematicTurn {
 /// track.
 fn kinematic_turn(
     model: &VehicleModel,
+    tires: &[WheelTire; 4],
     dm: &DynamicModel,
-    statics: &DynStatics,
     front: &[FrontCorner; 2],
     load: &[f64; 4],
     steer: [f64; 2],
@@ -991,31 +1008,23 @@ fn kinematic_turn(
         let curvature = tan_i / (l + 0.5 * tan_i * track);
         let alpha_right = steer[1] - (l * curvature / (1.0 + 0.5 * curvature * track)).atan();
         let alpha = [alpha_left, alpha_right];
-        let lateral: [f64; 2] = std::array::from_fn(|s| {
-            lateral_force(
-                model,
-                dm.lateral_tire_model,
-                &model.tire,
-                s,
-                load[s],
-                alpha[s],
-                front[s].gamma,
-                statics.cornering_per_load[s],
-            )
-        });
+        let lateral: [f64; 2] = std::array::from_fn(|s| tires[s].force(load[s], alpha[s]));
         (curvature, alpha, lateral)
     };
     let residual = |a: f64| {
-        let (curvature, _, lateral) = turn(a);
-        lateral[0] + lateral[1] - mass * speed2 * curvature
+        let (curvature, alpha, lateral) = turn(a);
+        (
+            lateral[0] + lateral[1] - mass * speed2 * curvature,
+            (curvature, alpha, lateral),
+        )
     };
-    let (alpha_left, _) = solve_slip(
+    let slip = solve_slip(
         residual,
         steer[0],
         model.simulation.slip_tolerance_rad,
         None,
     );
-    let (curvature, alpha, lateral) = turn(alpha_left);
+    let (curvature, alpha, lateral) = slip.at;
     KinematicTurn {
         curvature,
         ay: speed2 * curvature,
@@ -1037,7 +1046,10 @@ pub fn front_wheel_force(
     l: f64,
 ) -> Option<(f64, f64)> {
     let pose = model.corner.pose(l).ok()?;
-    let arm = rotate(P2::new(0.0, dm.wheel_centre_height_m), pose.upright_angle);
+    let arm = turn_by(
+        P2::new(0.0, dm.wheel_centre_height_m),
+        pose.upright_rotation,
+    );
     let wc_rate = pose.contact_rate + perp(arm) * pose.upright_rate;
     let spring = statics.preload_n[0] + model.spring_rate_n_per_m * (statics.strut_m - l);
     let (stop_force, _) = stop(dm, l - statics.strut_m);
@@ -1078,16 +1090,11 @@ pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, St
     // S = q·F_N − F_L·(dp/dℓ)_y + m_u·g·(dp_wc/dℓ)_z with q = −(dp/dℓ)_z, at zero slip and
     // inclination (a tire with offsets pushes sideways even there), no VSA load.
     let preload = |side: usize, fz: f64| {
-        let lateral = lateral_force(
-            model,
-            dm.lateral_tire_model,
-            &model.tire,
-            side,
-            fz,
-            0.0,
-            0.0,
-            0.0,
-        );
+        // (`cornering_per_load` is not known yet; the linear law gives 0 at zero slip anyway.)
+        let lateral = match dm.lateral_tire_model {
+            LateralTireModel::Linear => 0.0,
+            LateralTireModel::MagicFormula => SideTire::new(model, side, 0.0).force(fz, 0.0),
+        };
         let rate_y = if side == 0 {
             pose.contact_rate.x
         } else {

@@ -328,7 +328,8 @@ fn saturation(model: &VehicleModel, dm: &DynamicModel, out: &DynOutputs) -> [boo
 struct Tracker {
     metrics: Metrics,
     dynamic: DynamicMetrics,
-    previous: Option<DynOutputs>,
+    /// The previous row's time and virtual normal forces (the lift-time interpolation).
+    previous: Option<(f64, [f64; 4])>,
     track: Option<TrackTracker>,
 }
 
@@ -361,16 +362,16 @@ impl Tracker {
             }
             if w.lift_time_s.is_none()
                 && airborne
-                && let Some(prev) = &self.previous
+                && let Some((prev_t, prev_virtual)) = self.previous
             {
-                let v0 = prev.virtual_normal_force_n[i];
+                let v0 = prev_virtual[i];
                 let v1 = out.virtual_normal_force_n[i];
                 let frac = if v0 > v1 {
                     (v0 / (v0 - v1)).clamp(0.0, 1.0)
                 } else {
                     1.0
                 };
-                let t = prev.t_s + frac * (out.t_s - prev.t_s);
+                let t = prev_t + frac * (out.t_s - prev_t);
                 w.lift_time_s = Some(t);
                 if m.lift_time_s.is_none_or(|t0| t < t0) {
                     m.lift_time_s = Some(t);
@@ -403,13 +404,15 @@ impl Tracker {
         m.max_closure_error_m = m.max_closure_error_m.max(out.closure_error_m);
         let saturated = saturation(model, dm, out);
         m.saturated_steps += u64::from(saturated[0] || saturated[1]);
-        observer.on_row(&Row {
-            outputs: front_view(model, out),
-            saturated,
-            lifted: [out.normal_force_n[0] <= 0.0, out.normal_force_n[1] <= 0.0],
-            dynamic: Some(*out),
-        });
-        self.previous = Some(*out);
+        if observer.wants_rows() {
+            observer.on_row(&Row {
+                outputs: front_view(model, out),
+                saturated,
+                lifted: [out.normal_force_n[0] <= 0.0, out.normal_force_n[1] <= 0.0],
+                dynamic: Some(*out),
+            });
+        }
+        self.previous = Some((out.t_s, out.virtual_normal_force_n));
     }
 
     fn finish(mut self, status: RunStatus) -> RunOutcome {
