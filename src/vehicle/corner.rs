@@ -41,12 +41,12 @@ pub fn turn_by(r: P2, rotation: P2) -> P2 {
     P2::new(c * r.x - s * r.y, s * r.x + c * r.y)
 }
 
-/// The rotation (cos, sin) that turns `from` onto the direction of `to`: (from·to,
-/// from × to)/(|from|·|to|). For a rigid body turning about a pivot, from and to are one
-/// body point's arm before and after.
+/// The rotation (cos, sin) that turns `from` onto `to` when both have the length √`r2`
+/// (one point of a rigid body turning about a pivot, before and after; the solved point
+/// lies on its circle to round-off): (from·to, from × to)/r².
 #[inline]
-fn rotation_between(from: P2, to: P2) -> P2 {
-    P2::new(from.dot(&to), cross(from, to)) / (from.norm_squared() * to.norm_squared()).sqrt()
+fn rotation_between(from: P2, to: P2, r2: f64) -> P2 {
+    P2::new(from.dot(&to), cross(from, to)) / r2
 }
 
 /// The angle of a rotation (cos, sin) \[rad\].
@@ -108,6 +108,11 @@ pub struct Corner {
     pub vsa_chassis: P2,
     pushrod_length: f64,
     upright_length: f64,
+    /// Radii of the three circles the pose solve intersects: strut eye about the rocker
+    /// pivot, push-rod end about the LCA pivot, upper ball joint about the UCA pivot \[m\].
+    radii: [f64; 3],
+    /// Static rigid lengths that `closure_error` checks \[m\].
+    link_lengths: [f64; 10],
     side_rocker: f64,
     side_lca: f64,
     side_uca: f64,
@@ -218,6 +223,8 @@ impl Corner {
             vsa_chassis: p(hp.vsa_chassis),
             pushrod_length: 0.0,
             upright_length: 0.0,
+            radii: [0.0; 3],
+            link_lengths: [0.0; 10],
             side_rocker: 0.0,
             side_lca: 0.0,
             side_uca: 0.0,
@@ -271,6 +278,20 @@ impl Corner {
         }
         corner.pushrod_length = (corner.pushrod_lca - corner.pushrod_rocker).norm();
         corner.upright_length = (corner.uca_outer - corner.lca_outer).norm();
+        corner.radii = [
+            (corner.strut_rocker - corner.rocker_pivot).norm(),
+            (corner.pushrod_lca - corner.lca_inner).norm(),
+            (corner.uca_outer - corner.uca_inner).norm(),
+        ];
+        let pairs = corner.link_pairs(&CornerJoints {
+            lca_outer: corner.lca_outer,
+            uca_outer: corner.uca_outer,
+            pushrod_lca: corner.pushrod_lca,
+            pushrod_rocker: corner.pushrod_rocker,
+            strut_rocker: corner.strut_rocker,
+            vsa_rocker: corner.vsa_rocker,
+        });
+        corner.link_lengths = pairs.map(|(a, b)| (a - b).norm());
         let side = |c1: P2, c2: P2, x: P2| cross(c2 - c1, x - c1).signum();
         corner.side_rocker = side(
             corner.rocker_pivot,
@@ -299,42 +320,45 @@ impl Corner {
     pub fn pose(&self, strut_length: f64) -> Result<CornerPose, PoseFailure> {
         let pr = self.rocker_pivot;
         // Rocker: strut eye on the circle about the pivot at distance ℓ from the chassis eye.
+        let [r_rocker, r_lca, r_uca] = self.radii;
         let strut_rocker = circle_intersection(
             pr,
-            (self.strut_rocker - pr).norm(),
+            r_rocker,
             self.strut_chassis,
             strut_length,
             self.side_rocker,
         )
         .ok_or(PoseFailure::NoClosure("strut–rocker"))?;
-        let rocker_rotation = rotation_between(self.strut_rocker - pr, strut_rocker - pr);
+        let rocker_rotation = rotation_between(
+            self.strut_rocker - pr,
+            strut_rocker - pr,
+            r_rocker * r_rocker,
+        );
         let pushrod_rocker = pr + turn_by(self.pushrod_rocker - pr, rocker_rotation);
         let vsa_rocker = pr + turn_by(self.vsa_rocker - pr, rocker_rotation);
         // LCA: push-rod end on the circle about the LCA pivot at push-rod length.
         let al = self.lca_inner;
         let pushrod_lca = circle_intersection(
             al,
-            (self.pushrod_lca - al).norm(),
+            r_lca,
             pushrod_rocker,
             self.pushrod_length,
             self.side_lca,
         )
         .ok_or(PoseFailure::NoClosure("push rod–LCA"))?;
-        let lca_rotation = rotation_between(self.pushrod_lca - al, pushrod_lca - al);
+        let lca_rotation = rotation_between(self.pushrod_lca - al, pushrod_lca - al, r_lca * r_lca);
         let lca_outer = al + turn_by(self.lca_outer - al, lca_rotation);
         // UCA: upper ball joint on the circle about the UCA pivot at upright length.
         let au = self.uca_inner;
-        let uca_outer = circle_intersection(
-            au,
-            (self.uca_outer - au).norm(),
-            lca_outer,
-            self.upright_length,
-            self.side_uca,
-        )
-        .ok_or(PoseFailure::NoClosure("wishbone–upright"))?;
-        let uca_rotation = rotation_between(self.uca_outer - au, uca_outer - au);
-        let upright_rotation =
-            rotation_between(self.uca_outer - self.lca_outer, uca_outer - lca_outer);
+        let uca_outer =
+            circle_intersection(au, r_uca, lca_outer, self.upright_length, self.side_uca)
+                .ok_or(PoseFailure::NoClosure("wishbone–upright"))?;
+        let uca_rotation = rotation_between(self.uca_outer - au, uca_outer - au, r_uca * r_uca);
+        let upright_rotation = rotation_between(
+            self.uca_outer - self.lca_outer,
+            uca_outer - lca_outer,
+            self.upright_length * self.upright_length,
+        );
         let upright_angle = angle_of(upright_rotation);
         let contact = lca_outer + turn_by(self.contact - self.lca_outer, upright_rotation);
 
@@ -342,16 +366,16 @@ impl Corner {
         let strut_dir = (strut_rocker - self.strut_chassis) / strut_length;
         let arm_e = perp(strut_rocker - pr);
         let pivot_e = strut_dir.dot(&arm_e);
-        if pivot_e.abs() < TOGGLE_TOLERANCE * arm_e.norm() {
+        // |pivot| < TOGGLE_TOLERANCE·|arm|, compared squared (|arm| is the circle's radius).
+        if pivot_e * pivot_e < TOGGLE_TOLERANCE * TOGGLE_TOLERANCE * r_rocker * r_rocker {
             return Err(PoseFailure::Toggle("strut–rocker"));
         }
         let omega_rocker = 1.0 / pivot_e;
         let v_pushrod_rocker = perp(pushrod_rocker - pr) * omega_rocker;
-        let rod = pushrod_lca - pushrod_rocker;
-        let rod_dir = rod / rod.norm();
+        let rod_dir = (pushrod_lca - pushrod_rocker) / self.pushrod_length;
         let arm_l = perp(pushrod_lca - al);
         let pivot_l = rod_dir.dot(&arm_l);
-        if pivot_l.abs() < TOGGLE_TOLERANCE * arm_l.norm() {
+        if pivot_l * pivot_l < TOGGLE_TOLERANCE * TOGGLE_TOLERANCE * r_lca * r_lca {
             return Err(PoseFailure::Toggle("push rod–LCA"));
         }
         let omega_lca = rod_dir.dot(&v_pushrod_rocker) / pivot_l;
@@ -360,7 +384,8 @@ impl Corner {
         let a = perp(uca_outer - au);
         let b = -perp(uca_outer - lca_outer);
         let det = cross(a, b);
-        if det.abs() < TOGGLE_TOLERANCE * a.norm() * b.norm() {
+        let (ra, rb) = (r_uca, self.upright_length);
+        if det * det < TOGGLE_TOLERANCE * TOGGLE_TOLERANCE * ra * ra * rb * rb {
             return Err(PoseFailure::Toggle("wishbone–upright"));
         }
         let omega_upright = cross(a, v_lca_outer) / det;
@@ -395,52 +420,32 @@ impl Corner {
         })
     }
 
+    /// The pairs of points whose distances are the corner's rigid lengths, at joint
+    /// positions `j` (the static ones give the lengths themselves).
+    fn link_pairs(&self, j: &CornerJoints) -> [(P2, P2); 10] {
+        [
+            (self.lca_inner, j.lca_outer),
+            (self.lca_inner, j.pushrod_lca),
+            (j.pushrod_lca, j.lca_outer),
+            (self.uca_inner, j.uca_outer),
+            (j.lca_outer, j.uca_outer),
+            (j.pushrod_lca, j.pushrod_rocker),
+            (self.rocker_pivot, j.pushrod_rocker),
+            (self.rocker_pivot, j.strut_rocker),
+            (j.strut_rocker, j.pushrod_rocker),
+            (self.rocker_pivot, j.vsa_rocker),
+        ]
+    }
+
     /// Largest violation of the corner's rigid-link lengths at `pose` \[m\] (loop closure).
     pub fn closure_error(&self, pose: &CornerPose) -> f64 {
         let j = &pose.joints;
-        let pairs = [
-            (self.lca_inner, j.lca_outer, self.lca_inner, self.lca_outer),
-            (
-                self.lca_inner,
-                j.pushrod_lca,
-                self.lca_inner,
-                self.pushrod_lca,
-            ),
-            (j.pushrod_lca, j.lca_outer, self.pushrod_lca, self.lca_outer),
-            (self.uca_inner, j.uca_outer, self.uca_inner, self.uca_outer),
-            (j.lca_outer, j.uca_outer, self.lca_outer, self.uca_outer),
-            (
-                j.pushrod_lca,
-                j.pushrod_rocker,
-                self.pushrod_lca,
-                self.pushrod_rocker,
-            ),
-            (
-                self.rocker_pivot,
-                j.pushrod_rocker,
-                self.rocker_pivot,
-                self.pushrod_rocker,
-            ),
-            (
-                self.rocker_pivot,
-                j.strut_rocker,
-                self.rocker_pivot,
-                self.strut_rocker,
-            ),
-            (
-                j.strut_rocker,
-                j.pushrod_rocker,
-                self.strut_rocker,
-                self.pushrod_rocker,
-            ),
-        ];
         let mut worst = ((j.strut_rocker - self.strut_chassis).norm() - pose.strut_length).abs();
-        for (a, b, a0, b0) in pairs {
-            worst = worst.max(((a - b).norm() - (a0 - b0).norm()).abs());
+        for ((a, b), length) in self.link_pairs(j).into_iter().zip(self.link_lengths) {
+            worst = worst.max(((a - b).norm() - length).abs());
         }
-        worst.max(
-            ((pose.contact - j.lca_outer).norm() - (self.contact - self.lca_outer).norm()).abs(),
-        )
+        let contact_arm = (self.contact - self.lca_outer).norm();
+        worst.max(((pose.contact - j.lca_outer).norm() - contact_arm).abs())
     }
 }
 

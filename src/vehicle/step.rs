@@ -355,28 +355,40 @@ pub(crate) struct SlipSolution<T> {
 /// computed besides the residual: the solve's answer is almost always one of them (so its
 /// outputs are not computed again) and their secant is the next solve's slope.
 struct Evaluated<T: Copy> {
-    points: Cell<[Option<(f64, f64, T)>; 2]>,
+    /// Two slots, written in turn (one copy per evaluation).
+    points: [Cell<Option<(f64, f64, T)>>; 2],
+    /// The slot of the newest evaluation.
+    newest: Cell<usize>,
 }
 
 impl<T: Copy> Evaluated<T> {
+    fn new() -> Self {
+        Self {
+            points: [Cell::new(None), Cell::new(None)],
+            newest: Cell::new(1),
+        }
+    }
+
+    #[inline]
     fn record(&self, x: f64, r: f64, payload: T) {
-        let [newest, _] = self.points.get();
-        self.points.set([Some((x, r, payload)), newest]);
+        let slot = 1 - self.newest.get();
+        self.points[slot].set(Some((x, r, payload)));
+        self.newest.set(slot);
     }
 
     fn at(&self, x: f64) -> Option<T> {
-        self.points
-            .get()
+        let newest = self.newest.get();
+        [newest, 1 - newest]
             .into_iter()
-            .flatten()
+            .filter_map(|i| self.points[i].get())
             .find(|p| p.0 == x)
             .map(|p| p.2)
     }
 
     /// The secant slope of the last two evaluations, if finite and nonzero.
     fn slope(&self) -> Option<f64> {
-        match self.points.get() {
-            [Some((x1, r1, _)), Some((x0, r0, _))] if x1 != x0 => {
+        match (self.points[0].get(), self.points[1].get()) {
+            (Some((x1, r1, _)), Some((x0, r0, _))) if x1 != x0 => {
                 let s = (r1 - r0) / (x1 - x0);
                 (s.is_finite() && s != 0.0).then_some(s)
             }
@@ -405,9 +417,7 @@ pub(crate) fn solve_slip<T: Copy>(
         tol: tolerance,
         max_iters: 200,
     };
-    let seen = Evaluated {
-        points: Cell::new([None, None]),
-    };
+    let seen = Evaluated::new();
     let residual = |a: f64| {
         let (r, payload) = turn(a);
         seen.record(a, r, payload);
