@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::csv::Csv;
 use super::run::{create_dir, write_file};
-use super::svg::{COLORS, Chart, Series};
+use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::Result;
 use crate::fsio;
 use crate::study::spec::ObjectiveSpec;
@@ -33,12 +33,12 @@ pub struct CaseSummary {
 }
 
 impl CaseSummary {
-    fn metric(&self, name: &str) -> Option<f64> {
+    pub(super) fn metric(&self, name: &str) -> Option<f64> {
         self.metrics.get(name).copied().flatten()
     }
 
     /// A dynamic-model case (it has the design's roll mode).
-    fn is_dynamic(&self) -> bool {
+    pub(super) fn is_dynamic(&self) -> bool {
         self.metric("roll_frequency_hz").is_some()
     }
 }
@@ -49,37 +49,37 @@ const FIGURES: [(&str, &str, &str, &str); 6] = [
         Layout::PAPER_FIGURES[0],
         "Fig. 7: normal force, inside (left) tire",
         "fn_left_n",
-        "F_N [N]",
+        "normal force [N]",
     ),
     (
         Layout::PAPER_FIGURES[1],
         "Fig. 8: lateral force, inside (left) tire",
         "fl_left_n",
-        "F_L [N]",
+        "lateral force [N]",
     ),
     (
         Layout::PAPER_FIGURES[2],
         "Fig. 9: slip angle, inside (left) tire",
         "alpha_left_deg",
-        "α [deg]",
+        "slip angle [deg]",
     ),
     (
         Layout::PAPER_FIGURES[3],
         "Fig. 10: normal force, outside (right) tire",
         "fn_right_n",
-        "F_N [N]",
+        "normal force [N]",
     ),
     (
         Layout::PAPER_FIGURES[4],
         "Fig. 11: lateral force, outside (right) tire",
         "fl_right_n",
-        "F_L [N]",
+        "lateral force [N]",
     ),
     (
         Layout::PAPER_FIGURES[5],
         "Fig. 12: slip angle, outside (right) tire",
         "alpha_right_deg",
-        "α [deg]",
+        "slip angle [deg]",
     ),
 ];
 
@@ -143,25 +143,47 @@ fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Res
     fsio::write_text(&out_dir.join(Layout::SUMMARY_MD), &text)
 }
 
-/// Write the comparison figures, `metrics.csv` and `report.md` into `out_dir`, reading each
-/// case's `timeseries.csv` from `out_dir/<case name>/`.
+/// Write the comparison figures, `metrics.csv`, `report.md` and `report.html` into
+/// `out_dir`, reading each case's `timeseries.csv` from `out_dir/<case name>/`.
 pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> Result<()> {
     create_dir(out_dir)?;
     let all = cases;
     let (dynamic, quasi_static): (Vec<&CaseSummary>, Vec<&CaseSummary>) =
         all.iter().partition(|c| c.is_dynamic());
-    if !dynamic.is_empty() {
-        write_figures(&dynamic, &DYNAMIC_FIGURES, None, out_dir)?;
-    }
+    let index = |c: &CaseSummary| all.iter().position(|a| a.name == c.name).unwrap_or(0);
+    let dynamic_figures = if dynamic.is_empty() {
+        Vec::new()
+    } else {
+        write_figures(&dynamic, &DYNAMIC_FIGURES, None, out_dir, &index)?
+    };
     let cases = quasi_static;
     let paper = (PAPER_LIFT_TIME_S, "0.52 s (paper)".to_string());
-    write_figures(&cases, &FIGURES, Some(paper), out_dir)?;
+    let paper_figures = if cases.is_empty() {
+        Vec::new()
+    } else {
+        write_figures(&cases, &FIGURES, Some(paper), out_dir, &index)?
+    };
     write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(all))?;
     let mut md = report_markdown(all, title);
-    if !dynamic.is_empty() {
-        md.push_str(&dynamic_markdown(&dynamic, &cases));
-    }
+    let dynamic_md = if dynamic.is_empty() {
+        String::new()
+    } else {
+        dynamic_markdown(&dynamic, &cases)
+    };
+    md.push_str(&dynamic_md);
     write_file(&out_dir.join(Layout::REPORT_MD), &md)?;
+    let html = super::compare_html::page(
+        all,
+        out_dir,
+        title,
+        &super::compare_html::Parts {
+            verdict: &report_markdown(all, title),
+            dynamic: &dynamic_md,
+            paper_figures: &paper_figures,
+            dynamic_figures: &dynamic_figures,
+        },
+    )?;
+    write_file(&out_dir.join(Layout::REPORT_HTML), &html)?;
     Ok(())
 }
 
@@ -171,57 +193,107 @@ const DYNAMIC_FIGURES: [(&str, &str, &str, &str); 4] = [
         Layout::DYNAMIC_FIGURES[0],
         "Dynamic vehicle: normal force, front left (inside of the first turn)",
         "fn_front_left_n",
-        "F_N [N]",
+        "normal force [N]",
     ),
     (
         Layout::DYNAMIC_FIGURES[1],
         "Dynamic vehicle: normal force, front right",
         "fn_front_right_n",
-        "F_N [N]",
+        "normal force [N]",
     ),
     (
         Layout::DYNAMIC_FIGURES[2],
         "Dynamic vehicle: normal force, rear left",
         "fn_rear_left_n",
-        "F_N [N]",
+        "normal force [N]",
     ),
     (
         Layout::DYNAMIC_FIGURES[3],
         "Dynamic vehicle: roll angle",
         "roll_deg",
-        "roll [deg]",
+        "roll angle [deg]",
     ),
 ];
 
+/// Under a figure of one tire: which tire it is and where the paper's lift is.
+fn figure_note(column: &str) -> &'static str {
+    if column.ends_with("_left_n") || column.ends_with("left_deg") {
+        "left tire: inside of the first turn (outside of the second). The paper's lift at \
+         0.52 s is on the right tire (its Fig. 10): this tire is then near its largest load."
+    } else if column.ends_with("_right_n") || column.ends_with("right_deg") {
+        "right tire: outside of the first turn, inside of the second from about 0.5 s. The \
+         paper's lift at 0.52 s (its Fig. 10) is on this tire."
+    } else {
+        ""
+    }
+}
+
+/// Hover text of a case's line: index, name, status and its main metrics.
+fn case_title(i: usize, case: &CaseSummary) -> String {
+    let mut text = format!("case {i}: {} ({})", case.name, case.status);
+    for (name, label) in TABLE_METRICS {
+        if let Some(v) = case.metric(name) {
+            let _ = write!(text, "; {label} {}", super::labels::num(v));
+        }
+    }
+    text
+}
+
 /// One chart per (file, title, column, y label) of `figures`, every case a series (the first
-/// solid, the others dashed), read from the cases' time series; a time marker if given.
+/// solid, the others dashed), read from the cases' time series; a time marker if given, and
+/// a marker where a run that ended early stopped. Returns (file, SVG) of each.
 fn write_figures(
     cases: &[&CaseSummary],
     figures: &[(&str, &str, &str, &str)],
     time_marker: Option<(f64, String)>,
     out_dir: &Path,
-) -> Result<()> {
+    index: &dyn Fn(&CaseSummary) -> usize,
+) -> Result<Vec<(String, String)>> {
     let columns: Vec<&str> = figures.iter().map(|f| f.2).collect();
     let tables = cases
         .iter()
         .map(|c| Csv::read_numbers(&out_dir.join(&c.name).join(RunFiles::TIMESERIES), &columns))
         .collect::<Result<Vec<_>>>()?;
+    let mut written = Vec::new();
     for &(file, fig_title, column, y_label) in figures {
-        let series = cases
+        let mut series: Vec<Series> = cases
             .iter()
             .zip(&tables)
             .enumerate()
             .map(|(i, (case, table))| {
                 let s = Series::line(
-                    case.name.clone(),
+                    super::labels::case(&case.name),
                     table.series(column),
                     COLORS[i % COLORS.len()],
-                );
+                )
+                .with_title(case_title(index(case), case));
                 if i == 0 { s } else { s.dashed() }
             })
             .collect();
+        let stops: Vec<(f64, f64)> = cases
+            .iter()
+            .zip(&series)
+            .filter(|(case, _)| !case.status.is_ok())
+            .filter_map(|(_, s)| s.last_point())
+            .collect();
+        let stopped: Vec<String> = cases
+            .iter()
+            .filter(|c| !c.status.is_ok())
+            .map(|c| format!("{}: {}", super::labels::case(&c.name), c.status))
+            .collect();
+        let titles = stopped.clone();
+        series.push(
+            Series::scatter(
+                format!("run ended early ({})", stopped.join(", ")),
+                stops,
+                "#000000",
+                Marker::Stop,
+            )
+            .with_point_titles(titles),
+        );
         let mut chart = Chart {
             title: fig_title.to_string(),
+            subtitle: figure_note(column).to_string(),
             x_label: "time [s]".into(),
             y_label: y_label.into(),
             series,
@@ -231,9 +303,11 @@ fn write_figures(
         if column.starts_with("fn_") {
             chart.horizontal_markers.push((0.0, "lift".into()));
         }
-        write_file(&out_dir.join(file), &chart.to_svg())?;
+        let svg = chart.to_svg();
+        write_file(&out_dir.join(file), &svg)?;
+        written.push((file.to_string(), svg));
     }
-    Ok(())
+    Ok(written)
 }
 
 /// The dynamic cases in words and a table: where and when a wheel lifts, how high, and the
@@ -357,7 +431,7 @@ fn dynamic_markdown(cases: &[&CaseSummary], quasi_static: &[&CaseSummary]) -> St
     md
 }
 
-const TABLE_METRICS: [(&str, &str); 8] = [
+pub(super) const TABLE_METRICS: [(&str, &str); 8] = [
     ("vsa_stiffness_n_per_m", "K_VSA [N/m]"),
     ("wheel_lift_margin", "lift margin [-]"),
     ("min_margin_time_s", "at [s]"),

@@ -2,7 +2,10 @@
 
 pub mod case;
 pub mod compare;
+pub mod compare_html;
 pub mod csv;
+pub mod html;
+pub mod labels;
 pub mod run;
 pub mod study;
 pub mod svg;

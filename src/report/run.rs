@@ -66,84 +66,272 @@ fn column(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
     rows.iter().map(|r| (r.outputs.t_s, (c.get)(r))).collect()
 }
 
-/// The charts of one run: (file name, chart).
-fn run_charts(rows: &[Row], title: &str) -> Vec<(&'static str, Chart)> {
+/// How a chart names its run: the case (or run folder) and the vehicle, and where and why
+/// the run ended early (`None` when it completed).
+pub struct RunLabel {
+    /// The case in words (`without vsa`), or the run folder's name.
+    pub case: String,
+    /// The vehicle's name from its file.
+    pub vehicle: String,
+    /// `travel_limit at 0.202 s` for a run that ended early.
+    pub ended: Option<String>,
+}
+
+impl RunLabel {
+    /// The label of a run written into `dir` (the case's folder).
+    pub fn of(dir: &Path, model: &VehicleModel, outcome: &RunOutcome, rows: &[Row]) -> Self {
+        let case = dir
+            .file_name()
+            .map(|n| super::labels::case(&n.to_string_lossy()))
+            .unwrap_or_else(|| "run".into());
+        let ended = (outcome.status.name() != "ok").then(|| {
+            let t = rows.last().map_or(0.0, |r| r.outputs.t_s);
+            format!("{} at {} s", outcome.status.name(), super::labels::num(t))
+        });
+        Self {
+            case,
+            vehicle: model.name.clone(),
+            ended,
+        }
+    }
+
+    /// A chart of this run: `quantity: case` as its title, the vehicle (and how the run
+    /// ended) under it, and a marker where each series stops when the run ended early.
+    pub fn chart(
+        &self,
+        quantity: &str,
+        x_label: &str,
+        y_label: &str,
+        series: Vec<Series>,
+    ) -> Chart {
+        self.chart_marking(quantity, x_label, y_label, series, &|_| true)
+    }
+
+    /// [`RunLabel::chart`], marking the end only on the series `marked` picks by index (the
+    /// run's data, not a track's cones or lanes).
+    pub fn chart_marking(
+        &self,
+        quantity: &str,
+        x_label: &str,
+        y_label: &str,
+        series: Vec<Series>,
+        marked: &dyn Fn(usize) -> bool,
+    ) -> Chart {
+        let mut subtitle = self.vehicle.clone();
+        let mut series = series;
+        if let Some(ended) = &self.ended {
+            subtitle = format!("{subtitle} — run ended early: {ended}");
+            let stops: Vec<(f64, f64)> = series
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| marked(*i))
+                .filter_map(|(_, s)| s.last_point())
+                .collect();
+            series.push(Series::scatter(
+                format!("run ended: {ended}"),
+                stops,
+                "#000000",
+                Marker::Stop,
+            ));
+        }
+        Chart {
+            title: format!("{quantity}: {}", self.case),
+            subtitle,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            ..Chart::default()
+        }
+    }
+}
+
+/// Whether a column of the run changes (a switching VSA's stiffness does, a fixed one not).
+fn varies(points: &[(f64, f64)]) -> bool {
+    let finite = || points.iter().map(|p| p.1).filter(|v| v.is_finite());
+    let (lo, hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    hi > lo && (hi - lo) > 1e-9 * hi.abs().max(lo.abs())
+}
+
+/// The four wheels' normal forces of a dynamic run (FL, FR, RL, RR) against `x` of a row.
+fn wheel_loads(rows: &[Row], x: fn(&Row) -> Option<f64>) -> Vec<Series> {
+    const WHEELS: [(&str, &str); 4] = [
+        ("fn_front_left_n", "front left"),
+        ("fn_front_right_n", "front right"),
+        ("fn_rear_left_n", "rear left"),
+        ("fn_rear_right_n", "rear right"),
+    ];
+    WHEELS
+        .iter()
+        .enumerate()
+        .map(|(i, (name, label))| {
+            let c = columns::column(name).expect("wheel-load columns are in the column tables");
+            let points = rows
+                .iter()
+                .filter_map(|r| Some((x(r)?, (c.get)(r))))
+                .collect();
+            let s = Series::line(*label, points, COLORS[i]);
+            if i >= 2 { s.dashed() } else { s }
+        })
+        .collect()
+}
+
+/// The charts of one run: (file name, SVG).
+fn run_charts(rows: &[Row], label: &RunLabel) -> Vec<(&'static str, String)> {
     let pair = |left: &str, right: &str| {
         vec![
-            Series::line("left (inside)", column(rows, left), COLORS[0]),
-            Series::line("right (outside)", column(rows, right), COLORS[1]),
+            Series::line(
+                "left tire (inside of the first turn)",
+                column(rows, left),
+                COLORS[0],
+            ),
+            Series::line(
+                "right tire (outside of the first turn)",
+                column(rows, right),
+                COLORS[1],
+            ),
         ]
     };
-    let chart = |name: &str, y_label: &str, series: Vec<Series>| Chart {
-        title: format!("{name}: {title}"),
-        x_label: "time [s]".into(),
-        y_label: y_label.into(),
-        series,
-        ..Chart::default()
-    };
-    vec![
-        (
-            "normal_force.svg",
-            Chart {
-                horizontal_markers: vec![(0.0, "lift".into())],
-                ..chart("Normal force", "F_N [N]", pair("fn_left_n", "fn_right_n"))
-            },
-        ),
+    let time = "time [s]";
+    let mut normal = label.chart(
+        "Normal force",
+        time,
+        "normal force [N]",
+        pair("fn_left_n", "fn_right_n"),
+    );
+    normal.horizontal_markers.push((0.0, "lift".into()));
+    let mut charts = vec![
+        ("normal_force.svg", normal.to_svg()),
         (
             "lateral_force.svg",
-            chart("Lateral force", "F_L [N]", pair("fl_left_n", "fl_right_n")),
+            label
+                .chart(
+                    "Lateral force",
+                    time,
+                    "lateral force [N]",
+                    pair("fl_left_n", "fl_right_n"),
+                )
+                .to_svg(),
         ),
         (
             "slip_angle.svg",
-            chart(
-                "Slip angle",
-                "α [deg]",
-                pair("alpha_left_deg", "alpha_right_deg"),
-            ),
+            label
+                .chart(
+                    "Slip angle",
+                    time,
+                    "slip angle [deg]",
+                    pair("alpha_left_deg", "alpha_right_deg"),
+                )
+                .to_svg(),
         ),
         (
             "strut_length.svg",
-            chart(
-                "Strut length",
-                "ℓ [m]",
-                pair("strut_length_left_m", "strut_length_right_m"),
-            ),
+            label
+                .chart(
+                    "Strut length",
+                    time,
+                    "strut length [m]",
+                    pair("strut_length_left_m", "strut_length_right_m"),
+                )
+                .to_svg(),
         ),
         (
             "steer.svg",
-            chart(
-                "Steer angle",
-                "δ [deg]",
-                vec![
-                    Series::line("inside (left)", column(rows, "steer_inside_deg"), COLORS[0]),
-                    Series::line(
-                        "outside (right)",
-                        column(rows, "steer_outside_deg"),
-                        COLORS[1],
-                    ),
-                ],
-            ),
+            label
+                .chart(
+                    "Steer angle",
+                    time,
+                    "steer angle [deg]",
+                    vec![
+                        Series::line(
+                            "left wheel (inside of the first turn)",
+                            column(rows, "steer_inside_deg"),
+                            COLORS[0],
+                        ),
+                        Series::line(
+                            "right wheel (outside of the first turn)",
+                            column(rows, "steer_outside_deg"),
+                            COLORS[1],
+                        ),
+                    ],
+                )
+                .to_svg(),
         ),
         (
             "roll.svg",
-            chart(
-                "Roll and lateral acceleration",
-                "roll [deg], a_y/g [-]",
-                vec![
-                    Series::line("roll [deg]", column(rows, "roll_deg"), COLORS[2]),
-                    Series::line(
-                        "a_y / g",
-                        column(rows, "ay_mps2")
-                            .into_iter()
-                            .map(|(t, a)| (t, a / crate::vehicle::GRAVITY))
-                            .collect(),
-                        COLORS[3],
-                    ),
-                ],
-            ),
+            super::svg::stack(&[
+                label.chart(
+                    "Roll angle",
+                    time,
+                    "roll angle [deg]",
+                    vec![Series::line(
+                        "roll (left side up > 0)",
+                        column(rows, "roll_deg"),
+                        COLORS[2],
+                    )],
+                ),
+                Chart {
+                    subtitle: String::new(),
+                    ..label.chart(
+                        "Lateral acceleration",
+                        time,
+                        "lateral acceleration / g [-]",
+                        vec![Series::line(
+                            "lateral acceleration / g",
+                            column(rows, "ay_mps2")
+                                .into_iter()
+                                .map(|(t, a)| (t, a / crate::vehicle::GRAVITY))
+                                .collect(),
+                            COLORS[3],
+                        )],
+                    )
+                },
+            ]),
         ),
-    ]
+    ];
+    let stiffness = column(rows, "vsa_stiffness_n_per_m");
+    if varies(&stiffness) {
+        charts.push((
+            "vsa_stiffness.svg",
+            label
+                .chart(
+                    "VSA stiffness (switching schedule)",
+                    time,
+                    "VSA output stiffness [N/m]",
+                    vec![Series::line("VSA output stiffness", stiffness, COLORS[3])],
+                )
+                .to_svg(),
+        ));
+    }
+    if rows.iter().any(|r| r.dynamic.is_some()) {
+        let mut loads = label.chart(
+            "Wheel loads",
+            time,
+            "normal force [N]",
+            wheel_loads(rows, |r| r.dynamic.as_ref().map(|_| r.outputs.t_s)),
+        );
+        loads.horizontal_markers.push((0.0, "lift".into()));
+        charts.push(("wheel_loads.svg", loads.to_svg()));
+    }
+    charts
 }
+
+/// The chart files a run may have, in the order a report shows them.
+pub const RUN_CHARTS: [&str; 12] = [
+    "track.svg",
+    "track_steer.svg",
+    "track_ay.svg",
+    "track_wheel_loads.svg",
+    "normal_force.svg",
+    "wheel_loads.svg",
+    "lateral_force.svg",
+    "slip_angle.svg",
+    "strut_length.svg",
+    "steer.svg",
+    "roll.svg",
+    "vsa_stiffness.svg",
+];
 
 /// Write everything `simulate` writes for one run into `dir`.
 pub fn write_run(
@@ -170,13 +358,9 @@ pub fn write_run_with(
     let metrics = serde_json::to_string_pretty(&metrics_json(model, outcome, overrides))
         .expect("metrics serialise");
     write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))?;
-    let title = if model.name.is_empty() {
-        "run"
-    } else {
-        &model.name
-    };
-    for (file, chart) in run_charts(rows, short(title)) {
-        write_file(&dir.join(file), &chart.to_svg())?;
+    let label = RunLabel::of(dir, model, outcome, rows);
+    for (file, svg) in run_charts(rows, &label) {
+        write_file(&dir.join(file), &svg)?;
     }
     if let Some(tm) = model.manoeuvre.track() {
         write_file(&dir.join(RunFiles::TRACK), &track_csv(tm, rows))?;
@@ -187,9 +371,9 @@ pub fn write_run_with(
             .map_or(&[][..], |t| &t.struck_cones[..]);
         write_file(
             &dir.join(RunFiles::TRACK_SVG),
-            &track_chart(tm, rows, struck, short(title)).to_svg(),
+            &track_chart(tm, rows, struck, &label).to_svg(),
         )?;
-        for (file, chart) in track_charts(tm, rows, short(title)) {
+        for (file, chart) in track_charts(tm, rows, &label) {
             write_file(&dir.join(file), &chart.to_svg())?;
         }
     }
@@ -228,7 +412,7 @@ pub fn track_csv(tm: &TrackManoeuvre, rows: &[Row]) -> String {
 
 /// The top view: lane boundaries, cones (struck ones marked), the reference path, the path
 /// of P and the body outline at the struck cones' first touch.
-pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &str) -> Chart {
+pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], label: &RunLabel) -> Chart {
     let track = &tm.track;
     let mut series = Vec::new();
     let mut boundaries = Vec::new();
@@ -258,6 +442,7 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &
     let path: Vec<(f64, f64)> = dynamic_rows(rows)
         .map(|d| (d.path_x_m, d.path_y_m))
         .collect();
+    let path_index = series.len();
     series.push(Series::line("path of P (driven)", path, COLORS[0]));
     // The body's outline every 0.25 s.
     let every = rows.first().zip(rows.get(1)).map_or(1, |(a, b)| {
@@ -303,17 +488,17 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], title: &
             Marker::Cross,
         ));
     }
-    Chart {
-        title: format!("Top view: {title}"),
-        x_label: "x along the track [m]".into(),
-        y_label: "y [m] (left positive)".into(),
+    label.chart_marking(
+        "Top view of the track",
+        "x along the track [m]",
+        "y, left positive [m]",
         series,
-        ..Chart::default()
-    }
+        &|i| i == path_index,
+    )
 }
 
-/// Steer and lateral acceleration against the distance along the track.
-fn track_charts(tm: &TrackManoeuvre, rows: &[Row], title: &str) -> Vec<(&'static str, Chart)> {
+/// Steer, lateral acceleration and wheel loads against the distance along the track.
+fn track_charts(tm: &TrackManoeuvre, rows: &[Row], label: &RunLabel) -> Vec<(&'static str, Chart)> {
     let lanes: Vec<(f64, String)> = tm
         .track
         .lanes
@@ -329,47 +514,52 @@ fn track_charts(tm: &TrackManoeuvre, rows: &[Row], title: &str) -> Vec<(&'static
     let along = |f: fn(&DynOutputs) -> f64| -> Vec<(f64, f64)> {
         dynamic_rows(rows).map(|d| (d.path_x_m, f(d))).collect()
     };
+    let x_label = "x along the track [m]";
+    let with_lanes = |chart: Chart| Chart {
+        vertical_markers: lanes.clone(),
+        ..chart
+    };
+    let mut loads = with_lanes(label.chart(
+        "Wheel loads along the track",
+        x_label,
+        "normal force [N]",
+        wheel_loads(rows, |r| r.dynamic.as_ref().map(|d| d.path_x_m)),
+    ));
+    loads.horizontal_markers.push((0.0, "lift".into()));
     vec![
         (
             "track_steer.svg",
-            Chart {
-                title: format!("Steer along the track: {title}"),
-                x_label: "x along the track [m]".into(),
-                y_label: "δ [deg]".into(),
-                series: vec![
+            with_lanes(label.chart(
+                "Steer along the track",
+                x_label,
+                "steer angle [deg]",
+                vec![
                     Series::line(
-                        "inside (left)",
+                        "left wheel",
                         along(|d| d.steer_rad[0].to_degrees()),
                         COLORS[0],
                     ),
                     Series::line(
-                        "outside (right)",
+                        "right wheel",
                         along(|d| d.steer_rad[1].to_degrees()),
                         COLORS[1],
                     ),
                 ],
-                vertical_markers: lanes.clone(),
-                ..Chart::default()
-            },
+            )),
         ),
         (
             "track_ay.svg",
-            Chart {
-                title: format!("a_y along the track: {title}"),
-                x_label: "x along the track [m]".into(),
-                y_label: "a_y [m/s²]".into(),
-                series: vec![Series::line("a_y of P", along(|d| d.ay_mps2), COLORS[3])],
-                vertical_markers: lanes,
-                ..Chart::default()
-            },
+            with_lanes(label.chart(
+                "Lateral acceleration along the track",
+                x_label,
+                "lateral acceleration [m/s²]",
+                vec![Series::line(
+                    "lateral acceleration of P",
+                    along(|d| d.ay_mps2),
+                    COLORS[3],
+                )],
+            )),
         ),
+        ("track_wheel_loads.svg", loads),
     ]
-}
-
-/// A title short enough for a chart heading.
-fn short(title: &str) -> &str {
-    match title.char_indices().nth(48) {
-        Some((i, _)) => &title[..i],
-        None => title,
-    }
 }

@@ -1,12 +1,16 @@
 //! Self-contained SVG charts: line charts for time series and scatter charts for studies.
 //!
 //! Drawn by hand (no system fonts or libraries needed): text is left to the SVG viewer,
-//! axes get "nice" ticks, every chart has a title, axis labels with units and a legend.
+//! axes get "nice" ticks, every chart has a title, axis labels with units and a legend
+//! **below** the plot area (never over the data). The layout is computed by
+//! [`Chart::geometry`] and emitted with `class` names (`chart`, `plot-area`, `legend-box`,
+//! `x-label`, `y-label`) so that tests can read it back from the SVG. Scatter points and
+//! lines carry hover text (`<title>`) when their series has it.
 
 use std::fmt::Write;
 
 /// One data series.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Series {
     /// Legend label.
     pub label: String,
@@ -20,6 +24,10 @@ pub struct Series {
     pub marker: Option<Marker>,
     /// Draw the line and the markers.
     pub line_and_markers: bool,
+    /// Hover text of each point (empty: none), drawn as the markers' `<title>`.
+    pub point_titles: Vec<String>,
+    /// Hover text of the whole line.
+    pub title: Option<String>,
 }
 
 /// Marker shapes for scatter series.
@@ -31,6 +39,8 @@ pub enum Marker {
     Cross,
     /// A filled triangle.
     Triangle,
+    /// An open square with a dot: where a run ended early.
+    Stop,
 }
 
 impl Marker {
@@ -69,6 +79,19 @@ impl Marker {
                     y + 0.8 * d
                 );
             }
+            Marker::Stop => {
+                let d = size * 1.3;
+                let _ = write!(
+                    svg,
+                    r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="white" stroke="{color}" stroke-width="2"/><rect x="{:.1}" y="{:.1}" width="3" height="3" fill="{color}"/>"#,
+                    x - d,
+                    y - d,
+                    2.0 * d,
+                    2.0 * d,
+                    x - 1.5,
+                    y - 1.5
+                );
+            }
         }
     }
 }
@@ -80,9 +103,7 @@ impl Series {
             label: label.into(),
             points,
             color: color.to_string(),
-            dashed: false,
-            marker: None,
-            line_and_markers: false,
+            ..Self::default()
         }
     }
 
@@ -113,6 +134,35 @@ impl Series {
         self.line_and_markers = true;
         self
     }
+
+    /// The same series with hover text for each point (in the order of `points`).
+    #[must_use]
+    pub fn with_point_titles(mut self, titles: Vec<String>) -> Self {
+        self.point_titles = titles;
+        self
+    }
+
+    /// The same series with hover text for the whole line.
+    #[must_use]
+    pub fn with_title(mut self, title: impl Into<String>) -> Self {
+        self.title = Some(title.into());
+        self
+    }
+
+    /// The last finite point, where a run that ended early stopped.
+    pub fn last_point(&self) -> Option<(f64, f64)> {
+        self.points
+            .iter()
+            .rev()
+            .copied()
+            .find(|p| p.0.is_finite() && p.1.is_finite())
+    }
+
+    fn has_points(&self) -> bool {
+        self.points
+            .iter()
+            .any(|p| p.0.is_finite() && p.1.is_finite())
+    }
 }
 
 /// A chart: title, axis labels, series and optional vertical markers.
@@ -120,6 +170,8 @@ impl Series {
 pub struct Chart {
     /// Title.
     pub title: String,
+    /// A smaller line under the title (what is plotted, which case), may be empty.
+    pub subtitle: String,
     /// x-axis label with unit.
     pub x_label: String,
     /// y-axis label with unit.
@@ -132,17 +184,79 @@ pub struct Chart {
     pub horizontal_markers: Vec<(f64, String)>,
 }
 
+/// A rectangle in SVG user units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    /// Left edge.
+    pub x: f64,
+    /// Top edge.
+    pub y: f64,
+    /// Width.
+    pub width: f64,
+    /// Height.
+    pub height: f64,
+}
+
+impl Rect {
+    /// Whether the two rectangles overlap (touching edges do not).
+    pub fn intersects(&self, other: &Rect) -> bool {
+        self.x < other.x + other.width
+            && other.x < self.x + self.width
+            && self.y < other.y + other.height
+            && other.y < self.y + self.height
+    }
+}
+
+/// Where a chart draws what: its size, the plot area and the legend box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Geometry {
+    /// Width of the SVG.
+    pub width: f64,
+    /// Height of the SVG.
+    pub height: f64,
+    /// The plot area (axes frame); data is clipped to it.
+    pub plot: Rect,
+    /// The legend box, below the plot area (`None` without labelled data).
+    pub legend: Option<Rect>,
+    title_lines: Vec<String>,
+    subtitle_lines: Vec<String>,
+    legend_columns: usize,
+    legend_column_width: f64,
+}
+
 /// Palette for series.
 pub const COLORS: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
 ];
 
 const WIDTH: f64 = 720.0;
-const HEIGHT: f64 = 420.0;
+const PLOT_HEIGHT: f64 = 324.0;
 const LEFT: f64 = 78.0;
 const RIGHT: f64 = 24.0;
-const TOP: f64 = 40.0;
-const BOTTOM: f64 = 56.0;
+/// Below the plot area: tick labels and the x-axis label.
+const BELOW_PLOT: f64 = 50.0;
+const LEGEND_ROW: f64 = 18.0;
+/// Characters per title line (15 px bold) and per subtitle line (12 px).
+const TITLE_CHARS: usize = 78;
+const SUBTITLE_CHARS: usize = 100;
+/// Approximate width of one 12 px character of the legend.
+const CHAR_WIDTH: f64 = 6.8;
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stays
+/// whole on its own line).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
 
 /// "Nice" tick positions covering [lo, hi] (about 6 ticks).
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
@@ -200,8 +314,64 @@ fn format_tick(v: f64) -> String {
 }
 
 impl Chart {
+    /// The series that appear in the legend: labelled and with at least one finite point.
+    fn legend_entries(&self) -> Vec<&Series> {
+        self.series
+            .iter()
+            .filter(|s| !s.label.is_empty() && s.has_points())
+            .collect()
+    }
+
+    /// The layout: title lines, plot area and legend box (below the x-axis label, in as
+    /// many columns as fit the width).
+    pub fn geometry(&self) -> Geometry {
+        let title_lines = wrap(&self.title, TITLE_CHARS);
+        let subtitle_lines = wrap(&self.subtitle, SUBTITLE_CHARS);
+        let top = 14.0 + 19.0 * title_lines.len() as f64 + 16.0 * subtitle_lines.len() as f64;
+        let plot = Rect {
+            x: LEFT,
+            y: top,
+            width: WIDTH - LEFT - RIGHT,
+            height: PLOT_HEIGHT,
+        };
+        let entries = self.legend_entries();
+        let longest = entries
+            .iter()
+            .map(|s| s.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        let legend_column_width = 48.0 + CHAR_WIDTH * longest as f64;
+        let available = WIDTH - 2.0 * 12.0;
+        let legend_columns =
+            ((available / legend_column_width).floor() as usize).clamp(1, entries.len().max(1));
+        let rows = entries.len().div_ceil(legend_columns);
+        let legend_top = plot.y + plot.height + BELOW_PLOT;
+        let legend = (!entries.is_empty()).then(|| {
+            let width = (legend_column_width * legend_columns as f64).min(available);
+            Rect {
+                x: (WIDTH - width) / 2.0,
+                y: legend_top,
+                width,
+                height: 8.0 + LEGEND_ROW * rows as f64,
+            }
+        });
+        let height = legend.map_or(legend_top, |l| l.y + l.height + 8.0);
+        Geometry {
+            width: WIDTH,
+            height,
+            plot,
+            legend,
+            title_lines,
+            subtitle_lines,
+            legend_columns,
+            legend_column_width,
+        }
+    }
+
     /// Render to an SVG document.
     pub fn to_svg(&self) -> String {
+        let g = self.geometry();
+        let plot = g.plot;
         let xs = self
             .series
             .iter()
@@ -214,29 +384,43 @@ impl Chart {
             .flat_map(|s| s.points.iter().map(|p| p.1));
         let hy: Vec<f64> = self.horizontal_markers.iter().map(|m| m.0).collect();
         let (y0, y1) = range(ys, &hy);
-        let pw = WIDTH - LEFT - RIGHT;
-        let ph = HEIGHT - TOP - BOTTOM;
-        let sx = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| TOP + (1.0 - (y - y0) / (y1 - y0)) * ph;
+        let (left, top, pw, ph) = (plot.x, plot.y, plot.width, plot.height);
+        let sx = |x: f64| left + (x - x0) / (x1 - x0) * pw;
+        let sy = |y: f64| top + (1.0 - (y - y0) / (y1 - y0)) * ph;
+        let (width, height) = (g.width, g.height);
         let mut svg = String::new();
         let _ = write!(
             svg,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}" font-family="sans-serif" font-size="12">"#
+            r#"<svg xmlns="http://www.w3.org/2000/svg" class="chart" width="{width}" height="{height:.0}" viewBox="0 0 {width} {height:.0}" font-family="sans-serif" font-size="12">"#
         );
-        let _ = write!(
-            svg,
-            r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" text-anchor="middle" font-size="15" font-weight="bold">{}</text>"#,
-            WIDTH / 2.0,
-            escape(&self.title)
-        );
+        svg.push_str(r#"<rect width="100%" height="100%" fill="white"/>"#);
+        for (i, line) in g.title_lines.iter().enumerate() {
+            let _ = write!(
+                svg,
+                r#"<text class="title" x="{}" y="{}" text-anchor="middle" font-size="15" font-weight="bold">{}</text>"#,
+                width / 2.0,
+                26.0 + 19.0 * i as f64,
+                escape(line)
+            );
+        }
+        let subtitle_top = 26.0 + 19.0 * g.title_lines.len() as f64 - 2.0;
+        for (i, line) in g.subtitle_lines.iter().enumerate() {
+            let _ = write!(
+                svg,
+                r##"<text class="subtitle" x="{}" y="{}" text-anchor="middle" fill="#444">{}</text>"##,
+                width / 2.0,
+                subtitle_top + 16.0 * i as f64,
+                escape(line)
+            );
+        }
         // Grid and ticks.
         for t in ticks(x0, x1) {
             let x = sx(t);
             let _ = write!(
                 svg,
-                r##"<line x1="{x:.1}" y1="{TOP}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
-                TOP + ph,
-                TOP + ph + 16.0,
+                r##"<line x1="{x:.1}" y1="{top}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
+                top + ph,
+                top + ph + 16.0,
                 format_tick(t)
             );
         }
@@ -244,24 +428,24 @@ impl Chart {
             let y = sy(t);
             let _ = write!(
                 svg,
-                r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
-                LEFT + pw,
-                LEFT - 6.0,
+                r##"<line x1="{left}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
+                left + pw,
+                left - 6.0,
                 y + 4.0,
                 format_tick(t)
             );
         }
         let _ = write!(
             svg,
-            r#"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+            r#"<rect class="plot-area" x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
         );
         let _ = write!(
             svg,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text><text transform="translate(18 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
-            LEFT + pw / 2.0,
-            HEIGHT - 14.0,
+            r#"<text class="x-label" x="{:.1}" y="{:.1}" text-anchor="middle">{}</text><text class="y-label" transform="translate(18 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            left + pw / 2.0,
+            top + ph + 38.0,
             escape(&self.x_label),
-            TOP + ph / 2.0,
+            top + ph / 2.0,
             escape(&self.y_label)
         );
         // Markers.
@@ -269,10 +453,10 @@ impl Chart {
             let px = sx(*x);
             let _ = write!(
                 svg,
-                r##"<line x1="{px:.1}" y1="{TOP}" x2="{px:.1}" y2="{:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
-                TOP + ph,
+                r##"<line x1="{px:.1}" y1="{top}" x2="{px:.1}" y2="{:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
+                top + ph,
                 px + 4.0,
-                TOP + 14.0,
+                top + 14.0,
                 escape(label)
             );
         }
@@ -280,106 +464,63 @@ impl Chart {
             let py = sy(*y);
             let _ = write!(
                 svg,
-                r##"<line x1="{LEFT}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
-                LEFT + pw,
-                LEFT + 4.0,
+                r##"<line x1="{left}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
+                left + pw,
+                left + 4.0,
                 py - 4.0,
                 escape(label)
             );
         }
-        // Data.
+        // Data, clipped to the plot area.
         let _ = write!(
             svg,
-            r#"<svg x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" viewBox="{LEFT} {TOP} {pw} {ph}" overflow="hidden">"#
+            r#"<svg x="{left}" y="{top}" width="{pw}" height="{ph}" viewBox="{left} {top} {pw} {ph}" overflow="hidden">"#
         );
         for s in &self.series {
+            if s.marker.is_none() || s.line_and_markers {
+                draw_line(&mut svg, s, &sx, &sy);
+            }
             if let Some(marker) = s.marker {
-                for &(x, y) in s
-                    .points
-                    .iter()
-                    .filter(|p| p.0.is_finite() && p.1.is_finite())
-                {
-                    marker.draw(&mut svg, sx(x), sy(y), &s.color, 3.2);
-                }
-                if !s.line_and_markers {
-                    continue;
-                }
-            }
-            let mut path = String::new();
-            let mut pen_down = false;
-            for &(x, y) in &s.points {
-                if x.is_finite() && y.is_finite() {
-                    let _ = write!(
-                        path,
-                        "{}{:.1},{:.1} ",
-                        if pen_down { "L" } else { "M" },
-                        sx(x),
-                        sy(y)
-                    );
-                    pen_down = true;
-                } else {
-                    pen_down = false;
+                for (i, &(x, y)) in s.points.iter().enumerate() {
+                    if !(x.is_finite() && y.is_finite()) {
+                        continue;
+                    }
+                    match s.point_titles.get(i) {
+                        Some(title) => {
+                            let _ = write!(svg, "<g><title>{}</title>", escape(title));
+                            marker.draw(&mut svg, sx(x), sy(y), &s.color, 3.2);
+                            svg.push_str("</g>");
+                        }
+                        None => marker.draw(&mut svg, sx(x), sy(y), &s.color, 3.2),
+                    }
                 }
             }
-            let dash = if s.dashed {
-                r#" stroke-dasharray="7 4""#
-            } else {
-                ""
-            };
-            let _ = write!(
-                svg,
-                r#"<path d="{path}" fill="none" stroke="{}" stroke-width="1.8"{dash}/>"#,
-                s.color
-            );
         }
         svg.push_str("</svg>");
-        // Legend: a white box in the top-right corner of the plot, sized to its labels.
-        let longest = self
-            .series
-            .iter()
-            .map(|s| s.label.chars().count())
-            .max()
-            .unwrap_or(0);
-        let box_width = 50.0 + 7.2 * longest as f64;
-        let box_height = 8.0 + 18.0 * self.series.len() as f64;
-        // The corner that hides the fewest data points.
-        let corners = [
-            (LEFT + pw - box_width - 6.0, TOP + 4.0),
-            (LEFT + 6.0, TOP + 4.0),
-            (LEFT + pw - box_width - 6.0, TOP + ph - box_height - 4.0),
-            (LEFT + 6.0, TOP + ph - box_height - 4.0),
-        ];
-        let hidden = |(bx, by): (f64, f64)| {
-            self.series
-                .iter()
-                .flat_map(|s| s.points.iter())
-                .filter(|p| {
-                    let (x, y) = (sx(p.0), sy(p.1));
-                    x >= bx && x <= bx + box_width && y >= by && y <= by + box_height
-                })
-                .count()
-        };
-        let (box_x, box_y) = corners
-            .iter()
-            .copied()
-            .min_by_key(|c| hidden(*c))
-            .unwrap_or(corners[0]);
-        if !self.series.is_empty() {
-            let _ = write!(
-                svg,
-                r##"<rect x="{box_x:.1}" y="{box_y:.1}" width="{box_width:.1}" height="{box_height:.1}" fill="white" fill-opacity="0.85" stroke="#ccc"/>"##
-            );
+        if let Some(legend) = g.legend {
+            self.draw_legend(&mut svg, &g, legend);
         }
-        for (i, s) in self.series.iter().enumerate() {
-            let y = box_y + 16.0 + 18.0 * i as f64;
-            let x = box_x + 6.0;
+        svg.push_str("</svg>\n");
+        svg
+    }
+
+    fn draw_legend(&self, svg: &mut String, g: &Geometry, legend: Rect) {
+        let _ = write!(
+            svg,
+            r##"<g class="legend"><rect class="legend-box" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="white" stroke="#ccc"/>"##,
+            legend.x, legend.y, legend.width, legend.height
+        );
+        for (i, s) in self.legend_entries().iter().enumerate() {
+            let (row, col) = (i / g.legend_columns, i % g.legend_columns);
+            let y = legend.y + 16.0 + LEGEND_ROW * row as f64;
+            let x = legend.x + 6.0 + g.legend_column_width * col as f64;
             let dash = if s.dashed {
                 r#" stroke-dasharray="7 4""#
             } else {
                 ""
             };
             if let (Some(marker), false) = (s.marker, s.line_and_markers) {
-                marker.draw(&mut svg, x + 14.0, y - 4.0, &s.color, 4.0);
+                marker.draw(svg, x + 14.0, y - 4.0, &s.color, 4.0);
             } else {
                 let _ = write!(
                     svg,
@@ -389,6 +530,9 @@ impl Chart {
                     y - 4.0,
                     s.color
                 );
+                if let Some(marker) = s.marker {
+                    marker.draw(svg, x + 14.0, y - 4.0, &s.color, 3.2);
+                }
             }
             let _ = write!(
                 svg,
@@ -397,9 +541,66 @@ impl Chart {
                 escape(&s.label)
             );
         }
-        svg.push_str("</svg>\n");
-        svg
+        svg.push_str("</g>");
     }
+}
+
+/// The line of a series, broken at non-finite points, with its hover text.
+fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(f64) -> f64) {
+    let mut path = String::new();
+    let mut pen_down = false;
+    for &(x, y) in &s.points {
+        if x.is_finite() && y.is_finite() {
+            let _ = write!(
+                path,
+                "{}{:.1},{:.1} ",
+                if pen_down { "L" } else { "M" },
+                sx(x),
+                sy(y)
+            );
+            pen_down = true;
+        } else {
+            pen_down = false;
+        }
+    }
+    let dash = if s.dashed {
+        r#" stroke-dasharray="7 4""#
+    } else {
+        ""
+    };
+    let _ = write!(
+        svg,
+        r#"<path d="{path}" fill="none" stroke="{}" stroke-width="1.8"{dash}>"#,
+        s.color
+    );
+    if let Some(title) = &s.title {
+        let _ = write!(svg, "<title>{}</title>", escape(title));
+    }
+    svg.push_str("</path>");
+}
+
+/// Charts stacked in one SVG, one panel under the other (e.g. two quantities of different
+/// units against the same time axis).
+pub fn stack(charts: &[Chart]) -> String {
+    let geometries: Vec<Geometry> = charts.iter().map(Chart::geometry).collect();
+    let height: f64 = geometries.iter().map(|g| g.height.round()).sum();
+    let mut svg = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" class="panels" width="{WIDTH}" height="{height:.0}" viewBox="0 0 {WIDTH} {height:.0}">"#
+    );
+    let mut y = 0.0;
+    for (chart, g) in charts.iter().zip(&geometries) {
+        let inner = chart.to_svg();
+        let _ = write!(
+            svg,
+            "{}",
+            inner
+                .trim_end()
+                .replacen("<svg ", &format!(r#"<svg x="0" y="{y:.0}" "#), 1)
+        );
+        y += g.height.round();
+    }
+    svg.push_str("</svg>\n");
+    svg
 }
 
 #[cfg(test)]
@@ -434,7 +635,7 @@ mod tests {
                 COLORS[0],
             )],
             vertical_markers: vec![(0.52, "0.52 s".into())],
-            horizontal_markers: vec![],
+            ..Chart::default()
         };
         let svg = chart.to_svg();
         assert!(svg.contains("Normal force &lt;left&gt;"));
@@ -444,5 +645,56 @@ mod tests {
             2,
             "{svg}"
         );
+    }
+
+    #[test]
+    fn legend_sits_below_the_plot_area_and_skips_empty_series() {
+        let many: Vec<Series> = (0..9)
+            .map(|i| {
+                Series::line(
+                    format!("a rather long legend label number {i}"),
+                    vec![(0.0, i as f64), (1.0, 2.0)],
+                    COLORS[i % COLORS.len()],
+                )
+            })
+            .chain(std::iter::once(Series::scatter(
+                "empty",
+                vec![],
+                COLORS[0],
+                Marker::Cross,
+            )))
+            .collect();
+        let chart = Chart {
+            title: "A title long enough to be wrapped onto a second line because it names the \
+                    case and the vehicle in full"
+                .into(),
+            series: many,
+            ..Chart::default()
+        };
+        let g = chart.geometry();
+        let legend = g.legend.expect("a legend");
+        assert!(!legend.intersects(&g.plot), "{g:?}");
+        assert!(legend.y >= g.plot.y + g.plot.height);
+        assert!(legend.y + legend.height <= g.height && legend.x + legend.width <= g.width);
+        assert_eq!(g.title_lines.len(), 2, "{g:?}");
+        let svg = chart.to_svg();
+        assert!(
+            !svg.contains(">empty</text>"),
+            "an empty series has no legend entry"
+        );
+        assert_eq!(svg.matches("a rather long legend label number").count(), 9);
+    }
+
+    #[test]
+    fn points_carry_their_hover_text() {
+        let chart = Chart {
+            series: vec![
+                Series::scatter("d", vec![(0.0, 1.0), (1.0, 2.0)], COLORS[0], Marker::Circle)
+                    .with_point_titles(vec!["case 0".into(), "case 1 <b>".into()]),
+            ],
+            ..Chart::default()
+        };
+        let svg = chart.to_svg();
+        assert!(svg.contains("<title>case 0</title>") && svg.contains("case 1 &lt;b&gt;"));
     }
 }

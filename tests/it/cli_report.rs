@@ -7,25 +7,31 @@ use std::process::Command;
 
 use serde_json::json;
 
-fn pushrod() -> Command {
+pub(crate) fn pushrod() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pushrod"))
 }
 
-fn vehicle() -> String {
+pub(crate) fn vehicle() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("studies/base/peugeot307_paper.json")
         .display()
         .to_string()
 }
 
-fn run_spec(spec: &serde_json::Value) -> (tempfile::TempDir, std::path::PathBuf) {
+pub(crate) fn run_spec(spec: &serde_json::Value) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let spec_path = dir.path().join("spec.json");
     std::fs::write(&spec_path, spec.to_string()).unwrap();
     let out = dir.path().join("out");
+    run_file(&spec_path, &out);
+    (dir, out)
+}
+
+/// `pushrod run SPEC --quiet --out OUT`, which must succeed.
+pub(crate) fn run_file(spec: &Path, out: &Path) {
     let output = pushrod()
-        .args(["run", spec_path.to_str().unwrap(), "--quiet", "--out"])
-        .arg(&out)
+        .args(["run", spec.to_str().unwrap(), "--quiet", "--out"])
+        .arg(out)
         .output()
         .unwrap();
     assert!(
@@ -33,10 +39,9 @@ fn run_spec(spec: &serde_json::Value) -> (tempfile::TempDir, std::path::PathBuf)
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    (dir, out)
 }
 
-fn read(path: &Path) -> String {
+pub(crate) fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -52,7 +57,7 @@ fn sweep_report_shows_the_pareto_set_and_rerenders_identically() {
         "metrics": ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"],
         "objectives": [{"metric": "wheel_lift_margin", "sense": "maximize"},
                        {"metric": "ride_frequency_hz", "sense": "minimize"}],
-        "constraints": [{"metric": "max_roll_deg", "max": 6.0}]
+        "constraints": [{"metric": "max_roll_deg", "max": 4.5}]
     });
     let (_dir, out) = run_spec(&spec);
     let html = read(&out.join("report.html"));
@@ -64,24 +69,38 @@ fn sweep_report_shows_the_pareto_set_and_rerenders_identically() {
         html.matches("http").count(),
         html.matches("http://www.w3.org/2000/svg").count()
     );
-    for section in ["What was studied", "Cases by status", "Pareto set"] {
+    for section in [
+        "Answer: the Pareto front",
+        "How it was found: the study",
+        "Cases by status",
+    ] {
         assert!(html.contains(&format!("<h2>{section}</h2>")), "{section}");
     }
     assert!(html.contains("<svg") && html.contains("Pareto front"));
-    assert!(html.contains("infeasible (constraint)") && html.contains("dominated"));
+    assert!(html.contains("infeasible: violates a constraint (3)"));
     assert!(html.contains("Hypervolume of the front"));
     let md = read(&out.join("report.md"));
-    assert!(md.contains("## Pareto set") && md.contains("designs on the front"));
+    assert!(md.contains("## Answer: the Pareto front") && md.contains("designs on the front"));
     // The front table lists the front's designs sorted by ride frequency.
     let table: Vec<&str> = md
         .lines()
         .skip_while(|l| !l.contains("designs on the front"))
+        .take_while(|l| !l.starts_with("## "))
         .filter(|l| l.starts_with("| ") && !l.starts_with("| case"))
         .collect();
     assert!(!table.is_empty());
+    // Columns: case, spring, rocker, margin, ride frequency.
     let frequencies: Vec<f64> = table
         .iter()
-        .map(|l| l.split(" | ").nth(4).unwrap().trim().parse().unwrap())
+        .map(|l| {
+            l.split(" | ")
+                .nth(4)
+                .unwrap()
+                .trim_end_matches(" |")
+                .trim()
+                .parse()
+                .unwrap()
+        })
         .collect();
     assert!(
         frequencies.windows(2).all(|w| w[0] <= w[1]),
@@ -121,9 +140,9 @@ fn min_vsa_and_nsga2_reports_have_their_charts() {
     });
     let (_dir, out) = run_spec(&min_vsa);
     let html = read(&out.join("report.html"));
-    assert!(html.contains("<h2>Minimum VSA stiffness</h2>"));
-    assert!(html.contains("Minimum vsa for wheel_lift_margin ≥ 0.06"));
-    assert!(html.contains("wheel_lift_margin against vsa"));
+    assert!(html.contains("<h2>Answer: the least vsa</h2>"));
+    assert!(html.contains("Least vsa for wheel lift margin ≥ 0.06: "));
+    assert!(html.contains("wheel lift margin against vsa at spring [N/m] = 30000"));
     let nsga2 = json!({
         "schema_version": 1, "name": "report_nsga2", "kind": "pareto", "vehicle": vehicle(),
         "variables": [
@@ -137,5 +156,8 @@ fn min_vsa_and_nsga2_reports_have_their_charts() {
     });
     let (_dir, out) = run_spec(&nsga2);
     let html = read(&out.join("report.html"));
-    assert!(html.contains("<h2>NSGA-II convergence</h2>") && html.contains("<h2>Pareto set</h2>"));
+    assert!(
+        html.contains("<h2>How it was found: NSGA-II convergence</h2>")
+            && html.contains("<h2>Answer: the Pareto front</h2>")
+    );
 }

@@ -16,6 +16,7 @@ mod davies;
 mod dynamic;
 mod nsga2;
 mod pareto;
+mod report_render;
 mod search;
 mod study;
 mod tire;

@@ -1,0 +1,196 @@
+//! `report.html` of a `simulate` study: the question, the answer (the cases' metrics and
+//! whether the paper's finding is reproduced), the paper's figures, the dynamic vehicle,
+//! and one section per case with the command that re-runs it and its charts (the track
+//! figures of a driven track among them).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::compare::{CaseSummary, TABLE_METRICS};
+use super::html::{Document, Table, caption, command, escape, from_markdown, paragraph};
+use super::labels;
+use super::run::RUN_CHARTS;
+use crate::error::Result;
+
+/// What the comparison already rendered, for the page.
+pub struct Parts<'a> {
+    /// `report.md`'s comparison text (intro, table, the paper's finding).
+    pub verdict: &'a str,
+    /// The dynamic vehicle's section of `report.md` (may be empty).
+    pub dynamic: &'a str,
+    /// (file, SVG) of the paper's figures.
+    pub paper_figures: &'a [(String, String)],
+    /// (file, SVG) of the dynamic figures.
+    pub dynamic_figures: &'a [(String, String)],
+}
+
+/// Track figures, shown open in a case's section.
+const TRACK_CHARTS: [&str; 4] = [
+    "track.svg",
+    "track_steer.svg",
+    "track_ay.svg",
+    "track_wheel_loads.svg",
+];
+
+/// The text of `md` after the line `heading` (up to the next `## ` heading), if present.
+fn section_of<'a>(md: &'a str, heading: &str) -> Option<&'a str> {
+    let start = md.find(heading)? + heading.len();
+    let rest = &md[start..];
+    Some(match rest.find("\n## ") {
+        Some(end) => &rest[..end],
+        None => rest,
+    })
+}
+
+/// The metrics of every case, numbers to 4 significant digits.
+fn metrics_table(cases: &[CaseSummary]) -> Table {
+    let mut header = vec!["case".to_string(), "status".into()];
+    header.extend(TABLE_METRICS.iter().map(|(_, label)| label.to_string()));
+    Table {
+        header,
+        rows: cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let mut row = vec![
+                    format!("{i}: {}", labels::case(&c.name)),
+                    c.status.to_string(),
+                ];
+                row.extend(
+                    TABLE_METRICS
+                        .iter()
+                        .map(|(m, _)| c.metric(m).map_or("–".into(), labels::num)),
+                );
+                row
+            })
+            .collect(),
+    }
+}
+
+/// The page.
+pub fn page(cases: &[CaseSummary], out_dir: &Path, title: &str, parts: &Parts) -> Result<String> {
+    let question = format!(
+        "What does each of the {} cases do in the double lane change: does a tire lift, when, \
+         and how far does the body roll? The paper's finding to check: without the VSA a tire \
+         loses contact at 0.52 s, with the VSA the tires keep contact.",
+        cases.len()
+    );
+    let mut doc = Document::new(&question);
+    // The answer: metrics and the verdict.
+    let table = metrics_table(cases);
+    let mut html = match section_of(parts.verdict, "## The paper's finding\n") {
+        Some(verdict) => from_markdown(verdict),
+        None => paragraph(
+            "The cases do not include the pair without_vsa and with_vsa, so the paper's finding \
+             is not judged here.",
+        ),
+    };
+    html.push_str(&caption("Every case (numbers to 4 significant digits):"));
+    html.push_str(&table.html());
+    doc.section(
+        "Answer: the cases and the paper's finding",
+        html,
+        table.markdown(),
+    );
+    if !parts.paper_figures.is_empty() {
+        let mut html = caption(
+            "The quasi-static cases: the paper's Figures 7–12, 0.52 s marked. Figures 7–9 show \
+             the left tire (the inside of the first turn), Figures 10–12 the right tire, on \
+             which the paper's lift at 0.52 s occurs. A square marks where a run that ended \
+             early stopped. Hover over a line for its case and metrics.",
+        );
+        for (_, svg) in parts.paper_figures {
+            html.push_str(svg);
+        }
+        doc.section("The paper's figures 7–12", html, String::new());
+    }
+    if !parts.dynamic.trim().is_empty() || !parts.dynamic_figures.is_empty() {
+        let body = parts
+            .dynamic
+            .trim_start()
+            .strip_prefix("## The dynamic vehicle")
+            .unwrap_or(parts.dynamic);
+        let mut html = from_markdown(body);
+        for (_, svg) in parts.dynamic_figures {
+            html.push_str(svg);
+        }
+        doc.section("The dynamic vehicle", html, String::new());
+    }
+    // How it was found: the model in words, then every case.
+    let intro: String = parts
+        .verdict
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.starts_with('|'))
+        .collect::<Vec<_>>()
+        .join("\n");
+    doc.section(
+        "How it was found: the model",
+        from_markdown(&intro),
+        String::new(),
+    );
+    for (i, case) in cases.iter().enumerate() {
+        doc.section(
+            &format!("Case {i}: {}", labels::case(&case.name)),
+            case_html(i, case, out_dir)?,
+            String::new(),
+        );
+    }
+    Ok(doc.html(&format!("Study report: {title}")))
+}
+
+/// One case: status, where its files are, the commands, its charts.
+fn case_html(i: usize, case: &CaseSummary, out_dir: &Path) -> Result<String> {
+    let mut html = String::new();
+    let mut line = format!("Folder {}/, status {}", case.name, case.status);
+    if let Some(reason) = &case.reason {
+        let _ = write!(line, ": {reason}");
+    }
+    if let Some(tire) = &case.lift_tire {
+        let _ = write!(
+            line,
+            "; the {tire} tire lifts at {} s",
+            case.metric("lift_time_s").map_or("–".into(), labels::num)
+        );
+    }
+    line.push('.');
+    html.push_str(&paragraph(&line));
+    let dir = out_dir.display().to_string();
+    html.push_str(&caption(
+        "Re-run this case with its full outputs, or write its vehicle document:",
+    ));
+    html.push_str(&command(&format!(
+        "pushrod case {dir} {i} --out {dir}/case_{i}\npushrod case {dir} {i} --export {}.json",
+        case.name
+    )));
+    let folder = out_dir.join(&case.name);
+    let read = |file: &str| -> Result<Option<String>> {
+        let path = folder.join(file);
+        if path.is_file() {
+            crate::json::read_text(&path).map(Some)
+        } else {
+            Ok(None)
+        }
+    };
+    for file in TRACK_CHARTS {
+        if let Some(svg) = read(file)? {
+            html.push_str(&svg);
+        }
+    }
+    let mut others = String::new();
+    let mut count = 0;
+    for file in RUN_CHARTS.iter().filter(|f| !TRACK_CHARTS.contains(f)) {
+        if let Some(svg) = read(file)? {
+            others.push_str(&svg);
+            count += 1;
+        }
+    }
+    if count > 0 {
+        let _ = write!(
+            html,
+            "<details><summary>The case's {count} charts ({})</summary>{others}</details>",
+            escape(&format!("{}/*.svg", case.name))
+        );
+    }
+    Ok(html)
+}
