@@ -900,9 +900,19 @@ fn min_vsa_section(
             answer.map_or("–".into(), labels::num),
             status_words(&status),
             if limited.is_empty() {
+                let crossings = cell(r, rows.column("crossings"));
                 match status.as_str() {
                     "met_at_min" => "nothing (met at the minimum)".into(),
                     "none_in_range" => "not met at the maximum".into(),
+                    "not_monotone" if !crossings.is_empty() => format!(
+                        "met at the minimum, lost again above {}",
+                        crossings
+                            .split(';')
+                            .filter_map(|c| c.parse::<f64>().ok())
+                            .map(labels::num)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                     _ => "–".into(),
                 }
             } else {
