@@ -117,7 +117,7 @@ pub fn write_summary(
     }
 }
 
-/// `summary.md` of an analytic `simulate` study: one row per case.
+/// `summary.md` and `report.html` of an analytic `simulate` study: one row per case.
 fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Result<()> {
     let names: Vec<&str> = cases
         .first()
@@ -140,7 +140,11 @@ fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Res
         }
         text.push('\n');
     }
-    fsio::write_text(&out_dir.join(Layout::SUMMARY_MD), &text)
+    fsio::write_text(&out_dir.join(Layout::SUMMARY_MD), &text)?;
+    fsio::write_text(
+        &out_dir.join(Layout::REPORT_HTML),
+        &super::compare_html::analytic_page(cases, out_dir),
+    )
 }
 
 /// Write the comparison figures, `metrics.csv`, `report.md` and `report.html` into
@@ -217,10 +221,10 @@ const DYNAMIC_FIGURES: [(&str, &str, &str, &str); 4] = [
 
 /// Under a figure of one tire: which tire it is and where the paper's lift is.
 fn figure_note(column: &str) -> &'static str {
-    if column.ends_with("_left_n") || column.ends_with("left_deg") {
+    if ["fn_left_n", "fl_left_n", "alpha_left_deg"].contains(&column) {
         "left tire: inside of the first turn (outside of the second). The paper's lift at \
          0.52 s is on the right tire (its Fig. 10): this tire is then near its largest load."
-    } else if column.ends_with("_right_n") || column.ends_with("right_deg") {
+    } else if ["fn_right_n", "fl_right_n", "alpha_right_deg"].contains(&column) {
         "right tire: outside of the first turn, inside of the second from about 0.5 s. The \
          paper's lift at 0.52 s (its Fig. 10) is on this tire."
     } else {

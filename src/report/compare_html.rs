@@ -11,6 +11,7 @@ use super::html::{Document, Table, caption, command, escape, from_markdown, para
 use super::labels;
 use super::run::RUN_CHARTS;
 use crate::error::Result;
+use crate::study::CaseResult;
 
 /// What the comparison already rendered, for the page.
 pub struct Parts<'a> {
@@ -137,6 +138,49 @@ pub fn page(cases: &[CaseSummary], out_dir: &Path, title: &str, parts: &Parts) -
         );
     }
     Ok(doc.html(&format!("Study report: {title}")))
+}
+
+/// `report.html` of an analytic `simulate` study (the closed-form test objective): every
+/// case's status and metrics, and the command that re-runs one.
+pub fn analytic_page(cases: &[(String, CaseResult)], out_dir: &Path) -> String {
+    let names: Vec<String> = cases
+        .first()
+        .map(|(_, r)| r.metrics.keys().cloned().collect())
+        .unwrap_or_default();
+    let mut header = vec!["case".to_string(), "status".into()];
+    header.extend(names.iter().map(|n| labels::metric(n, "1")));
+    let table = Table {
+        header,
+        rows: cases
+            .iter()
+            .enumerate()
+            .map(|(i, (name, r))| {
+                let mut row = vec![format!("{i}: {}", labels::case(name)), r.status.to_string()];
+                row.extend(names.iter().map(|n| {
+                    r.metrics
+                        .get(n)
+                        .copied()
+                        .flatten()
+                        .map_or("–".into(), labels::num)
+                }));
+                row
+            })
+            .collect(),
+    };
+    let mut doc = Document::new(&format!(
+        "What does the closed-form test objective give for each of the {} named cases?",
+        cases.len()
+    ));
+    let mut html = table.html();
+    html.push_str(&caption(
+        "Re-run a case (here the first) with its full outputs:",
+    ));
+    let dir = out_dir.display();
+    html.push_str(&command(&format!(
+        "pushrod case {dir} 0 --out {dir}/case_0"
+    )));
+    doc.section("Answer: the cases", html, table.markdown());
+    doc.html("Study report: analytic_test cases")
 }
 
 /// One case: status, where its files are, the commands, its charts.

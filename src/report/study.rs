@@ -688,10 +688,17 @@ fn pareto_section(doc: &mut Document, ctx: &Context, pareto: &Csv) -> Option<Str
     let mut md = format!("![Pareto front](pareto.svg)\n\n{plotted}\n\n");
     if let Some(h) = ctx.report.pareto.as_ref().and_then(|p| p.hypervolume) {
         let line = format!(
-            "Hypervolume of the front: {} (reference point {}, in the objectives' own units; \
+            "Hypervolume of the front: {} (reference point ({}), in the objectives' own units; \
              maximised objectives negated).",
             labels::num(h),
-            text_of(&json_of(&ctx.report.pareto.as_ref()?.reference))
+            ctx.report
+                .pareto
+                .as_ref()?
+                .reference
+                .iter()
+                .map(|v| labels::num(*v))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         html.push_str(&paragraph(&line));
         let _ = writeln!(md, "{line}\n");

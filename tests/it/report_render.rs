@@ -285,6 +285,11 @@ fn simulate_study_writes_a_page_with_the_answer_and_every_chart_outside_legends(
             .join(" ")
             .contains("The paper's lift at 0.52 s is on the right tire (its Fig. 10)")
     );
+    let rear = read(&out.join("fig15_dynamic_normal_force_rear_left.svg"));
+    assert!(
+        !rear.contains("paper's lift"),
+        "the paper's note is for its own figures"
+    );
     let normal = read(&out.join("without_vsa/normal_force.svg"));
     assert!(
         normal.contains("run ended: travel_limit at 0.201 s"),
@@ -440,4 +445,32 @@ fn a_large_pareto_chart_keeps_the_whole_front_and_thins_the_rest() {
         "report.html is {} bytes",
         html.len()
     );
+}
+
+#[test]
+fn nsga2_and_analytic_simulate_studies_also_answer_first() {
+    let nsga2 = json!({
+        "schema_version": 1, "name": "nsga", "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "pareto",
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0, "max": 1},
+            {"name": "b", "path": "/b", "min": 0, "max": 1}
+        ],
+        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}],
+        "search": {"method": "nsga2", "population": 8, "generations": 3, "seed": 2}
+    });
+    let (_dir, out) = run_spec(&nsga2);
+    let html = read(&out.join("report.html"));
+    check_answer_first(&html, "nsga2");
+    assert!(check_charts(&html, "nsga2") == 2, "front and convergence");
+    assert!(check_titled_markers(&html, "nsga2") >= 8 + 3);
+    let named = json!({
+        "schema_version": 1, "name": "named", "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": {"a": 0.5, "b": 0.5}, "kind": "simulate",
+        "cases": [{"name": "first_case", "set": {}}, {"name": "second", "set": {"/a": 0.1}}]
+    });
+    let (_dir, out) = run_spec(&named);
+    let html = read(&out.join("report.html"));
+    check_answer_first(&html, "analytic simulate");
+    assert!(html.contains("<td>1: second</td>") && html.contains("pushrod case "));
 }
