@@ -396,21 +396,26 @@ fn min_vsa_rows_say_what_limits_them_and_the_chart_says_what_was_found() {
     assert!(html.contains("nothing (met at the minimum)"));
 }
 
+/// A two-objective study of the closed-form test objective (ZDT1) over (a, b).
+fn analytic(name: &str, kind: &str) -> serde_json::Value {
+    json!({
+        "schema_version": 1, "name": name, "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": kind,
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0, "max": 1},
+            {"name": "b", "path": "/b", "min": 0, "max": 1}
+        ],
+        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}]
+    })
+}
+
 #[test]
 fn a_large_pareto_chart_keeps_the_whole_front_and_thins_the_rest() {
     assert_eq!(pushrod::report::study::thinned(10, 4), vec![0, 3, 6, 9]);
     assert_eq!(pushrod::report::study::thinned(3, 4), vec![0, 1, 2]);
     let cases = 12_000;
-    let spec = json!({
-        "schema_version": 1, "name": "big", "objective": {"analytic_test": {"delay_ms": 0}},
-        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
-        "variables": [
-            {"name": "a", "path": "/a", "min": 0, "max": 1},
-            {"name": "b", "path": "/b", "min": 0, "max": 1}
-        ],
-        "sampling": {"method": "lhs", "samples": cases, "seed": 3},
-        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}]
-    });
+    let mut spec = analytic("big", "sweep");
+    spec["sampling"] = json!({"method": "lhs", "samples": cases, "seed": 3});
     let (_dir, out) = run_spec(&spec);
     let svg = read(&out.join("pareto.svg"));
     let report: serde_json::Value = serde_json::from_str(&read(&out.join("report.json"))).unwrap();
@@ -449,16 +454,8 @@ fn a_large_pareto_chart_keeps_the_whole_front_and_thins_the_rest() {
 
 #[test]
 fn nsga2_and_analytic_simulate_studies_also_answer_first() {
-    let nsga2 = json!({
-        "schema_version": 1, "name": "nsga", "objective": {"analytic_test": {"delay_ms": 0}},
-        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "pareto",
-        "variables": [
-            {"name": "a", "path": "/a", "min": 0, "max": 1},
-            {"name": "b", "path": "/b", "min": 0, "max": 1}
-        ],
-        "objectives": [{"metric": "f1", "sense": "minimize"}, {"metric": "f2", "sense": "minimize"}],
-        "search": {"method": "nsga2", "population": 8, "generations": 3, "seed": 2}
-    });
+    let mut nsga2 = analytic("nsga", "pareto");
+    nsga2["search"] = json!({"method": "nsga2", "population": 8, "generations": 3, "seed": 2});
     let (_dir, out) = run_spec(&nsga2);
     let html = read(&out.join("report.html"));
     check_answer_first(&html, "nsga2");
