@@ -2,6 +2,7 @@
 //! the terminal; library modules return values and write files through `fsio`. Nothing
 //! imports this module but `main.rs`.
 
+mod case;
 mod eval;
 mod mechanism;
 mod simulate;
@@ -60,6 +61,9 @@ enum Command {
     /// Rows come in file order: the inputs, the metrics, status and reason. The bridge to
     /// external optimisers (pymoo, Optuna, SciPy; see examples/).
     Eval(eval::EvalArgs),
+    /// Case N of a study run: simulate it again with full outputs (--out), or write its
+    /// vehicle file (--export).
+    Case(case::CaseArgs),
     /// Analyse a planar mechanism file (Davies method) and print the result as JSON.
     Mechanism {
         /// The mechanism file (JSON).
@@ -127,6 +131,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Run(args) => study::run(args),
         Command::Merge(args) => study::merge(args),
         Command::Eval(args) => eval::eval(args),
+        Command::Case(args) => case::run(args),
         Command::Mechanism { file } => {
             mechanism::run(&file).map_err(|e| FileKind::Mechanism.or_hint(e, &file))
         }

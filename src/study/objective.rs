@@ -17,7 +17,6 @@
 //! sleeps `delay_ms` before returning, to imitate an expensive objective.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -38,6 +37,11 @@ pub trait Objective: Send + Sync {
     /// default all of them).
     fn default_metrics(&self, _base: &Value) -> Vec<&'static str> {
         self.metric_names()
+    }
+    /// Why the runs of this base document do not compute `metric` (one of
+    /// [`Objective::metric_names`]), or `None` when they do.
+    fn unavailable(&self, _base: &Value, _metric: &str) -> Option<&'static str> {
+        None
     }
     /// Unit of a metric, for CSV headers (`1` for dimensionless; empty when unknown).
     fn metric_unit(&self, _metric: &str) -> &'static str {
@@ -203,13 +207,7 @@ impl CaseResult {
 /// `analytic_test` is the built-in closed-form test function.
 pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
     match study.objective() {
-        ObjectiveSpec::VehicleDlc => {
-            let base = study
-                .vehicle_path()
-                .and_then(Path::parent)
-                .unwrap_or_else(|| study.spec_dir());
-            Ok(Box::new(DoubleLaneChange::new(base)))
-        }
+        ObjectiveSpec::VehicleDlc => Ok(Box::new(DoubleLaneChange::new(study.vehicle_dir()))),
         ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
             study
                 .variables()

@@ -50,7 +50,7 @@ pub enum Cases {
     Sampled(Plan),
     /// Named cases (`simulate`).
     Named(Vec<NamedCase>),
-    /// A search (`min_vsa`, `pareto`, see `study::search`): its cases are made as it runs.
+    /// A search (`min_vsa`, `threshold`, `pareto`, see `study::search`): its cases are made as it runs.
     Search(KindSpec),
 }
 
@@ -161,6 +161,13 @@ impl Study {
     /// The vehicle file, when `vehicle` is a path (resolve its own relative paths from it).
     pub fn vehicle_path(&self) -> Option<&Path> {
         self.vehicle_path.as_deref()
+    }
+    /// The folder that relative paths in the base document (the tire file) start from: the
+    /// vehicle file's, or the spec's for an inline vehicle.
+    pub fn vehicle_dir(&self) -> &Path {
+        self.vehicle_path()
+            .and_then(Path::parent)
+            .unwrap_or_else(|| self.spec_dir())
     }
     /// The file name to use in messages about the base document.
     pub fn vehicle_file(&self) -> String {
@@ -319,7 +326,13 @@ impl Study {
     /// Check the metric names against the objective, fill in the default metric list and
     /// let the objective check the base document and the patched corner documents.
     pub fn check_with(&mut self, objective: &dyn Objective) -> Result<()> {
-        let errors = metric_problems(&self.file, &self.spec_value, &objective.metric_names());
+        let base = &self.base;
+        let errors = metric_problems(
+            &self.file,
+            &self.spec_value,
+            &objective.metric_names(),
+            &|metric| objective.unavailable(base, metric),
+        );
         if !errors.is_empty() {
             return Err(Error::from_list(errors));
         }
@@ -396,7 +409,9 @@ pub fn prepare(spec_path: &Path, allow_large: bool) -> Result<(Study, Box<dyn Ob
             if list.is_empty() {
                 return Err(e);
             }
-            for problem in metric_problems(&file, &value, &objective_metric_names(&value)) {
+            for problem in
+                metric_problems(&file, &value, &objective_metric_names(&value), &|_| None)
+            {
                 if !list.contains(&problem) {
                     list.push(problem);
                 }
@@ -435,8 +450,14 @@ fn objective_metric_names(spec: &Value) -> Vec<&'static str> {
 }
 
 /// Every metric name of a (raw) spec that is not one of `known` (with the nearest name as
-/// a hint), and every repeat in `metrics`.
-fn metric_problems(file: &str, spec: &Value, known: &[&str]) -> Vec<InputError> {
+/// a hint) or that the base document's runs do not compute (`unavailable` says why), and
+/// every repeat in `metrics`.
+fn metric_problems(
+    file: &str,
+    spec: &Value,
+    known: &[&str],
+    unavailable: &dyn Fn(&str) -> Option<&'static str>,
+) -> Vec<InputError> {
     let list = |key: &str| {
         spec.get(key)
             .and_then(Value::as_array)
@@ -460,7 +481,13 @@ fn metric_problems(file: &str, spec: &Value, known: &[&str]) -> Vec<InputError> 
     }
     let mut errors = Vec::new();
     for (location, metric) in uses {
-        if !known.contains(&metric) {
+        if let Some(why) = unavailable(metric) {
+            errors.push(InputError::new(
+                file,
+                location,
+                format!("metric '{metric}' is not computed for this vehicle: {why}"),
+            ));
+        } else if !known.contains(&metric) {
             let hint = match nearest(metric, known) {
                 Some(name) => format!("did you mean '{name}'?"),
                 None => format!("the objective's metrics are {}", known.join(", ")),
@@ -966,12 +993,17 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
             ),
         ));
     }
-    if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
+    if spec.search.is_some()
+        && !matches!(
+            spec.kind,
+            KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto
+        )
+    {
         p.at((
             "/search".into(),
-            "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
-             one"
-            .into(),
+            "\"search\" applies to kinds \"min_vsa\", \"threshold\" and \"pareto\"; \
+             expected none, found one"
+                .into(),
         ));
     }
 }
@@ -1057,7 +1089,7 @@ fn resolve_cases(
                 Some(_) => None,
             }
         }
-        kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
+        kind @ (KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto) => {
             if spec.search.is_none() {
                 p.at((
                     "/search".into(),

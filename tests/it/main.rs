@@ -4,7 +4,9 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod accuracy;
 mod architecture;
+mod cli_case;
 mod cli_errors;
 mod cli_eval;
 mod cli_mechanism;
@@ -20,6 +22,7 @@ mod dynamic;
 mod examples;
 mod nsga2;
 mod pareto;
+mod report_render;
 mod search;
 mod study;
 mod tire;
