@@ -25,6 +25,7 @@ use rayon::prelude::*;
 use crate::error::{Error, InputError, Result};
 use crate::format::{cell, number};
 use crate::study::output::{csv_line, metric_headers, variable_headers};
+use crate::study::runner::Progress;
 use crate::study::validate::Study;
 use crate::study::{CaseResult, Objective};
 
@@ -77,31 +78,19 @@ pub fn eval(args: EvalArgs) -> Result<ExitCode> {
     out.write_all(csv_line(&header).as_bytes())
         .and_then(|()| out.flush())
         .map_err(stdout_error)?;
-    let progress = progress_bar(points.rows.len(), std::io::stderr().is_terminal());
+    let progress = Progress::new(std::io::stderr().is_terminal());
+    progress.start(points.rows.len() as u64, "points");
     let mut written = Ok(());
     evaluate_in_order(&study, objective.as_ref(), &points, threads, |i, result| {
-        progress.inc(1);
+        progress.done(result.is_ok());
         if written.is_ok() {
             let row = eval_row(&study, i, &points.rows[i], &result);
             written = out.write_all(row.as_bytes()).and_then(|()| out.flush());
         }
     })?;
-    progress.finish_and_clear();
+    progress.finish();
     written.map_err(stdout_error)?;
     Ok(ExitCode::SUCCESS)
-}
-
-fn progress_bar(len: usize, visible: bool) -> indicatif::ProgressBar {
-    if !visible {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(len as u64);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} points  {per_sec}  ETA {eta}")
-    {
-        bar.set_style(style);
-    }
-    bar
 }
 
 /// One output row: case, the inputs, the metrics, status, reason.

@@ -290,27 +290,6 @@ fn run_each<T: Sync>(
     Ok(failures.into_inner())
 }
 
-/// Evaluate documents in parallel and return the results in input order (for `eval`).
-pub fn collect_cases(
-    objective: &dyn Objective,
-    documents: &[serde_json::Value],
-    options: &RunOptions,
-) -> Result<Vec<CaseResult>> {
-    options.progress.start(documents.len() as u64, "points");
-    let results = pool(options.threads)?.install(|| {
-        documents
-            .par_iter()
-            .map(|doc| {
-                let result = objective.evaluate(doc);
-                options.progress.done(result.is_ok());
-                result
-            })
-            .collect::<Vec<_>>()
-    });
-    options.progress.finish();
-    Ok(results)
-}
-
 #[cfg(test)]
 mod tests {
     #[test]
