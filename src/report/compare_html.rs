@@ -43,6 +43,31 @@ fn section_of<'a>(md: &'a str, heading: &str) -> Option<&'a str> {
     })
 }
 
+/// What one case does, in one line: whether and when a tire lifts, the smallest margin, and
+/// how the run ended.
+fn case_line(i: usize, c: &CaseSummary) -> String {
+    let num = |m: &str| c.metric(m).map_or("–".into(), labels::num);
+    let mut line = match (&c.lift_tire, c.metric("lift_time_s")) {
+        (Some(tire), Some(t)) => format!(
+            "{i}: {}: the {tire} tire lifts at {} s",
+            labels::case(&c.name),
+            labels::num(t)
+        ),
+        _ => format!(
+            "{i}: {}: no tire lifts (smallest lift margin {} at {} s)",
+            labels::case(&c.name),
+            num("wheel_lift_margin"),
+            num("min_margin_time_s")
+        ),
+    };
+    let _ = write!(line, "; max roll {} deg", num("max_roll_deg"));
+    if !c.status.is_ok() {
+        let _ = write!(line, "; the run ended early ({})", c.status);
+    }
+    line.push('.');
+    line
+}
+
 /// The metrics of every case, numbers to 4 significant digits.
 fn metrics_table(cases: &[CaseSummary]) -> Table {
     let mut header = vec!["case".to_string(), "status".into()];
@@ -81,10 +106,18 @@ pub fn page(cases: &[CaseSummary], out_dir: &Path, title: &str, parts: &Parts) -
     let table = metrics_table(cases);
     let mut html = match section_of(parts.verdict, "## The paper's finding\n") {
         Some(verdict) => from_markdown(verdict),
-        None => paragraph(
-            "The cases do not include the pair without_vsa and with_vsa, so the paper's finding \
-             is not judged here.",
-        ),
+        None => {
+            let mut html = String::from("<ul>");
+            for (i, c) in cases.iter().enumerate() {
+                let _ = write!(html, "<li>{}</li>", escape(&case_line(i, c)));
+            }
+            html.push_str("</ul>");
+            html.push_str(&paragraph(
+                "(The cases do not include the pair without_vsa and with_vsa, so the paper's \
+                 finding is not judged here.)",
+            ));
+            html
+        }
     };
     html.push_str(&caption("Every case (numbers to 4 significant digits):"));
     html.push_str(&table.html());

@@ -305,6 +305,15 @@ fn simulate_study_writes_a_page_with_the_answer_and_every_chart_outside_legends(
         )));
         assert!(html.contains(&format!("--export {name}.json")));
     }
+    // `pushrod report` renders the same page again from the stored results.
+    std::fs::remove_file(out.join("report.html")).unwrap();
+    let output = crate::cli_report::pushrod()
+        .arg("report")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    assert_eq!(read(&out.join("report.html")), html);
 }
 
 #[test]
