@@ -14,7 +14,7 @@
 # SVG, a table wider than the page, a blank page) and fails unless each is caught.
 #
 # The NSGA-II studies run with at most BROWSER_CHECK_GENERATIONS generations (default 3) to
-# keep the check short (≈ 30 s); their reports are rendered by the same code.
+# keep the check short (≈ 35 s); their reports are rendered by the same code.
 #
 # Installs Debian's chromium (and python3) with apt-get when missing (needs root then).
 # Environment: PUSHROD (default ${CARGO_TARGET_DIR:-target}/release/pushrod, built when
@@ -103,7 +103,7 @@ printf '%s' '<!DOCTYPE html><html><body></body></html>' > "$T/broken/blank_page.
 
 # --- the check ---------------------------------------------------------------------------
 python3 - "$CHROMIUM" "$T" "${BROWSER_CHECK_WIDTH:-1280}" "${pages[@]}" << 'PY'
-import json, pathlib, struct, subprocess, sys, tempfile, zlib
+import concurrent.futures, json, pathlib, struct, subprocess, sys, tempfile, zlib
 
 chromium, tmp, width, pages = sys.argv[1], pathlib.Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
 shots = tmp / "shots"
@@ -206,11 +206,13 @@ def check(page, label):
 
 
 failed = False
+# Two pages at a time (each check is one Chromium process).
+pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
 # The check must catch every broken page and pass the good one.
 expect = {"good": None, "console": "console", "blank_svg": "blank SVG", "wide": "wide",
           "wide_table": "tables wider", "blank_page": "blank"}
-for name, word in expect.items():
-    problems = check(tmp / "broken" / f"{name}.html", "broken-" + name)
+results = pool.map(lambda n: check(tmp / "broken" / f"{n}.html", "broken-" + n), expect)
+for (name, word), problems in zip(expect.items(), results):
     if word is None and problems:
         print(f"[browser-check] FAIL self-test: the good page fails: {problems}", file=sys.stderr)
         failed = True
@@ -221,9 +223,8 @@ for name, word in expect.items():
 if failed:
     sys.exit(1)
 print(f"[browser-check] self-test: {len(expect) - 1} broken pages caught, the good one passes")
-for page in pages:
-    name = pathlib.Path(page).parent.name
-    problems = check(page, name)
+names = [pathlib.Path(page).parent.name for page in pages]
+for name, problems in zip(names, pool.map(check, pages, names)):
     if problems:
         failed = True
         for p in problems:
