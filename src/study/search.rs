@@ -1,4 +1,4 @@
-//! Pareto outputs of a study and the search kinds `min_vsa` and `pareto`.
+//! Pareto outputs of a study and the search kinds `min_vsa`, `threshold` and `pareto`.
 //!
 //! ## From records to candidates ([`candidate`])
 //! Each objective `{metric, sense}` of the spec becomes one minimised value of a
@@ -239,8 +239,25 @@ pub(crate) fn spec_error(study: &Study, location: &str, message: impl Into<Strin
 /// Check a search study's settings; returns a line describing its size for `validate`.
 pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
     match study.spec().kind {
-        KindSpec::MinVsa => super::min_vsa::describe(study, objective),
+        KindSpec::MinVsa | KindSpec::Threshold => super::threshold::describe(study, objective),
         KindSpec::Pareto => super::pareto_kind::describe(study),
+        other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
+    }
+}
+
+/// The simulations a search plans: exact for NSGA-II (population × generations); for a
+/// threshold search, its presample plus a typical refinement (about 12 Brent evaluations per
+/// grid point for a single crossing at the default tolerance), so `exact` is false.
+pub fn planned_simulations(study: &Study) -> Result<(u64, bool)> {
+    match study.spec().kind {
+        KindSpec::MinVsa | KindSpec::Threshold => {
+            let s = super::threshold::Settings::of(study)?;
+            Ok((s.grid_points() * (s.presample as u64 + 12), false))
+        }
+        KindSpec::Pareto => {
+            let (_, s) = super::pareto_kind::settings(study)?;
+            Ok((s.population as u64 * s.generations as u64, true))
+        }
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }
 }
@@ -252,7 +269,9 @@ pub fn run(
     options: &RunOptions,
 ) -> Result<Finished> {
     match session.study().spec().kind {
-        KindSpec::MinVsa => super::min_vsa::run(session, objective, options),
+        KindSpec::MinVsa | KindSpec::Threshold => {
+            super::threshold::run(session, objective, options)
+        }
         KindSpec::Pareto => super::pareto_kind::run(session, objective, options),
         other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }

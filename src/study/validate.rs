@@ -46,7 +46,7 @@ pub enum Cases {
     Sampled(Plan),
     /// Named cases (`simulate`).
     Named(Vec<NamedCase>),
-    /// A search (`min_vsa`, `pareto`, see `study::search`): its cases are made as it runs.
+    /// A search (`min_vsa`, `threshold`, `pareto`, see `study::search`): its cases are made as it runs.
     Search(KindSpec),
 }
 
@@ -147,6 +147,13 @@ impl Study {
     /// The vehicle file, when `vehicle` is a path (resolve its own relative paths from it).
     pub fn vehicle_path(&self) -> Option<&Path> {
         self.vehicle_path.as_deref()
+    }
+    /// The folder that relative paths in the base document (the tire file) start from: the
+    /// vehicle file's, or the spec's for an inline vehicle.
+    pub fn vehicle_dir(&self) -> &Path {
+        self.vehicle_path()
+            .and_then(Path::parent)
+            .unwrap_or_else(|| self.spec_dir())
     }
     /// The file name to use in messages about the base document.
     pub fn vehicle_file(&self) -> String {
@@ -307,8 +314,15 @@ impl Study {
     pub fn check_with(&mut self, objective: &dyn Objective) -> Result<()> {
         let known = objective.metric_names();
         let mut errors = Vec::new();
+        let base = &self.base;
         let mut unknown = |location: String, metric: &str| {
-            if !known.contains(&metric) {
+            if let Some(why) = objective.unavailable(base, metric) {
+                errors.push(InputError::new(
+                    &self.file,
+                    location,
+                    format!("metric '{metric}' is not computed for this vehicle: {why}"),
+                ));
+            } else if !known.contains(&metric) {
                 let hint = match nearest(metric, &known) {
                     Some(name) => format!("did you mean '{name}'?"),
                     None => format!("the objective's metrics are {}", known.join(", ")),
@@ -789,12 +803,17 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
             ),
         ));
     }
-    if spec.search.is_some() && !matches!(spec.kind, KindSpec::MinVsa | KindSpec::Pareto) {
+    if spec.search.is_some()
+        && !matches!(
+            spec.kind,
+            KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto
+        )
+    {
         p.at((
             "/search".into(),
-            "\"search\" applies to kinds \"min_vsa\" and \"pareto\"; expected none, found \
-             one"
-            .into(),
+            "\"search\" applies to kinds \"min_vsa\", \"threshold\" and \"pareto\"; \
+             expected none, found one"
+                .into(),
         ));
     }
 }
@@ -880,7 +899,7 @@ fn resolve_cases(
                 Some(_) => None,
             }
         }
-        kind @ (KindSpec::MinVsa | KindSpec::Pareto) => {
+        kind @ (KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto) => {
             if spec.search.is_none() {
                 p.at((
                     "/search".into(),

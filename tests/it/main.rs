@@ -4,7 +4,9 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod accuracy;
 mod architecture;
+mod cli_case;
 mod cli_mechanism;
 mod cli_report;
 mod cli_safety;
