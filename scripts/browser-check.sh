@@ -13,8 +13,9 @@
 # Before the reports it checks itself on deliberately broken pages (a console error, a blank
 # SVG, a table wider than the page, a blank page) and fails unless each is caught.
 #
-# The NSGA-II studies run with at most BROWSER_CHECK_GENERATIONS generations (default 3) to
-# keep the check short (≈ 35 s); their reports are rendered by the same code.
+# The NSGA-II studies run with at most BROWSER_CHECK_GENERATIONS generations (default 2) of
+# at most BROWSER_CHECK_POPULATION designs (default 16) to keep the check short (≈ 45 s);
+# their reports are rendered by the same code.
 #
 # Installs Debian's chromium (and python3) with apt-get when missing (needs root then).
 # Environment: PUSHROD (default ${CARGO_TARGET_DIR:-target}/release/pushrod, built when
@@ -70,14 +71,15 @@ trap cleanup EXIT
 
 # --- the shipped studies -----------------------------------------------------------------
 cp -r "$ROOT/studies" "$T/studies"
-python3 - "$T/studies" "${BROWSER_CHECK_GENERATIONS:-3}" << 'PY'
+python3 - "$T/studies" "${BROWSER_CHECK_GENERATIONS:-2}" "${BROWSER_CHECK_POPULATION:-16}" << 'PY'
 import json, pathlib, sys
-folder, most = pathlib.Path(sys.argv[1]), int(sys.argv[2])
+folder, generations, population = pathlib.Path(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 for path in sorted(folder.glob("*.json")):
     spec = json.loads(path.read_text())
     search = spec.get("search") or {}
-    if search.get("method") == "nsga2" and search.get("generations", 0) > most:
-        search["generations"] = most
+    if search.get("method") == "nsga2":
+        search["generations"] = min(search.get("generations", generations), generations)
+        search["population"] = min(search.get("population", population), population)
         path.write_text(json.dumps(spec))
 PY
 pages=()
@@ -174,7 +176,7 @@ def check(page, label):
              "--no-first-run", "--disable-background-networking", "--disable-component-update",
              "--disable-sync", "--disable-extensions", f"--user-data-dir={profile}",
              "--enable-logging=stderr", "--v=0", "--hide-scrollbars",
-             f"--window-size={width},3000", f"--screenshot={shot}", "--dump-dom",
+             f"--window-size={width},2000", f"--screenshot={shot}", "--dump-dom",
              probe_page.as_uri()],
             capture_output=True, text=True, timeout=60)
     probe_page.unlink()
