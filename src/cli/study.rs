@@ -12,7 +12,7 @@ use crate::study::runner::{Mode, Progress, RunOptions};
 use crate::study::search;
 use crate::study::session::{OpenOptions, Opened, Session, Summary};
 use crate::study::store::{Layout, Shard};
-use crate::study::validate::{Cases, Study};
+use crate::study::validate::Cases;
 
 /// `pushrod validate SPEC`.
 #[derive(Debug, clap::Args)]
@@ -152,7 +152,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     )? {
         Opened::Ready(session) => session,
         Opened::AlreadyFinished(layout) => {
-            if shard.is_none() && !reports_present(&study, &layout) {
+            if shard.is_none() && !reports_present(&layout) {
                 crate::report::study::rerender(&layout.dir)?;
             }
             if !args.quiet {
@@ -229,12 +229,10 @@ fn on_interrupt_explain_resume(args: &RunArgs, dir: &Path) {
 }
 
 /// Whether the rendered reports of a finished run are all there.
-fn reports_present(study: &Study, layout: &Layout) -> bool {
-    let files: &[&str] = match study.cases() {
-        Cases::Named(_) => &[Layout::REPORT_MD],
-        _ => &[Layout::REPORT_HTML, Layout::REPORT_MD],
-    };
-    files.iter().all(|f| layout.file(f).is_file())
+fn reports_present(layout: &Layout) -> bool {
+    [Layout::REPORT_HTML, Layout::REPORT_MD]
+        .iter()
+        .all(|f| layout.file(f).is_file())
 }
 
 /// The line `run` prints at the end.

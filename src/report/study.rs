@@ -228,8 +228,13 @@ fn question(ctx: &Context) -> String {
         format!(", subject to {}", constraints.join(" and "))
     };
     match spec.kind {
-        KindSpec::MinVsa => {
-            let m = ctx.report.min_vsa.as_ref();
+        KindSpec::MinVsa | KindSpec::Threshold => {
+            let m = ctx
+                .report
+                .min_vsa
+                .as_ref()
+                .or(ctx.report.threshold.as_ref());
+            let (find, sym) = threshold_words(m);
             let get = |k: &str| m.and_then(|m| m.get(k)).cloned().unwrap_or(Value::Null);
             let variable = text_of(&get("variable"));
             let metric = text_of(&get("metric"));
@@ -240,7 +245,7 @@ fn question(ctx: &Context) -> String {
                 .map(|v| ctx.variable_label(&v.name))
                 .collect();
             format!(
-                "For each {}: what is the least {} in {} … {} that keeps {} ≥ {} (the run \
+                "For each {}: what is the {find} {} in {} … {} that keeps {} {sym} {} (the run \
                  completing)?",
                 if grid.is_empty() {
                     "design".to_string()
@@ -795,6 +800,23 @@ fn convergence_section(doc: &mut Document, generations: &Csv) -> Option<()> {
     Some(())
 }
 
+/// `least`/`greatest` and `≥`/`≤` of a threshold study's report section.
+fn threshold_words(section: Option<&Value>) -> (&'static str, &'static str) {
+    let get = |k: &str| section.and_then(|s| s.get(k)).and_then(Value::as_str);
+    (
+        if get("find") == Some("greatest") {
+            "greatest"
+        } else {
+            "least"
+        },
+        if get("meets") == Some("at_most") {
+            "≤"
+        } else {
+            "≥"
+        },
+    )
+}
+
 /// What limited the `found` answers of a `min_vsa` study, in words for a chart title.
 fn min_vsa_finding(limits: &[String], statuses: &[String]) -> String {
     let mut distinct: Vec<&str> = limits.iter().map(String::as_str).collect();
@@ -836,7 +858,12 @@ fn min_vsa_section(
     let at_col = rows.column("metric_at_answer");
     let ride_col = rows.column("ride_frequency_hz");
     let sims_col = rows.column("simulations");
-    let section = ctx.report.min_vsa.as_ref()?;
+    let section = ctx
+        .report
+        .min_vsa
+        .as_ref()
+        .or(ctx.report.threshold.as_ref())?;
+    let (find, sym) = threshold_words(Some(section));
     let searched = section["variable"]
         .as_str()
         .unwrap_or("searched variable")
@@ -867,6 +894,7 @@ fn min_vsa_section(
         match s {
             "found" => "found",
             "met_at_min" => "met at min",
+            "met_at_max" => "met at max",
             "none_in_range" => "none in range",
             "not_monotone" => "not monotone",
             other => other,
@@ -875,7 +903,7 @@ fn min_vsa_section(
     };
     let mut header: Vec<String> = grid_names.iter().map(|g| ctx.variable_label(g)).collect();
     header.extend([
-        format!("least {searched_label}"),
+        format!("{find} {searched_label}"),
         "status".into(),
         "limited by".into(),
         format!("{metric_label} at the answer"),
@@ -910,7 +938,8 @@ fn min_vsa_section(
                 let crossings = cell(r, rows.column("crossings"));
                 match status.as_str() {
                     "met_at_min" => "nothing (met at the minimum)".into(),
-                    "none_in_range" => "not met at the maximum".into(),
+                    "met_at_max" => "nothing (met at the maximum)".into(),
+                    "none_in_range" => "not met anywhere in the range".into(),
                     "not_monotone" if !crossings.is_empty() => format!(
                         "met at the minimum, lost again above {}",
                         crossings
@@ -935,7 +964,7 @@ fn min_vsa_section(
         table.rows.push(row);
         if let (Some(x), Some(a)) = (Csv::number(r, 0), answer) {
             let title = format!(
-                "{} = {}: least {} = {} ({}){}; {} at the answer {}{}",
+                "{} = {}: {find} {} = {} ({}){}; {} at the answer {}{}",
                 ctx.variable_label(&grid_names[0]),
                 labels::num(x),
                 searched_label,
@@ -959,11 +988,11 @@ fn min_vsa_section(
     let mut html = String::new();
     let mut md = String::new();
     let summary = format!(
-        "Each row is one grid point: the least {searched_label} that keeps {metric_label} ≥ {} \
-         with the run completing, what the design just below the answer ran into (limited by: \
-         a wheel lift, the linkage toggle travel_limit where the strut–rocker loop stops \
-         closing, the strut's stroke_limit, a rollover, or the metric falling below the \
-         target without any of these), and the metric at the answer, whose excess over the \
+        "Each row is one grid point: the {find} {searched_label} that keeps {metric_label} \
+         {sym} {} with the run completing, what the nearest design beyond the answer ran into \
+         (limited by: a wheel lift, the linkage toggle travel_limit where the strut–rocker \
+         loop stops closing, the strut's stroke_limit, a rollover, or the metric missing the \
+         target without any of these), and the metric at the answer, whose distance from the \
          target is the margin left there. Found: {finding}.",
         labels::num(target)
     );
@@ -975,6 +1004,7 @@ fn min_vsa_section(
         let markers = [
             ("found", Marker::Circle, COLORS[0]),
             ("met_at_min", Marker::Triangle, COLORS[2]),
+            ("met_at_max", Marker::Triangle, COLORS[2]),
             ("not_monotone", Marker::Cross, COLORS[1]),
         ];
         let mut series = Vec::new();
@@ -990,14 +1020,19 @@ fn min_vsa_section(
         }
         let chart = Chart {
             title: format!(
-                "Least {} for {} ≥ {}: {finding}",
+                "{} {} for {} {sym} {}: {finding}",
+                if find == "greatest" {
+                    "Greatest"
+                } else {
+                    "Least"
+                },
                 labels::readable(&searched),
                 labels::readable(&metric),
                 labels::num(target)
             ),
             subtitle: ctx.spec.name.clone(),
             x_label: ctx.variable_label(&grid_names[0]),
-            y_label: format!("least {searched_label}"),
+            y_label: format!("{find} {searched_label}"),
             series,
             ..Chart::default()
         };
@@ -1015,7 +1050,7 @@ fn min_vsa_section(
         let _ = writeln!(md, "\nRe-run an answer's design: `{cmd}`");
     }
     doc.section(
-        &format!("Answer: the least {}", labels::readable(&searched)),
+        &format!("Answer: the {find} {}", labels::readable(&searched)),
         html,
         md,
     );
@@ -1200,11 +1235,12 @@ fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
         ));
     }
     // The answer first.
-    let min_vsa = Csv::read_optional(&layout.file(Layout::MIN_VSA_CSV))?;
+    let (table_file, samples_file) = crate::study::threshold::outputs(spec.kind);
+    let min_vsa = Csv::read_optional(&layout.file(table_file))?;
     let pareto = Csv::read_optional(&layout.file(Layout::PARETO_CSV))?;
     let mut pareto_svg = None;
     if let Some(rows) = &min_vsa {
-        let samples = Csv::read_optional(&layout.file(Layout::MIN_VSA_SAMPLES_CSV))?;
+        let samples = Csv::read_optional(&layout.file(samples_file))?;
         min_vsa_section(&mut doc, &ctx, rows, samples.as_ref());
     } else if let Some(pareto) = &pareto {
         pareto_svg = pareto_section(&mut doc, &ctx, pareto);

@@ -646,3 +646,34 @@ fn validate_estimates_a_search_from_its_planned_simulations() {
         "{text}"
     );
 }
+
+/// Kind `threshold` writes its own tables and report section, and its report answers with
+/// the greatest value.
+#[test]
+fn the_threshold_study_writes_its_tables_and_report() {
+    let spec = json!({
+        "schema_version": 1, "name": "greatest", "objective": {"analytic_test": {}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "threshold",
+        "variables": [
+            {"name": "a", "path": "/a", "min": 0.0, "max": 0.8},
+            {"name": "b", "path": "/b", "values": [0.0]}
+        ],
+        "search": {"variable": "a", "find": "greatest", "metric": "f2", "target": 0.5}
+    });
+    let (dir, path) = setup(&spec);
+    let out = dir.path().join("out");
+    run(&path, &out, &[]);
+    let table = read(&out.join("threshold.csv"));
+    assert!(table.starts_with("b,answer,status,"), "{table}");
+    assert!(out.join("threshold_samples.csv").exists());
+    assert!(!out.join("min_vsa.csv").exists());
+    let report = report(&out);
+    let row = &report["threshold"]["rows"][0];
+    assert_eq!(row["status"], "found");
+    assert_eq!(report["threshold"]["find"], "greatest");
+    let answer = row["answer"].as_f64().unwrap();
+    assert!((answer - 0.2).abs() < 1e-4 * 0.2, "{answer}");
+    let html = read(&out.join("report.html"));
+    assert!(html.contains("Answer: the greatest a"), "no answer heading");
+    assert!(html.contains("what is the greatest"), "no question");
+}
