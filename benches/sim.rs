@@ -1,6 +1,12 @@
 //! One full paper run (1.4 s at 1 ms steps), single thread: with and without recording, per
 //! integrator; one step evaluation; and the same run with the dynamic vehicle
 //! (`peugeot307_dynamic.json`, docs/model-dynamic.md) beside the quasi-static one.
+//!
+//! Error against cost (issue 14): the quasi-static paper run at fixed steps of 0.5–5 ms and
+//! with error control (`exponential_adaptive`), each timed, with its wheel-lift-margin error
+//! against a 0.1 ms reference printed. And argmin's per-solve cost: the warm-started secant
+//! through `numerics::find_root_near` (an argmin `Solver`) against the same iteration as a
+//! plain loop, on a cheap residual.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -11,10 +17,81 @@ use pushrod::vehicle::step::{self, Inputs, State};
 use pushrod::vehicle::{VehicleModel, simulate};
 
 fn paper(integrator: &str) -> VehicleModel {
+    paper_with(integrator, 1e-3, None)
+}
+
+/// The paper vehicle with integrator, step (the largest, for `exponential_adaptive`) and
+/// error tolerance.
+fn paper_with(integrator: &str, dt: f64, tolerance_m: Option<f64>) -> VehicleModel {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/base/peugeot307_paper.json");
     let mut doc = pushrod::json::read_value(&path).expect("paper vehicle");
-    pushrod::json::set_pointer(&mut doc, "/simulation/integrator", integrator.into()).unwrap();
+    doc["simulation"]["integrator"] = integrator.into();
+    doc["simulation"]["dt_s"] = dt.into();
+    if let Some(tol) = tolerance_m {
+        doc["simulation"]["tolerance_m"] = tol.into();
+    }
     VehicleModel::from_document(&doc, "paper", path.parent().unwrap()).expect("valid")
+}
+
+/// The secant iteration of `numerics::find_root_near` as a plain loop (the reference for
+/// argmin's per-solve cost).
+fn plain_secant(f: impl Fn(f64) -> f64, mut x: f64, mut slope: f64, tol: f64) -> f64 {
+    let mut fx = f(x);
+    for _ in 0..8 {
+        let correction = -fx / slope;
+        if fx == 0.0 || correction.abs() <= tol {
+            break;
+        }
+        let x_new = x + correction;
+        let f_new = f(x_new);
+        slope = (f_new - fx) / (x_new - x);
+        (x, fx) = (x_new, f_new);
+    }
+    x
+}
+
+fn error_against_cost(c: &mut Criterion) {
+    let reference = simulate(&paper_with("exponential", 1e-4, None), &mut Discard).metrics;
+    let mut cases: Vec<(String, VehicleModel)> = [0.5e-3, 1e-3, 2e-3, 5e-3]
+        .into_iter()
+        .map(|dt| {
+            let name = format!("paper run, error vs cost, fixed dt {} ms", dt * 1e3);
+            (name, paper_with("exponential", dt, None))
+        })
+        .collect();
+    for tol in [1e-4, 3e-4] {
+        cases.push((
+            format!("paper run, error vs cost, adaptive dt ≤ 5 ms, tolerance {tol:e} m"),
+            paper_with("exponential_adaptive", 5e-3, Some(tol)),
+        ));
+    }
+    for (name, model) in &cases {
+        let m = simulate(model, &mut Discard).metrics;
+        println!(
+            "{name}: {} steps, margin error {:.2e}, margin-time error {:.1e} s, max-roll error \
+             {:.1e} deg",
+            m.steps,
+            (m.wheel_lift_margin - reference.wheel_lift_margin).abs(),
+            (m.min_margin_time_s - reference.min_margin_time_s).abs(),
+            (m.max_roll_deg - reference.max_roll_deg).abs(),
+        );
+        c.bench_function(name, |b| {
+            b.iter(|| simulate(black_box(model), &mut Discard))
+        });
+    }
+}
+
+fn argmin_per_solve(c: &mut Criterion) {
+    use pushrod::numerics::{SecantSettings, find_root_near};
+    let f = |x: f64| 1e5 * (0.07 - x) - 3e5 * (x - 0.07).powi(3);
+    let settings = SecantSettings::default();
+    assert!((find_root_near(f, 0.07001, -1.01e5, &settings).unwrap().x - 0.07).abs() < 1e-10);
+    c.bench_function("secant solve, argmin Solver (find_root_near)", |b| {
+        b.iter(|| find_root_near(f, black_box(0.07001), -1.01e5, &settings).map(|r| r.x))
+    });
+    c.bench_function("secant solve, plain loop (reference)", |b| {
+        b.iter(|| plain_secant(f, black_box(0.07001), -1.01e5, 1e-10))
+    });
 }
 
 fn dynamic_paper() -> VehicleModel {
@@ -108,6 +185,6 @@ fn bench(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30);
-    targets = bench
+    targets = bench, error_against_cost, argmin_per_solve
 }
 criterion_main!(benches);

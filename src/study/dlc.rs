@@ -5,10 +5,11 @@
 //! the manoeuvre; the run's scalar metrics are the case's metrics.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use serde_json::Value;
 
-use super::objective::{CaseResult, Objective, Recorded};
+use super::objective::{CaseResult, Objective, Recorded, TireCache};
 use crate::error::{InputError, Result};
 use crate::vehicle::sim::{Discard, Recorder};
 use crate::vehicle::{Metrics, VehicleModel, simulate};
@@ -18,6 +19,8 @@ use crate::vehicle::{Metrics, VehicleModel, simulate};
 pub struct DoubleLaneChange {
     /// Folder that relative paths in the vehicle document (the tire file) start from.
     base_dir: PathBuf,
+    /// The tire files the cases name, parsed once.
+    tires: Arc<TireCache>,
 }
 
 impl DoubleLaneChange {
@@ -25,11 +28,13 @@ impl DoubleLaneChange {
     pub fn new(base_dir: impl Into<PathBuf>) -> Self {
         Self {
             base_dir: base_dir.into(),
+            tires: Arc::default(),
         }
     }
 
     fn model(&self, document: &Value, file: &str) -> Result<VehicleModel> {
-        VehicleModel::from_document(document, file, &self.base_dir)
+        let read = |path: &std::path::Path| self.tires.load(path);
+        VehicleModel::from_document_with_tires(document, file, &self.base_dir, &read)
     }
 }
 

@@ -16,8 +16,10 @@
 //! metrics are all null), standing in for a design that makes the linkage lock up. A case
 //! sleeps `delay_ms` before returning, to imitate an expensive objective.
 
-use std::collections::BTreeMap;
-use std::path::Path;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -26,6 +28,7 @@ use super::dlc::DoubleLaneChange;
 use super::spec::ObjectiveSpec;
 use super::validate::Study;
 use crate::error::{InputError, Result};
+use crate::tire::MagicFormula;
 use crate::vehicle::sim::Row;
 use crate::vehicle::{RunOutcome, RunStatus, VehicleModel};
 
@@ -193,6 +196,41 @@ impl CaseResult {
             reason: Some(message),
             metrics: BTreeMap::new(),
         }
+    }
+}
+
+/// The `.tir` files a study's cases name, parsed once (issue 14: every case used to read
+/// and parse its tire file again). An entry is keyed by the resolved path and remembers the
+/// file's length and modification time, so a file changed during a run is read again.
+#[derive(Debug, Default)]
+pub struct TireCache {
+    entries: Mutex<HashMap<PathBuf, (FileStamp, MagicFormula)>>,
+}
+
+/// A file's length and modification time: a changed file has another stamp.
+type FileStamp = (u64, Option<SystemTime>);
+
+impl TireCache {
+    /// The lateral tire law of the `.tir` file at `path`, parsed at most once per version
+    /// of the file. Errors are those of [`crate::tire::read_tir`] and are not cached.
+    pub fn load(&self, path: &Path) -> Result<MagicFormula> {
+        let stamp: Option<FileStamp> = std::fs::metadata(path)
+            .ok()
+            .map(|m| (m.len(), m.modified().ok()));
+        if let Some(stamp) = stamp
+            && let Ok(entries) = self.entries.lock()
+            && let Some((cached, tire)) = entries.get(path)
+            && *cached == stamp
+        {
+            return Ok(*tire);
+        }
+        let tire = crate::tire::read_tir(path)?.magic_formula;
+        if let Some(stamp) = stamp
+            && let Ok(mut entries) = self.entries.lock()
+        {
+            entries.insert(path.to_path_buf(), (stamp, tire));
+        }
+        Ok(tire)
     }
 }
 

@@ -8,8 +8,8 @@ use super::corner::Corner;
 use super::dynamic::{DynamicModel, ModelKind};
 use super::manoeuvre::{Manoeuvre, resolve_track};
 use super::spec::{
-    HardpointsSpec, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire, SimulationSpec,
-    SteeringSpec, VehicleSpec, VsaSchedule, VsaSpec,
+    HardpointsSpec, Integrator, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire,
+    SimulationSpec, SteeringSpec, VehicleSpec, VsaSchedule, VsaSpec,
 };
 use super::steering::Steering;
 use crate::error::{Error, InputError, Result};
@@ -178,16 +178,28 @@ impl VehicleModel {
     /// Validate a vehicle document (e.g. a patched study case). `file` names it in errors;
     /// `base_dir` resolves the tire file.
     pub fn from_document(document: &Value, file: &str, base_dir: &Path) -> Result<Self> {
+        let read = |path: &Path| Ok(crate::tire::read_tir(path)?.magic_formula);
+        Self::from_document_with_tires(document, file, base_dir, &read)
+    }
+
+    /// [`VehicleModel::from_document`] with the `.tir` files read by `read_tire` (e.g. a
+    /// study's cache of parsed files).
+    pub fn from_document_with_tires(
+        document: &Value,
+        file: &str,
+        base_dir: &Path,
+        read_tire: &dyn Fn(&Path) -> Result<MagicFormula>,
+    ) -> Result<Self> {
         let spec: VehicleSpec = crate::json::from_value(document, file)?;
         let tire_path = base_dir.join(&spec.tire.file);
-        let tire = load_tire(&tire_path, file)?;
+        let tire = load_tire(&tire_path, file, read_tire)?;
         let rear_tire = match spec
             .dynamic
             .as_ref()
             .and_then(|d| d.rear_tire_file.as_ref())
         {
             Some(rear) if spec.model == ModelKind::Dynamic => {
-                Some(load_tire(&base_dir.join(rear), file)?)
+                Some(load_tire(&base_dir.join(rear), file, read_tire)?)
             }
             _ => None,
         };
@@ -229,6 +241,7 @@ impl VehicleModel {
         if let Some(d) = sim.duration_s {
             c.positive("/simulation/duration_s", d);
         }
+        check_error_control(spec, &mut c);
         if !c.errors.is_empty() {
             return Err(c.errors);
         }
@@ -354,6 +367,28 @@ impl VehicleModel {
             dynamic,
             manoeuvre,
         })
+    }
+}
+
+/// The adaptive integrator's settings: a tolerance only with `exponential_adaptive`, which
+/// the quasi-static model alone has.
+fn check_error_control(spec: &VehicleSpec, c: &mut Checker<'_>) {
+    let sim = &spec.simulation;
+    let adaptive = sim.integrator == Integrator::ExponentialAdaptive;
+    match sim.tolerance_m {
+        Some(tol) if adaptive => c.positive("/simulation/tolerance_m", tol),
+        Some(_) => c.fail(
+            "/simulation/tolerance_m",
+            "only the exponential_adaptive integrator takes a tolerance",
+        ),
+        None => {}
+    }
+    if adaptive && spec.model == ModelKind::Dynamic {
+        c.fail(
+            "/simulation/integrator",
+            "exponential_adaptive is the quasi-static model's; the dynamic model takes \
+             exponential, rk4 or euler",
+        );
     }
 }
 
@@ -570,7 +605,11 @@ fn check_steering(
 }
 
 /// Load the tire file named by a vehicle file; errors name both.
-fn load_tire(path: &Path, vehicle_file: &str) -> Result<MagicFormula> {
+fn load_tire(
+    path: &Path,
+    vehicle_file: &str,
+    read: &dyn Fn(&Path) -> Result<MagicFormula>,
+) -> Result<MagicFormula> {
     if !path.is_file() {
         return Err(Error::input(
             vehicle_file,
@@ -578,5 +617,5 @@ fn load_tire(path: &Path, vehicle_file: &str) -> Result<MagicFormula> {
             format!("tire property file {} does not exist", path.display()),
         ));
     }
-    Ok(crate::tire::read_tir(path)?.magic_formula)
+    read(path)
 }

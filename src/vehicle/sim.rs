@@ -211,21 +211,35 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     }
     let dt = model.simulation.dt_s;
     let steps = (model.duration_s / dt).round().max(1.0) as u64;
+    let integrator = model.simulation.integrator;
+    let adaptive = integrator == Integrator::ExponentialAdaptive;
+    let tolerance = model.simulation.tolerance_m.unwrap_or(DEFAULT_TOLERANCE_M);
+    // Fixed steps end at steps·dt (as they always have); adaptive ones at the duration, with
+    // the smallest step bounded so that a run takes at most about 1000 times its fixed-step
+    // count.
+    let end = if adaptive {
+        model.duration_s
+    } else {
+        steps as f64 * dt
+    };
+    let h_min = dt * 1e-3;
     let mut state = State {
         strut_m: statics.strut_m,
         drift_m: 0.0,
     };
     let mut r = initial_lever_position(model);
-    let mut previous: Option<StepOutputs> = None;
-    // Inside slip angles of the last three steps' first evaluations, for the warm start of
-    // the stages' slip solves; the last stage's root and slope start the next step's.
-    let mut slip_history: [Option<f64>; 3] = [None; 3];
+    let mut previous: [Option<StepOutputs>; 3] = [None, None, None];
+    // (t, α_i) of the last three steps' first evaluations, for the warm start of the stages'
+    // slip solves; the last stage's root and slope start the next step's.
+    let mut slip_history: [Option<(f64, f64)>; 3] = [None; 3];
     let mut last_stage: Option<(f64, Option<f64>)> = None;
     let mut previous_slope: Option<f64> = None;
-    for n in 0..=steps {
-        let t = n as f64 * dt;
+    let mut t = 0.0;
+    let mut h = dt;
+    let mut n: u64 = 0;
+    loop {
         let k_vsa = model.vsa.stiffness(r);
-        let first_hint = extrapolate(slip_history).map(|h| match last_stage {
+        let first_hint = extrapolate(slip_history, t).map(|h| match last_stage {
             Some((alpha, slope)) => SlipHint {
                 center: alpha,
                 slope,
@@ -246,17 +260,17 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             Err(e) => return fail(metrics, t, n, e),
         };
         slip_history = [
-            Some(first.outputs.alpha_rad[0]),
+            Some((t, first.outputs.alpha_rad[0])),
             slip_history[0],
             slip_history[1],
         ];
         previous_slope = first.slip_slope;
-        let hint = extrapolate(slip_history).map(|h| SlipHint {
-            slope: first.slip_slope,
-            ..h
-        });
         let stage = std::cell::Cell::new(None);
         let f = |t: f64, x: &State| {
+            let hint = extrapolate(slip_history, t).map(|h| SlipHint {
+                slope: first.slip_slope,
+                ..h
+            });
             let e = step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)?;
             stage.set(Some((e.outputs.alpha_rad[0], e.slip_slope)));
             Ok(e)
@@ -265,29 +279,58 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             model,
             &statics,
             &first.outputs,
-            previous.as_ref(),
+            previous,
+            adaptive,
             &mut metrics,
             observer,
         );
-        previous = Some(first.outputs);
-        if n == steps {
+        previous = [Some(first.outputs), previous[0], previous[1]];
+        let done = if adaptive {
+            t >= end * (1.0 - 1e-12)
+        } else {
+            n == steps
+        };
+        if done {
             break;
         }
-        let next = match model.simulation.integrator {
+        // The step taken: dt, or for the adaptive integrator the largest h ≤ dt (and ≤ the
+        // time left) whose error estimate meets the tolerance; `h` is then the next step's
+        // first try.
+        let mut taken = dt;
+        let next = match integrator {
             Integrator::Euler => Ok(advance(&state, &first.rate, dt)),
             Integrator::Rk4 => rk4(&f, t, &state, &first, dt),
-            Integrator::Exponential => exponential(&f, t, &state, &first, dt),
+            Integrator::Exponential => exponential(&f, t, &state, &first, dt).map(|(x, _)| x),
+            Integrator::ExponentialAdaptive => loop {
+                taken = h.min(end - t);
+                let (next, error) = match exponential(&f, t, &state, &first, taken) {
+                    Ok(step) => step,
+                    Err(e) => break Err(e),
+                };
+                let factor = step_factor(error / tolerance);
+                if error <= tolerance || taken <= h_min {
+                    h = (taken * factor).clamp(h_min, dt);
+                    break Ok(next);
+                }
+                h = (taken * factor).max(h_min);
+            },
         };
         state = match next {
             Ok(s) if s.strut_m.iter().all(|l| l.is_finite()) && s.drift_m.is_finite() => s,
-            Ok(_) => return fail(metrics, t + dt, n + 1, StepFailure::NonFinite("state")),
+            Ok(_) => return fail(metrics, t + taken, n + 1, StepFailure::NonFinite("state")),
             Err(e) => return fail(metrics, t, n, e),
         };
         last_stage = stage.get();
         r = model
             .vsa
-            .next_position(r, model.steering.inside_angle(t + dt), dt);
-        metrics.steps = n + 1;
+            .next_position(r, model.steering.inside_angle(t + taken), taken);
+        n += 1;
+        t = if adaptive {
+            (t + taken).min(end)
+        } else {
+            n as f64 * dt
+        };
+        metrics.steps = n;
     }
     RunOutcome {
         status: RunStatus::Ok,
@@ -295,10 +338,32 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     }
 }
 
-/// Extrapolation of the inside slip angle one step ahead (quadratic through the last three
-/// steps, linear through two), with a bracket half-width that covers the curvature of its
-/// history; no slope (the caller adds the neighbouring solve's).
-fn extrapolate(history: [Option<f64>; 3]) -> Option<SlipHint> {
+/// Default local-error tolerance of `exponential_adaptive` on the strut lengths \[m\].
+pub const DEFAULT_TOLERANCE_M: f64 = 1e-4;
+
+/// Step-size control of `exponential_adaptive` (Hairer, Nørsett and Wanner, *Solving Ordinary
+/// Differential Equations I*, 2nd ed., Springer 1993, §II.4): the error estimate is that of
+/// the embedded first-order solution, local error ∝ h², so the step that meets the tolerance
+/// is h·(tol/err)^(1/2), taken with a safety factor and limited growth and shrinkage.
+const SAFETY: f64 = 0.9;
+const GROW_MAX: f64 = 2.0;
+const SHRINK_MIN: f64 = 0.2;
+
+/// The factor on the step for an error of `ratio` tolerances.
+#[inline]
+fn step_factor(ratio: f64) -> f64 {
+    if ratio > 0.0 {
+        (SAFETY / ratio.sqrt()).clamp(SHRINK_MIN, GROW_MAX)
+    } else {
+        GROW_MAX
+    }
+}
+
+/// Extrapolation of the inside slip angle to time `t` from the last steps' (t, α_i)
+/// (Lagrange: quadratic through three, linear through two; the steps may differ in size),
+/// with a bracket half-width that covers the curvature of its history; no slope (the caller
+/// adds the neighbouring solve's).
+fn extrapolate(history: [Option<(f64, f64)>; 3], t: f64) -> Option<SlipHint> {
     let hint = |center: f64, half_width: f64| {
         Some(SlipHint {
             center,
@@ -307,9 +372,17 @@ fn extrapolate(history: [Option<f64>; 3]) -> Option<SlipHint> {
         })
     };
     match history {
-        [Some(a2), Some(a1), Some(a0)] => hint(3.0 * (a2 - a1) + a0, 2e-5 + 0.25 * (a2 - a1).abs()),
-        [Some(a1), Some(a0), None] => hint(2.0 * a1 - a0, 2e-5 + 0.25 * (a1 - a0).abs()),
-        [Some(a1), None, None] => hint(a1, 1e-3),
+        [Some((t2, a2)), Some((t1, a1)), Some((t0, a0))] => {
+            let w2 = (t - t1) * (t - t0) / ((t2 - t1) * (t2 - t0));
+            let w1 = (t - t2) * (t - t0) / ((t1 - t2) * (t1 - t0));
+            let w0 = (t - t2) * (t - t1) / ((t0 - t2) * (t0 - t1));
+            hint(w2 * a2 + w1 * a1 + w0 * a0, 2e-5 + 0.25 * (a2 - a1).abs())
+        }
+        [Some((t1, a1)), Some((t0, a0)), None] => hint(
+            a1 + (a1 - a0) * (t - t1) / (t1 - t0),
+            2e-5 + 0.25 * (a1 - a0).abs(),
+        ),
+        [Some((_, a1)), None, None] => hint(a1, 1e-3),
         _ => None,
     }
 }
@@ -330,11 +403,68 @@ fn initial_lever_position(model: &VehicleModel) -> f64 {
     model.vsa.target_position(model.steering.inside_angle(0.0))
 }
 
+/// The minimum of the parabola through three samples (t, y) around a sampled minimum (the
+/// middle one no higher than its neighbours): (t*, y*), t* within the samples. `None` when
+/// the middle sample is not a minimum or the parabola does not open upward.
+fn parabolic_minimum(samples: [(f64, f64); 3]) -> Option<(f64, f64)> {
+    let [(t0, y0), (t1, y1), (t2, y2)] = samples;
+    if !(y1 <= y0 && y1 <= y2) {
+        return None;
+    }
+    // y = y1 + b·u + a·u², u = t − t1.
+    let (u0, u2) = (t0 - t1, t2 - t1);
+    let (s0, s2) = ((y0 - y1) / u0, (y2 - y1) / u2);
+    let a = (s2 - s0) / (u2 - u0);
+    if a.is_nan() || a <= 0.0 {
+        return None;
+    }
+    let b = s2 - a * u2;
+    let u = (-b / (2.0 * a)).clamp(u0, u2);
+    Some((t1 + u, y1 + u * (b + a * u)))
+}
+
+/// Where the parabola through three samples (t, y), all y > 0, first crosses zero after the
+/// last of them and no later than `t_end`; `None` if it does not.
+fn parabolic_crossing(samples: [(f64, f64); 3], t_end: f64) -> Option<f64> {
+    let [(t0, y0), (ta, ya), (t1, y1)] = samples;
+    if !(y0 > 0.0 && ya > 0.0 && y1 > 0.0) {
+        return None;
+    }
+    // y = y1 + b·u + a·u², u = t − t1, through (t0, y0) and (ta, ya); the root in (0, u2].
+    let (u0, ua, u2) = (t0 - t1, ta - t1, t_end - t1);
+    let (s0, sa) = ((y0 - y1) / u0, (ya - y1) / ua);
+    let a = (s0 - sa) / (u0 - ua);
+    let b = sa - a * ua;
+    let u = if a.abs() * u2 < 1e-12 * b.abs() {
+        -y1 / b
+    } else {
+        // The root nearest u = 0 in the stable form 2c/(−b ∓ √(b² − 4ac)).
+        let disc = b * b - 4.0 * a * y1;
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        [q / a, y1 / q]
+            .into_iter()
+            .filter(|u| *u > 0.0 && *u <= u2)
+            .fold(None, |best: Option<f64>, u| {
+                Some(best.map_or(u, |b| b.min(u)))
+            })?
+    };
+    (u > 0.0 && u <= u2).then_some(t1 + u)
+}
+
+/// Add one row to the metrics and pass it to the observer. `previous` are the three rows
+/// before it (newest first); with `refine` (variable steps, which may be long) the
+/// wheel-lift margin between samples is the minimum of the parabola through the three
+/// samples around a sampled minimum, rather than the sample itself, and the lift time the
+/// parabola's zero rather than the chord's.
 fn record(
     model: &VehicleModel,
     statics: &step::Statics,
     out: &StepOutputs,
-    previous: Option<&StepOutputs>,
+    previous: [Option<StepOutputs>; 3],
+    refine: bool,
     metrics: &mut Metrics,
     observer: &mut impl Observer,
 ) {
@@ -342,19 +472,47 @@ fn record(
     let lifted = [out.normal_force_n[0] < 0.0, out.normal_force_n[1] < 0.0];
     for side in 0..2 {
         let fz = out.normal_force_n[side];
-        let ratio = fz / statics.normal_force_n[side];
+        let static_fz = statics.normal_force_n[side];
+        let ratio = fz / static_fz;
         if ratio < metrics.wheel_lift_margin {
             metrics.wheel_lift_margin = ratio;
             metrics.min_margin_time_s = out.t_s;
         }
         metrics.min_normal_force_n = metrics.min_normal_force_n.min(fz);
+        if refine
+            && let [Some(p1), Some(p0), _] = previous
+            && let Some((t_min, ratio_min)) = parabolic_minimum([
+                (p0.t_s, p0.normal_force_n[side] / static_fz),
+                (p1.t_s, p1.normal_force_n[side] / static_fz),
+                (out.t_s, ratio),
+            ])
+            && ratio_min < metrics.wheel_lift_margin
+        {
+            metrics.wheel_lift_margin = ratio_min;
+            metrics.min_margin_time_s = t_min;
+            metrics.min_normal_force_n = metrics.min_normal_force_n.min(ratio_min * static_fz);
+        }
         if metrics.lift_time_s.is_none()
             && fz < 0.0
-            && let Some(prev) = previous
+            && let Some(prev) = &previous[0]
         {
             let f0 = prev.normal_force_n[side];
             let w = if f0 > fz { f0 / (f0 - fz) } else { 1.0 };
-            metrics.lift_time_s = Some(prev.t_s + w * (out.t_s - prev.t_s));
+            let linear = prev.t_s + w * (out.t_s - prev.t_s);
+            // The normal force has a kink where the wheel lifts (its lateral force drops out),
+            // so the crossing is extrapolated from the three rows before it.
+            let quadratic = match (&previous[1], &previous[2]) {
+                (Some(p1), Some(p2)) if refine => parabolic_crossing(
+                    [
+                        (p2.t_s, p2.normal_force_n[side]),
+                        (p1.t_s, p1.normal_force_n[side]),
+                        (prev.t_s, f0),
+                    ],
+                    out.t_s,
+                ),
+                _ => None,
+            };
+            metrics.lift_time_s = Some(quadratic.unwrap_or(linear));
             metrics.lift_tire = Some(if side == 0 { "left" } else { "right" });
         }
         metrics.max_abs_alpha_deg = metrics
@@ -430,13 +588,18 @@ fn phi2(z: f64) -> f64 {
 /// elastic elements as the linear part L (diagonal, per strut; zero for the drift):
 /// a = x + h·φ₁(hL)·f(x), x₊ = a + h·φ₂(hL)·(f(a) − f(x) − L·(a − x)).
 /// Exact for the elastic elements at any stiffness; two evaluations per step.
+///
+/// Also returns the error estimate of the embedded pair: the first stage a is the
+/// exponential Euler solution (first order), so max |x₊ − a| over the strut lengths \[m\]
+/// estimates that method's local error (Hochbruck and Ostermann, "Exponential integrators",
+/// Acta Numerica 19 (2010), §2.3); the step advances with the second-order x₊.
 fn exponential(
     f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
     t: f64,
     state: &State,
     first: &Evaluation,
     h: f64,
-) -> Result<State, StepFailure> {
+) -> Result<(State, f64), StepFailure> {
     let l = [
         first.elastic_rate_per_s[0],
         first.elastic_rate_per_s[1],
@@ -457,10 +620,14 @@ fn exponential(
         let nonlinear_change = fa[i] - first.rate[i] - l[i] * (a[i] - x[i]);
         next[i] = a[i] + h * phi2(h * l[i]) * nonlinear_change;
     }
-    Ok(State {
-        strut_m: [next[0], next[1]],
-        drift_m: next[2],
-    })
+    let error = (next[0] - a[0]).abs().max((next[1] - a[1]).abs());
+    Ok((
+        State {
+            strut_m: [next[0], next[1]],
+            drift_m: next[2],
+        },
+        error,
+    ))
 }
 
 #[cfg(test)]

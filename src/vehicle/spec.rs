@@ -278,7 +278,7 @@ pub enum Ackermann {
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
-    /// Time step \[s\] (default 1 ms).
+    /// Time step \[s\] (default 1 ms); with `exponential_adaptive`, the first and largest step.
     pub dt_s: f64,
     /// Integrator (default `exponential`).
     pub integrator: Integrator,
@@ -286,6 +286,9 @@ pub struct SimulationSpec {
     pub duration_s: Option<f64>,
     /// Tolerance of the slip-angle root solve \[rad\] (default 1e-10).
     pub slip_tolerance_rad: f64,
+    /// `exponential_adaptive` only: the largest local error of a step in the strut lengths
+    /// \[m\] (default 1e-4).
+    pub tolerance_m: Option<f64>,
 }
 
 impl Default for SimulationSpec {
@@ -295,6 +298,7 @@ impl Default for SimulationSpec {
             integrator: Integrator::Exponential,
             duration_s: None,
             slip_tolerance_rad: 1e-10,
+            tolerance_m: None,
         }
     }
 }
@@ -311,4 +315,8 @@ pub enum Integrator {
     /// linear part: exact for them, stable at any stiffness (default).
     #[default]
     Exponential,
+    /// ETD2RK with error control (quasi-static model): the embedded exponential Euler
+    /// solution estimates each step's error in the strut lengths, and the step is the largest
+    /// (up to `dt_s`) that keeps it within `tolerance_m`.
+    ExponentialAdaptive,
 }

@@ -224,7 +224,8 @@ fn advance(
                 x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             }))
         }
-        Integrator::Exponential => {
+        // `exponential_adaptive` is refused for the dynamic model when the file is read.
+        Integrator::Exponential | Integrator::ExponentialAdaptive => {
             let w = WSolver::new(e0, h);
             let singular = StepFailure::NonFinite("Rosenbrock matrix");
             let k1 = w.solve(&e0.rate).ok_or(singular.clone())?;
