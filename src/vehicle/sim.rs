@@ -7,8 +7,11 @@
 //! whose derivative is known in closed form; the linkage's part varies with ℓ only through
 //! the geometry (a rate of a few 1/s). So the default integrator is the second-order
 //! exponential Runge–Kutta method ETD2RK with the elastic elements as its linear part: exact
-//! for them at any stiffness, two evaluations per step. Explicit Euler (the paper's scheme)
-//! and classical RK4 are available for comparison; both are unstable for stiff designs.
+//! for them at any stiffness, two evaluations per step. `exponential_adaptive` is the same
+//! method with error control (its first stage, the exponential Euler solution, is the
+//! embedded lower-order estimate; docs/model.md, Integration). Explicit Euler (the paper's
+//! scheme) and classical RK4 are available for comparison; both are unstable for stiff
+//! designs.
 
 use serde::Serialize;
 

@@ -335,6 +335,9 @@ pub struct SlipHint {
     pub slope: Option<f64>,
 }
 
+/// The secant solve's stopping tolerance as a share of the slip tolerance.
+const SECANT_TOLERANCE_SHARE: f64 = 1e-2;
+
 /// Half-width of the second, wider warm-start bracket [rad].
 const HINT_FALLBACK_RAD: f64 = 2e-3;
 
@@ -401,8 +404,8 @@ impl<T: Copy> Evaluated<T> {
 /// whatever else it computed (the forces), which the answer reuses.
 ///
 /// With a `hint` that carries a slope, the secant method starts at its centre
-/// ([`numerics::find_root_near`]: usually one or two residuals from the previous step's
-/// root); if it fails, Brent's method certifies the root on the sign change the secant
+/// ([`numerics::find_root_near`]: usually two or three residuals from the previous step's
+/// root, stopping at a hundredth of the tolerance); if it fails, Brent's method certifies the root on the sign change the secant
 /// steps met, else on [center ± half-width], then [center ± 2 mrad]. Without a sign change
 /// there the full bracket [min(0, δ_i), max(0, δ_i)] is used, widened if needed. The root is
 /// unique there (the demand m·a_y falls with α_i much faster than any tire curve past its
@@ -432,8 +435,14 @@ pub(crate) fn solve_slip<T: Copy>(
     let residual = &residual;
     if let Some(h) = hint {
         if let Some(slope) = h.slope {
+            // The secant stops at an evaluated point whose correction is below its tol, so
+            // the error is up to that correction, and always on the side the iterates come
+            // from: over a run such a bias accumulates in the integrated strut lengths (a
+            // 1e-10 rad bias moved a sweep case's peak roll by 4e-8 relative). One more
+            // residual usually takes the correction far below the tolerance, so the secant
+            // is asked for a hundredth of it (Brent's answers are well inside theirs too).
             let secant = SecantSettings {
-                tol: tolerance,
+                tol: SECANT_TOLERANCE_SHARE * tolerance,
                 ..SecantSettings::default()
             };
             match numerics::find_root_near(residual, h.center, slope, &secant) {
