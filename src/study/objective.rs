@@ -16,10 +16,8 @@
 //! metrics are all null), standing in for a design that makes the linkage lock up. A case
 //! sleeps `delay_ms` before returning, to imitate an expensive objective.
 
-use std::collections::{BTreeMap, HashMap};
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::time::SystemTime;
+use std::collections::BTreeMap;
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -204,16 +202,17 @@ impl CaseResult {
 /// file's length and modification time, so a file changed during a run is read again.
 #[derive(Debug, Default)]
 pub struct TireCache {
-    entries: Mutex<HashMap<PathBuf, (FileStamp, MagicFormula)>>,
+    entries:
+        std::sync::Mutex<std::collections::HashMap<std::path::PathBuf, (FileStamp, MagicFormula)>>,
 }
 
 /// A file's length and modification time: a changed file has another stamp.
-type FileStamp = (u64, Option<SystemTime>);
+type FileStamp = (u64, Option<std::time::SystemTime>);
 
 impl TireCache {
     /// The lateral tire law of the `.tir` file at `path`, parsed at most once per version
     /// of the file. Errors are those of [`crate::tire::read_tir`] and are not cached.
-    pub fn load(&self, path: &Path) -> Result<MagicFormula> {
+    pub fn load(&self, path: &std::path::Path) -> Result<MagicFormula> {
         let stamp: Option<FileStamp> = std::fs::metadata(path)
             .ok()
             .map(|m| (m.len(), m.modified().ok()));
