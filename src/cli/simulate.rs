@@ -8,6 +8,9 @@ use crate::study::store::RunFiles;
 use crate::vehicle::sim::Recorder;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
+/// Most steps `simulate` records (about 1 GB of time series).
+const MAX_RECORDED_STEPS: u64 = 1_000_000;
+
 /// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs
 /// (refusing a folder that holds a run unless `force`, and one pushrod did not write).
 /// Returns the one-line summary to print.
@@ -61,6 +64,23 @@ pub fn simulate_document(
 ) -> Result<String> {
     let model =
         VehicleModel::from_document(document, file, base).map_err(|e| blame_overrides(e, sets))?;
+    // The time series is kept in memory until the run ends: refuse one that cannot fit.
+    let steps = (model.duration_s / model.simulation.dt_s).ceil();
+    if steps > MAX_RECORDED_STEPS as f64 {
+        let gb = steps * std::mem::size_of::<crate::vehicle::sim::Row>() as f64 / 1e9;
+        return Err(blame_overrides(
+            Error::input(
+                file,
+                "/simulation/duration_s",
+                format!(
+                    "expected a run of at most {MAX_RECORDED_STEPS} steps for `simulate`, \
+                     which keeps every step ({gb:.1} GB for this one), found {steps} \
+                     (duration / dt_s); a study, which keeps none, runs it"
+                ),
+            ),
+            sets,
+        ));
+    }
     if dir.exists() {
         let empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none());
         if !empty && !RunFiles::is_run_folder(dir) {

@@ -14,4 +14,4 @@ pub use analysis::{
     CouplingActions, MechanismReport, OkMarker, PerFreedom, StatusDetail, StatusEntry,
     StatusReport, analyse_file,
 };
-pub use validate::Mechanism;
+pub use validate::{MAX_BODIES, MAX_COUPLINGS, Mechanism};

@@ -75,10 +75,35 @@ impl Mechanism {
     }
 }
 
+/// Most bodies of a mechanism file (500 take about 4 s to analyse).
+pub const MAX_BODIES: usize = 500;
+/// Most couplings of a mechanism file.
+pub const MAX_COUPLINGS: usize = 1000;
+
 /// Bodies, couplings and tree → the network. Coupling-entry errors and the builder's own
 /// (names, connectivity, geometry) are reported together, ordered by location.
 fn network(spec: &FileSpec, file: &str) -> Result<Network> {
     let mut errors = Vec::new();
+    // The general Davies solve is dense: its time grows as the cube of the network's size
+    // (200 bodies in a loop 0.2 s, 500 bodies 4 s, 1000 bodies 33 s here).
+    for (key, count, limit) in [
+        ("/bodies", spec.bodies.len(), MAX_BODIES),
+        ("/couplings", spec.couplings.len(), MAX_COUPLINGS),
+    ] {
+        if count > limit {
+            errors.push(InputError::new(
+                file,
+                key,
+                format!(
+                    "expected at most {limit} entries (the dense Davies solve grows as the \
+                     cube of the mechanism's size), found {count}"
+                ),
+            ));
+        }
+    }
+    if !errors.is_empty() {
+        return Err(Error::from_list(errors));
+    }
     let mut builder = NetworkBuilder::new().file(file);
     for b in &spec.bodies {
         builder = builder.body(b);

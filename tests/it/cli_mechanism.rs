@@ -204,3 +204,41 @@ fn missing_inputs_and_unbalanced_loads_are_statuses_not_errors() {
     assert_eq!(v["status_detail"]["statics"]["status"], "unbalanced");
     assert!(num(&v["residual"]) > 1.0);
 }
+
+/// A mechanism too large for the dense Davies solve is refused at once, naming the sections.
+#[test]
+fn an_oversized_mechanism_is_refused_before_it_is_solved() {
+    let n = pushrod::mechanism::MAX_BODIES + 1;
+    let bodies: Vec<String> = std::iter::once("ground".to_string())
+        .chain((0..n).map(|i| format!("b{i}")))
+        .collect();
+    let couplings: Vec<serde_json::Value> = (0..n)
+        .map(|i| {
+            serde_json::json!({"name": format!("c{i}"), "tail": bodies[i], "head": bodies[i + 1],
+                               "type": "revolute", "at": [i as f64, 0.0]})
+        })
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.json");
+    std::fs::write(
+        &path,
+        serde_json::json!({"bodies": bodies, "couplings": couplings}).to_string(),
+    )
+    .unwrap();
+    let started = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .arg("mechanism")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("/bodies: expected at most 500 entries"),
+        "{err}"
+    );
+    assert!(
+        started.elapsed().as_secs() < 10,
+        "refused only after solving"
+    );
+}

@@ -301,3 +301,16 @@ fn every_shipped_study_validates() {
     }
     assert!(count >= 6, "{count} studies");
 }
+
+/// `simulate` keeps its whole time series in memory: a run too long for that is refused
+/// before it starts, blamed on the flag that made it long, with nothing written.
+#[test]
+fn simulate_refuses_a_time_series_too_long_to_keep() {
+    let doc = paper_document();
+    let (code, _, err, written) =
+        simulate_document(&doc, &["--set", "/simulation/duration_s=5000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--set /simulation/duration_s=5000"), "{err}");
+    assert!(err.contains("at most 1000000 steps"), "{err}");
+    assert!(!written);
+}
