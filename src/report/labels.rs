@@ -88,8 +88,8 @@ pub fn num_unit(value: f64, unit: &str) -> String {
     }
 }
 
-/// What the design just below a `min_vsa` answer ran into (`Row::limited_by` in
-/// `study::min_vsa`), in words.
+/// What the nearest design beyond a threshold answer ran into (`Row::limited_by` in
+/// `study::threshold`), in words.
 pub fn limited_by(code: &str) -> String {
     match code {
         "" => String::new(),
@@ -97,6 +97,7 @@ pub fn limited_by(code: &str) -> String {
         "stroke_limit" => "strut stroke limit (stroke_limit)".into(),
         "rollover" => "rollover".into(),
         "below target" => "below target, no lift".into(),
+        "above target" => "above target, no lift".into(),
         "lift" => "tire lift".into(),
         other => match other.strip_prefix("lift ") {
             Some(wheel) => format!("lift of the {} wheel", wheel.replace('_', " ")),
