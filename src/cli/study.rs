@@ -10,7 +10,9 @@ use crate::error::{Error, Result};
 use crate::study::CaseResult;
 use crate::study::runner::{Mode, Progress, RunOptions};
 use crate::study::search;
-use crate::study::session::{OpenOptions, Opened, Session, Summary};
+use crate::study::session::{
+    OpenOptions, Opened, Session, Summary, available_memory, check_memory,
+};
 use crate::study::store::{Layout, Shard};
 use crate::study::validate::Cases;
 
@@ -89,6 +91,7 @@ fn duration(seconds: f64) -> String {
 /// `validate`: check everything, time one evaluation, print the case count and an estimate.
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
+    check_memory(&study, available_memory())?;
     let workers = threads(None)?;
     if let Cases::Search(_) = study.cases() {
         let size = search::describe(&study, objective.as_ref())?;

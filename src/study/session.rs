@@ -176,6 +176,7 @@ impl<'a> Session<'a> {
                 s.count
             )));
         }
+        check_memory(study, available_memory())?;
         let lock = match shard {
             None => lock_folder(&layout)?,
             Some(s) => {
@@ -741,4 +742,45 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
         .document(&case)
         .map_err(|m| usage(format!("case {index}: {m}")))?;
     Ok((record, document))
+}
+
+/// Bytes a run holds per record at its end, for `variables + metrics` named values: about
+/// 200 plus 400 per value (measured: 2.1 GB for 10⁶ records of 2 variables and 3 metrics).
+pub fn record_bytes(values: usize) -> u64 {
+    200 + 400 * values as u64
+}
+
+/// The memory the system can give a process now (`MemAvailable` of `/proc/meminfo`), or
+/// `None` where that is not known.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuse, before anything is written, a run whose records cannot all be held at its end
+/// (the reports and `report.json` are made from all of them, and so is the merge of a
+/// sharded run): an allocation that cannot succeed is an exit 2, not an abort after hours.
+pub fn check_memory(study: &Study, available: Option<u64>) -> Result<()> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let cases = match study.cases() {
+        Cases::Search(_) => return Ok(()),
+        _ => study.case_count(),
+    };
+    let values = study.variables().len() + study.metrics().len();
+    let needed = cases.saturating_mul(record_bytes(values));
+    if needed > available {
+        return Err(usage(format!(
+            "{}: this run would hold {cases} records at its end, about {:.1} GB, and the \
+             machine has {:.1} GB available; use fewer cases (the merge of a sharded run \
+             holds them all too)",
+            study.file(),
+            needed as f64 / 1e9,
+            available as f64 / 1e9
+        )));
+    }
+    Ok(())
 }

@@ -525,3 +525,44 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
     job(&[("MERGE", "1")]);
     assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
 }
+
+/// A run whose records cannot all be held at its end (here 10¹⁰ cases, allowed by
+/// `--allow-large`) is refused by `validate` and `run` with exit 2 before anything is
+/// written, instead of aborting on an allocation hours later.
+#[test]
+fn a_run_too_large_for_memory_is_refused_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("big.json");
+    std::fs::write(
+        &spec,
+        serde_json::json!({
+            "schema_version": 1, "name": "big", "objective": {"analytic_test": {}},
+            "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
+            "variables": [{"name": "a", "path": "/a", "min": 0, "max": 1},
+                          {"name": "b", "path": "/b", "min": 0, "max": 1}],
+            "sampling": {"method": "grid", "counts": {"a": 100000, "b": 100000}}
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    for args in [
+        vec!["validate", spec.to_str().unwrap(), "--allow-large"],
+        vec![
+            "run",
+            spec.to_str().unwrap(),
+            "--allow-large",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("10000000000 records at its end"), "{err}");
+    }
+    assert!(!out.exists());
+}
