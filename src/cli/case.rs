@@ -42,7 +42,24 @@ pub fn run(args: CaseArgs) -> Result<ExitCode> {
             args.case
         )));
     }
+    // Every refusal before anything is written.
+    if let Some(file) = &args.export
+        && file.exists()
+        && !args.force
+    {
+        return Err(Error::Usage(format!(
+            "{}: exists; use --force to replace it",
+            file.display()
+        )));
+    }
     let (study, _objective) = study_of_run(&args.dir)?;
+    if args.out.is_some() && *study.objective() != ObjectiveSpec::VehicleDlc {
+        return Err(Error::Usage(format!(
+            "case {}: the study's objective is not a vehicle simulation; its metrics are in {}",
+            args.case,
+            args.dir.join("evaluations.csv").display()
+        )));
+    }
     let (record, mut document) = case_of_run(&study, &args.dir, args.case)?;
     let base =
         std::path::absolute(study.vehicle_dir()).map_err(|e| Error::io(study.vehicle_dir(), e))?;
@@ -54,30 +71,7 @@ pub fn run(args: CaseArgs) -> Result<ExitCode> {
         }
     }
     let label = format!("{} case {}", args.dir.display(), args.case);
-    if let Some(file) = &args.export {
-        if file.exists() && !args.force {
-            return Err(Error::Usage(format!(
-                "{}: exists; use --force to replace it",
-                file.display()
-            )));
-        }
-        fsio::write_json(file, &document)?;
-        println!(
-            "case {} ({}) written to {}",
-            args.case,
-            record.status,
-            file.display()
-        );
-    }
     if let Some(out) = &args.out {
-        if *study.objective() != ObjectiveSpec::VehicleDlc {
-            return Err(Error::Usage(format!(
-                "case {}: the study's objective is not a vehicle simulation; its metrics are \
-                 in {}",
-                args.case,
-                args.dir.join("evaluations.csv").display()
-            )));
-        }
         // The case's values, recorded in metrics.json like --set overrides.
         let assignments: Vec<String> = study
             .variables()
@@ -86,6 +80,15 @@ pub fn run(args: CaseArgs) -> Result<ExitCode> {
             .collect();
         let line = simulate_document(&document, &label, &base, out, &assignments, args.force)?;
         println!("{line}");
+    }
+    if let Some(file) = &args.export {
+        fsio::write_json(file, &document)?;
+        println!(
+            "case {} ({}) written to {}",
+            args.case,
+            record.status,
+            file.display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
