@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::fsio;
 use crate::study::session::{case_of_run, study_of_run};
 use crate::study::spec::ObjectiveSpec;
+use crate::vehicle::spec::FILE_POINTERS;
 
 /// Arguments of `pushrod case`.
 #[derive(Debug, clap::Args)]
@@ -29,9 +30,6 @@ pub struct CaseArgs {
     #[arg(long)]
     pub force: bool,
 }
-
-/// Paths of a vehicle document that name files relative to the vehicle file.
-const FILE_POINTERS: [&str; 2] = ["/tire/file", "/dynamic/rear_tire_file"];
 
 /// The `case` command.
 pub fn run(args: CaseArgs) -> Result<ExitCode> {

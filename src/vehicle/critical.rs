@@ -157,7 +157,7 @@ pub fn at_entry_speed(model: &VehicleModel, speed_kph: f64) -> VehicleModel {
     if let Some(t) = m.manoeuvre.track()
         && m.simulation.duration_s.is_none()
     {
-        m.duration_s = (t.end_x_m - t.start_x_m) / m.speed_m_per_s;
+        m.duration_s = t.duration_at(m.speed_m_per_s);
     }
     m
 }

@@ -155,6 +155,13 @@ pub enum Manoeuvre {
     Track(Box<TrackManoeuvre>),
 }
 
+impl TrackManoeuvre {
+    /// The time from the start to the end of the run at a constant `speed_m_per_s` \[s\].
+    pub fn duration_at(&self, speed_m_per_s: f64) -> f64 {
+        (self.end_x_m - self.start_x_m) / speed_m_per_s
+    }
+}
+
 impl Manoeuvre {
     /// The driven track, if any.
     pub fn track(&self) -> Option<&TrackManoeuvre> {

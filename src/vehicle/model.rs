@@ -305,7 +305,7 @@ impl VehicleModel {
             }
         };
         let duration_s = sim.duration_s.unwrap_or_else(|| match manoeuvre.track() {
-            Some(t) if speed_m_per_s > 0.0 => (t.end_x_m - t.start_x_m) / speed_m_per_s,
+            Some(t) if speed_m_per_s > 0.0 => t.duration_at(speed_m_per_s),
             _ => steering_model.duration(),
         });
         let steps = duration_s / sim.dt_s;

@@ -72,6 +72,10 @@ pub struct VehicleSpec {
     pub critical_speed: Option<super::critical::CriticalSpeedSpec>,
 }
 
+/// The entries of a vehicle document that name files relative to the vehicle file's folder
+/// (`tire.file`, `dynamic.rear_tire_file`).
+pub const FILE_POINTERS: [&str; 2] = ["/tire/file", "/dynamic/rear_tire_file"];
+
 /// Centre of gravity of the sprung mass, in the vehicle frame at the static position.
 #[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(deny_unknown_fields)]
