@@ -20,7 +20,10 @@
 //! - J. E. Dennis, R. B. Schnabel, *Numerical Methods for Unconstrained Optimization and
 //!   Nonlinear Equations*, SIAM 1996, §2.6 (the secant method and its stopping test).
 
+use std::collections::HashMap;
 use std::fmt;
+use std::sync::LazyLock;
+use std::time::Duration;
 
 use argmin::core::{
     CostFunction, Error as ArgminError, IterState, KV, Problem, Solver, State, TerminationReason,
@@ -230,11 +233,131 @@ impl WarmSecant {
 }
 
 /// `SolverExit` with a fixed reason (no allocation on the success path).
-fn exit(state: ScalarState, reason: &str) -> ScalarState {
+fn exit(state: SecantState, reason: &str) -> SecantState {
     state.terminate_with(TerminationReason::SolverExit(reason.to_string()))
 }
 
-impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, ScalarState> for WarmSecant {
+/// The argmin [`State`] of [`WarmSecant`]: only what the iteration reads and reports (the
+/// iterate and |f| there, the iteration count and limit, how it ended). argmin's `IterState`
+/// carries about 300 bytes (previous and best iterates, gradient, Jacobian and Hessian
+/// slots, an evaluation-count map, a timer), created per solve and moved through every
+/// `next_iter`: on the slip solve, which runs twice per time step, that was most of the
+/// solver's cost (docs/performance.md). The secant's best point is its last one (it stops at
+/// the first point whose correction meets the tolerance), so `best` is the current iterate.
+#[derive(Debug, Clone)]
+struct SecantState {
+    param: Option<f64>,
+    cost: f64,
+    iter: u64,
+    max_iters: u64,
+    status: TerminationStatus,
+}
+
+impl SecantState {
+    fn max_iters(mut self, max_iters: u64) -> Self {
+        self.max_iters = max_iters;
+        self
+    }
+
+    #[inline]
+    fn at(mut self, x: f64, abs_fx: f64) -> Self {
+        self.param = Some(x);
+        self.cost = abs_fx;
+        self
+    }
+}
+
+/// No evaluation counts are kept: the secant evaluates outside `Problem::cost`.
+static NO_COUNTS: LazyLock<HashMap<String, u64>> = LazyLock::new(HashMap::new);
+
+impl State for SecantState {
+    type Param = f64;
+    type Float = f64;
+
+    fn new() -> Self {
+        Self {
+            param: None,
+            cost: f64::INFINITY,
+            iter: 0,
+            max_iters: u64::MAX,
+            status: TerminationStatus::NotTerminated,
+        }
+    }
+
+    fn update(&mut self) {}
+
+    fn get_param(&self) -> Option<&f64> {
+        self.param.as_ref()
+    }
+
+    fn get_best_param(&self) -> Option<&f64> {
+        self.param.as_ref()
+    }
+
+    fn get_max_iters(&self) -> u64 {
+        self.max_iters
+    }
+
+    fn increment_iter(&mut self) {
+        self.iter += 1;
+    }
+
+    fn get_iter(&self) -> u64 {
+        self.iter
+    }
+
+    fn get_cost(&self) -> f64 {
+        self.cost
+    }
+
+    fn get_best_cost(&self) -> f64 {
+        self.cost
+    }
+
+    fn get_target_cost(&self) -> f64 {
+        f64::NEG_INFINITY
+    }
+
+    fn func_counts<O>(&mut self, _problem: &Problem<O>) {}
+
+    fn get_func_counts(&self) -> &HashMap<String, u64> {
+        &NO_COUNTS
+    }
+
+    fn time(&mut self, _time: Option<Duration>) -> &mut Self {
+        self
+    }
+
+    fn get_time(&self) -> Option<Duration> {
+        None
+    }
+
+    fn get_last_best_iter(&self) -> u64 {
+        self.iter
+    }
+
+    fn is_best(&self) -> bool {
+        true
+    }
+
+    fn terminate_with(mut self, reason: TerminationReason) -> Self {
+        self.status = TerminationStatus::Terminated(reason);
+        self
+    }
+
+    fn get_termination_status(&self) -> &TerminationStatus {
+        &self.status
+    }
+
+    fn get_termination_reason(&self) -> Option<&TerminationReason> {
+        match &self.status {
+            TerminationStatus::Terminated(reason) => Some(reason),
+            TerminationStatus::NotTerminated => None,
+        }
+    }
+}
+
+impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, SecantState> for WarmSecant {
     fn name(&self) -> &str {
         "warm-started secant"
     }
@@ -242,10 +365,10 @@ impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, ScalarState> for Warm
     fn init(
         &mut self,
         problem: &mut Problem<O>,
-        state: ScalarState,
-    ) -> Result<(ScalarState, Option<KV>), ArgminError> {
+        state: SecantState,
+    ) -> Result<(SecantState, Option<KV>), ArgminError> {
         self.fx = self.eval(problem, self.x)?;
-        let state = state.param(self.x).cost(self.fx.abs());
+        let state = state.at(self.x, self.fx.abs());
         if !self.fx.is_finite() {
             return Ok((exit(state, NON_FINITE), None));
         }
@@ -255,11 +378,11 @@ impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, ScalarState> for Warm
     fn next_iter(
         &mut self,
         problem: &mut Problem<O>,
-        state: ScalarState,
-    ) -> Result<(ScalarState, Option<KV>), ArgminError> {
+        state: SecantState,
+    ) -> Result<(SecantState, Option<KV>), ArgminError> {
         let correction = -self.fx / self.slope;
         if self.fx == 0.0 || correction.abs() <= self.tol {
-            let state = state.param(self.x).cost(self.fx.abs());
+            let state = state.at(self.x, self.fx.abs());
             return Ok((
                 state.terminate_with(TerminationReason::SolverConverged),
                 None,
@@ -270,7 +393,7 @@ impl<O: CostFunction<Param = f64, Output = f64>> Solver<O, ScalarState> for Warm
         }
         let x_new = self.x + correction.clamp(-self.max_step, self.max_step);
         let f_new = self.eval(problem, x_new)?;
-        let state = state.param(x_new).cost(f_new.abs());
+        let state = state.at(x_new, f_new.abs());
         if !f_new.is_finite() {
             return Ok((exit(state, NON_FINITE), None));
         }
@@ -327,7 +450,8 @@ pub fn find_root_near(
         evaluations: 0,
         bracket: None,
     };
-    let state = match drive(Scalar(&f), &mut solver, settings.max_iters) {
+    let start = SecantState::new().max_iters(settings.max_iters);
+    let state = match drive(Scalar(&f), &mut solver, start) {
         Ok((state, _)) => state,
         Err(failure) => return miss(failure, solver.bracket),
     };
@@ -408,18 +532,14 @@ type ScalarState = IterState<f64, (), (), (), (), f64>;
 /// checkpoints, and the function-count map copied into the state with a fresh `String` per
 /// iteration), which costs more than the iterations themselves on the simulation's hot path:
 /// measured, the tire inverse drops from 0.50 to 0.41 µs and a paper run by 11 %.
-fn drive<P, S>(
-    problem: P,
-    solver: &mut S,
-    max_iters: u64,
-) -> Result<(ScalarState, P), NumericsFailure>
+fn drive<P, S, I>(problem: P, solver: &mut S, start: I) -> Result<(I, P), NumericsFailure>
 where
-    S: Solver<P, ScalarState>,
+    S: Solver<P, I>,
+    I: State,
 {
     let fail = |e: ArgminError| NumericsFailure::Solver(e.to_string());
     let mut problem = Problem::new(problem);
-    let state = IterState::new().max_iters(max_iters);
-    let (mut state, _) = solver.init(&mut problem, state).map_err(fail)?;
+    let (mut state, _) = solver.init(&mut problem, start).map_err(fail)?;
     state.update();
     loop {
         if !state.terminated()
@@ -503,7 +623,11 @@ pub fn find_root_between(
         ends: [(lo, f_lo), (hi, f_hi)],
         last: std::cell::Cell::new((f64::NAN, f64::NAN)),
     };
-    let (state, problem) = drive(problem, &mut solver, settings.max_iters)?;
+    let (state, problem) = drive(
+        problem,
+        &mut solver,
+        ScalarState::new().max_iters(settings.max_iters),
+    )?;
     let (last_x, last_fx) = problem.last.get();
     let x = state.get_param().copied().unwrap_or(f64::NAN);
     // argmin keeps only |f(x)|: reuse the evaluation at x (an end, or Brent's last point).
@@ -579,7 +703,11 @@ pub fn minimize_bounded(
     }
     let solver = BrentOpt::new(lo, hi).set_tolerance(settings.rel_tol, settings.abs_tol);
     let mut solver = solver;
-    let (state, _) = drive(Scalar(&f), &mut solver, settings.max_iters)?;
+    let (state, _) = drive(
+        Scalar(&f),
+        &mut solver,
+        ScalarState::new().max_iters(settings.max_iters),
+    )?;
     let x = state.get_param().copied().unwrap_or(f64::NAN);
     let (x, fx, iterations) = conclude(x, state.get_cost(), &state)?;
     Ok(Minimum { x, fx, iterations })
