@@ -10,6 +10,7 @@ mod cli_case;
 mod cli_errors;
 mod cli_eval;
 mod cli_mechanism;
+mod cli_memory;
 mod cli_report;
 mod cli_safety;
 mod cli_schema;

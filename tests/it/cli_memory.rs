@@ -1,0 +1,39 @@
+//! Memory exhaustion is an exit code 2 with one line, not an abort (issue 13, point 4).
+
+use std::io::Write;
+use std::process::Command;
+
+/// A vehicle file within the input size limit whose parse needs far more memory than the
+/// process may have (`ulimit -v`): 20 million array elements take 40 MB of text and about
+/// 640 MB as JSON values. The allocator's backstop ends the run with exit code 2 and its
+/// message; without it Rust aborts (SIGABRT, no exit code) with "memory allocation failed".
+#[test]
+fn an_allocation_that_cannot_succeed_exits_with_code_2_and_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicle = dir.path().join("huge.json");
+    let mut file = std::io::BufWriter::new(std::fs::File::create(&vehicle).unwrap());
+    file.write_all(b"{\"schema_version\": 1, \"padding\": [0")
+        .unwrap();
+    for _ in 0..20_000_000 {
+        file.write_all(b",0").unwrap();
+    }
+    file.write_all(b"]}\n").unwrap();
+    file.flush().unwrap();
+    drop(file);
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 400000 && exec "$0" simulate "$1" --out "$2""#)
+        .arg(env!("CARGO_BIN_EXE_pushrod"))
+        .arg(&vehicle)
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("pushrod: out of memory: an allocation of ")
+            && stderr.lines().count() == 1,
+        "{stderr}"
+    );
+    assert!(!dir.path().join("out").exists(), "nothing is written");
+}
