@@ -10,6 +10,7 @@ use std::path::Path;
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use pushrod::study::runner::{Mode, RunOptions, run_cases};
+use pushrod::study::store::CaseRange;
 use pushrod::study::{Appender, CaseResult, CaseStatus, Objective, Recorded, Study, objective_for};
 use pushrod::{InputError, Result};
 use serde_json::{Value, json};
@@ -59,25 +60,38 @@ fn study(counts: (u64, u64), delay_ms: u64) -> Study {
     study
 }
 
-/// Run `indices` and drop the records.
-fn run_discarding(study: &Study, objective: &dyn Objective, indices: &[u64], options: &RunOptions) {
-    run_cases(study, objective, indices, options, Mode::Evaluate, &|r| {
-        black_box(r);
-        Ok(())
-    })
+/// Run every case of `range` and drop the records.
+fn run_discarding(
+    study: &Study,
+    objective: &dyn Objective,
+    range: CaseRange,
+    options: &RunOptions,
+) {
+    run_cases(
+        study,
+        objective,
+        range,
+        &|_| false,
+        options,
+        Mode::Evaluate,
+        &|r| {
+            black_box(r);
+            Ok(())
+        },
+    )
     .expect("run");
 }
 
 fn overhead(c: &mut Criterion) {
     let study = study((64, 64), 0);
-    let indices: Vec<u64> = (0..study.case_count()).collect();
+    let range = CaseRange::all(study.case_count());
     let options = RunOptions::quiet(1);
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("evaluations.jsonl");
     let mut group = c.benchmark_group("study_overhead");
-    group.throughput(Throughput::Elements(indices.len() as u64));
+    group.throughput(Throughput::Elements(range.len));
     group.bench_function("4096_cases_no_store", |b| {
-        b.iter(|| run_discarding(&study, &Trivial, black_box(&indices), &options))
+        b.iter(|| run_discarding(&study, &Trivial, black_box(range), &options))
     });
     group.bench_function("4096_cases_jsonl_store", |b| {
         b.iter_batched(
@@ -89,7 +103,8 @@ fn overhead(c: &mut Criterion) {
                 run_cases(
                     &study,
                     &Trivial,
-                    black_box(&indices),
+                    black_box(range),
+                    &|_| false,
                     &options,
                     Mode::Evaluate,
                     &|r| store.append(r),
@@ -105,14 +120,14 @@ fn overhead(c: &mut Criterion) {
 fn scaling(c: &mut Criterion) {
     let study = study((8, 4), 2);
     let objective = objective_for(&study).expect("analytic objective");
-    let indices: Vec<u64> = (0..study.case_count()).collect();
+    let range = CaseRange::all(study.case_count());
     let mut group = c.benchmark_group("study_scaling_32_cases_2ms");
     group.sample_size(10);
-    group.throughput(Throughput::Elements(indices.len() as u64));
+    group.throughput(Throughput::Elements(range.len));
     for threads in [1, 2] {
         let options = RunOptions::quiet(threads);
         group.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| run_discarding(&study, objective.as_ref(), &indices, &options))
+            b.iter(|| run_discarding(&study, objective.as_ref(), range, &options))
         });
     }
     group.finish();

@@ -188,11 +188,14 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             session.evaluate_planned(objective.as_ref(), &options, Mode::Evaluate)?
         }
     };
-    let cases: Vec<(String, CaseResult)> = finished
-        .records
-        .iter()
-        .map(|r| (r.name.clone().unwrap_or_default(), r.result()))
-        .collect();
+    // The named cases of a `simulate` study, for its summary (a handful).
+    let mut cases: Vec<(String, CaseResult)> = Vec::new();
+    if let Cases::Named(_) = study.cases() {
+        finished.records.for_each(|r| {
+            cases.push((r.name.clone().unwrap_or_default(), r.result()));
+            Ok(())
+        })?;
+    }
     let (summary, report) = session.finish(objective.as_ref(), threads, finished)?;
     if let Some(report) = report {
         // The rendered reports first, report.json (the finished marker) last.

@@ -44,6 +44,37 @@ impl Csv {
         Ok(Self { header, rows })
     }
 
+    /// Hand the rows of `path` to `visit` one at a time with the header (a table too long to
+    /// hold whole), if the file exists; returns the header. Rows are checked as by
+    /// [`Csv::read`].
+    pub fn scan_optional(
+        path: &Path,
+        mut visit: impl FnMut(&[String], Vec<String>),
+    ) -> Result<Option<Vec<String>>> {
+        use std::io::BufRead;
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let mut lines = std::io::BufReader::with_capacity(1 << 16, file).lines();
+        let first = lines.next().transpose().map_err(|e| Error::io(path, e))?;
+        let header = split_csv_line(first.as_deref().unwrap_or_default());
+        for (i, line) in lines.enumerate() {
+            let line = line.map_err(|e| Error::io(path, e))?;
+            let row = split_csv_line(&line);
+            if row.len() != header.len() {
+                return Err(damaged(
+                    path,
+                    i + 2,
+                    format!("{} cells", row.len()),
+                    header.len(),
+                ));
+            }
+            visit(&header, row);
+        }
+        Ok(Some(header))
+    }
+
     /// Read a table of numbers (a time series): [`Csv::read`], every cell a number, and the
     /// columns `required` present.
     pub fn read_numbers(path: &Path, required: &[&str]) -> Result<Self> {

@@ -7,7 +7,7 @@
 //! the question, then the answer (the best design, the front or the thresholds), then how
 //! it was found.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -22,7 +22,7 @@ use crate::error::{Error, Result};
 use crate::study::CaseResult;
 use crate::study::output::StudyReport;
 use crate::study::spec::{KindSpec, ObjectiveSpec, Sense, StudySpec};
-use crate::study::store::{Layout, Record, read_records};
+use crate::study::store::{Layout, Record, read_cases};
 
 /// Most rows of the front table; longer fronts are sampled evenly along the front.
 const FRONT_TABLE_ROWS: usize = 40;
@@ -497,22 +497,17 @@ fn status_section(doc: &mut Document, ctx: &Context) {
     };
     let mut html = counts.html();
     let mut md = counts.markdown();
-    let failed: Vec<&Record> = ctx
-        .records
-        .iter()
-        .filter(|r| !r.status.is_ok())
-        .take(20)
-        .collect();
+    let failed = &ctx.report.failures_listed[..ctx.report.failures_listed.len().min(20)];
     if !failed.is_empty() {
         let table = Table {
             header: vec!["case".into(), "status".into(), "reason".into()],
             rows: failed
                 .iter()
-                .map(|r| {
+                .map(|f| {
                     vec![
-                        r.case.to_string(),
-                        r.status.to_string(),
-                        r.reason.clone().unwrap_or_default(),
+                        f.case.to_string(),
+                        f.status.to_string(),
+                        f.reason.clone().unwrap_or_default(),
                     ]
                 })
                 .collect(),
@@ -537,28 +532,105 @@ pub fn thinned(n: usize, max: usize) -> Vec<usize> {
     (0..n).step_by(stride).collect()
 }
 
-/// The Pareto section from `pareto.csv` (columns: case, variables…, objectives…, violation,
-/// rank, on_front) and the evaluations; returns the chart for `pareto.svg`.
-fn pareto_section(doc: &mut Document, ctx: &Context, pareto: &Csv) -> Option<String> {
+/// The rows of `pareto.csv` (columns: case, variables…, objectives…, violation, rank,
+/// on_front) a Pareto chart draws, read in one pass: the feasible front in full, the designs
+/// off it (with both plotted objectives) by case, and which of those are drawn.
+struct ParetoRows {
+    /// Objective indices of the chart's x and y.
+    x_index: usize,
+    y_index: usize,
+    /// Cases on the feasible front.
+    front: Vec<u64>,
+    /// Cases off it, sorted by case, and whether each violates a constraint.
+    off_front: Vec<(u64, bool)>,
+    /// Positions in `off_front` of the designs drawn ([`thinned`]).
+    kept: Vec<usize>,
+}
+
+/// Read the chart's rows of `pareto.csv` (see [`ParetoRows`]); `None` when the file is
+/// absent, the study has fewer than two objectives or a column is missing.
+fn pareto_rows(path: &Path, spec: &StudySpec) -> Result<Option<ParetoRows>> {
+    let objectives = &spec.objectives;
+    if objectives.len() < 2 {
+        return Ok(None);
+    }
+    // The wheel-lift margin (y) against the ride frequency (x) when both are objectives;
+    // otherwise the first objective against the second.
+    let position = |metric: &str| objectives.iter().position(|o| o.metric == metric);
+    let (y_index, x_index) = match (position("wheel_lift_margin"), position("ride_frequency_hz")) {
+        (Some(y), Some(x)) => (y, x),
+        _ => (0, 1),
+    };
+    let first_objective = 1 + spec.variables.len();
+    let (mut front, mut off_front) = (Vec::new(), Vec::new());
+    let mut columns = None;
+    let header = Csv::scan_optional(path, |header, row| {
+        let (case_col, violation, on_front) = *columns.get_or_insert_with(|| {
+            let table = Csv {
+                header: header.to_vec(),
+                rows: Vec::new(),
+            };
+            (
+                table.column("case"),
+                table.column("violation"),
+                table.column("on_front"),
+            )
+        });
+        let (Some(case_col), Some(violation), Some(on_front)) = (case_col, violation, on_front)
+        else {
+            return;
+        };
+        let Some(case) = row.get(case_col).and_then(|c| c.parse::<u64>().ok()) else {
+            return;
+        };
+        let plotted = [x_index, y_index]
+            .iter()
+            .all(|k| Csv::number(&row, first_objective + k).is_some());
+        if !plotted {
+            return;
+        }
+        let infeasible = Csv::number(&row, violation).unwrap_or(0.0) > 0.0;
+        let is_front = matches!(row.get(on_front).map(String::as_str), Some("1" | "true"));
+        if is_front && !infeasible {
+            front.push(case);
+        } else {
+            off_front.push((case, infeasible));
+        }
+    })?;
+    let Some(header) = header else {
+        return Ok(None);
+    };
+    let table = Csv {
+        header,
+        rows: Vec::new(),
+    };
+    if ["case", "violation", "on_front"]
+        .iter()
+        .any(|c| table.column(c).is_none())
+    {
+        return Ok(None);
+    }
+    off_front.sort_by_key(|&(case, _)| case);
+    let kept = thinned(off_front.len(), MAX_PLOTTED_OFF_FRONT);
+    Ok(Some(ParetoRows {
+        x_index,
+        y_index,
+        front,
+        off_front,
+        kept,
+    }))
+}
+
+/// The Pareto section from the rows of `pareto.csv` and the records they draw; returns the
+/// chart for `pareto.svg`.
+fn pareto_section(doc: &mut Document, ctx: &Context, rows: &ParetoRows) -> Option<String> {
     let spec = ctx.spec;
     let objectives: Vec<(String, Sense)> = spec
         .objectives
         .iter()
         .map(|o| (o.metric.clone(), o.sense))
         .collect();
-    if objectives.len() < 2 {
-        return None;
-    }
-    let violation = pareto.column("violation")?;
-    let on_front = pareto.column("on_front")?;
-    let case_col = pareto.column("case")?;
-    // The wheel-lift margin (y) against the ride frequency (x) when both are objectives;
-    // otherwise the first objective against the second.
-    let position = |metric: &str| objectives.iter().position(|(m, _)| m == metric);
-    let (y_index, x_index) = match (position("wheel_lift_margin"), position("ride_frequency_hz")) {
-        (Some(y), Some(x)) => (y, x),
-        _ => (0, 1),
-    };
+    let (x_index, y_index) = (rows.x_index, rows.y_index);
     let (x_metric, y_metric) = (&objectives[x_index].0, &objectives[y_index].0);
     let point = |r: &Record| {
         Some((
@@ -566,37 +638,23 @@ fn pareto_section(doc: &mut Document, ctx: &Context, pareto: &Csv) -> Option<Str
             r.metrics.get(y_metric).copied().flatten()?,
         ))
     };
-    let mut front: Vec<&Record> = Vec::new();
-    let mut off_front: Vec<(&Record, bool)> = Vec::new();
-    for row in &pareto.rows {
-        let Some(record) = row
-            .get(case_col)
-            .and_then(|c| c.parse::<u64>().ok())
-            .and_then(|c| ctx.by_case.get(&c))
-        else {
-            continue;
-        };
-        if point(record).is_none() {
-            continue;
-        }
-        let infeasible = Csv::number(row, violation).unwrap_or(0.0) > 0.0;
-        let is_front = matches!(row.get(on_front).map(String::as_str), Some("1" | "true"));
-        if is_front && !infeasible {
-            front.push(record);
-        } else {
-            off_front.push((record, infeasible));
-        }
-    }
+    let mut front: Vec<&Record> = rows
+        .front
+        .iter()
+        .filter_map(|c| ctx.by_case.get(c).copied())
+        .collect();
     front.sort_by(|a, b| {
         let (pa, pb) = (point(a).unwrap_or_default(), point(b).unwrap_or_default());
         pa.0.total_cmp(&pb.0).then(a.case.cmp(&b.case))
     });
-    off_front.sort_by_key(|(r, _)| r.case);
-    let kept = thinned(off_front.len(), MAX_PLOTTED_OFF_FRONT);
+    let (off_front, kept) = (&rows.off_front, &rows.kept);
     let mut dominated = (Vec::new(), Vec::new());
     let mut infeasible = (Vec::new(), Vec::new());
-    for &i in &kept {
-        let (r, bad) = off_front[i];
+    for &i in kept {
+        let (case, bad) = off_front[i];
+        let Some(r) = ctx.by_case.get(&case) else {
+            continue;
+        };
         let target = if bad { &mut infeasible } else { &mut dominated };
         target.0.extend(point(r));
         target.1.push(ctx.design_title(r));
@@ -605,7 +663,8 @@ fn pareto_section(doc: &mut Document, ctx: &Context, pareto: &Csv) -> Option<Str
         off_front.iter().filter(|(_, bad)| !bad).count(),
         off_front.iter().filter(|(_, bad)| *bad).count(),
     );
-    let failed = ctx.records.iter().filter(|r| !r.status.is_ok()).count();
+    let ok = ctx.report.counts_by_status.get("ok").copied().unwrap_or(0);
+    let failed = ctx.report.cases - ok;
     let better = |(m, sense): &(String, Sense)| {
         format!(
             "{} {}",
@@ -1180,12 +1239,10 @@ fn spec_of(report: &StudyReport, file: &str) -> Result<StudySpec> {
         .map_err(|e| Error::input(file, format!("/spec{}", e.location), e.message))
 }
 
-/// The stored records of the study in `dir`, sorted by case.
+/// The stored records of the study in `dir` (a search, a `simulate` study), sorted by case,
+/// the first of each case.
 fn sorted_records(dir: &Path) -> Result<Vec<Record>> {
-    let layout = Layout::at(dir);
-    let (mut records, _) = read_records(&layout.evaluations())?;
-    records.sort_by_key(|r| r.case);
-    Ok(records)
+    read_cases(&Layout::at(dir).evaluations(), |_| true)
 }
 
 /// `pushrod report DIR`: re-render a finished study's reports from its stored results. A
@@ -1220,7 +1277,25 @@ pub fn render_study_report(dir: &Path, report: &StudyReport) -> Result<()> {
 
 fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
     let layout = Layout::at(dir);
-    let records = sorted_records(dir)?;
+    let (table_file, samples_file) = crate::study::threshold::outputs(spec.kind);
+    let min_vsa = Csv::read_optional(&layout.file(table_file))?;
+    let pareto = pareto_rows(&layout.file(Layout::PARETO_CSV), spec)?;
+    // The records the report names: a search's all (its answers are found among them),
+    // otherwise the drawn designs and the best ones, never all the cases of a sweep.
+    let records = if min_vsa.is_some() {
+        sorted_records(dir)?
+    } else {
+        let mut wanted: BTreeSet<u64> = report
+            .objectives
+            .iter()
+            .filter_map(|o| o.best_feasible_case)
+            .collect();
+        if let Some(rows) = &pareto {
+            wanted.extend(&rows.front);
+            wanted.extend(rows.kept.iter().map(|&i| rows.off_front[i].0));
+        }
+        read_cases(&layout.evaluations(), |c| wanted.contains(&c))?
+    };
     let ctx = Context::new(dir, report, spec, &records);
     let mut doc = Document::new(&question(&ctx));
     if spec.objectives.len() >= 2 && !layout.file(Layout::PARETO_CSV).is_file() {
@@ -1235,9 +1310,6 @@ fn render(dir: &Path, report: &StudyReport, spec: &StudySpec) -> Result<()> {
         ));
     }
     // The answer first.
-    let (table_file, samples_file) = crate::study::threshold::outputs(spec.kind);
-    let min_vsa = Csv::read_optional(&layout.file(table_file))?;
-    let pareto = Csv::read_optional(&layout.file(Layout::PARETO_CSV))?;
     let mut pareto_svg = None;
     if let Some(rows) = &min_vsa {
         let samples = Csv::read_optional(&layout.file(samples_file))?;

@@ -29,8 +29,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::objective::Objective;
-use super::output::KindSections;
 use super::output::csv_line;
+use super::output::{KindSections, Records};
 use super::runner::{RunOptions, run_points};
 use super::sampling::Domain;
 use super::search::{
@@ -288,7 +288,7 @@ pub fn run(
         ..KindSections::default()
     };
     Ok(Finished {
-        records,
+        records: Records::Held(records),
         sections,
         evaluated,
         resumed: expected - evaluated,

@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
 
 use super::objective::{CaseResult, CaseStatus, Objective};
-use super::store::Record;
+use super::store::{CaseRange, Record};
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
 
@@ -210,25 +210,61 @@ pub fn pool(threads: usize) -> Result<rayon::ThreadPool> {
         .map_err(|e| Error::Usage(format!("--threads: cannot start {threads} threads: {e}")))
 }
 
-/// Evaluate the cases `indices` on a local pool, handing each record to `sink` as soon as
-/// it is finished. Returns the number of failed cases.
+/// Cases a run hands to its pool at once: the store then holds the records about in case
+/// order (interleaved within a block by the threads), so that they are read back in case
+/// order in one buffered pass; the threads wait for each other only at a block's end.
+const BLOCK: u64 = 2048;
+
+/// Evaluate the cases of `range` that `stored` (given a position in the range) does not
+/// mark, on a local pool, handing each record to `sink` as soon as it is finished. The
+/// cases are taken from the range block by block, never listed. Returns the number of
+/// failed cases.
 pub fn run_cases(
     study: &Study,
     objective: &dyn Objective,
-    indices: &[u64],
+    range: CaseRange,
+    stored: &(dyn Fn(u64) -> bool + Sync),
     options: &RunOptions,
     mode: Mode<'_>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<u64> {
-    run_each(
-        indices,
-        &|&i| study.case(i),
-        study,
-        objective,
-        options,
-        mode,
-        sink,
-    )
+    let failures = AtomicU64::new(0);
+    pool(options.threads)?.install(|| {
+        (0..range.len.div_ceil(BLOCK)).try_for_each(|block| {
+            let positions = block * BLOCK..((block + 1) * BLOCK).min(range.len);
+            positions
+                .into_par_iter()
+                .filter(|&p| !stored(p))
+                .try_for_each_init(
+                    || study.base_document().clone(),
+                    |doc, p| {
+                        let case = study.case(range.case(p));
+                        evaluate_to(study, objective, case, mode, doc, &failures, options, sink)
+                    },
+                )
+        })
+    })?;
+    Ok(failures.into_inner())
+}
+
+/// Evaluate `case` into `sink`, counting a failure.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_to(
+    study: &Study,
+    objective: &dyn Objective,
+    case: Case,
+    mode: Mode<'_>,
+    doc: &mut serde_json::Value,
+    failures: &AtomicU64,
+    options: &RunOptions,
+    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
+) -> Result<()> {
+    let record = evaluate_in(study, objective, case, mode, doc)?;
+    if !record.status.is_ok() {
+        failures.fetch_add(1, Ordering::Relaxed);
+    }
+    options.progress.done(record.status.is_ok());
+    sink(&record)
 }
 
 /// Evaluate explicit cases (a search's own design points; each case sets every variable) on
@@ -241,15 +277,17 @@ pub fn run_points(
     options: &RunOptions,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
 ) -> Result<u64> {
-    run_each(
-        cases,
-        &|c| c.clone(),
-        study,
-        objective,
-        options,
-        Mode::Evaluate,
-        sink,
-    )
+    let failures = AtomicU64::new(0);
+    pool(options.threads)?.install(|| {
+        cases.par_iter().try_for_each_init(
+            || study.base_document().clone(),
+            |doc, case| {
+                let (mode, case) = (Mode::Evaluate, case.clone());
+                evaluate_to(study, objective, case, mode, doc, &failures, options, sink)
+            },
+        )
+    })?;
+    Ok(failures.into_inner())
 }
 
 /// Evaluate one explicit case on the calling thread (a sequential search inside one
@@ -262,32 +300,6 @@ pub fn evaluate_point(study: &Study, objective: &dyn Objective, case: Case) -> R
         Mode::Evaluate,
         &mut study.base_document().clone(),
     )
-}
-
-fn run_each<T: Sync>(
-    items: &[T],
-    to_case: &(dyn Fn(&T) -> Case + Sync),
-    study: &Study,
-    objective: &dyn Objective,
-    options: &RunOptions,
-    mode: Mode<'_>,
-    sink: &(dyn Fn(&Record) -> Result<()> + Sync),
-) -> Result<u64> {
-    let failures = AtomicU64::new(0);
-    pool(options.threads)?.install(|| {
-        items.par_iter().try_for_each_init(
-            || study.base_document().clone(),
-            |doc, item| {
-                let record = evaluate_in(study, objective, to_case(item), mode, doc)?;
-                if !record.status.is_ok() {
-                    failures.fetch_add(1, Ordering::Relaxed);
-                }
-                options.progress.done(record.status.is_ok());
-                sink(&record)
-            },
-        )
-    })?;
-    Ok(failures.into_inner())
 }
 
 #[cfg(test)]

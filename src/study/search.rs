@@ -9,7 +9,7 @@
 //! whose objective or constraint metric is missing or not finite, is
 //! [`Candidate::failed`]: it never enters a front.
 //!
-//! ## `pareto.csv` and the `pareto` section of `report.json` ([`pareto_outputs`])
+//! ## `pareto.csv` and the `pareto` section of `report.json` ([`ParetoInput`])
 //! Written for every `sweep` and `pareto` study with two or more objectives. One row per ok
 //! case: `case,<variable> [unit]…,<objective metric> [unit]…,violation,rank,on_front` (the
 //! column names and order of `evaluations.csv`, numbers as `crate::format` writes them), sorted by rank,
@@ -27,6 +27,8 @@
 //! ok cases with finite objectives plus 10 % of its range over those cases (plus 10 % of
 //! |worst| when the range is 0, or plus 1 when that is 0 too), so that every such case lies
 //! strictly inside it.
+
+use std::collections::BTreeMap;
 
 use serde::de::DeserializeOwned;
 use serde_json::Value;
@@ -156,71 +158,124 @@ pub fn front_of(candidates: &[Candidate]) -> Vec<usize> {
         .collect()
 }
 
-/// `pareto.csv` text and the `report.json` `pareto` section for records sorted by case, or
-/// `None` when the study has fewer than two objectives.
-pub fn pareto_outputs(
-    study: &Study,
-    objective: &dyn Objective,
-    records: &[Record],
-) -> Option<(String, ParetoSection)> {
-    let terms = study.objective_terms();
-    if terms.len() < 2 {
-        return None;
-    }
-    let ok: Vec<&Record> = records.iter().filter(|r| r.status.is_ok()).collect();
-    let candidates: Vec<Candidate> = ok.iter().map(|r| candidate(study, r)).collect();
-    let ranks = nondominated_ranks(&candidates);
-    let failed = |c: &Candidate| c.violation >= crate::pareto::FAILED_VIOLATION;
-    let mut order: Vec<usize> = (0..ok.len()).collect();
-    order.sort_by(|&a, &b| {
-        ranks[a]
-            .cmp(&ranks[b])
-            .then(candidates[a].objectives[0].total_cmp(&candidates[b].objectives[0]))
-            .then(ok[a].case.cmp(&ok[b].case))
-    });
-    let on_front = |i: usize| ranks[i] == 0 && candidates[i].is_feasible();
+/// What `pareto.csv` and the `pareto` section of `report.json` are made of, gathered from
+/// the records one at a time in case order: the case and candidate of each ok record (the
+/// objective cells of an ok record that is a failed candidate are kept apart, as they are
+/// not its candidate's).
+pub struct ParetoInput<'a> {
+    study: &'a Study,
+    cases: Vec<u64>,
+    candidates: Vec<Candidate>,
+    cells: BTreeMap<usize, Vec<Option<f64>>>,
+}
 
-    let mut header = vec!["case".to_string()];
-    header.extend(super::output::variable_headers(study, true));
-    let metrics: Vec<String> = terms.iter().map(|o| o.metric.clone()).collect();
-    header.extend(super::output::metric_headers(&metrics, objective, true));
-    header.extend(["violation", "rank", "on_front"].map(String::from));
-    let mut csv = csv_line(&header);
-    for &i in &order {
-        let r = ok[i];
-        let mut row = vec![r.case.to_string()];
-        for v in study.variables() {
-            row.push(r.values.get(&v.name).map_or(String::new(), |&x| number(x)));
+impl<'a> ParetoInput<'a> {
+    /// The input of a study with two or more objectives, `None` otherwise.
+    pub fn new(study: &'a Study) -> Option<Self> {
+        (study.objective_terms().len() >= 2).then(|| Self {
+            study,
+            cases: Vec::new(),
+            candidates: Vec::new(),
+            cells: BTreeMap::new(),
+        })
+    }
+
+    /// Take one record (in case order).
+    pub fn add(&mut self, r: &Record) {
+        if !r.status.is_ok() {
+            return;
         }
-        for o in terms {
-            let x = r.metrics.get(&o.metric).copied().flatten();
-            row.push(x.map_or(String::new(), number));
+        let c = candidate(self.study, r);
+        if c.violation >= crate::pareto::FAILED_VIOLATION {
+            let cells = self
+                .study
+                .objective_terms()
+                .iter()
+                .map(|o| r.metrics.get(&o.metric).copied().flatten())
+                .collect();
+            self.cells.insert(self.cases.len(), cells);
         }
-        let c = &candidates[i];
-        row.push(if failed(c) {
-            String::new()
-        } else {
-            number(c.violation)
+        self.cases.push(r.case);
+        self.candidates.push(c);
+    }
+
+    /// The objective cells of ok record `i`.
+    fn cells(&self, i: usize) -> Vec<Option<f64>> {
+        match self.cells.get(&i) {
+            Some(cells) => cells.clone(),
+            None => self
+                .study
+                .objective_terms()
+                .iter()
+                .zip(&self.candidates[i].objectives)
+                .map(|(o, &x)| Some(minimised(o.sense, x)))
+                .collect(),
+        }
+    }
+
+    /// Write `pareto.csv` to `out` (the variable values of a case from `values_of`) and
+    /// return the `report.json` section.
+    pub fn write(
+        self,
+        objective: &dyn Objective,
+        values_of: &dyn Fn(u64) -> Vec<Option<f64>>,
+        out: &mut dyn std::io::Write,
+    ) -> std::io::Result<ParetoSection> {
+        let (study, candidates) = (self.study, &self.candidates);
+        let terms = study.objective_terms();
+        let ranks = nondominated_ranks(candidates);
+        let failed = |c: &Candidate| c.violation >= crate::pareto::FAILED_VIOLATION;
+        let mut order: Vec<u32> = (0..candidates.len() as u32).collect();
+        order.sort_by(|&a, &b| {
+            let (a, b) = (a as usize, b as usize);
+            ranks[a]
+                .cmp(&ranks[b])
+                .then(candidates[a].objectives[0].total_cmp(&candidates[b].objectives[0]))
+                .then(self.cases[a].cmp(&self.cases[b]))
         });
-        row.push(ranks[i].to_string());
-        row.push(on_front(i).to_string());
-        csv.push_str(&csv_line(&row));
-    }
+        let on_front = |i: usize| ranks[i] == 0 && candidates[i].is_feasible();
 
-    let reference = reference_point(study, &candidates);
-    let front: Vec<usize> = order.iter().copied().filter(|&i| on_front(i)).collect();
-    let members: Vec<&Candidate> = front.iter().map(|&i| &candidates[i]).collect();
-    let section = ParetoSection {
-        objectives: terms.to_vec(),
-        front: front.iter().map(|&i| ok[i].case).collect(),
-        hypervolume: hypervolume(&members, &reference),
-        reference: terms
+        let mut header = vec!["case".to_string()];
+        header.extend(super::output::variable_headers(study, true));
+        let metrics: Vec<String> = terms.iter().map(|o| o.metric.clone()).collect();
+        header.extend(super::output::metric_headers(&metrics, objective, true));
+        header.extend(["violation", "rank", "on_front"].map(String::from));
+        out.write_all(csv_line(&header).as_bytes())?;
+        let cell = |x: Option<f64>| x.map_or(String::new(), number);
+        for &i in &order {
+            let i = i as usize;
+            let mut row = vec![self.cases[i].to_string()];
+            row.extend(values_of(self.cases[i]).into_iter().map(cell));
+            row.extend(self.cells(i).into_iter().map(cell));
+            let c = &candidates[i];
+            row.push(if failed(c) {
+                String::new()
+            } else {
+                number(c.violation)
+            });
+            row.push(ranks[i].to_string());
+            row.push(on_front(i).to_string());
+            out.write_all(csv_line(&row).as_bytes())?;
+        }
+
+        let reference = reference_point(study, candidates);
+        let front: Vec<usize> = order
             .iter()
-            .zip(&reference)
-            .map(|(o, &x)| minimised(o.sense, x))
-            .collect(),
-    };
-    Some((csv, section))
+            .map(|&i| i as usize)
+            .filter(|&i| on_front(i))
+            .collect();
+        let members: Vec<&Candidate> = front.iter().map(|&i| &candidates[i]).collect();
+        Ok(ParetoSection {
+            objectives: terms.to_vec(),
+            front: front.iter().map(|&i| self.cases[i]).collect(),
+            hypervolume: hypervolume(&members, &reference),
+            reference: terms
+                .iter()
+                .zip(&reference)
+                .map(|(o, &x)| minimised(o.sense, x))
+                .collect(),
+        })
+    }
 }
 
 /// The spec's `search` object deserialised into `T`; problems are reported at `/search/...`.

@@ -5,16 +5,18 @@
 //! [`Summary`]. Rendering reports and printing are the caller's (`report`, `cli`).
 
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
 
 use super::objective::{Objective, objective_for};
-use super::output::{KindSections, StudyReport, commit_report, write_results};
+use super::output::{KindSections, Records, StudyReport, Tally, commit_report, write_results};
 use super::runner::{Mode, RunOptions, run_cases};
 use super::store::{
-    Appender, Layout, Record, RunFiles, Shard, Snapshot, read_records, read_snapshot,
+    Appender, CaseIndex, CaseRange, Layout, Record, RunFiles, Shard, Snapshot, read_records,
+    read_snapshot, scan_records,
 };
 use super::validate::{Case, Cases, Study};
 use crate::error::{Error, Result};
@@ -58,8 +60,8 @@ pub struct Session<'a> {
 /// What a kind hands to [`Session::finish`].
 #[derive(Debug)]
 pub struct Finished {
-    /// Every stored record, sorted by case.
-    pub records: Vec<Record>,
+    /// Every stored record, in case order.
+    pub records: Records,
     /// The kind's own `report.json` sections.
     pub sections: KindSections,
     /// Cases evaluated by this invocation.
@@ -337,45 +339,46 @@ impl<'a> Session<'a> {
         mode: Mode<'_>,
     ) -> Result<Finished> {
         let study = self.study;
-        let total = study.case_count();
-        let wanted: Vec<u64> = match self.shard {
-            Some(s) => s.indices(total).collect(),
-            None => (0..total).collect(),
-        };
+        let range = CaseRange::of(self.shard, study.case_count());
         let records_path = self.records_path();
-        let stored = if records_path.exists() {
-            checked_records(study, &records_path)?
+        let (before, _) = if records_path.exists() {
+            checked_index(study, &records_path, range)?
         } else {
-            BTreeMap::new()
+            (CaseIndex::new(range), Tally::default())
         };
-        let pending: Vec<u64> = wanted
-            .iter()
-            .copied()
-            .filter(|i| !stored.contains_key(i))
-            .collect();
-        let resumed = (wanted.len() - pending.len()) as u64;
+        let resumed = before.stored();
+        let pending = range.len - resumed;
         let appender = Appender::open(&records_path)?;
-        options.progress.start(pending.len() as u64, "cases");
-        run_cases(study, objective, &pending, options, mode, &|r| {
-            appender.append(r)
-        })?;
+        options.progress.start(pending, "cases");
+        run_cases(
+            study,
+            objective,
+            range,
+            &|p| before.has_position(p),
+            options,
+            mode,
+            &|r| appender.append(r),
+        )?;
         options.progress.finish();
         drop(appender);
-        let records: Vec<Record> = checked_records(study, &records_path)?
-            .into_values()
-            .collect();
-        if records.len() != wanted.len() {
+        drop(before);
+        let (index, tally) = checked_index(study, &records_path, range)?;
+        if !index.is_exact() {
             return Err(usage(format!(
                 "{}: expected {} records after the run, found {}",
                 records_path.display(),
-                wanted.len(),
-                records.len()
+                range.len,
+                index.found()
             )));
         }
         Ok(Finished {
-            records,
+            records: Records::Stored {
+                path: records_path,
+                index,
+                tally,
+            },
             sections: KindSections::default(),
-            evaluated: pending.len() as u64,
+            evaluated: pending,
             resumed,
         })
     }
@@ -392,6 +395,7 @@ impl<'a> Session<'a> {
         let study = self.study;
         let wall_s = self.started.elapsed().as_secs_f64();
         let records = &done.records;
+        let tally = records.tally();
         let info = RunInfo {
             schema_version: 1,
             tool_version: env!("CARGO_PKG_VERSION"),
@@ -402,10 +406,10 @@ impl<'a> Session<'a> {
             host: host_name(),
             started_unix_s: self.started_unix_s,
             wall_s,
-            cases: records.len() as u64,
+            cases: tally.cases,
             evaluated: done.evaluated,
             resumed: done.resumed,
-            case_time_total_s: records.iter().map(|r| r.time_s).sum(),
+            case_time_total_s: tally.time_s,
             cases_per_s: if wall_s > 0.0 {
                 done.evaluated as f64 / wall_s
             } else {
@@ -431,8 +435,8 @@ impl<'a> Session<'a> {
         let summary = Summary {
             study: study.name().to_string(),
             dir: self.layout.dir.clone(),
-            cases: records.len() as u64,
-            failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
+            cases: tally.cases,
+            failed: tally.failed,
             evaluated: done.evaluated,
             resumed: done.resumed,
             wall_s,
@@ -479,34 +483,46 @@ fn lock_file(layout: &Layout, path: &Path) -> Result<std::fs::File> {
     }
 }
 
-/// Stored records by case index, each checked against the study (index in range, key of
-/// this spec and vehicle); duplicates of one case are dropped.
-pub fn checked_records(study: &Study, path: &Path) -> Result<BTreeMap<u64, Record>> {
-    let (records, _) = read_records(path)?;
-    let mut by_case = BTreeMap::new();
-    for r in records {
-        let matches = r.case < study.case_count() && {
-            let case = study.case(r.case);
-            let values_match = study
-                .variables()
-                .iter()
-                .zip(&case.values)
-                .all(|(v, x)| r.values.get(&v.name) == Some(x))
-                && r.values.len() == case.values.len();
-            study.case_key(&case) == r.key && values_match && r.name == case.name
-        };
-        if !matches {
-            return Err(usage(format!(
-                "{}: case {} (key {}) was not written by this spec and vehicle; use --force or \
-                 another --out",
-                path.display(),
-                r.case,
-                r.key
-            )));
-        }
-        by_case.entry(r.case).or_insert(r);
+/// Check a stored record against the study: index in range, key of this spec and vehicle,
+/// values and name of the plan.
+fn check_planned(study: &Study, path: &Path, r: &Record) -> Result<()> {
+    let matches = r.case < study.case_count() && {
+        let case = study.case(r.case);
+        let values_match = study
+            .variables()
+            .iter()
+            .zip(&case.values)
+            .all(|(v, x)| r.values.get(&v.name) == Some(x))
+            && r.values.len() == case.values.len();
+        study.case_key(&case) == r.key && values_match && r.name == case.name
+    };
+    if matches {
+        Ok(())
+    } else {
+        Err(usage(format!(
+            "{}: case {} (key {}) was not written by this spec and vehicle; use --force or \
+             another --out",
+            path.display(),
+            r.case,
+            r.key
+        )))
     }
-    Ok(by_case)
+}
+
+/// Index the stored records of `path` for the cases of `range` in one pass, each record
+/// checked against the study ([`check_planned`]); of duplicates of one case the first copy
+/// counts. Returns the index and the counts of the indexed records.
+pub fn checked_index(study: &Study, path: &Path, range: CaseRange) -> Result<(CaseIndex, Tally)> {
+    let mut index = CaseIndex::new(range);
+    let mut tally = Tally::default();
+    scan_records(path, |offset, r| {
+        check_planned(study, path, &r)?;
+        if index.insert(r.case, offset) {
+            tally.add(&r);
+        }
+        Ok(())
+    })?;
+    Ok((index, tally))
 }
 
 /// The outcome of [`merge_shards`].
@@ -571,7 +587,7 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     };
     let total = study.case_count();
     let mut problems = Vec::new();
-    let mut merged: BTreeMap<u64, Record> = BTreeMap::new();
+    let mut shards = Vec::new();
     let mut infos = Vec::new();
     for index in 0..count {
         let shard = Shard { index, count };
@@ -588,19 +604,17 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
             ));
             continue;
         }
-        let stored = checked_records(&study, &records)?;
-        let expected: Vec<u64> = shard.indices(total).collect();
-        if stored.keys().copied().collect::<Vec<_>>() != expected {
+        let range = CaseRange::of(Some(shard), total);
+        let (stored, _) = checked_index(&study, &records, range)?;
+        if !stored.is_exact() {
             problems.push(format!(
                 "shard {index}/{count} holds {} of its {} cases ({})",
-                stored.len(),
-                expected.len(),
+                stored.found(),
+                range.len,
                 records.display()
             ));
         }
-        for (case, r) in stored {
-            merged.entry(case).or_insert(r);
-        }
+        shards.push((records, stored));
         infos.push(crate::json::read_value(&done)?);
     }
     if !problems.is_empty() {
@@ -610,23 +624,23 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
             problems.join("; ")
         )));
     }
-    let records: Vec<Record> = merged.into_values().collect();
-    let mut text = String::new();
-    for r in &records {
-        text.push_str(&serde_json::to_string(r).expect("records serialise"));
-        text.push('\n');
-    }
+    // The merged records in case order, written to a temporary file (case `c` is in shard
+    // `c % count`) and indexed as they are written.
+    let merged = layout.evaluations();
+    let tmp = merged.with_extension(format!("jsonl.tmp-merge-{}", std::process::id()));
+    let (index, tally) = write_merged(&shards, total, &tmp)?;
     let summary = Merged {
         study: study.name().to_string(),
         shards: count,
-        failed: records.iter().filter(|r| !r.status.is_ok()).count() as u64,
-        cases: records.len() as u64,
+        failed: tally.failed,
+        cases: tally.cases,
         already: false,
         report: None,
         lock: None,
     };
     if layout.report().exists() && !force {
-        let same = std::fs::read_to_string(layout.evaluations()).is_ok_and(|old| old == text);
+        let same = same_contents(&merged, &tmp);
+        fsio::remove(&tmp)?;
         if same {
             return Ok(Merged {
                 already: true,
@@ -638,12 +652,17 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
             layout.dir.display()
         )));
     }
-    fsio::write_text_atomic(&layout.evaluations(), &text, "merge")?;
+    std::fs::rename(&tmp, &merged).map_err(|e| Error::io(&merged, e))?;
     fsio::write_json(
         &layout.file(Layout::RUN_INFO),
         &serde_json::json!({"schema_version": 1, "tool_version": env!("CARGO_PKG_VERSION"),
                 "merged_shards": count, "host": host_name(), "shards": infos}),
     )?;
+    let records = Records::Stored {
+        path: merged,
+        index,
+        tally,
+    };
     let report = write_results(
         &study,
         objective.as_ref(),
@@ -656,6 +675,62 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
         lock: Some(_lock),
         ..summary
     })
+}
+
+/// Write the records of complete `shards` (each file with its index) into `path` in case
+/// order, one JSON line each; returns the index of `path` and the counts of its records.
+fn write_merged(
+    shards: &[(PathBuf, CaseIndex)],
+    total: u64,
+    path: &Path,
+) -> Result<(CaseIndex, Tally)> {
+    let mut readers = shards
+        .iter()
+        .map(|(file, index)| index.reader(file))
+        .collect::<Result<Vec<_>>>()?;
+    let mut index = CaseIndex::new(CaseRange::all(total));
+    let mut tally = Tally::default();
+    fsio::refuse_symlink(path)?;
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, file);
+    let mut offset = 0u64;
+    for case in 0..total {
+        let reader = &mut readers[(case % shards.len() as u64) as usize];
+        let Some(r) = reader.next_record()? else {
+            break;
+        };
+        let mut line = serde_json::to_string(&r).expect("records serialise");
+        line.push('\n');
+        out.write_all(line.as_bytes())
+            .map_err(|e| Error::io(path, e))?;
+        index.insert(r.case, offset);
+        tally.add(&r);
+        offset += line.len() as u64;
+    }
+    out.flush().map_err(|e| Error::io(path, e))?;
+    Ok((index, tally))
+}
+
+/// Whether two files hold the same bytes (false when either cannot be read).
+fn same_contents(a: &Path, b: &Path) -> bool {
+    use std::io::Read;
+    let (Ok(fa), Ok(fb)) = (std::fs::File::open(a), std::fs::File::open(b)) else {
+        return false;
+    };
+    let (mut ra, mut rb) = (std::io::BufReader::new(fa), std::io::BufReader::new(fb));
+    let (mut ba, mut bb) = ([0u8; 8192], [0u8; 8192]);
+    loop {
+        let n = match ra.read(&mut ba) {
+            Ok(n) => n,
+            Err(_) => return false,
+        };
+        if n == 0 {
+            return rb.read(&mut bb).is_ok_and(|m| m == 0);
+        }
+        if rb.read_exact(&mut bb[..n]).is_err() || ba[..n] != bb[..n] {
+            return false;
+        }
+    }
 }
 
 /// The study of a run folder, rebuilt from its `study.json` snapshot (the spec as it ran, and
@@ -702,7 +777,17 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
     // by the key of their own values.
     let found = match study.cases() {
         Cases::Search(_) => read_records(&path)?.0.into_iter().find(|r| r.case == index),
-        _ => checked_records(study, &path)?.remove(&index),
+        _ => {
+            let mut found = None;
+            scan_records(&path, |_, r| {
+                check_planned(study, &path, &r)?;
+                if r.case == index && found.is_none() {
+                    found = Some(r);
+                }
+                Ok(())
+            })?;
+            found
+        }
     };
     let record = found.ok_or_else(|| {
         usage(format!(
@@ -744,10 +829,15 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
     Ok((record, document))
 }
 
-/// Bytes a run holds per record at its end, for `variables + metrics` named values: about
-/// 200 plus 400 per value (measured: 2.1 GB for 10⁶ records of 2 variables and 3 metrics).
-pub fn record_bytes(values: usize) -> u64 {
-    200 + 400 * values as u64
+/// Bytes a run holds per case at its end: the index of its stored records (8) and, with
+/// two or more objectives, the Pareto candidate of each case (about 100 with the ranks and
+/// the sort), for `objectives` objective terms.
+pub fn case_bytes(objectives: usize) -> u64 {
+    if objectives >= 2 {
+        8 + 100 + 8 * objectives as u64
+    } else {
+        8
+    }
 }
 
 /// The memory the system can give a process now (`MemAvailable` of `/proc/meminfo`), or
@@ -759,9 +849,10 @@ pub fn available_memory() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Refuse, before anything is written, a run whose records cannot all be held at its end
-/// (the reports and `report.json` are made from all of them, and so is the merge of a
-/// sharded run): an allocation that cannot succeed is an exit 2, not an abort after hours.
+/// Refuse, before anything is written, a run whose end cannot be held in memory (the index
+/// of its records and its Pareto candidates, [`case_bytes`]; the merge of a sharded run
+/// holds the same): an allocation that cannot succeed is an exit 2, not an abort after
+/// hours.
 pub fn check_memory(study: &Study, available: Option<u64>) -> Result<()> {
     let Some(available) = available else {
         return Ok(());
@@ -770,8 +861,7 @@ pub fn check_memory(study: &Study, available: Option<u64>) -> Result<()> {
         Cases::Search(_) => return Ok(()),
         _ => study.case_count(),
     };
-    let values = study.variables().len() + study.metrics().len();
-    let needed = cases.saturating_mul(record_bytes(values));
+    let needed = cases.saturating_mul(case_bytes(study.objective_terms().len()));
     if needed > available {
         return Err(usage(format!(
             "{}: this run would hold {cases} records at its end, about {:.1} GB, and the \

@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::Write;
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -319,7 +319,7 @@ impl Appender {
     pub fn open(path: &Path) -> Result<Appender> {
         crate::fsio::refuse_symlink(path)?;
         if path.exists() {
-            let (_, valid_len) = read_records(path)?;
+            let valid_len = scan_records(path, |_, _| Ok(()))?;
             let file = OpenOptions::new()
                 .write(true)
                 .open(path)
@@ -381,39 +381,294 @@ fn abort_if_asked() {
 /// Read all complete records of a JSON-lines file; also returns the byte length of the
 /// complete lines (an unterminated last line is ignored).
 pub fn read_records(path: &Path) -> Result<(Vec<Record>, u64)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let complete = match text.rfind('\n') {
-        Some(i) => &text[..=i],
-        None => "",
-    };
     let mut records = Vec::new();
-    for (n, line) in complete.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
+    let len = scan_records(path, |_, record| {
+        records.push(record);
+        Ok(())
+    })?;
+    Ok((records, len))
+}
+
+/// Hand every complete record of a JSON-lines file to `visit` in file order, with the byte
+/// offset of its line, one at a time (nothing is held); each record is checked against its
+/// checksum. Returns the byte length of the complete lines (an unterminated last line is
+/// ignored).
+pub fn scan_records(path: &Path, mut visit: impl FnMut(u64, Record) -> Result<()>) -> Result<u64> {
+    scan_lines(path, |n, offset, line| {
+        match parse_line(path, || format!("line {n}"), line)? {
+            Some(record) => visit(offset, record),
+            None => Ok(()),
         }
-        let record: Record = serde_json::from_str(line).map_err(|e| {
+    })
+}
+
+/// The first stored record of each case that `wanted` accepts, sorted by case, each checked
+/// against its checksum; the other lines are skipped unparsed when they start as the tool
+/// writes them (`{"case":N,`).
+pub fn read_cases(path: &Path, wanted: impl Fn(u64) -> bool) -> Result<Vec<Record>> {
+    let mut found = BTreeMap::new();
+    scan_lines(path, |n, _, line| {
+        if let Some(case) = leading_case(line)
+            && !wanted(case)
+        {
+            return Ok(());
+        }
+        if let Some(record) = parse_line(path, || format!("line {n}"), line)?
+            && wanted(record.case)
+        {
+            found.entry(record.case).or_insert(record);
+        }
+        Ok(())
+    })?;
+    Ok(found.into_values().collect())
+}
+
+/// The case number of a record line that starts as the tool writes it (`{"case":N,`).
+fn leading_case(line: &[u8]) -> Option<u64> {
+    let rest = line.strip_prefix(b"{\"case\":")?;
+    let digits = rest.iter().take_while(|b| b.is_ascii_digit()).count();
+    if rest.get(digits) != Some(&b',') {
+        return None;
+    }
+    std::str::from_utf8(&rest[..digits]).ok()?.parse().ok()
+}
+
+/// Hand every complete line of a file to `visit` with its number (from 1) and byte offset;
+/// returns the byte length of the complete lines.
+fn scan_lines(path: &Path, mut visit: impl FnMut(usize, u64, &[u8]) -> Result<()>) -> Result<u64> {
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut reader = BufReader::with_capacity(READ_BUFFER, file);
+    let mut line = Vec::new();
+    let mut offset = 0u64;
+    let mut n = 0usize;
+    loop {
+        line.clear();
+        let read = reader
+            .read_until(b'\n', &mut line)
+            .map_err(|e| Error::io(path, e))?;
+        if read == 0 || line.last() != Some(&b'\n') {
+            return Ok(offset);
+        }
+        n += 1;
+        visit(n, offset, &line)?;
+        offset += read as u64;
+    }
+}
+
+/// Buffer of the readers of a records file.
+const READ_BUFFER: usize = 1 << 20;
+
+/// The record of a line of a records file, checked against its checksum; `None` for a blank
+/// line. `at` names the line in errors (`line 3`).
+fn parse_line(path: &Path, at: impl Fn() -> String, line: &[u8]) -> Result<Option<Record>> {
+    let invalid = |e: &dyn std::fmt::Display| {
+        Error::input(
+            path.display().to_string(),
+            at(),
+            format!("expected a case record, found invalid data ({e})"),
+        )
+    };
+    let text = std::str::from_utf8(line).map_err(|e| invalid(&e))?;
+    let text = text.strip_suffix('\n').unwrap_or(text);
+    let text = text.strip_suffix('\r').unwrap_or(text);
+    if text.trim().is_empty() {
+        return Ok(None);
+    }
+    let record: Record = serde_json::from_str(text).map_err(|e| invalid(&e))?;
+    if let Some(check) = &record.check
+        && *check != record.checksum()
+    {
+        return Err(Error::input(
+            path.display().to_string(),
+            at(),
+            format!(
+                "expected a record matching its checksum {check}, found an edited or damaged \
+                 record (case {}); use --force to start again",
+                record.case
+            ),
+        ));
+    }
+    Ok(Some(record))
+}
+
+/// Where each case of a [`CaseRange`] is stored in a records file: the byte offset of its
+/// first record (8 bytes per case), so that the records can be read back in case order
+/// without holding them.
+#[derive(Debug, Clone)]
+pub struct CaseIndex {
+    range: CaseRange,
+    offsets: Vec<u64>,
+    stored: u64,
+    foreign: std::collections::BTreeSet<u64>,
+}
+
+impl CaseIndex {
+    const ABSENT: u64 = u64::MAX;
+
+    /// An index of `range` with nothing stored.
+    pub fn new(range: CaseRange) -> CaseIndex {
+        CaseIndex {
+            range,
+            offsets: vec![Self::ABSENT; range.len as usize],
+            stored: 0,
+            foreign: Default::default(),
+        }
+    }
+
+    /// Note a record of `case` at `offset`; the first record of a case wins. A case outside
+    /// the range is counted apart (see [`CaseIndex::found`]). Returns whether the record is
+    /// the one indexed for its case.
+    pub fn insert(&mut self, case: u64, offset: u64) -> bool {
+        match self.range.position(case) {
+            Some(p) if self.offsets[p as usize] == Self::ABSENT => {
+                self.offsets[p as usize] = offset;
+                self.stored += 1;
+                true
+            }
+            Some(_) => false,
+            None => {
+                self.foreign.insert(case);
+                false
+            }
+        }
+    }
+
+    /// Whether case number `position` of the range is stored.
+    pub fn has_position(&self, position: u64) -> bool {
+        self.offsets[position as usize] != Self::ABSENT
+    }
+
+    /// The cases of the range that are stored.
+    pub fn stored(&self) -> u64 {
+        self.stored
+    }
+
+    /// The distinct cases stored, in the range or not.
+    pub fn found(&self) -> u64 {
+        self.stored + self.foreign.len() as u64
+    }
+
+    /// Whether every case of the range is stored and nothing else.
+    pub fn is_exact(&self) -> bool {
+        self.stored == self.range.len && self.foreign.is_empty()
+    }
+
+    /// The indexed range.
+    pub fn range(&self) -> CaseRange {
+        self.range
+    }
+
+    /// Hand the stored records of the range to `visit` in case order, reading each from its
+    /// offset in `path` (one buffered pass when the file is in case order, as a run writes
+    /// it up to the interleaving of its threads).
+    pub fn read_in_order(
+        &self,
+        path: &Path,
+        mut visit: impl FnMut(Record) -> Result<()>,
+    ) -> Result<()> {
+        let mut reader = self.reader(path)?;
+        while let Some(record) = reader.next_record()? {
+            visit(record)?;
+        }
+        Ok(())
+    }
+
+    /// A reader of the stored records of the range in case order (see
+    /// [`CaseIndex::read_in_order`]).
+    pub fn reader(&self, path: &Path) -> Result<OrderedReader<'_>> {
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        Ok(OrderedReader {
+            path: path.to_path_buf(),
+            reader: BufReader::with_capacity(READ_BUFFER, file),
+            at: 0,
+            offsets: self.offsets.iter(),
+            line: Vec::new(),
+        })
+    }
+}
+
+/// Reads the records a [`CaseIndex`] points at, in case order.
+pub struct OrderedReader<'a> {
+    path: PathBuf,
+    reader: BufReader<File>,
+    at: u64,
+    offsets: std::slice::Iter<'a, u64>,
+    line: Vec<u8>,
+}
+
+impl OrderedReader<'_> {
+    /// The record of the next stored case, `None` after the last.
+    pub fn next_record(&mut self) -> Result<Option<Record>> {
+        let Some(&offset) = self.offsets.find(|&&o| o != CaseIndex::ABSENT) else {
+            return Ok(None);
+        };
+        let path = self.path.as_path();
+        if offset != self.at {
+            self.reader
+                .seek_relative(offset as i64 - self.at as i64)
+                .map_err(|e| Error::io(path, e))?;
+        }
+        self.line.clear();
+        let read = self
+            .reader
+            .read_until(b'\n', &mut self.line)
+            .map_err(|e| Error::io(path, e))?;
+        self.at = offset + read as u64;
+        let at = || format!("byte {offset}");
+        let record = parse_line(path, at, &self.line)?.ok_or_else(|| {
             Error::input(
                 path.display().to_string(),
-                format!("line {}", n + 1),
-                format!("expected a case record, found invalid data ({e})"),
+                at(),
+                "expected a case record, found a changed file",
             )
         })?;
-        if let Some(check) = &record.check
-            && *check != record.checksum()
-        {
-            return Err(Error::input(
-                path.display().to_string(),
-                format!("line {}", n + 1),
-                format!(
-                    "expected a record matching its checksum {check}, found an edited or \
-                     damaged record (case {}); use --force to start again",
-                    record.case
-                ),
-            ));
-        }
-        records.push(record);
+        Ok(Some(record))
     }
-    Ok((records, complete.len() as u64))
+}
+
+/// The cases `first, first + step, …` (`len` of them): a whole plan, or one shard's slice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CaseRange {
+    /// The first case.
+    pub first: u64,
+    /// The step between cases (≥ 1).
+    pub step: u64,
+    /// How many cases.
+    pub len: u64,
+}
+
+impl CaseRange {
+    /// Every case of a plan of `total`.
+    pub fn all(total: u64) -> CaseRange {
+        CaseRange {
+            first: 0,
+            step: 1,
+            len: total,
+        }
+    }
+
+    /// The cases of `shard` among `total`, or all of them.
+    pub fn of(shard: Option<Shard>, total: u64) -> CaseRange {
+        match shard {
+            None => CaseRange::all(total),
+            Some(s) => CaseRange {
+                first: s.index,
+                step: s.count,
+                len: s.len(total),
+            },
+        }
+    }
+
+    /// Case number `position` (< len) of the range.
+    pub fn case(&self, position: u64) -> u64 {
+        self.first + position * self.step
+    }
+
+    /// The position of `case` in the range, if it is one of its cases.
+    pub fn position(&self, case: u64) -> Option<u64> {
+        let offset = case.checked_sub(self.first)?;
+        (offset % self.step == 0 && offset / self.step < self.len).then_some(offset / self.step)
+    }
 }
 
 /// Read a `study.json` snapshot.

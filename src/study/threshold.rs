@@ -60,8 +60,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::objective::Objective;
-use super::output::KindSections;
 use super::output::csv_line;
+use super::output::{KindSections, Records};
 use super::runner::RunOptions;
 use super::runner::{evaluate_point, pool};
 use super::sampling::Domain;
@@ -808,7 +808,7 @@ pub fn run(
     Ok(Finished {
         evaluated: records.len() as u64 - resumed,
         resumed,
-        records,
+        records: Records::Held(records),
         sections,
     })
 }

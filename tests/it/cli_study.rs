@@ -566,3 +566,188 @@ fn a_run_too_large_for_memory_is_refused_before_it_starts() {
     }
     assert!(!out.exists());
 }
+
+/// An analytic sweep with two objectives over `a × b` grid levels of `a, b ∈ [0, 1]`.
+fn analytic_grid(a: u64, b: u64) -> Value {
+    json!({
+        "schema_version": 1, "name": "grid", "objective": {"analytic_test": {"delay_ms": 0}},
+        "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
+        "variables": [{"name": "a", "path": "/a", "min": 0, "max": 1},
+                      {"name": "b", "path": "/b", "min": 0, "max": 1}],
+        "sampling": {"method": "grid", "counts": {"a": a, "b": b}},
+        "objectives": [{"metric": "f1", "sense": "minimize"},
+                       {"metric": "f2", "sense": "minimize"}]
+    })
+}
+
+/// Every file a finished run writes but `run.json` and the records, equal in both folders.
+fn assert_same_outputs(a: &Path, b: &Path) {
+    for file in [
+        "report.json",
+        "evaluations.csv",
+        "pareto.csv",
+        "report.md",
+        "report.html",
+        "pareto.svg",
+    ] {
+        let (x, y) = (read(&a.join(file)), read(&b.join(file)));
+        // The reports name their own folder (in the commands that re-run a case), as given
+        // to --out.
+        let strip = |bytes: Vec<u8>, dir: &Path| {
+            let name = dir.file_name().unwrap().to_str().unwrap();
+            text(&bytes).replace(name, "DIR")
+        };
+        assert!(
+            strip(x, a) == strip(y, b),
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// A resumed run whose store holds its records out of case order, some twice and some not
+/// at all, ends with the outputs of a straight run: the records are read back in case
+/// order and the first copy of a case counts.
+#[test]
+fn a_resumed_run_over_a_shuffled_store_with_duplicates_matches_a_straight_run() {
+    // 4 200 cases: more designs off the front than the report draws (3 000), so the drawn
+    // selection is made too.
+    let (dir, spec_path) = setup(&analytic_grid(70, 60));
+    let spec_arg = spec_path.to_str().unwrap();
+    let straight = run(
+        &["run", spec_arg, "--out", "straight", "--quiet"],
+        dir.path(),
+    );
+    assert_eq!(
+        straight.status.code(),
+        Some(0),
+        "{}",
+        text(&straight.stderr)
+    );
+    let records = text(&read(&dir.path().join("straight/evaluations.jsonl")));
+    let lines: Vec<&str> = records.lines().collect();
+    // Reversed, every 7th dropped (left to the resume), every 5th stored twice.
+    let mut shuffled = String::new();
+    for (i, line) in lines.iter().enumerate().rev() {
+        if i % 7 == 3 {
+            continue;
+        }
+        shuffled.push_str(line);
+        shuffled.push('\n');
+        if i % 5 == 0 {
+            shuffled.push_str(line);
+            shuffled.push('\n');
+        }
+    }
+    let resumed = dir.path().join("resumed");
+    std::fs::create_dir(&resumed).unwrap();
+    std::fs::copy(
+        dir.path().join("straight/study.json"),
+        resumed.join("study.json"),
+    )
+    .unwrap();
+    std::fs::write(resumed.join("evaluations.jsonl"), shuffled).unwrap();
+    let out = run(
+        &["run", spec_arg, "--out", "resumed", "--quiet", "--resume"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert_same_outputs(&dir.path().join("straight"), &resumed);
+    let report: Value = serde_json::from_slice(&read(&resumed.join("report.json"))).unwrap();
+    assert_eq!(report["cases"], 4200);
+    let html = text(&read(&resumed.join("report.html")));
+    assert!(html.contains("every 2-th in case order"), "{html}");
+}
+
+/// Shards of a sweep merge to the outputs of the unsharded run, every file of them.
+#[test]
+fn four_shards_of_an_analytic_sweep_merge_to_the_unsharded_outputs() {
+    let (dir, spec_path) = setup(&analytic_grid(50, 70));
+    let spec_arg = spec_path.to_str().unwrap();
+    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
+    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole.stderr));
+    for i in 0..4 {
+        let shard = format!("{i}/4");
+        let out = run(
+            &[
+                "run", spec_arg, "--out", "sharded", "--quiet", "--shard", &shard,
+            ],
+            dir.path(),
+        );
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    }
+    let merged = run(&["merge", "sharded"], dir.path());
+    assert_eq!(merged.status.code(), Some(0), "{}", text(&merged.stderr));
+    assert_same_outputs(&dir.path().join("whole"), &dir.path().join("sharded"));
+    // A second merge of the same shards changes nothing.
+    let again = run(&["merge", "sharded"], dir.path());
+    assert!(
+        text(&again.stdout).contains("already merged"),
+        "{}",
+        text(&again.stdout)
+    );
+}
+
+/// A 10⁵-case analytic sweep: its rows agree with the closed form (ZDT1 with the failure
+/// region x₁ > 0.9, docs of `study::objective`), and so do the counts of its report.
+#[test]
+fn a_hundred_thousand_case_analytic_sweep_agrees_with_the_closed_form() {
+    let (na, nb) = (200u64, 500u64);
+    let (dir, spec_path) = setup(&analytic_grid(na, nb));
+    let out = run(
+        &["run", spec_path.to_str().unwrap(), "--out", "o", "--quiet"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let csv = text(&read(&dir.path().join("o/evaluations.csv")));
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows[0], "case,key,a,b,f1 [1],f2 [1],g [1],status,reason");
+    assert_eq!(rows.len() as u64, na * nb + 1);
+    let level = |i: u64, n: u64| {
+        if i + 1 == n {
+            1.0
+        } else {
+            // Grid levels are min + i·step with step = (max − min)/(n − 1).
+            i as f64 * (1.0 / (n - 1) as f64)
+        }
+    };
+    for case in [0u64, 1, 499, 500, 12_345, 54_321, 89_999, 90_000, 99_999] {
+        let cells: Vec<&str> = rows[case as usize + 1].split(',').collect();
+        assert_eq!(cells[0], case.to_string());
+        let (a, b) = (level(case / nb, na), level(case % nb, nb));
+        assert_eq!(cells[2].parse::<f64>().unwrap(), a, "case {case}");
+        assert_eq!(cells[3].parse::<f64>().unwrap(), b, "case {case}");
+        if a > 0.9 {
+            assert_eq!(cells[7], "failed", "case {case}");
+            assert_eq!(cells[4..7], ["", "", ""], "case {case}");
+            continue;
+        }
+        let g = 1.0 + 9.0 * b;
+        let f2 = g * (1.0 - (a / g).sqrt());
+        let cell = |k: usize| cells[k].parse::<f64>().unwrap();
+        assert_eq!(cells[7], "ok", "case {case}");
+        assert!((cell(4) - a).abs() <= 1e-15, "case {case}: f1 {}", cells[4]);
+        assert!(
+            (cell(5) - f2).abs() <= 1e-12 * f2.abs().max(1.0),
+            "case {case}"
+        );
+        assert!((cell(6) - g).abs() <= 1e-12 * g, "case {case}");
+    }
+    // a > 0.9 from level 180 of 200 on: 20 levels × 500 cases fail.
+    let report: Value = serde_json::from_slice(&read(&dir.path().join("o/report.json"))).unwrap();
+    assert_eq!(report["cases"], 100_000);
+    assert_eq!(report["counts_by_status"]["failed"], 10_000);
+    assert_eq!(report["counts_by_status"]["ok"], 90_000);
+    assert_eq!(report["metrics"]["f1"]["max"], level(179, na));
+    assert_eq!(report["failures_listed"][0]["case"], 90_000);
+    // The front of ZDT1 is b = 0 (g = 1): one design per ok level of a.
+    let front = report["pareto"]["front"].as_array().unwrap();
+    assert_eq!(front.len(), 180);
+    assert!(
+        front.iter().all(|c| c.as_u64().unwrap() % nb == 0),
+        "{front:?}"
+    );
+    let pareto = text(&read(&dir.path().join("o/pareto.csv")));
+    assert_eq!(pareto.lines().count(), 90_001);
+}

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use pushrod::study::runner::{Mode, RunOptions, run_cases};
+use pushrod::study::store::CaseRange;
 use pushrod::study::{
     AnalyticTest, CaseResult, CaseStatus, Objective, Recorded, Study, objective_for,
 };
@@ -265,14 +266,15 @@ impl Objective for SumOfRates {
 fn the_runner_hands_every_case_to_the_sink_once_whatever_the_thread_count() {
     let mut study = resolve(sweep_spec()).unwrap();
     study.check_with(&SumOfRates).unwrap();
-    let indices: Vec<u64> = (0..study.case_count()).collect();
+    let range = CaseRange::all(study.case_count());
     let mut by_threads = Vec::new();
     for threads in [1, 2] {
         let sink = Mutex::new(Vec::new());
         let failed = run_cases(
             &study,
             &SumOfRates,
-            &indices,
+            range,
+            &|_| false,
             &RunOptions::quiet(threads),
             Mode::Evaluate,
             &|r| {
@@ -283,7 +285,7 @@ fn the_runner_hands_every_case_to_the_sink_once_whatever_the_thread_count() {
         .unwrap();
         let mut records = sink.into_inner().unwrap();
         records.sort_by_key(|r| r.case);
-        assert_eq!(records.len(), indices.len());
+        assert_eq!(records.len() as u64, range.len);
         // spring + vsa > 100 000 only with vsa 40 000 and spring above 60 000: levels
         // 20 000 + 5 000·i, i = 9…12 → 4 spring levels × 5 rocker levels = 20 cases.
         assert_eq!(failed, 20);
