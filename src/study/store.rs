@@ -50,17 +50,35 @@ pub struct Record {
 impl Record {
     /// The checksum of this record's content (its JSON without `check`).
     pub fn checksum(&self) -> String {
-        let unchecked = Record {
-            check: None,
-            ..self.clone()
-        };
-        let mut hash = super::validate::Fnv1a::new();
-        hash.write(
-            serde_json::to_string(&unchecked)
-                .expect("records serialise")
-                .as_bytes(),
-        );
-        format!("{:016x}", hash.finish())
+        checksum_of(&self.unchecked_json())
+    }
+
+    /// The record's JSON line without `check` (what its checksum is taken of), serialised
+    /// from borrowed fields: the same bytes as the record with `check: None`.
+    fn unchecked_json(&self) -> String {
+        #[derive(Serialize)]
+        struct Unchecked<'a> {
+            case: u64,
+            key: &'a str,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            name: Option<&'a String>,
+            values: &'a BTreeMap<String, f64>,
+            status: &'a CaseStatus,
+            reason: Option<&'a String>,
+            metrics: &'a BTreeMap<String, Option<f64>>,
+            time_s: f64,
+        }
+        serde_json::to_string(&Unchecked {
+            case: self.case,
+            key: &self.key,
+            name: self.name.as_ref(),
+            values: &self.values,
+            status: &self.status,
+            reason: self.reason.as_ref(),
+            metrics: &self.metrics,
+            time_s: self.time_s,
+        })
+        .expect("records serialise")
     }
 
     /// The case result carried by this record.
@@ -71,6 +89,13 @@ impl Record {
             metrics: self.metrics.clone(),
         }
     }
+}
+
+/// The checksum of a record's JSON without `check`: FNV-1a, 16 hex digits.
+fn checksum_of(json: &str) -> String {
+    let mut hash = super::validate::Fnv1a::new();
+    hash.write(json.as_bytes());
+    format!("{:016x}", hash.finish())
 }
 
 /// A shard: slice `index` of `count` (cases with `case % count == index`).
@@ -339,12 +364,13 @@ impl Appender {
 
     /// Append one record and hand it to the operating system at once.
     pub fn append(&self, record: &Record) -> Result<()> {
-        let checked = Record {
-            check: Some(record.checksum()),
-            ..record.clone()
-        };
-        let mut line = serde_json::to_string(&checked).expect("records serialise");
-        line.push('\n');
+        // The record's JSON with `check` added as its last field, as serde writes it.
+        let mut line = record.unchecked_json();
+        let check = checksum_of(&line);
+        line.pop();
+        line.push_str(",\"check\":\"");
+        line.push_str(&check);
+        line.push_str("\"}\n");
         let mut file = self.file.lock().unwrap_or_else(|p| p.into_inner());
         file.write_all(line.as_bytes())
             .and_then(|()| file.flush())
@@ -395,7 +421,7 @@ pub fn read_records(path: &Path) -> Result<(Vec<Record>, u64)> {
 /// ignored).
 pub fn scan_records(path: &Path, mut visit: impl FnMut(u64, Record) -> Result<()>) -> Result<u64> {
     scan_lines(path, |n, offset, line| {
-        match parse_line(path, || format!("line {n}"), line)? {
+        match parse_line(path, || format!("line {n}"), line, true)? {
             Some(record) => visit(offset, record),
             None => Ok(()),
         }
@@ -413,7 +439,7 @@ pub fn read_cases(path: &Path, wanted: impl Fn(u64) -> bool) -> Result<Vec<Recor
         {
             return Ok(());
         }
-        if let Some(record) = parse_line(path, || format!("line {n}"), line)?
+        if let Some(record) = parse_line(path, || format!("line {n}"), line, true)?
             && wanted(record.case)
         {
             found.entry(record.case).or_insert(record);
@@ -458,9 +484,14 @@ fn scan_lines(path: &Path, mut visit: impl FnMut(usize, u64, &[u8]) -> Result<()
 /// Buffer of the readers of a records file.
 const READ_BUFFER: usize = 1 << 20;
 
-/// The record of a line of a records file, checked against its checksum; `None` for a blank
-/// line. `at` names the line in errors (`line 3`).
-fn parse_line(path: &Path, at: impl Fn() -> String, line: &[u8]) -> Result<Option<Record>> {
+/// The record of a line of a records file, checked against its checksum when `verify`;
+/// `None` for a blank line. `at` names the line in errors (`line 3`).
+fn parse_line(
+    path: &Path,
+    at: impl Fn() -> String,
+    line: &[u8],
+    verify: bool,
+) -> Result<Option<Record>> {
     let invalid = |e: &dyn std::fmt::Display| {
         Error::input(
             path.display().to_string(),
@@ -475,7 +506,8 @@ fn parse_line(path: &Path, at: impl Fn() -> String, line: &[u8]) -> Result<Optio
         return Ok(None);
     }
     let record: Record = serde_json::from_str(text).map_err(|e| invalid(&e))?;
-    if let Some(check) = &record.check
+    if verify
+        && let Some(check) = &record.check
         && *check != record.checksum()
     {
         return Err(Error::input(
@@ -615,7 +647,9 @@ impl OrderedReader<'_> {
             .map_err(|e| Error::io(path, e))?;
         self.at = offset + read as u64;
         let at = || format!("byte {offset}");
-        let record = parse_line(path, at, &self.line)?.ok_or_else(|| {
+        // Checked against its checksum by the scan that built the index (under the
+        // folder's lock), so not again.
+        let record = parse_line(path, at, &self.line, false)?.ok_or_else(|| {
             Error::input(
                 path.display().to_string(),
                 at(),
@@ -707,6 +741,28 @@ mod tests {
     }
 
     #[test]
+    fn the_checksum_is_that_of_the_serde_json_without_check() {
+        let record = Record {
+            case: 7,
+            key: "k".into(),
+            name: Some("a \"named\" case".into()),
+            values: BTreeMap::new(),
+            status: CaseStatus::Failed,
+            reason: Some("why".into()),
+            metrics: BTreeMap::from([("f".into(), Some(-0.0)), ("g".into(), None)]),
+            time_s: 1.5e-7,
+            check: Some("ignored".into()),
+        };
+        let plain = Record {
+            check: None,
+            ..record.clone()
+        };
+        let json = serde_json::to_string(&plain).unwrap();
+        assert_eq!(record.unchecked_json(), json);
+        assert_eq!(record.checksum(), checksum_of(&json));
+    }
+
+    #[test]
     fn an_unterminated_last_line_is_cut_on_reopen() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("e.jsonl");
@@ -724,6 +780,18 @@ mod tests {
         let appender = Appender::open(&path).unwrap();
         appender.append(&record).unwrap();
         drop(appender);
+        // The stored line and the checksum are the serde JSON of the record (with and
+        // without `check`), as every earlier version wrote them.
+        let plain = serde_json::to_string(&record).unwrap();
+        assert_eq!(record.checksum(), checksum_of(&plain));
+        let stored = Record {
+            check: Some(record.checksum()),
+            ..record.clone()
+        };
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            format!("{}\n", serde_json::to_string(&stored).unwrap())
+        );
         let mut text = std::fs::read_to_string(&path).unwrap();
         text.push_str("{\"case\": 2, \"ke");
         std::fs::write(&path, &text).unwrap();

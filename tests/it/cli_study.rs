@@ -526,7 +526,7 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
     assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
 }
 
-/// A run whose records cannot all be held at its end (here 10¹⁰ cases, allowed by
+/// A run whose end cannot be held in memory (here 10¹⁰ cases, allowed by
 /// `--allow-large`) is refused by `validate` and `run` with exit 2 before anything is
 /// written, instead of aborting on an allocation hours later.
 #[test]
@@ -540,7 +540,11 @@ fn a_run_too_large_for_memory_is_refused_before_it_starts() {
             "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
             "variables": [{"name": "a", "path": "/a", "min": 0, "max": 1},
                           {"name": "b", "path": "/b", "min": 0, "max": 1}],
-            "sampling": {"method": "grid", "counts": {"a": 100000, "b": 100000}}
+            "sampling": {"method": "grid", "counts": {"a": 100000, "b": 100000}},
+            // Two objectives: the Pareto ranks are what a run holds per case (about 1 TB
+            // here), more than any machine this runs on has.
+            "objectives": [{"metric": "f1", "sense": "minimize"},
+                           {"metric": "f2", "sense": "minimize"}]
         })
         .to_string(),
     )
