@@ -235,6 +235,12 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     // (t, α_i) of the last three steps' first evaluations, for the warm start of the stages'
     // slip solves; the last stage's root and slope start the next step's.
     let mut slip_history: [Option<(f64, f64)>; 3] = [None; 3];
+    // (t, slope) of the same solves: a stage's slope is extrapolated from them. The residual's
+    // slope changes by about 1.5e-3 of itself per millisecond in the paper's manoeuvre, so the
+    // last step's slope would leave the stage's first secant step an error of 1.5e-3 of the
+    // start's, and the solve a third residual; the quadratic extrapolation is within about
+    // 1e-6. (The next step's first evaluation starts from its last stage, at the same time.)
+    let mut slope_history: [Option<(f64, f64)>; 3] = [None; 3];
     let mut last_stage: Option<(f64, Option<f64>)> = None;
     let mut previous_slope: Option<f64> = None;
     let mut t = 0.0;
@@ -268,10 +274,15 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             slip_history[1],
         ];
         previous_slope = first.slip_slope;
+        slope_history = [
+            first.slip_slope.map(|s| (t, s)),
+            slope_history[0],
+            slope_history[1],
+        ];
         let stage = std::cell::Cell::new(None);
         let f = |t: f64, x: &State| {
             let hint = extrapolate(slip_history, t).map(|h| SlipHint {
-                slope: first.slip_slope,
+                slope: lagrange(slope_history, t).or(first.slip_slope),
                 ..h
             });
             let e = step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)?;
@@ -363,29 +374,34 @@ fn step_factor(ratio: f64) -> f64 {
 }
 
 /// Extrapolation of the inside slip angle to time `t` from the last steps' (t, α_i)
-/// (Lagrange: quadratic through three, linear through two; the steps may differ in size),
-/// with a bracket half-width that covers the curvature of its history; no slope (the caller
-/// adds the neighbouring solve's).
+/// ([`lagrange`]), with a bracket half-width that covers the curvature of its history; no
+/// slope (the caller adds one).
 fn extrapolate(history: [Option<(f64, f64)>; 3], t: f64) -> Option<SlipHint> {
-    let hint = |center: f64, half_width: f64| {
-        Some(SlipHint {
-            center,
-            half_width,
-            slope: None,
-        })
+    let center = lagrange(history, t)?;
+    let half_width = match history {
+        [Some((_, a2)), Some((_, a1)), _] => 2e-5 + 0.25 * (a2 - a1).abs(),
+        _ => 1e-3,
     };
+    Some(SlipHint {
+        center,
+        half_width,
+        slope: None,
+    })
+}
+
+/// The value at `t` of the polynomial through the last samples (t, y), newest first:
+/// quadratic through three, linear through two, constant with one (Lagrange's form, so the
+/// steps may differ in size); `None` without a sample.
+fn lagrange(history: [Option<(f64, f64)>; 3], t: f64) -> Option<f64> {
     match history {
-        [Some((t2, a2)), Some((t1, a1)), Some((t0, a0))] => {
+        [Some((t2, y2)), Some((t1, y1)), Some((t0, y0))] => {
             let w2 = (t - t1) * (t - t0) / ((t2 - t1) * (t2 - t0));
             let w1 = (t - t2) * (t - t0) / ((t1 - t2) * (t1 - t0));
             let w0 = (t - t2) * (t - t1) / ((t0 - t2) * (t0 - t1));
-            hint(w2 * a2 + w1 * a1 + w0 * a0, 2e-5 + 0.25 * (a2 - a1).abs())
+            Some(w2 * y2 + w1 * y1 + w0 * y0)
         }
-        [Some((t1, a1)), Some((t0, a0)), None] => hint(
-            a1 + (a1 - a0) * (t - t1) / (t1 - t0),
-            2e-5 + 0.25 * (a1 - a0).abs(),
-        ),
-        [Some((_, a1)), None, None] => hint(a1, 1e-3),
+        [Some((t1, y1)), Some((t0, y0)), _] => Some(y1 + (y1 - y0) * (t - t1) / (t1 - t0)),
+        [Some((_, y)), ..] => Some(y),
         _ => None,
     }
 }
