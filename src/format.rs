@@ -38,9 +38,128 @@ pub fn cell(x: Option<f64>) -> String {
     x.filter(|x| x.is_finite()).map_or(String::new(), number)
 }
 
+/// Most decimals [`push_fixed`] writes.
+pub const MAX_FIXED_DECIMALS: usize = 3;
+
+/// Largest magnitude [`push_fixed`] writes; larger values are clamped to it.
+pub const FIXED_LIMIT: f64 = 1e9;
+
+/// Append `x` with `decimals` digits after the point (at most [`MAX_FIXED_DECIMALS`]),
+/// exactly as `format!("{x:.decimals$}")` writes it (round half to even on the exact
+/// binary value, `-` on negative values and on `-0`), with integer arithmetic instead of
+/// `core::fmt`. For drawing coordinates: it never writes `NaN` or `inf` (NaN is written as
+/// 0, and magnitudes beyond [`FIXED_LIMIT`], infinities included, are clamped to it).
+///
+/// ```
+/// use pushrod::format::push_fixed;
+/// let mut s = String::new();
+/// push_fixed(&mut s, -12.345, 2);
+/// s.push(' ');
+/// push_fixed(&mut s, 0.05, 1);
+/// assert_eq!(s, "-12.35 0.1");
+/// ```
+pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
+    let mut bytes = Vec::with_capacity(24);
+    push_fixed_bytes(&mut bytes, x, decimals);
+    out.push_str(std::str::from_utf8(&bytes).expect("ASCII digits"));
+}
+
+/// [`push_fixed`] into a byte buffer (ASCII), for writers that collect many numbers before
+/// turning them into text.
+pub fn push_fixed_bytes(out: &mut Vec<u8>, x: f64, decimals: usize) {
+    let decimals = decimals.min(MAX_FIXED_DECIMALS);
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-FIXED_LIMIT, FIXED_LIMIT)
+    };
+    let scale = [1.0, 10.0, 100.0, 1000.0][decimals];
+    let a = x.abs();
+    // m = a·scale rounded; whether the exact product lies above, below or on the half
+    // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
+    // product's rounding error (a fused multiply-add gives it exactly) settles it.
+    let m = a * scale;
+    // Truncation is the floor of a non-negative value (at most 10¹², exact in a u64).
+    let floor = m as u64;
+    let d = m - floor as f64 - 0.5;
+    let up = if d.abs() > 1e-3 {
+        d > 0.0
+    } else {
+        let err = a.mul_add(scale, -m);
+        if d == -err { floor % 2 == 1 } else { d > -err }
+    };
+    let mut r = floor + u64::from(up);
+    // The digits from the last, the point after `decimals` of them, at least one before it.
+    let mut buf = [0u8; 24];
+    let mut at = buf.len();
+    let mut written = 0;
+    loop {
+        if written == decimals && decimals > 0 {
+            at -= 1;
+            buf[at] = b'.';
+        }
+        at -= 1;
+        buf[at] = b'0' + (r % 10) as u8;
+        r /= 10;
+        written += 1;
+        if r == 0 && written > decimals {
+            break;
+        }
+    }
+    if x.is_sign_negative() {
+        out.push(b'-');
+    }
+    out.extend_from_slice(&buf[at..]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn fixed(x: f64, decimals: usize) -> String {
+        let mut s = String::new();
+        push_fixed(&mut s, x, decimals);
+        s
+    }
+
+    #[test]
+    fn fixed_point_matches_core_fmt() {
+        let mut values = vec![
+            0.0, -0.0, 0.05, 0.15, 0.25, 0.35, 0.45, 0.5, 1.5, 2.5, -0.05, -0.04, -2.5, 0.125,
+            0.375, 1.005, 2.675, 1e-9, -1e-9, 999.95, 999.999, 123456.785, 1e9, -1e9, 0.0049,
+            0.005, 0.0051, 78.0, 702.0, 9.95, 99.95, 0.95, 0.995, 0.9995,
+        ];
+        // Halves and near-halves at every scale, from both sides.
+        for k in -20000..20000 {
+            let base = f64::from(k) / 2000.0;
+            values.extend([base, base.next_up(), base.next_down()]);
+        }
+        // xorshift64: a foundation module uses no other.
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        for _ in 0..50000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let exponent = (state % 21) as i32 - 12;
+            let sign = if state & 1 == 0 { 1.0 } else { -1.0 };
+            values.push(sign * unit * 10f64.powi(exponent));
+        }
+        for &x in &values {
+            for d in 0..=MAX_FIXED_DECIMALS {
+                assert_eq!(fixed(x, d), format!("{x:.d$}"), "{x:e} to {d} decimals");
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_point_never_writes_non_finite_values() {
+        assert_eq!(fixed(f64::NAN, 1), "0.0");
+        assert_eq!(fixed(f64::INFINITY, 1), "1000000000.0");
+        assert_eq!(fixed(f64::NEG_INFINITY, 2), "-1000000000.00");
+        assert_eq!(fixed(-1e300, 0), "-1000000000");
+        assert_eq!(fixed(1.25, 9), "1.250", "at most three decimals");
+    }
 
     #[test]
     fn shortest_text_that_reads_back() {

@@ -75,3 +75,63 @@ pub fn remove(path: &Path) -> Result<()> {
     };
     result.map_err(|e| Error::io(path, e))
 }
+
+/// A file written through a buffer into a temporary file beside `path` (never through a
+/// symbolic link) and renamed onto `path` by [`AtomicFile::commit`], so a reader never sees
+/// half a file; dropped without a commit, it removes the temporary file.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl AtomicFile {
+    /// Start writing `path`; `tag` keeps the temporary names of concurrent writers apart.
+    pub fn create(path: &Path, tag: &str) -> Result<AtomicFile> {
+        refuse_symlink(path)?;
+        let mut tmp_name = path
+            .file_name()
+            .map_or_else(Default::default, |n| n.to_os_string());
+        tmp_name.push(format!(".tmp-{tag}-{}", std::process::id()));
+        let tmp = path.with_file_name(tmp_name);
+        refuse_symlink(&tmp)?;
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+
+    /// Append bytes; an error names the file.
+    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        use std::io::Write;
+        let file = self.file.as_mut().expect("an uncommitted file");
+        file.write_all(bytes).map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Flush and rename the temporary file onto the path.
+    pub fn commit(mut self) -> Result<()> {
+        let file = self.file.take().expect("an uncommitted file");
+        let result = match file.into_inner() {
+            Ok(file) => {
+                drop(file);
+                std::fs::rename(&self.tmp, &self.path)
+            }
+            Err(e) => Err(e.into_error()),
+        };
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result.map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}

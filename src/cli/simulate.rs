@@ -3,13 +3,9 @@
 use std::path::Path;
 
 use crate::error::{Error, InputError, Result};
-use crate::report::run::write_run_with;
+use crate::report::run::RunWriter;
 use crate::study::store::RunFiles;
-use crate::vehicle::sim::Recorder;
 use crate::vehicle::{RunOutcome, VehicleModel};
-
-/// Most steps `simulate` records (about 1 GB of time series).
-const MAX_RECORDED_STEPS: u64 = 1_000_000;
 
 /// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs
 /// (refusing a folder that holds a run unless `force`, and one pushrod did not write).
@@ -64,23 +60,9 @@ pub fn simulate_document(
 ) -> Result<String> {
     let model =
         VehicleModel::from_document(document, file, base).map_err(|e| blame_overrides(e, sets))?;
-    // The time series is kept in memory until the run ends: refuse one that cannot fit.
-    let steps = (model.duration_s / model.simulation.dt_s).ceil();
-    if steps > MAX_RECORDED_STEPS as f64 {
-        let gb = steps * std::mem::size_of::<crate::vehicle::sim::Row>() as f64 / 1e9;
-        return Err(blame_overrides(
-            Error::input(
-                file,
-                "/simulation/duration_s",
-                format!(
-                    "expected a run of at most {MAX_RECORDED_STEPS} steps for `simulate`, \
-                     which keeps every step ({gb:.1} GB for this one), found {steps} \
-                     (duration / dt_s); a study, which keeps none, runs it"
-                ),
-            ),
-            sets,
-        ));
-    }
+    // The time series streams to disk as the run goes; the model's bound on the number of
+    // steps (10⁷) bounds it (at most 25 bytes a cell: 9 GB quasi-static, 21 GB dynamic).
+    let rows = (model.duration_s / model.simulation.dt_s).ceil() as u64 + 1;
     if dir.exists() {
         let empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none());
         if !empty && !RunFiles::is_run_folder(dir) {
@@ -96,9 +78,9 @@ pub fn simulate_document(
             )));
         }
     }
-    let mut recorder = Recorder::default();
-    let outcome = crate::vehicle::run(&model, &mut recorder);
-    write_run_with(dir, &model, &outcome, &recorder.rows, sets)?;
+    let mut writer = RunWriter::create(dir, &model, rows)?;
+    let outcome = crate::vehicle::run(&model, &mut writer);
+    writer.finish(&outcome, sets)?;
     Ok(summary_line(&outcome, dir))
 }
 

@@ -1,42 +1,63 @@
 //! Writing one run: `timeseries.csv`, `metrics.json` and SVG charts; for a driven track
 //! also `track.csv`, the top view `track.svg` and steer and a_y against distance.
 
-use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
 use super::svg::{COLORS, Chart, Marker, Series};
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::fsio::AtomicFile;
 use crate::study::store::RunFiles;
 use crate::vehicle::columns::{self, Column, ColumnKind};
 use crate::vehicle::dynamic::DynOutputs;
 use crate::vehicle::manoeuvre::TrackManoeuvre;
-use crate::vehicle::sim::Row;
+use crate::vehicle::sim::{Observer, Row};
 use crate::vehicle::track::Pose;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
-/// The time series as CSV text: the columns of the run's model ([`columns::columns_for`]).
-pub fn timeseries_csv(rows: &[Row]) -> String {
-    let columns: Vec<&Column> = columns::columns_for(rows).collect();
-    let mut out = columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",");
-    out.push('\n');
-    for row in rows {
-        for (i, c) in columns.iter().enumerate() {
-            if i > 0 {
-                out.push(',');
-            }
-            let v = (c.get)(row);
-            match c.kind {
-                ColumnKind::Flag => {
-                    let _ = write!(out, "{}", v as u8);
-                }
-                ColumnKind::Real => crate::format::push_number(&mut out, v),
-            }
+/// Append one row of the time series to `out` as a CSV line: the `columns` of the run's
+/// model ([`columns::columns_for`]).
+fn timeseries_line(out: &mut String, columns: &[&Column], row: &Row) {
+    for (i, c) in columns.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
         }
-        out.push('\n');
+        let v = (c.get)(row);
+        match c.kind {
+            ColumnKind::Flag => out.push(if v as u8 == 0 { '0' } else { '1' }),
+            ColumnKind::Real => crate::format::push_number(out, v),
+        }
     }
-    out
+    out.push('\n');
+}
+
+/// The header of `track.csv`.
+const TRACK_HEADER: &str =
+    "t_s,x_m,y_m,y_ref_m,deviation_m,heading_deg,steer_inside_deg,steer_outside_deg,ay_mps2\n";
+
+/// Append one dynamic row of a driven track to `out` as a line of `track.csv`: t, P's
+/// position and the reference, heading, the steer angles and a_y.
+fn track_line(out: &mut String, tm: &TrackManoeuvre, d: &DynOutputs) {
+    let y_ref = tm.track.reference_y(d.path_x_m);
+    let cells = [
+        d.t_s,
+        d.path_x_m,
+        d.path_y_m,
+        y_ref,
+        d.path_y_m - y_ref,
+        d.heading_rad.to_degrees(),
+        d.steer_rad[0].to_degrees(),
+        d.steer_rad[1].to_degrees(),
+        d.ay_mps2,
+    ];
+    for (i, v) in cells.into_iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        crate::format::push_number(out, v);
+    }
+    out.push('\n');
 }
 
 /// The metrics document of one run.
@@ -73,6 +94,9 @@ pub struct RunLabel {
     pub vehicle: String,
     /// `travel_limit at 0.202 s` for a run that ended early.
     pub ended: Option<String>,
+    /// `charts drawn from 1 in 20 of the 1000001 steps` when the charts show a sample of a
+    /// long run.
+    pub sampled: Option<String>,
 }
 
 impl RunLabel {
@@ -90,6 +114,7 @@ impl RunLabel {
             case,
             vehicle: model.name.clone(),
             ended,
+            sampled: None,
         }
     }
 
@@ -116,6 +141,9 @@ impl RunLabel {
         marked: &dyn Fn(usize) -> bool,
     ) -> Chart {
         let mut subtitle = self.vehicle.clone();
+        if let Some(sampled) = &self.sampled {
+            subtitle = format!("{subtitle} ({sampled})");
+        }
         let mut series = series;
         if let Some(ended) = &self.ended {
             subtitle = format!("{subtitle} — run ended early: {ended}");
@@ -331,82 +359,179 @@ pub const RUN_CHARTS: [&str; 12] = [
     "vsa_stiffness.svg",
 ];
 
-/// Write everything `simulate` writes for one run into `dir`.
+/// Most rows a run's charts are drawn from: a longer run keeps every k-th row for them
+/// (the first and last always), k the smallest that keeps at most this many.
+pub const MAX_CHART_ROWS: u64 = 50_000;
+
+/// Writes a run's files as the run produces its rows (an [`Observer`]): `timeseries.csv`
+/// and a driven track's `track.csv` stream through temporary files in the folder, and at
+/// most [`MAX_CHART_ROWS`] rows are kept for the charts, so memory does not grow with the
+/// duration. [`RunWriter::finish`] renames the streamed files into place, draws the charts
+/// and writes `metrics.json` last: a folder without it holds a run that did not finish.
+pub struct RunWriter<'a> {
+    dir: PathBuf,
+    model: &'a VehicleModel,
+    timeseries: AtomicFile,
+    track: Option<(&'a TrackManoeuvre, AtomicFile)>,
+    /// The time series' columns, known from the first row.
+    columns: Option<Vec<&'static Column>>,
+    line: String,
+    /// Rows for the charts: every `every`-th one.
+    every: u64,
+    seen: u64,
+    kept: Vec<Row>,
+    last: Option<Row>,
+    /// The first write error; later rows are not written.
+    error: Option<Error>,
+}
+
+impl<'a> RunWriter<'a> {
+    /// Start writing the run of `model` into `dir` (created, marked as a run folder and
+    /// cleared of an earlier run's outputs), planned for `planned_rows` rows (which sets
+    /// how many rows the charts keep).
+    pub fn create(dir: &Path, model: &'a VehicleModel, planned_rows: u64) -> Result<Self> {
+        create_dir(dir)?;
+        write_file(&dir.join(RunFiles::MARKER), "")?;
+        let earlier = [RunFiles::METRICS, RunFiles::TIMESERIES, RunFiles::TRACK];
+        for file in earlier.iter().chain(RUN_CHARTS.iter()) {
+            crate::fsio::remove(&dir.join(file))?;
+        }
+        let track = match model.manoeuvre.track() {
+            Some(tm) => {
+                let mut file = AtomicFile::create(&dir.join(RunFiles::TRACK), "run")?;
+                file.write(TRACK_HEADER.as_bytes())?;
+                Some((tm, file))
+            }
+            None => None,
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            model,
+            timeseries: AtomicFile::create(&dir.join(RunFiles::TIMESERIES), "run")?,
+            track,
+            columns: None,
+            line: String::with_capacity(4096),
+            every: planned_rows.div_ceil(MAX_CHART_ROWS).max(1),
+            seen: 0,
+            kept: Vec::new(),
+            last: None,
+            error: None,
+        })
+    }
+
+    fn write_row(&mut self, row: &Row) -> Result<()> {
+        self.line.clear();
+        if self.columns.is_none() {
+            let columns: Vec<&Column> = columns::columns_for(std::slice::from_ref(row)).collect();
+            push_header(&mut self.line, &columns);
+            self.columns = Some(columns);
+        }
+        timeseries_line(&mut self.line, self.columns.as_deref().unwrap_or(&[]), row);
+        self.timeseries.write(self.line.as_bytes())?;
+        if let (Some((tm, file)), Some(d)) = (&mut self.track, &row.dynamic) {
+            self.line.clear();
+            track_line(&mut self.line, tm, d);
+            file.write(self.line.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// Finish the files of the run that ended with `outcome` (`overrides`: the `--set`
+    /// arguments, recorded in `metrics.json`); the first write error of the run, if any.
+    pub fn finish(mut self, outcome: &RunOutcome, overrides: &[String]) -> Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        if self.columns.is_none() {
+            self.line.clear();
+            let columns: Vec<&Column> = columns::columns_for(&[]).collect();
+            push_header(&mut self.line, &columns);
+            self.timeseries.write(self.line.as_bytes())?;
+        }
+        if let Some(last) = self.last.take() {
+            self.kept.push(last);
+        }
+        let (dir, model, rows) = (self.dir, self.model, self.kept);
+        self.timeseries.commit()?;
+        if let Some((_, file)) = self.track {
+            file.commit()?;
+        }
+        let mut label = RunLabel::of(&dir, model, outcome, &rows);
+        if self.every > 1 {
+            label.sampled = Some(format!(
+                "charts drawn from 1 in {} of the {} steps",
+                self.every, self.seen
+            ));
+        }
+        for (file, svg) in run_charts(&rows, &label) {
+            write_file(&dir.join(file), &svg)?;
+        }
+        if let Some(tm) = model.manoeuvre.track() {
+            let struck = outcome
+                .metrics
+                .track
+                .as_ref()
+                .map_or(&[][..], |t| &t.struck_cones[..]);
+            write_file(
+                &dir.join(RunFiles::TRACK_SVG),
+                &track_chart(tm, &rows, struck, &label).to_svg(),
+            )?;
+            for (file, chart) in track_charts(tm, &rows, &label) {
+                write_file(&dir.join(file), &chart.to_svg())?;
+            }
+        }
+        let metrics = serde_json::to_string_pretty(&metrics_json(model, outcome, overrides))
+            .expect("metrics serialise");
+        write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))
+    }
+}
+
+impl Observer for RunWriter<'_> {
+    fn on_row(&mut self, row: &Row) {
+        if self.error.is_none()
+            && let Err(e) = self.write_row(row)
+        {
+            self.error = Some(e);
+        }
+        if self.seen.is_multiple_of(self.every) {
+            self.kept.push(*row);
+            self.last = None;
+        } else {
+            self.last = Some(*row);
+        }
+        self.seen += 1;
+    }
+}
+
+/// The header line of the time series.
+fn push_header(out: &mut String, columns: &[&Column]) {
+    for (i, c) in columns.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        out.push_str(c.name);
+    }
+    out.push('\n');
+}
+
+/// Write everything `simulate` writes for one run into `dir`, from its rows (a named case
+/// of a study): the same files as [`RunWriter`] writes as the run goes.
 pub fn write_run(
     dir: &Path,
     model: &VehicleModel,
     outcome: &RunOutcome,
     rows: &[Row],
 ) -> Result<()> {
-    write_run_with(dir, model, outcome, rows, &[])
-}
-
-/// [`write_run`], recording the `--set` overrides the vehicle document was run with in
-/// `metrics.json`.
-pub fn write_run_with(
-    dir: &Path,
-    model: &VehicleModel,
-    outcome: &RunOutcome,
-    rows: &[Row],
-    overrides: &[String],
-) -> Result<()> {
-    create_dir(dir)?;
-    write_file(&dir.join(RunFiles::MARKER), "")?;
-    write_file(&dir.join(RunFiles::TIMESERIES), &timeseries_csv(rows))?;
-    let metrics = serde_json::to_string_pretty(&metrics_json(model, outcome, overrides))
-        .expect("metrics serialise");
-    write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))?;
-    let label = RunLabel::of(dir, model, outcome, rows);
-    for (file, svg) in run_charts(rows, &label) {
-        write_file(&dir.join(file), &svg)?;
+    let mut writer = RunWriter::create(dir, model, rows.len() as u64)?;
+    for row in rows {
+        writer.on_row(row);
     }
-    if let Some(tm) = model.manoeuvre.track() {
-        write_file(&dir.join(RunFiles::TRACK), &track_csv(tm, rows))?;
-        let struck = outcome
-            .metrics
-            .track
-            .as_ref()
-            .map_or(&[][..], |t| &t.struck_cones[..]);
-        write_file(
-            &dir.join(RunFiles::TRACK_SVG),
-            &track_chart(tm, rows, struck, &label).to_svg(),
-        )?;
-        for (file, chart) in track_charts(tm, rows, &label) {
-            write_file(&dir.join(file), &chart.to_svg())?;
-        }
-    }
-    Ok(())
+    writer.finish(outcome, &[])
 }
 
 /// The dynamic rows of a run, with the path position of P.
 fn dynamic_rows(rows: &[Row]) -> impl Iterator<Item = &DynOutputs> {
     rows.iter().filter_map(|r| r.dynamic.as_ref())
-}
-
-/// `track.csv`: per step, t, P's position and the reference, heading, the steer angles and
-/// a_y.
-pub fn track_csv(tm: &TrackManoeuvre, rows: &[Row]) -> String {
-    let mut out = String::from(
-        "t_s,x_m,y_m,y_ref_m,deviation_m,heading_deg,steer_inside_deg,steer_outside_deg,ay_mps2\n",
-    );
-    for d in dynamic_rows(rows) {
-        let y_ref = tm.track.reference_y(d.path_x_m);
-        let n = crate::format::number;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{}",
-            n(d.t_s),
-            n(d.path_x_m),
-            n(d.path_y_m),
-            n(y_ref),
-            n(d.path_y_m - y_ref),
-            n(d.heading_rad.to_degrees()),
-            n(d.steer_rad[0].to_degrees()),
-            n(d.steer_rad[1].to_degrees()),
-            n(d.ay_mps2)
-        );
-    }
-    out
 }
 
 /// The top view: lane boundaries, cones (struck ones marked), the reference path, the path

@@ -43,53 +43,69 @@ pub enum Marker {
     Stop,
 }
 
+/// A drawing coordinate as SVG text: one decimal (0.1 px), written by
+/// [`crate::format::push_fixed`] (never `NaN` or `inf`).
+struct Px(f64);
+
+impl std::fmt::Display for Px {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut text = String::with_capacity(16);
+        crate::format::push_fixed(&mut text, self.0, 1);
+        f.write_str(&text)
+    }
+}
+
 impl Marker {
     fn draw(self, svg: &mut String, x: f64, y: f64, color: &str, size: f64) {
         match self {
             Marker::Circle => {
                 let _ = write!(
                     svg,
-                    r#"<circle cx="{x:.1}" cy="{y:.1}" r="{size:.1}" fill="{color}" fill-opacity="0.85"/>"#
+                    r#"<circle cx="{}" cy="{}" r="{}" fill="{color}" fill-opacity="0.85"/>"#,
+                    Px(x),
+                    Px(y),
+                    Px(size)
                 );
             }
             Marker::Cross => {
                 let d = size;
                 let _ = write!(
                     svg,
-                    r#"<path d="M{:.1},{:.1}L{:.1},{:.1}M{:.1},{:.1}L{:.1},{:.1}" stroke="{color}" stroke-width="1.6"/>"#,
-                    x - d,
-                    y - d,
-                    x + d,
-                    y + d,
-                    x - d,
-                    y + d,
-                    x + d,
-                    y - d
+                    r#"<path d="M{},{}L{},{}M{},{}L{},{}" stroke="{color}" stroke-width="1.6"/>"#,
+                    Px(x - d),
+                    Px(y - d),
+                    Px(x + d),
+                    Px(y + d),
+                    Px(x - d),
+                    Px(y + d),
+                    Px(x + d),
+                    Px(y - d)
                 );
             }
             Marker::Triangle => {
                 let d = size * 1.2;
                 let _ = write!(
                     svg,
-                    r#"<path d="M{x:.1},{:.1}L{:.1},{:.1}L{:.1},{:.1}Z" fill="{color}"/>"#,
-                    y - d,
-                    x + d,
-                    y + 0.8 * d,
-                    x - d,
-                    y + 0.8 * d
+                    r#"<path d="M{},{}L{},{}L{},{}Z" fill="{color}"/>"#,
+                    Px(x),
+                    Px(y - d),
+                    Px(x + d),
+                    Px(y + 0.8 * d),
+                    Px(x - d),
+                    Px(y + 0.8 * d)
                 );
             }
             Marker::Stop => {
                 let d = size * 1.3;
                 let _ = write!(
                     svg,
-                    r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="white" stroke="{color}" stroke-width="2"/><rect x="{:.1}" y="{:.1}" width="3" height="3" fill="{color}"/>"#,
-                    x - d,
-                    y - d,
-                    2.0 * d,
-                    2.0 * d,
-                    x - 1.5,
-                    y - 1.5
+                    r#"<rect x="{}" y="{}" width="{}" height="{}" fill="white" stroke="{color}" stroke-width="2"/><rect x="{}" y="{}" width="3" height="3" fill="{color}"/>"#,
+                    Px(x - d),
+                    Px(y - d),
+                    Px(2.0 * d),
+                    Px(2.0 * d),
+                    Px(x - 1.5),
+                    Px(y - 1.5)
                 );
             }
         }
@@ -276,9 +292,10 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
 /// Axis range with a margin; a flat range is widened.
 fn range(values: impl Iterator<Item = f64>, markers: &[f64]) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    // Beyond ±1e300 a value is off any chart (and the span would overflow).
     for v in values
         .chain(markers.iter().copied())
-        .filter(|v| v.is_finite())
+        .filter(|v| v.abs() <= 1e300)
     {
         lo = lo.min(v);
         hi = hi.max(v);
@@ -453,9 +470,11 @@ impl Chart {
             let px = sx(*x);
             let _ = write!(
                 svg,
-                r##"<line x1="{px:.1}" y1="{top}" x2="{px:.1}" y2="{:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
+                r##"<line x1="{}" y1="{top}" x2="{}" y2="{:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{}" y="{:.1}" fill="#555">{}</text>"##,
+                Px(px),
+                Px(px),
                 top + ph,
-                px + 4.0,
+                Px(px + 4.0),
                 top + 14.0,
                 escape(label)
             );
@@ -464,10 +483,12 @@ impl Chart {
             let py = sy(*y);
             let _ = write!(
                 svg,
-                r##"<line x1="{left}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{:.1}" fill="#555">{}</text>"##,
+                r##"<line x1="{left}" y1="{}" x2="{:.1}" y2="{}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{}" fill="#555">{}</text>"##,
+                Px(py),
                 left + pw,
+                Px(py),
                 left + 4.0,
-                py - 4.0,
+                Px(py - 4.0),
                 escape(label)
             );
         }
@@ -545,32 +566,103 @@ impl Chart {
     }
 }
 
-/// The line of a series, broken at non-finite points, with its hover text.
-fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(f64) -> f64) {
-    let mut path = String::new();
-    let mut pen_down = false;
-    for &(x, y) in &s.points {
-        if x.is_finite() && y.is_finite() {
-            let _ = write!(
-                path,
-                "{}{:.1},{:.1} ",
-                if pen_down { "L" } else { "M" },
-                sx(x),
-                sy(y)
-            );
-            pen_down = true;
-        } else {
-            pen_down = false;
+/// The points of a polyline worth drawing at the chart's pixel resolution (the M4
+/// decimation): of each run of consecutive points in the same pixel column (`column` of
+/// the point's x, in drawing units), the first, the lowest, the highest and the last, in
+/// their order. So every column keeps the extent the full line covers in it and the
+/// connections between columns are the full line's; the first and last points are always
+/// kept. A non-finite point (a break in the line) ends a run and is kept.
+fn decimate(points: &[(f64, f64)], column: impl Fn(f64) -> i64) -> Vec<(f64, f64)> {
+    let mut kept = Vec::with_capacity(points.len().min(4096));
+    let mut run = 0;
+    while run < points.len() {
+        let (x, y) = points[run];
+        if !(x.is_finite() && y.is_finite()) {
+            kept.push((x, y));
+            run += 1;
+            continue;
         }
+        let col = column(x);
+        let mut end = run + 1;
+        let (mut lo, mut hi) = (run, run);
+        while let Some(&(x, y)) = points.get(end) {
+            if !(x.is_finite() && y.is_finite()) || column(x) != col {
+                break;
+            }
+            if y < points[lo].1 {
+                lo = end;
+            }
+            if y > points[hi].1 {
+                hi = end;
+            }
+            end += 1;
+        }
+        let mut picks = [run, lo.min(hi), lo.max(hi), end - 1];
+        picks.sort_unstable();
+        let mut last = None;
+        for i in picks {
+            if last != Some(i) {
+                kept.push(points[i]);
+                last = Some(i);
+            }
+        }
+        run = end;
     }
+    kept
+}
+
+/// The line of a series, broken at non-finite points, with its hover text; decimated to
+/// the pixel columns ([`decimate`]), a point that would repeat the previous one at 0.1 px
+/// left out.
+fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(f64) -> f64) {
+    let screen: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .map(|&(x, y)| {
+            if x.is_finite() && y.is_finite() {
+                (sx(x), sy(y))
+            } else {
+                (f64::NAN, f64::NAN)
+            }
+        })
+        .collect();
+    // The pixel column: ⌊x⌋ (a truncation corrected for negative x, without a libm call).
+    let column = |x: f64| {
+        let t = x as i64;
+        if (t as f64) > x { t - 1 } else { t }
+    };
+    let kept = decimate(&screen, column);
     let dash = if s.dashed {
         r#" stroke-dasharray="7 4""#
     } else {
         ""
     };
+    let mut path: Vec<u8> = Vec::with_capacity(16 * kept.len() + 16);
+    let (mut pair, mut previous) = (Vec::with_capacity(24), Vec::with_capacity(24));
+    let mut pen_down = false;
+    for (x, y) in kept {
+        if !(x.is_finite() && y.is_finite()) {
+            pen_down = false;
+            continue;
+        }
+        pair.clear();
+        crate::format::push_fixed_bytes(&mut pair, x, 1);
+        pair.push(b',');
+        crate::format::push_fixed_bytes(&mut pair, y, 1);
+        if pen_down && pair == previous {
+            continue;
+        }
+        path.push(if pen_down { b'L' } else { b'M' });
+        path.extend_from_slice(&pair);
+        path.push(b' ');
+        std::mem::swap(&mut pair, &mut previous);
+        pen_down = true;
+    }
+    svg.push_str(r#"<path d=""#);
+    svg.push_str(std::str::from_utf8(&path).expect("ASCII path data"));
     let _ = write!(
         svg,
-        r#"<path d="{path}" fill="none" stroke="{}" stroke-width="1.8"{dash}>"#,
+        r#"" fill="none" stroke="{}" stroke-width="1.8"{dash}>"#,
         s.color
     );
     if let Some(title) = &s.title {
@@ -606,6 +698,114 @@ pub fn stack(charts: &[Chart]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+    use std::collections::BTreeMap;
+
+    /// (lowest, highest) y of the finite points per pixel column.
+    fn extent_per_column(points: &[(f64, f64)]) -> BTreeMap<i64, (f64, f64)> {
+        let mut map = BTreeMap::new();
+        for &(x, y) in points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+            let e = map.entry(x.floor() as i64).or_insert((y, y));
+            e.0 = e.0.min(y);
+            e.1 = e.1.max(y);
+        }
+        map
+    }
+
+    fn is_subsequence(part: &[(f64, f64)], whole: &[(f64, f64)]) -> bool {
+        let mut it = whole.iter();
+        part.iter()
+            .all(|p| it.any(|q| q.0.to_bits() == p.0.to_bits() && q.1.to_bits() == p.1.to_bits()))
+    }
+
+    fn series(sorted: bool) -> impl Strategy<Value = Vec<(f64, f64)>> {
+        prop::collection::vec(
+            (0.0..700.0f64, -1e4..1e4f64, prop::bool::weighted(0.02)),
+            1..3000,
+        )
+        .prop_map(move |raw| {
+            let mut xs: Vec<f64> = raw.iter().map(|r| r.0).collect();
+            if sorted {
+                xs.sort_by(f64::total_cmp);
+            }
+            xs.iter()
+                .zip(&raw)
+                .map(|(&x, &(_, y, gap))| if gap { (f64::NAN, f64::NAN) } else { (x, y) })
+                .collect()
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn decimation_keeps_every_column_extent_and_the_ends(
+            points in prop_oneof![series(true), series(false)]
+        ) {
+            let kept = decimate(&points, |x| x.floor() as i64);
+            prop_assert!(is_subsequence(&kept, &points));
+            prop_assert_eq!(extent_per_column(&kept), extent_per_column(&points));
+            let bits = |p: Option<&(f64, f64)>| p.map(|p| (p.0.to_bits(), p.1.to_bits()));
+            prop_assert_eq!(bits(kept.first()), bits(points.first()));
+            prop_assert_eq!(bits(kept.last()), bits(points.last()));
+            let breaks = |v: &[(f64, f64)]| v.iter().filter(|p| p.0.is_nan()).count();
+            prop_assert_eq!(breaks(&kept), breaks(&points));
+        }
+
+        #[test]
+        fn decimation_of_a_time_series_keeps_at_most_four_points_a_column(
+            points in series(true).prop_map(|v| v.into_iter().filter(|p| p.0.is_finite()).collect::<Vec<_>>())
+        ) {
+            let kept = decimate(&points, |x| x.floor() as i64);
+            let columns = extent_per_column(&points).len();
+            prop_assert!(kept.len() <= 4 * columns, "{} points for {} columns", kept.len(), columns);
+        }
+    }
+
+    #[test]
+    fn a_long_series_is_drawn_with_a_bounded_number_of_points() {
+        let points: Vec<(f64, f64)> = (0..200_000)
+            .map(|i| (f64::from(i) * 1e-4, (f64::from(i) * 0.37).sin()))
+            .collect();
+        let chart = Chart {
+            series: vec![Series::line("a", points, COLORS[0])],
+            ..Chart::default()
+        };
+        let svg = chart.to_svg();
+        let drawn = svg.matches('L').count();
+        let columns = (WIDTH - LEFT - RIGHT) as usize + 1;
+        assert!(drawn <= 4 * columns, "{drawn} points drawn");
+        assert!(
+            drawn > 2 * columns,
+            "{drawn} points drawn: the extremes are kept"
+        );
+    }
+
+    #[test]
+    fn no_nan_or_infinity_reaches_the_svg() {
+        let chart = Chart {
+            series: vec![
+                Series::line(
+                    "huge",
+                    vec![
+                        (0.0, 1e308),
+                        (1.0, -1e308),
+                        (2.0, f64::NAN),
+                        (3.0, f64::INFINITY),
+                    ],
+                    COLORS[0],
+                ),
+                Series::scatter(
+                    "points",
+                    vec![(1e308, 0.0), (0.5, 1.0)],
+                    COLORS[1],
+                    Marker::Circle,
+                ),
+            ],
+            vertical_markers: vec![(f64::MAX, "far".into())],
+            ..Chart::default()
+        };
+        let svg = chart.to_svg();
+        assert!(!svg.contains("NaN") && !svg.contains("inf"), "{svg}");
+    }
 
     #[test]
     fn ticks_are_round_and_cover_the_range() {

@@ -302,15 +302,17 @@ fn every_shipped_study_validates() {
     assert!(count >= 6, "{count} studies");
 }
 
-/// `simulate` keeps its whole time series in memory: a run too long for that is refused
-/// before it starts, blamed on the flag that made it long, with nothing written.
+/// `simulate` streams its time series to disk, so a run far longer than a time series held
+/// in memory allowed (10⁶ steps) is written; one beyond the model's bound of 10⁷ steps is
+/// refused before it starts (one line, exit 2), with nothing written.
 #[test]
-fn simulate_refuses_a_time_series_too_long_to_keep() {
+fn simulate_streams_long_runs_and_refuses_one_beyond_the_step_bound() {
     let doc = paper_document();
     let (code, _, err, written) =
-        simulate_document(&doc, &["--set", "/simulation/duration_s=5000"]);
+        simulate_document(&doc, &["--set", "/simulation/duration_s=100000"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--set /simulation/duration_s=5000"), "{err}");
-    assert!(err.contains("at most 1000000 steps"), "{err}");
+    assert!(err.contains("/simulation/dt_s"), "{err}");
+    assert!(err.contains("more than the limit of 10000000"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!written);
 }

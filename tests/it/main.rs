@@ -23,6 +23,7 @@ mod examples;
 mod nsga2;
 mod pareto;
 mod report_render;
+mod run_writer;
 mod search;
 mod study;
 mod tire;

@@ -1,0 +1,173 @@
+//! A run's files written as the run goes (`report::run::RunWriter`): the same files as from
+//! the kept rows, a long run's charts drawn from a bounded sample, and a write that fails
+//! leaving no folder that looks finished.
+
+use std::path::Path;
+use std::process::Command;
+
+use crate::common::*;
+use pushrod::report::run::{MAX_CHART_ROWS, RunWriter, write_run};
+use pushrod::vehicle::sim::Recorder;
+use serde_json::json;
+
+/// The files of a folder, sorted, with their contents.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut list: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    list.sort();
+    list
+}
+
+/// Streaming a run and writing it from all of its rows give the same files, byte for byte:
+/// for the paper vehicle, and for a driven track (track.csv and the track charts) that ends
+/// early.
+#[test]
+fn streamed_files_equal_the_files_written_from_the_rows() {
+    for (vehicle, charts) in [
+        ("studies/base/peugeot307_paper.json", 6),
+        ("studies/base/peugeot307_iso3888_2.json", 11),
+    ] {
+        let model = pushrod::vehicle::VehicleModel::load(&root().join(vehicle)).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let (streamed, kept) = (tmp.path().join("a/run"), tmp.path().join("b/run"));
+        let mut writer = RunWriter::create(&streamed, &model, 10).unwrap();
+        let outcome = pushrod::vehicle::run(&model, &mut writer);
+        writer.finish(&outcome, &[]).unwrap();
+        let mut recorder = Recorder::default();
+        let again = pushrod::vehicle::run(&model, &mut recorder);
+        write_run(&kept, &model, &again, &recorder.rows).unwrap();
+        let (a, b) = (files(&streamed), files(&kept));
+        let names: Vec<&str> = a.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(
+            names.iter().filter(|n| n.ends_with(".svg")).count(),
+            charts,
+            "{vehicle}: {names:?}"
+        );
+        assert!(names.contains(&"timeseries.csv") && names.contains(&"metrics.json"));
+        assert!(!names.iter().any(|n| n.contains(".tmp-")), "{names:?}");
+        assert!(a == b, "{vehicle}: the streamed files differ");
+        let lines = |name: &str| {
+            let text = &a.iter().find(|f| f.0 == name).unwrap().1;
+            text.iter().filter(|&&c| c == b'\n').count()
+        };
+        assert_eq!(
+            lines("timeseries.csv"),
+            recorder.rows.len() + 1,
+            "{vehicle}"
+        );
+    }
+}
+
+/// A run longer than the charts keep: every row in timeseries.csv, the charts drawn from one
+/// row in k (said in their subtitle) with a bounded number of points; memory is bounded by
+/// the sample.
+#[test]
+fn a_long_run_streams_every_row_and_samples_its_charts() {
+    let model = vehicle_with(&[
+        ("/simulation/duration_s", json!(3500.0)),
+        ("/simulation/dt_s", json!(0.05)),
+    ]);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("long");
+    let rows = 70_001;
+    assert!(rows > MAX_CHART_ROWS);
+    let mut writer = RunWriter::create(&dir, &model, rows).unwrap();
+    let outcome = pushrod::vehicle::run(&model, &mut writer);
+    writer.finish(&outcome, &[]).unwrap();
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    assert_eq!(csv.lines().count() as u64, rows + 1);
+    let last_t = csv.lines().last().unwrap().split(',').next().unwrap();
+    assert_eq!(last_t, "3500");
+    let svg = std::fs::read_to_string(dir.join("normal_force.svg")).unwrap();
+    let subtitle: Vec<&str> = svg
+        .split(r#"<text class="subtitle""#)
+        .skip(1)
+        .filter_map(|t| t.split('>').nth(1)?.split('<').next())
+        .collect();
+    assert!(
+        subtitle
+            .join(" ")
+            .ends_with("(charts drawn from 1 in 2 of the 70001 steps)"),
+        "{subtitle:?}"
+    );
+    // Two series over 618 pixel columns: at most four points a column each.
+    let points = svg.matches('L').count();
+    assert!(points <= 2 * 4 * 619, "{points} points drawn");
+    // The x axis ends at the last step: its tick labels reach 3500 s.
+    assert!(
+        svg.contains(">3500</text>") || svg.contains(">3000</text>"),
+        "{svg}"
+    );
+}
+
+/// A write that fails (here the rename of timeseries.csv onto a folder of that name) is an
+/// error naming the file, and leaves no metrics.json (the last file of a finished run) and
+/// no temporary file.
+#[test]
+fn a_failed_write_leaves_no_finished_looking_folder() {
+    let model = pushrod::vehicle::VehicleModel::load(&paper_vehicle_path()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut writer = RunWriter::create(&dir, &model, 10).unwrap();
+    std::fs::create_dir_all(dir.join("timeseries.csv/in_the_way")).unwrap();
+    let outcome = pushrod::vehicle::run(&model, &mut writer);
+    let err = writer.finish(&outcome, &[]).unwrap_err().to_string();
+    assert!(err.contains("timeseries.csv"), "{err}");
+    let names: Vec<String> = files_and_folders(&dir);
+    assert!(!names.iter().any(|n| n == "metrics.json"), "{names:?}");
+    assert!(!names.iter().any(|n| n.contains(".tmp-")), "{names:?}");
+    assert!(
+        names.iter().any(|n| n == ".pushrod-run"),
+        "--force may replace it"
+    );
+}
+
+fn files_and_folders(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
+/// `simulate --force` over a track run with a run without a track leaves none of the old
+/// run's files behind.
+#[test]
+fn force_replaces_every_file_of_the_earlier_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    for vehicle in ["peugeot307_iso3888_2", "peugeot307_paper"] {
+        let status = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+            .arg("simulate")
+            .arg(root().join(format!("studies/base/{vehicle}.json")))
+            .arg("--out")
+            .arg(&out)
+            .arg("--force")
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{status:?}");
+    }
+    let mut names = files_and_folders(&out);
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            ".pushrod-run",
+            "lateral_force.svg",
+            "metrics.json",
+            "normal_force.svg",
+            "roll.svg",
+            "slip_angle.svg",
+            "steer.svg",
+            "strut_length.svg",
+            "timeseries.csv"
+        ]
+    );
+}
