@@ -116,7 +116,8 @@ impl Observer for Discard {
     }
 }
 
-/// An observer that keeps every row (the `simulate` command).
+/// An observer that keeps every row (a named case of a `simulate` study; `pushrod simulate`
+/// streams its rows to disk instead, `report::run::RunWriter`).
 #[derive(Default)]
 pub struct Recorder {
     /// The rows.
