@@ -404,6 +404,7 @@ impl<'a> RunWriter<'a> {
             }
             None => None,
         };
+        let every = planned_rows.div_ceil(MAX_CHART_ROWS).max(1);
         Ok(Self {
             dir: dir.to_path_buf(),
             model,
@@ -411,9 +412,9 @@ impl<'a> RunWriter<'a> {
             track,
             columns: None,
             line: String::with_capacity(4096),
-            every: planned_rows.div_ceil(MAX_CHART_ROWS).max(1),
+            every,
             seen: 0,
-            kept: Vec::new(),
+            kept: Vec::with_capacity(planned_rows.div_ceil(every) as usize + 1),
             last: None,
             error: None,
         })
