@@ -1,5 +1,7 @@
 //! Writing one run: `timeseries.csv`, `metrics.json` and SVG charts; for a driven track
-//! also `track.csv`, the top view `track.svg` and steer and a_y against distance.
+//! also `track.csv`, the top view `track.svg` and steer and a_y against distance. The CSV
+//! files are written as the run goes ([`RunWriter`], an observer of the run); a run already
+//! recorded (a named case of a study) goes through the same writer ([`write_run`]).
 
 use std::path::{Path, PathBuf};
 
