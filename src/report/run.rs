@@ -398,6 +398,17 @@ impl<'a> RunWriter<'a> {
         for file in earlier.iter().chain(RUN_CHARTS.iter()) {
             crate::fsio::remove(&dir.join(file))?;
         }
+        // The temporary files an interrupted run left.
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if earlier
+                .iter()
+                .any(|f| name.starts_with(&format!("{f}.tmp-run-")))
+            {
+                crate::fsio::remove(&entry.path())?;
+            }
+        }
         let track = match model.manoeuvre.track() {
             Some(tm) => {
                 let mut file = AtomicFile::create(&dir.join(RunFiles::TRACK), "run")?;

@@ -138,7 +138,7 @@ fn files_and_folders(dir: &Path) -> Vec<String> {
 }
 
 /// `simulate --force` over a track run with a run without a track leaves none of the old
-/// run's files behind.
+/// run's files behind, nor the temporary file of an interrupted run.
 #[test]
 fn force_replaces_every_file_of_the_earlier_run() {
     let tmp = tempfile::tempdir().unwrap();
@@ -153,6 +153,10 @@ fn force_replaces_every_file_of_the_earlier_run() {
             .output()
             .unwrap();
         assert!(status.status.success(), "{status:?}");
+        if vehicle == "peugeot307_iso3888_2" {
+            // What an interrupted run leaves: its temporary file.
+            std::fs::write(out.join("timeseries.csv.tmp-run-1"), "t_s\n0\n").unwrap();
+        }
     }
     let mut names = files_and_folders(&out);
     names.sort();
