@@ -390,11 +390,16 @@ proptest! {
             invert_lateral_force(&tire, fz + dfz, gamma + dgamma, target).alpha_iso_rad
         };
         let base = at(0.0, 0.0);
+        // The inverse is exact to a few ulp of the force; in slip that is those ulp over the
+        // curve's slope, which grows toward the peak where the slope vanishes (a case at
+        // 76 % of the peak slip differed by 3e-12 rad, beyond a fixed 1e-12).
+        let slope = tire.factors(fz, gamma).slope(base).abs();
+        let noise = 1e-12 + 16.0 * f64::EPSILON * target.abs().max(1.0) / slope;
         for (dfz, dgamma) in [(1e-2, 0.0), (0.0, 1e-6)] {
             let big = (at(dfz, dgamma) - base).abs();
             let small = (at(dfz / 10.0, dgamma / 10.0) - base).abs();
             prop_assert!(big.is_finite() && big < 1e-2, "{}", big);
-            prop_assert!(small <= 0.12 * big + 1e-12, "{} vs {}", small, big);
+            prop_assert!(small <= 0.12 * big + noise, "{} vs {} (noise {})", small, big, noise);
         }
     }
 }
