@@ -45,7 +45,13 @@ impl Table {
                 ""
             }
         };
-        let mut out = String::from(r#"<div class="table"><table><thead><tr>"#);
+        // A table of many columns (the dynamic vehicle's four wheels) is set smaller, so that
+        // it fits the page's width instead of scrolling.
+        let mut out = String::from(if self.header.len() > WIDE_COLUMNS {
+            r#"<div class="table"><table class="wide"><thead><tr>"#
+        } else {
+            r#"<div class="table"><table><thead><tr>"#
+        });
         for (j, h) in self.header.iter().enumerate() {
             let _ = write!(out, "<th{}>{}</th>", class(j), escape(h));
         }
@@ -100,12 +106,16 @@ fn anchor(heading: &str) -> String {
     id.trim_end_matches('-').to_string()
 }
 
+/// Tables with more columns than this are set in the smaller `table.wide` style.
+const WIDE_COLUMNS: usize = 10;
+
 const STYLE: &str = "body{font-family:sans-serif;max-width:1000px;margin:2em auto;padding:0 1em;\
 color:#222;line-height:1.4}table{border-collapse:collapse;margin:0.5em 0 1.5em}\
 td,th{border:1px solid #ccc;padding:3px 6px;text-align:left;vertical-align:top}\
 td.num,th.num{text-align:right;font-variant-numeric:tabular-nums}td.num{white-space:nowrap}\
 th{background:#f3f3f3}code,pre{background:#f5f5f5}pre{padding:6px;white-space:pre-wrap;\
 overflow-wrap:anywhere}div.table{max-width:100%;overflow-x:auto}\
+table.wide{font-size:0.8em}table.wide td,table.wide th{padding:2px 4px}\
 svg.chart,svg.panels{max-width:100%;height:auto;display:block;margin:0.5em 0}\
 h2{border-bottom:1px solid #ddd;padding-bottom:3px;margin-top:1.6em}\
 p.question{font-size:1.1em;background:#f7f9fc;border-left:4px solid #1f77b4;padding:8px 12px}\
