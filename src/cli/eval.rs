@@ -83,13 +83,16 @@ pub fn eval(args: EvalArgs) -> Result<ExitCode> {
     let mut written = Ok(());
     evaluate_in_order(&study, objective.as_ref(), &points, threads, |i, result| {
         progress.done(result.is_ok());
-        if written.is_ok() {
-            let row = eval_row(&study, i, &points.rows[i], &result);
-            written = out.write_all(row.as_bytes()).and_then(|()| out.flush());
-        }
+        let row = eval_row(&study, i, &points.rows[i], &result);
+        written = out.write_all(row.as_bytes()).and_then(|()| out.flush());
+        written.is_ok()
     })?;
     progress.finish();
-    written.map_err(stdout_error)?;
+    match written {
+        // The reader stopped reading (`| head`): what it wanted was written.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+        other => other.map_err(stdout_error)?,
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -105,73 +108,81 @@ fn eval_row(study: &Study, case: usize, values: &[f64], result: &CaseResult) -> 
     csv_line(&row)
 }
 
-/// The case document of each point, or why it is not a valid design (status `invalid`).
-fn documents(
+/// The case document of one point, or why it is not a valid design (status `invalid`).
+fn document(
     study: &Study,
     objective: &dyn Objective,
-    points: &Points,
-) -> Vec<std::result::Result<serde_json::Value, String>> {
-    let vehicle_file = study.vehicle_file();
-    points
-        .rows
-        .iter()
-        .map(|values| {
-            let mut doc = study.base_document().clone();
-            for (v, &x) in study.variables().iter().zip(values) {
-                crate::json::set_number(&mut doc, &v.path, x)?;
-            }
-            let problems = objective.check(&doc, &vehicle_file);
-            if problems.is_empty() {
-                Ok(doc)
-            } else {
-                Err(problems
-                    .iter()
-                    .map(|e| format!("{}: {}", e.location, e.message))
-                    .collect::<Vec<_>>()
-                    .join("; "))
-            }
-        })
-        .collect()
+    vehicle_file: &str,
+    values: &[f64],
+) -> std::result::Result<serde_json::Value, String> {
+    let mut doc = study.base_document().clone();
+    for (v, &x) in study.variables().iter().zip(values) {
+        crate::json::set_number(&mut doc, &v.path, x)?;
+    }
+    let problems = objective.check(&doc, vehicle_file);
+    if problems.is_empty() {
+        Ok(doc)
+    } else {
+        Err(problems
+            .iter()
+            .map(|e| format!("{}: {}", e.location, e.message))
+            .collect::<Vec<_>>()
+            .join("; "))
+    }
 }
 
+/// Points evaluated per block. A point's case document (the whole vehicle document, a few
+/// KB) is built by the worker that evaluates it, and a block's results are all handed over
+/// before the next block starts, so memory holds at most a block's documents and results,
+/// whatever the number of points.
+const BLOCK: usize = 1024;
+
 /// Evaluate every point on `threads` workers and hand the results to `sink` in file order,
-/// each as soon as every earlier one is done.
+/// each as soon as every earlier one is done; stop after the block in flight once `sink`
+/// returns false (its output is gone).
 fn evaluate_in_order(
     study: &Study,
     objective: &dyn Objective,
     points: &Points,
     threads: usize,
-    mut sink: impl FnMut(usize, CaseResult),
+    mut sink: impl FnMut(usize, CaseResult) -> bool,
 ) -> Result<()> {
-    let documents = documents(study, objective, points);
+    let vehicle_file = study.vehicle_file();
     let pool = crate::study::runner::pool(threads)?;
-    let (sender, receiver) = std::sync::mpsc::channel::<(usize, CaseResult)>();
-    std::thread::scope(|scope| {
-        scope.spawn(|| {
-            pool.install(|| {
-                documents
-                    .par_iter()
-                    .enumerate()
-                    .for_each_with(sender, |sender, (i, doc)| {
-                        let result = match doc {
-                            Ok(doc) => objective.evaluate(doc),
-                            Err(reason) => CaseResult::invalid(reason.clone()),
+    let total = points.rows.len();
+    for start in (0..total).step_by(BLOCK) {
+        let block = start..(start + BLOCK).min(total);
+        let (sender, receiver) = std::sync::mpsc::channel::<(usize, CaseResult)>();
+        let mut going = true;
+        std::thread::scope(|scope| {
+            let work = block.clone();
+            scope.spawn(|| {
+                pool.install(|| {
+                    work.into_par_iter().for_each_with(sender, |sender, i| {
+                        let values = &points.rows[i];
+                        let result = match document(study, objective, &vehicle_file, values) {
+                            Ok(doc) => objective.evaluate(&doc),
+                            Err(reason) => CaseResult::invalid(reason),
                         };
                         // The receiver lives until every sender is dropped.
                         let _ = sender.send((i, result));
                     });
+                });
             });
-        });
-        let mut pending = BTreeMap::new();
-        let mut next = 0;
-        for (i, result) in receiver {
-            pending.insert(i, result);
-            while let Some(result) = pending.remove(&next) {
-                sink(next, result);
-                next += 1;
+            let mut pending = BTreeMap::new();
+            let mut next = block.start;
+            for (i, result) in receiver {
+                pending.insert(i, result);
+                while going && let Some(result) = pending.remove(&next) {
+                    going = sink(next, result);
+                    next += 1;
+                }
             }
+        });
+        if !going {
+            break;
         }
-    });
+    }
     Ok(())
 }
 

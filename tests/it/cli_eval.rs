@@ -245,3 +245,57 @@ fn a_non_physical_point_is_an_invalid_row_and_the_others_are_evaluated() {
     let frequency: f64 = cells[4].parse().unwrap();
     assert!(margin.is_finite() && frequency > 0.5, "{}", lines[1]);
 }
+
+/// More points than one evaluation block (1024): every row comes back once, in file order,
+/// with its own inputs and f1 = (spring − 20000)/60000, or failed where that exceeds 0.9 (the
+/// analytic objective's failure region) — across the block boundaries too.
+#[test]
+fn points_beyond_one_block_come_back_in_file_order() {
+    let (dir, spec) = analytic();
+    let n = 2500;
+    let mut points = String::from("spring,vsa,rocker\n");
+    for i in 0..n {
+        points.push_str(&format!("{},20000,0.36\n", 20000 + 24 * i));
+    }
+    let stdout = assert_ok(&eval_file(dir.path(), &spec, points.as_bytes(), &[]));
+    let rows: Vec<&str> = stdout.lines().skip(1).collect();
+    assert_eq!(rows.len(), n);
+    for (i, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[0], i.to_string(), "{row}");
+        assert_eq!(cells[1], (20000 + 24 * i).to_string(), "{row}");
+        let x1 = (24 * i) as f64 / 60000.0;
+        if x1 > 0.9 {
+            assert_eq!(cells[7], "failed", "{row}");
+        } else {
+            let f1: f64 = cells[4].parse().unwrap();
+            assert!((f1 - x1).abs() < 1e-12 && cells[7] == "ok", "{row}");
+        }
+    }
+}
+
+/// A reader that stops reading (`| head`) ends the evaluation quietly: exit code 0, no
+/// message, instead of evaluating the rest and failing on the closed pipe.
+#[test]
+fn a_closed_output_stops_the_evaluation_quietly() {
+    let (dir, spec) = analytic();
+    let mut points = String::from("spring,vsa,rocker\n");
+    for i in 0..5000 {
+        points.push_str(&format!("{},20000,0.36\n", 20000 + 12 * i));
+    }
+    std::fs::write(dir.path().join("points.csv"), points).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .args(["eval", spec.to_str().unwrap(), "--points", "points.csv"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 64];
+    std::io::Read::read_exact(&mut stdout, &mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+}
