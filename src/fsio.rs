@@ -42,14 +42,18 @@ pub fn write_json_atomic(path: &Path, value: &impl Serialize, tag: &str) -> Resu
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
-/// Write a text file through a temporary file and a rename.
-pub fn write_text_atomic(path: &Path, contents: &str, tag: &str) -> Result<()> {
-    let name = path
+/// The temporary file beside `path` that an atomic write goes through: `NAME.tmp-TAG-PID`.
+fn temporary(path: &Path, tag: &str) -> std::path::PathBuf {
+    let mut name = path
         .file_name()
         .map_or_else(Default::default, |n| n.to_os_string());
-    let mut tmp_name = name;
-    tmp_name.push(format!(".tmp-{tag}-{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
+    name.push(format!(".tmp-{tag}-{}", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Write a text file through a temporary file and a rename.
+pub fn write_text_atomic(path: &Path, contents: &str, tag: &str) -> Result<()> {
+    let tmp = temporary(path, tag);
     write_text(&tmp, contents)?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
@@ -90,11 +94,7 @@ impl AtomicFile {
     /// Start writing `path`; `tag` keeps the temporary names of concurrent writers apart.
     pub fn create(path: &Path, tag: &str) -> Result<AtomicFile> {
         refuse_symlink(path)?;
-        let mut tmp_name = path
-            .file_name()
-            .map_or_else(Default::default, |n| n.to_os_string());
-        tmp_name.push(format!(".tmp-{tag}-{}", std::process::id()));
-        let tmp = path.with_file_name(tmp_name);
+        let tmp = temporary(path, tag);
         refuse_symlink(&tmp)?;
         let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
         Ok(AtomicFile {
