@@ -310,9 +310,19 @@ impl VehicleModel {
         });
         let steps = duration_s / sim.dt_s;
         if steps > MAX_STEPS {
+            // Blame the entry that was given: a duration set in the file, else the step.
+            let pointer = if sim.duration_s.is_some() {
+                "/simulation/duration_s"
+            } else {
+                "/simulation/dt_s"
+            };
             c.fail(
-                "/simulation/dt_s",
-                format!("{steps:.0} steps is more than the limit of {MAX_STEPS:.0}"),
+                pointer,
+                format!(
+                    "expected a run of at most {MAX_STEPS:.0} steps (duration / dt_s), found \
+                     {steps:.0} ({duration_s} s / {} s)",
+                    sim.dt_s
+                ),
             );
         }
         if duration_s <= 0.0 {

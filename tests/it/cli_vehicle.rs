@@ -311,8 +311,19 @@ fn simulate_streams_long_runs_and_refuses_one_beyond_the_step_bound() {
     let (code, _, err, written) =
         simulate_document(&doc, &["--set", "/simulation/duration_s=100000"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("/simulation/dt_s"), "{err}");
-    assert!(err.contains("more than the limit of 10000000"), "{err}");
+    assert!(err.contains("--set /simulation/duration_s"), "{err}");
+    assert!(
+        err.contains("expected a run of at most 10000000 steps"),
+        "{err}"
+    );
+    assert!(
+        err.contains("found 100000000 (100000 s / 0.001 s)"),
+        "{err}"
+    );
+    // Without a duration in the file, the step is what makes the run long.
+    let (code, _, err, _) = simulate_document(&doc, &["--set", "/simulation/dt_s=1e-8"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--set /simulation/dt_s"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!written);
 }
