@@ -20,6 +20,16 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The `pushrod` binary, as a command to give arguments to.
+pub fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
+}
+
+/// A command's output bytes as text (lossy).
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
 /// The shipped paper vehicle file.
 pub fn paper_vehicle_path() -> PathBuf {
     root().join("studies/base/peugeot307_paper.json")

@@ -5,11 +5,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use crate::common::root;
 use serde_json::{Value, json};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn stdout_of(args: &[&str]) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_pushrod"))

@@ -4,17 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+use crate::common::{bin, root};
 use pushrod::pareto::{Candidate, dominates, hypervolume_2d};
 use pushrod::study::store::ABORT_AFTER_RECORDS;
 use serde_json::{Value, json};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
-}
 
 /// `spec` written as `spec.json` in a temp folder, with the vehicle path made absolute.
 fn setup(spec: &Value) -> (tempfile::TempDir, PathBuf) {

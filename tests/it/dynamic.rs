@@ -5,15 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::root;
 use nalgebra::DMatrix;
 use pushrod::vehicle::dynamic::{self, DynamicModel, eval};
 use pushrod::vehicle::sim::{Discard, Recorder, Row};
 use pushrod::vehicle::{RunStatus, VehicleModel, simulate};
 use serde_json::{Value, json};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn dynamic_path() -> PathBuf {
     root().join("studies/base/peugeot307_dynamic.json")

@@ -2,12 +2,9 @@
 //! installed (`pip install pymoo optuna`); otherwise each test prints why it skipped. CI
 //! needs neither: the examples' spec is checked without Python.
 
-use std::path::{Path, PathBuf};
+use crate::common::root;
+use std::path::Path;
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Whether `python3 -c "import MODULE"` works.
 fn importable(module: &str) -> bool {

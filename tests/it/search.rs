@@ -3,17 +3,13 @@
 //! records to Pareto candidates.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 
+use crate::common::root;
 use pushrod::pareto::Candidate;
 use pushrod::study::search::{candidate, reference_point};
 use pushrod::study::threshold::{Row, STRIDE, Settings, search_all};
 use pushrod::study::{CaseStatus, Objective, Record, RunOptions, Study, objective_for};
 use serde_json::{Value, json};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
-}
 
 /// A resolved and checked study with its objective.
 fn study(spec: Value) -> (Study, Box<dyn Objective>) {

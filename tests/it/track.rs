@@ -5,14 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::root;
 use pushrod::vehicle::sim::{Discard, Recorder};
 use pushrod::vehicle::track::{BodyRect, Pose, Track, TrackKind, cones_struck};
 use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
 use serde_json::{Value, json};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn iso_path() -> PathBuf {
     root().join("studies/base/peugeot307_iso3888_2.json")
