@@ -30,16 +30,7 @@ impl Csv {
         let header = split_csv_line(lines.next().unwrap_or_default());
         let mut rows = Vec::new();
         for (i, line) in lines.enumerate() {
-            let row = split_csv_line(line);
-            if row.len() != header.len() {
-                return Err(damaged(
-                    path,
-                    i + 2,
-                    format!("{} cells", row.len()),
-                    header.len(),
-                ));
-            }
-            rows.push(row);
+            rows.push(checked_row(path, i + 2, line, header.len())?);
         }
         Ok(Self { header, rows })
     }
@@ -61,15 +52,7 @@ impl Csv {
         let header = split_csv_line(first.as_deref().unwrap_or_default());
         for (i, line) in lines.enumerate() {
             let line = line.map_err(|e| Error::io(path, e))?;
-            let row = split_csv_line(&line);
-            if row.len() != header.len() {
-                return Err(damaged(
-                    path,
-                    i + 2,
-                    format!("{} cells", row.len()),
-                    header.len(),
-                ));
-            }
+            let row = checked_row(path, i + 2, &line, header.len())?;
             visit(&header, row);
         }
         Ok(Some(header))
@@ -107,6 +90,16 @@ impl Csv {
     pub fn number(row: &[String], index: usize) -> Option<f64> {
         row.get(index).and_then(|c| c.parse::<f64>().ok())
     }
+}
+
+/// Line `number` of `path` split into cells, refused unless it has `width` of them (the
+/// tool writes rectangular tables, so anything else is a damaged file).
+fn checked_row(path: &Path, number: usize, line: &str, width: usize) -> Result<Vec<String>> {
+    let row = split_csv_line(line);
+    if row.len() != width {
+        return Err(damaged(path, number, format!("{} cells", row.len()), width));
+    }
+    Ok(row)
 }
 
 /// The error for a damaged line of a table the tool wrote.

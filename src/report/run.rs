@@ -433,13 +433,21 @@ impl<'a> RunWriter<'a> {
         })
     }
 
-    fn write_row(&mut self, row: &Row) -> Result<()> {
+    /// Write the time series' header, with the columns that `rows` (the first row, or none)
+    /// call for.
+    fn write_header(&mut self, rows: &[Row]) -> Result<()> {
+        let columns: Vec<&Column> = columns::columns_for(rows).collect();
         self.line.clear();
+        push_header(&mut self.line, &columns);
+        self.columns = Some(columns);
+        self.timeseries.write(self.line.as_bytes())
+    }
+
+    fn write_row(&mut self, row: &Row) -> Result<()> {
         if self.columns.is_none() {
-            let columns: Vec<&Column> = columns::columns_for(std::slice::from_ref(row)).collect();
-            push_header(&mut self.line, &columns);
-            self.columns = Some(columns);
+            self.write_header(std::slice::from_ref(row))?;
         }
+        self.line.clear();
         timeseries_line(&mut self.line, self.columns.as_deref().unwrap_or(&[]), row);
         self.timeseries.write(self.line.as_bytes())?;
         if let (Some((tm, file)), Some(d)) = (&mut self.track, &row.dynamic) {
@@ -457,10 +465,7 @@ impl<'a> RunWriter<'a> {
             return Err(e);
         }
         if self.columns.is_none() {
-            self.line.clear();
-            let columns: Vec<&Column> = columns::columns_for(&[]).collect();
-            push_header(&mut self.line, &columns);
-            self.timeseries.write(self.line.as_bytes())?;
+            self.write_header(&[])?;
         }
         if let Some(last) = self.last.take() {
             self.kept.push(last);
