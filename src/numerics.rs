@@ -20,6 +20,8 @@
 //! - J. E. Dennis, R. B. Schnabel, *Numerical Methods for Unconstrained Optimization and
 //!   Nonlinear Equations*, SIAM 1996, §2.6 (the secant method and its stopping test).
 
+pub mod taylor;
+
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::LazyLock;

@@ -16,6 +16,7 @@
 //!   eqs. (4.E19)–(4.E30) (MF 5.2 lateral pure slip), Appendix 3 (the 205/60R15 set).
 //! - MSC Software, *Adams/Tire PAC2002 help*: the `.tir` key names used for the fields.
 
+use crate::numerics::taylor::Memo;
 use std::f64::consts::FRAC_PI_2;
 
 /// A tyre law for the lateral force, in the ISO sign of the tyre's property file.
@@ -176,6 +177,33 @@ impl LateralFactors {
         self.dy * (self.cy * (bx - ey * (bx - bx.atan())).atan()).sin() + self.svy
     }
 
+    /// [`LateralFactors::force`] with its three transcendental calls through `memo` (exact
+    /// to rounding, cheaper near the memo's last slip: [`crate::numerics::taylor`]), and the
+    /// sine's argument θ = Cy·atan g, which [`LateralFactors::past_peak`] reads.
+    #[inline]
+    pub fn force_near(&self, alpha_rad: f64, memo: &CurveMemo) -> (f64, f64) {
+        let (bx, ey) = self.shifted(alpha_rad);
+        let theta = self.cy * memo.shape.atan(bx - ey * (bx - memo.slip.atan(bx)));
+        (self.dy * memo.sine.sin(theta) + self.svy, theta)
+    }
+
+    /// Whether the curve's slope dFy/dα, at the point where the sine's argument is `theta`
+    /// ([`LateralFactors::force_near`]), has the opposite sign to the cornering stiffness: the
+    /// tyre works past the peak. From [`LateralFactors::slope`]'s closed form the slope's sign
+    /// is that of By·Cy·Dy·cos θ (g′ > 0 for Ey ≤ 1), so no further call is needed: cos θ < 0
+    /// exactly where π/2 < |θ| < 3π/2 (|θ| < Cy·π/2, and Cy < 3 for any real tyre; beyond,
+    /// the cosine itself is taken). False where the slope is zero (no grip).
+    #[inline]
+    pub fn past_peak(&self, theta: f64) -> bool {
+        let stiffness = self.by * self.cy * self.dy;
+        let cos_negative = if theta.abs() < 1.5 * std::f64::consts::PI {
+            theta.abs() > std::f64::consts::FRAC_PI_2
+        } else {
+            theta.cos() < 0.0
+        };
+        stiffness != 0.0 && cos_negative
+    }
+
     /// The slope dFy/dα \[N/rad\] at ISO slip angle `alpha_rad`, in closed form: with
     /// x = By·αy, g = x − Ey·(x − atan x) and θ = Cy·atan g,
     /// dFy/dα = Dy·cos θ·Cy·By·g′(x)/(1 + g²), g′(x) = 1 − Ey·x²/(1 + x²) (≥ 0 for Ey ≤ 1).
@@ -194,6 +222,15 @@ impl LateralFactors {
     pub fn cornering_stiffness(&self) -> f64 {
         self.by * self.cy * self.dy
     }
+}
+
+/// The transcendental calls of one curve evaluation ([`LateralFactors::force_near`]), kept
+/// for the next evaluation at a nearby slip (a slip solve's second residual).
+#[derive(Debug, Default)]
+pub struct CurveMemo {
+    slip: Memo,
+    shape: Memo,
+    sine: Memo,
 }
 
 /// A [`MagicFormula`] at one inclination (from [`MagicFormula::at_inclination`]): each
@@ -261,6 +298,16 @@ impl InclinedTire {
             shy,
             svy,
         }
+    }
+
+    /// [`InclinedTire::lateral_force`] through `memo`, with the factors and the sine's
+    /// argument θ ([`LateralFactors::force_near`]; the force is 0.0 and θ 0.0 off the ground).
+    #[inline]
+    pub fn force_near(&self, fz_n: f64, alpha_iso_rad: f64, memo: &CurveMemo) -> (f64, f64) {
+        if !is_on_ground(fz_n) {
+            return (0.0, 0.0);
+        }
+        self.factors(fz_n).force_near(alpha_iso_rad, memo)
     }
 
     /// Lateral force Fy \[N\], ISO sign, at load `fz_n` \[N\] and ISO slip `alpha_iso_rad`

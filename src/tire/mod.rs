@@ -14,8 +14,8 @@ mod tir;
 
 pub use inverse::{Inversion, invert_lateral_force};
 pub use magic_formula::{
-    InclinedTire, LateralCoefficients, LateralFactors, LateralTire, MagicFormula, SLIP_LIMIT_RAD,
-    ScalingCoefficients, SimpleMagicFormula,
+    CurveMemo, InclinedTire, LateralCoefficients, LateralFactors, LateralTire, MagicFormula,
+    SLIP_LIMIT_RAD, ScalingCoefficients, SimpleMagicFormula,
 };
 pub use random_search::random_search;
 pub use tir::{TireProperties, parse_tir, read_tir};

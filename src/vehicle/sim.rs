@@ -160,18 +160,6 @@ fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), StepFailure> 
     Ok((motion_ratio, vsa_motion_ratio, wheel, k_vsa, frequency))
 }
 
-/// Whether each tire operates past the peak of its curve (dF/dα has turned).
-fn saturation(model: &VehicleModel, out: &StepOutputs) -> [bool; 2] {
-    std::array::from_fn(|side| {
-        let (fz, a, g) = (
-            out.normal_force_n[side],
-            out.alpha_rad[side],
-            out.inclination_rad[side],
-        );
-        step::past_peak(model, side, fz, a, g)
-    })
-}
-
 /// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
 /// of the steps taken.
 pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
@@ -291,9 +279,9 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             Ok(e)
         };
         record(
-            model,
             &statics,
             &first.outputs,
+            first.saturated,
             previous,
             adaptive,
             &mut metrics,
@@ -475,20 +463,19 @@ fn parabolic_crossing(samples: [(f64, f64); 3], t_end: f64) -> Option<f64> {
 }
 
 /// Add one row to the metrics and pass it to the observer. `previous` are the three rows
-/// before it (newest first); with `refine` (variable steps, which may be long) the
+/// before it (newest first), `saturated` its tires' saturation flags; with `refine` (variable steps, which may be long) the
 /// wheel-lift margin between samples is the minimum of the parabola through the three
 /// samples around a sampled minimum, rather than the sample itself, and the lift time the
 /// parabola's zero rather than the chord's.
 fn record(
-    model: &VehicleModel,
     statics: &step::Statics,
     out: &StepOutputs,
+    saturated: [bool; 2],
     previous: [Option<StepOutputs>; 3],
     refine: bool,
     metrics: &mut Metrics,
     observer: &mut impl Observer,
 ) {
-    let saturated = saturation(model, out);
     let lifted = [out.normal_force_n[0] < 0.0, out.normal_force_n[1] < 0.0];
     for side in 0..2 {
         let fz = out.normal_force_n[side];
@@ -666,16 +653,45 @@ mod tests {
     fn issue_10_saturation_flag_on_both_signs() {
         let model = paper();
         for (alpha_deg, past_peak) in [(8.0, false), (-8.0, false), (30.0, true), (-30.0, true)] {
-            let out = StepOutputs {
-                normal_force_n: [4000.0, 4000.0],
-                alpha_rad: [f64::to_radians(alpha_deg); 2],
-                ..StepOutputs::default()
-            };
-            assert_eq!(
-                saturation(&model, &out),
-                [past_peak, past_peak],
-                "α = {alpha_deg}°"
-            );
+            let alpha = f64::to_radians(alpha_deg);
+            let flags = [0, 1].map(|side| step::past_peak(&model, side, 4000.0, alpha, 0.0));
+            assert_eq!(flags, [past_peak, past_peak], "α = {alpha_deg}°");
         }
+    }
+
+    /// The step's saturation flags, taken from its own tire evaluations at the root, are those
+    /// of `past_peak` at its outputs, before and past the peak.
+    #[test]
+    fn step_saturation_flags_match_past_peak_at_the_outputs() {
+        let model = paper();
+        let statics = step::statics(&model).unwrap();
+        let state = State {
+            strut_m: statics.strut_m,
+            drift_m: 0.0,
+        };
+        let mut seen = [false, false];
+        for steer_deg in [0.5, 3.0, 8.0, 14.0, 20.0, 30.0] {
+            let inside = f64::to_radians(steer_deg);
+            let inputs = Inputs {
+                t: 0.0,
+                steer: [inside, model.steering.outside_angle(inside)],
+                vsa_stiffness: 0.0,
+                slip_hint: None,
+                detail: false,
+            };
+            let e = step::evaluate(&model, &statics, &inputs, &state).unwrap();
+            let o = &e.outputs;
+            let expected: [bool; 2] = std::array::from_fn(|side| {
+                let (fz, alpha, gamma) = (
+                    o.normal_force_n[side],
+                    o.alpha_rad[side],
+                    o.inclination_rad[side],
+                );
+                step::past_peak(&model, side, fz, alpha, gamma)
+            });
+            assert_eq!(e.saturated, expected, "steer {steer_deg}°");
+            seen[usize::from(expected[0] || expected[1])] = true;
+        }
+        assert_eq!(seen, [true, true], "both regimes are exercised");
     }
 }

@@ -29,8 +29,9 @@ use std::cell::Cell;
 use super::corner::{CornerPose, P2, PoseFailure, turn_by};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
+use crate::numerics::taylor::Memo;
 use crate::numerics::{self, MinimizeSettings, RootSettings, SecantSettings};
-use crate::tire::{InclinedTire, MagicFormula, slip};
+use crate::tire::{CurveMemo, InclinedTire, MagicFormula, slip};
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,6 +128,8 @@ pub struct Evaluation {
     /// Slope d(residual)/dα_i of the lateral balance at the root [N/rad], for the next
     /// solve's warm start (`None` when the solve gave none, e.g. least squares).
     pub slip_slope: Option<f64>,
+    /// Tire past the peak of its curve (left, right), from the root's own evaluation.
+    pub saturated: [bool; 2],
     /// The outputs.
     pub outputs: StepOutputs,
 }
@@ -188,13 +191,9 @@ fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure
 }
 
 /// Whether a tire at normal load `fz` works past the peak of its curve at slip `alpha` and
-/// inclination `gamma` (the saturation flag of both models): the slope dF/dα < 0, from the
-/// closed form of [`crate::tire::LateralFactors::slope`] (the sign of cos θ, θ the sine's
-/// argument). The curve is odd (F(−α) = −F(α) without offsets), so its slope is even: past
-/// the peak on either side dF/dα < 0. (Before issue 10 the test was `slope·sign(α) < 0`,
-/// which flagged every step with α < 0 before the peak and none past it; before issue 14
-/// the slope was a central difference, four tire evaluations.) A wheel off the ground, or
-/// at zero slip (|α| ≤ 1 µrad), is never saturated.
+/// inclination `gamma` (the saturation flag of both models): [`SideTire::past_peak`] at the
+/// curve's point there. The quasi-static step takes the flag from its own evaluation at the
+/// root instead.
 pub(crate) fn past_peak(
     model: &VehicleModel,
     side: usize,
@@ -202,7 +201,9 @@ pub(crate) fn past_peak(
     alpha: f64,
     gamma: f64,
 ) -> bool {
-    fz > 0.0 && alpha.abs() > 1e-6 && SideTire::new(model, side, gamma).slope(fz, alpha) < 0.0
+    let tire = SideTire::new(model, side, gamma);
+    let (_, theta) = tire.force_near(fz, alpha, &CurveMemo::default());
+    tire.past_peak(fz, alpha, theta)
 }
 
 /// The tire on `side` (0 left, 1 right) at one inclination, in the vehicle's convention (+y,
@@ -254,15 +255,26 @@ impl SideTire {
         self.sign() * self.tire.lateral_force(fz, self.iso_slip(alpha))
     }
 
-    /// dF_L/dα \[N/rad\] at normal load `fz` and vehicle slip `alpha` (0 off the ground).
-    /// The ISO slip is −α (α mirrored) and the force sign 1 (−1), so both conventions give
-    /// dF_L/dα = −dFy/dα_ISO.
+    /// [`SideTire::force`] with the tire's transcendental calls through `memo`, and the sine's
+    /// argument θ of the file's curve ([`crate::tire::LateralFactors::force_near`]).
     #[inline]
-    pub(crate) fn slope(&self, fz: f64, alpha: f64) -> f64 {
-        if fz <= 0.0 {
-            return 0.0;
-        }
-        -self.tire.factors(fz).slope(self.iso_slip(alpha))
+    pub(crate) fn force_near(&self, fz: f64, alpha: f64, memo: &CurveMemo) -> (f64, f64) {
+        let (force, theta) = self.tire.force_near(fz, self.iso_slip(alpha), memo);
+        (self.sign() * force, theta)
+    }
+
+    /// Whether the tire at normal load `fz` and vehicle slip `alpha`, where its curve's sine
+    /// argument is `theta` ([`SideTire::force_near`]), works past the peak: the slope has
+    /// turned against the cornering stiffness, cos θ < 0
+    /// ([`crate::tire::LateralFactors::past_peak`]). The curve is odd (F(−α) = −F(α) without
+    /// offsets), so this holds past the peak on either side. (Before issue 10 the test was
+    /// `slope·sign(α) < 0`, which flagged every step with α < 0 before the peak and none past
+    /// it; before issue 14 the slope was a central difference, four tire evaluations, then
+    /// its closed form, two `atan` and a `cos`.) A wheel off the ground, or at zero slip
+    /// (|α| ≤ 1 µrad), is never saturated.
+    #[inline]
+    pub(crate) fn past_peak(&self, fz: f64, alpha: f64, theta: f64) -> bool {
+        fz > 0.0 && alpha.abs() > 1e-6 && self.tire.factors(fz).past_peak(theta)
     }
 }
 
@@ -274,8 +286,13 @@ struct Turn {
     alpha: [f64; 2],
     normal: [f64; 2],
     lateral: [f64; 2],
+    /// The tire curves' sine arguments θ, for the saturation flags.
+    theta: [f64; 2],
 }
 
+/// One evaluation's slip-independent parts of the lateral balance, and the transcendental
+/// calls of its last residual, which the next one (a few 1e-7 rad away in a warm-started
+/// solve) reuses from their Taylor polynomials ([`crate::numerics::taylor`]).
 struct TurnSetup<'a> {
     model: &'a VehicleModel,
     steer: [f64; 2],
@@ -285,6 +302,11 @@ struct TurnSetup<'a> {
     normal_b: f64,
     /// The tires at this evaluation's inclinations.
     tires: [SideTire; 2],
+    /// tan(δ_i − α_i).
+    inside: Memo,
+    /// atan of the outside wheel's turn.
+    outside: Memo,
+    curves: [CurveMemo; 2],
 }
 
 impl TurnSetup<'_> {
@@ -295,24 +317,26 @@ impl TurnSetup<'_> {
         let m = self.model;
         let l = m.wheelbase_m;
         // tan(δ_i − α_i) = L·κ/(1 − κ·t/2)  ⇒  κ = T/(L + T·t/2)
-        let tan_i = (self.steer[0] - alpha_left).tan();
+        let tan_i = self.inside.tan(self.steer[0] - alpha_left);
         let curvature = tan_i / (l + 0.5 * tan_i * self.track);
         // tan(δ_o − α_o) = L·κ/(1 + κ·t/2)
-        let alpha_right =
-            self.steer[1] - (l * curvature / (1.0 + 0.5 * curvature * self.track)).atan();
+        let alpha_right = self.steer[1]
+            - self
+                .outside
+                .atan(l * curvature / (1.0 + 0.5 * curvature * self.track));
         let ay = m.speed_m_per_s * m.speed_m_per_s * curvature;
         let fn_left = self.normal_a + self.normal_b * ay;
         let fn_right = m.axle_mass_kg * GRAVITY - fn_left;
-        let lateral = [
-            self.tires[0].force(fn_left, alpha_left),
-            self.tires[1].force(fn_right, alpha_right),
-        ];
+        let (left, theta_left) = self.tires[0].force_near(fn_left, alpha_left, &self.curves[0]);
+        let (right, theta_right) = self.tires[1].force_near(fn_right, alpha_right, &self.curves[1]);
+        let lateral = [left, right];
         let turn = Turn {
             curvature,
             ay,
             alpha: [alpha_left, alpha_right],
             normal: [fn_left, fn_right],
             lateral,
+            theta: [theta_left, theta_right],
         };
         (lateral[0] + lateral[1] - m.axle_mass_kg * ay, turn)
     }
@@ -545,6 +569,9 @@ pub fn evaluate(
             SideTire::new(model, 0, inclination[0]),
             SideTire::new(model, 1, inclination[1]),
         ],
+        inside: Memo::new(),
+        outside: Memo::new(),
+        curves: Default::default(),
     };
     let slip = solve_slip(
         |a| setup.turn(a),
@@ -613,10 +640,14 @@ pub fn evaluate(
     if !rate.iter().all(|r| r.is_finite()) {
         return Err(StepFailure::NonFinite("strut rates"));
     }
+    let saturated = std::array::from_fn(|s| {
+        setup.tires[s].past_peak(turn.normal[s], turn.alpha[s], turn.theta[s])
+    });
     Ok(Evaluation {
         rate,
         elastic_rate_per_s,
         slip_slope: slip.slope,
+        saturated,
         outputs: out,
     })
 }
