@@ -317,7 +317,19 @@ impl Corner {
     }
 
     /// Solve the corner's pose for strut length `strut_length` and its rates per unit ℓ̇.
+    #[inline]
     pub fn pose(&self, strut_length: f64) -> Result<CornerPose, PoseFailure> {
+        self.pose_by(strut_length, angle_of)
+    }
+
+    /// [`Corner::pose`] with the upright's angle taken from its rotation (cos, sin) by `angle`
+    /// (a caller that keeps the last angle reuses it: `vehicle::step`).
+    #[inline(always)]
+    pub fn pose_by(
+        &self,
+        strut_length: f64,
+        angle: impl FnOnce(P2) -> f64,
+    ) -> Result<CornerPose, PoseFailure> {
         let pr = self.rocker_pivot;
         // Rocker: strut eye on the circle about the pivot at distance ℓ from the chassis eye.
         let [r_rocker, r_lca, r_uca] = self.radii;
@@ -359,7 +371,7 @@ impl Corner {
             uca_outer - lca_outer,
             self.upright_length * self.upright_length,
         );
-        let upright_angle = angle_of(upright_rotation);
+        let upright_angle = angle(upright_rotation);
         let contact = lca_outer + turn_by(self.contact - self.lca_outer, upright_rotation);
 
         // Velocities per unit strut rate (circuit law of each loop, closed form).

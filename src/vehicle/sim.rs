@@ -231,6 +231,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     // 1e-6. (The next step's first evaluation starts from its last stage, at the same time.)
     let mut slope_history: [Option<(f64, f64)>; 3] = [None; 3];
     let mut last_stage: Option<(f64, Option<f64>)> = None;
+    let memo = step::StepMemo::default();
     let mut previous_slope: Option<f64> = None;
     let mut t = 0.0;
     let mut h = dt;
@@ -253,7 +254,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             detail: true,
             ..Inputs::at(model, t, k_vsa, first_hint)
         };
-        let first = match step::evaluate(model, &statics, &first_inputs, &state) {
+        let first = match step::evaluate_near(model, &statics, &first_inputs, &state, &memo) {
             Ok(e) => e,
             Err(e) => return fail(metrics, t, n, e),
         };
@@ -274,7 +275,8 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
                 slope: lagrange(slope_history, t).or(first.slip_slope),
                 ..h
             });
-            let e = step::evaluate(model, &statics, &Inputs::at(model, t, k_vsa, hint), x)?;
+            let inputs = Inputs::at(model, t, k_vsa, hint);
+            let e = step::evaluate_near(model, &statics, &inputs, x, &memo)?;
             stage.set(Some((e.outputs.alpha_rad[0], e.slip_slope)));
             Ok(e)
         };

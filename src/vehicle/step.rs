@@ -157,18 +157,39 @@ struct Geometry {
     cg: P2,
 }
 
-fn geometry(model: &VehicleModel, state: &State) -> Result<Geometry, StepFailure> {
-    let pose = |side: &str, l: f64| {
-        model.corner.pose(l).map_err(|e: PoseFailure| {
-            StepFailure::TravelLimit(format!("{side} corner at strut length {l:.4} m: {e}"))
-        })
+/// The failure of a corner's pose solve.
+#[cold]
+fn travel_limit(side: usize, l: f64, e: PoseFailure) -> StepFailure {
+    let side = ["left", "right"][side];
+    StepFailure::TravelLimit(format!("{side} corner at strut length {l:.4} m: {e}"))
+}
+
+/// The angle of the rotation (cos, sin) `r` through `memo`: atan(sin/cos) for cos > 0 (the
+/// same angle as `atan2`), else `atan2` itself.
+#[inline]
+fn angle_near(r: P2, memo: &Memo) -> f64 {
+    if r.x > 0.0 {
+        memo.atan(r.y / r.x)
+    } else {
+        r.y.atan2(r.x)
+    }
+}
+
+fn geometry(model: &VehicleModel, state: &State, memo: &StepMemo) -> Result<Geometry, StepFailure> {
+    let pose = |side: usize| {
+        let l = state.strut_m[side];
+        let upright = &memo.upright[side];
+        match model.corner.pose_by(l, |r| angle_near(r, upright)) {
+            Ok(pose) => Ok(pose),
+            Err(e) => Err(travel_limit(side, l, e)),
+        }
     };
-    let left = pose("left", state.strut_m[0])?;
-    let right = pose("right", state.strut_m[1])?;
+    let left = pose(0)?;
+    let right = pose(1)?;
     let contact = [left.contact, mirror(right.contact)];
     let contact_rate = [left.contact_rate, mirror(right.contact_rate)];
     let d = contact[0] - contact[1];
-    let roll = (-d.y).atan2(d.x);
+    let roll = angle_near(P2::new(d.x, -d.y), &memo.roll);
     // The roll's rotation from the contacts themselves: no sine or cosine of the angle.
     let roll_rotation = P2::new(d.x, -d.y) / d.norm();
     let left_ground = turn_by(contact[0], roll_rotation);
@@ -290,9 +311,25 @@ struct Turn {
     theta: [f64; 2],
 }
 
-/// One evaluation's slip-independent parts of the lateral balance, and the transcendental
-/// calls of its last residual, which the next one (a few 1e-7 rad away in a warm-started
-/// solve) reuses from their Taylor polynomials ([`crate::numerics::taylor`]).
+/// The transcendental calls of the last evaluation, which the next one reuses from their
+/// Taylor polynomials when its arguments are close ([`crate::numerics::taylor`]): the slip
+/// residual's within a warm-started slip solve (a few 1e-7 rad apart), and all of them from a
+/// step's last stage to the next step's first evaluation (the same time, states O(h²)
+/// apart). A run keeps one.
+#[derive(Debug, Default)]
+pub struct StepMemo {
+    /// The chassis roll.
+    roll: Memo,
+    /// The uprights' angles (left, right corner).
+    upright: [Memo; 2],
+    /// tan(δ_i − α_i).
+    inside: Memo,
+    /// atan of the outside wheel's turn.
+    outside: Memo,
+    curves: [CurveMemo; 2],
+}
+
+/// One evaluation's slip-independent parts of the lateral balance.
 struct TurnSetup<'a> {
     model: &'a VehicleModel,
     steer: [f64; 2],
@@ -302,11 +339,7 @@ struct TurnSetup<'a> {
     normal_b: f64,
     /// The tires at this evaluation's inclinations.
     tires: [SideTire; 2],
-    /// tan(δ_i − α_i).
-    inside: Memo,
-    /// atan of the outside wheel's turn.
-    outside: Memo,
-    curves: [CurveMemo; 2],
+    memo: &'a StepMemo,
 }
 
 impl TurnSetup<'_> {
@@ -317,18 +350,21 @@ impl TurnSetup<'_> {
         let m = self.model;
         let l = m.wheelbase_m;
         // tan(δ_i − α_i) = L·κ/(1 − κ·t/2)  ⇒  κ = T/(L + T·t/2)
-        let tan_i = self.inside.tan(self.steer[0] - alpha_left);
+        let tan_i = self.memo.inside.tan(self.steer[0] - alpha_left);
         let curvature = tan_i / (l + 0.5 * tan_i * self.track);
         // tan(δ_o − α_o) = L·κ/(1 + κ·t/2)
         let alpha_right = self.steer[1]
             - self
+                .memo
                 .outside
                 .atan(l * curvature / (1.0 + 0.5 * curvature * self.track));
         let ay = m.speed_m_per_s * m.speed_m_per_s * curvature;
         let fn_left = self.normal_a + self.normal_b * ay;
         let fn_right = m.axle_mass_kg * GRAVITY - fn_left;
-        let (left, theta_left) = self.tires[0].force_near(fn_left, alpha_left, &self.curves[0]);
-        let (right, theta_right) = self.tires[1].force_near(fn_right, alpha_right, &self.curves[1]);
+        let (left, theta_left) =
+            self.tires[0].force_near(fn_left, alpha_left, &self.memo.curves[0]);
+        let (right, theta_right) =
+            self.tires[1].force_near(fn_right, alpha_right, &self.memo.curves[1]);
         let lateral = [left, right];
         let turn = Turn {
             curvature,
@@ -545,6 +581,18 @@ pub fn evaluate(
     inputs: &Inputs,
     state: &State,
 ) -> Result<Evaluation, StepFailure> {
+    evaluate_near(model, statics, inputs, state, &StepMemo::default())
+}
+
+/// [`evaluate`] with the slip residual's transcendental calls through `memo`, the run's
+/// record of the last evaluation (the same answer to rounding, cheaper for a nearby one).
+pub fn evaluate_near(
+    model: &VehicleModel,
+    statics: &Statics,
+    inputs: &Inputs,
+    state: &State,
+    memo: &StepMemo,
+) -> Result<Evaluation, StepFailure> {
     let Inputs {
         t,
         steer,
@@ -552,7 +600,7 @@ pub fn evaluate(
         slip_hint,
         detail,
     } = *inputs;
-    let g = geometry(model, state)?;
+    let g = geometry(model, state, memo)?;
     let m = model.axle_mass_kg;
     let track = g.contact_y[0] - g.contact_y[1];
     let inclination = [
@@ -569,9 +617,7 @@ pub fn evaluate(
             SideTire::new(model, 0, inclination[0]),
             SideTire::new(model, 1, inclination[1]),
         ],
-        inside: Memo::new(),
-        outside: Memo::new(),
-        curves: Default::default(),
+        memo,
     };
     let slip = solve_slip(
         |a| setup.turn(a),
