@@ -241,6 +241,8 @@ pub struct CurveMemo {
 pub struct InclinedTire {
     /// Fz0′ = FNOMIN·LFZO \[N\].
     fz0: f64,
+    /// 1/Fz0′ \[1/N\].
+    inverse_fz0: f64,
     /// SHy = shy\[0\] + shy\[1\]·dfz \[rad\].
     shy: [f64; 2],
     /// Cy.
@@ -251,8 +253,8 @@ pub struct InclinedTire {
     ey: [f64; 2],
     /// The asymmetry factors 1 ∓ (PEY3 + PEY4·γy) for αy > 0 and αy < 0.
     ey_sides: [f64; 2],
-    /// PKY2·Fz0′ \[N\].
-    pky2_fz0: f64,
+    /// 1/(PKY2·Fz0′) \[1/N\].
+    inverse_pky2_fz0: f64,
     /// PKY4.
     pky4: f64,
     /// PKY1·Fz0′·(1 − PKY3·|γy|)·LKY \[N/rad\].
@@ -269,11 +271,11 @@ impl InclinedTire {
         if !is_on_ground(fz_n) {
             return LateralFactors::OFF_GROUND;
         }
-        let dfz = (fz_n - self.fz0) / self.fz0;
+        let dfz = (fz_n - self.fz0) * self.inverse_fz0;
         let shy = self.shy[0] + self.shy[1] * dfz;
         let dy = (self.mu_y[0] + self.mu_y[1] * dfz) * fz_n;
         let e0 = self.ey[0] + self.ey[1] * dfz;
-        let u = fz_n / self.pky2_fz0;
+        let u = fz_n * self.inverse_pky2_fz0;
         // sin(2·atan u) = 2u/(1 + u²): the MF 5.2 case without two transcendental calls.
         let load_shape = if self.pky4 == 2.0 {
             2.0 * u / (1.0 + u * u)
@@ -391,7 +393,8 @@ impl MagicFormula {
             mu_y: [p.pdy1 * camber_mu, p.pdy2 * camber_mu],
             ey: [p.pey1 * s.ley, p.pey2 * s.ley],
             ey_sides: [1.0 - asym, 1.0 + asym],
-            pky2_fz0: p.pky2 * fz0,
+            inverse_fz0: 1.0 / fz0,
+            inverse_pky2_fz0: 1.0 / (p.pky2 * fz0),
             pky4: p.pky4,
             kya_scale: p.pky1 * fz0 * (1.0 - p.pky3 * gamma_y.abs()) * s.lky,
             svy: [

@@ -41,12 +41,12 @@ pub fn turn_by(r: P2, rotation: P2) -> P2 {
     P2::new(c * r.x - s * r.y, s * r.x + c * r.y)
 }
 
-/// The rotation (cos, sin) that turns `from` onto `to` when both have the length √`r2`
-/// (one point of a rigid body turning about a pivot, before and after; the solved point
+/// The rotation (cos, sin) that turns `from` onto `to` when both have the length r, given
+/// 1/r² (one point of a rigid body turning about a pivot, before and after; the solved point
 /// lies on its circle to round-off): (from·to, from × to)/r².
 #[inline]
-fn rotation_between(from: P2, to: P2, r2: f64) -> P2 {
-    P2::new(from.dot(&to), cross(from, to)) / r2
+fn rotation_between(from: P2, to: P2, inverse_r2: f64) -> P2 {
+    P2::new(from.dot(&to), cross(from, to)) * inverse_r2
 }
 
 /// The angle of a rotation (cos, sin) \[rad\].
@@ -70,12 +70,13 @@ fn circle_intersection(c1: P2, r1: f64, c2: P2, r2: f64, side: f64) -> Option<P2
     if d == 0.0 {
         return None;
     }
-    let a = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d);
+    let inverse_d = 1.0 / d;
+    let a = (r1 * r1 - r2 * r2 + d * d) * (0.5 * inverse_d);
     let h2 = r1 * r1 - a * a;
     if h2 < 0.0 {
         return None;
     }
-    let e = d_vec / d;
+    let e = d_vec * inverse_d;
     Some(c1 + e * a + perp(e) * (side * h2.sqrt()))
 }
 
@@ -111,6 +112,12 @@ pub struct Corner {
     /// Radii of the three circles the pose solve intersects: strut eye about the rocker
     /// pivot, push-rod end about the LCA pivot, upper ball joint about the UCA pivot \[m\].
     radii: [f64; 3],
+    /// The rocker circle's intersection with the strut's, both centres fixed: the unit vector
+    /// e from the rocker pivot to the strut's chassis eye, 1/(2d) and r² + d² (d their
+    /// distance, r the rocker radius), so a pose needs one square root for it.
+    rocker_circle: (P2, f64, f64),
+    /// 1/r² of the rocker, LCA and UCA radii and of the upright length, for the rotations.
+    inverse_squares: [f64; 4],
     /// Static rigid lengths that `closure_error` checks \[m\].
     link_lengths: [f64; 10],
     side_rocker: f64,
@@ -224,6 +231,8 @@ impl Corner {
             pushrod_length: 0.0,
             upright_length: 0.0,
             radii: [0.0; 3],
+            rocker_circle: (P2::zeros(), 0.0, 0.0),
+            inverse_squares: [0.0; 4],
             link_lengths: [0.0; 10],
             side_rocker: 0.0,
             side_lca: 0.0,
@@ -283,6 +292,19 @@ impl Corner {
             (corner.pushrod_lca - corner.lca_inner).norm(),
             (corner.uca_outer - corner.uca_inner).norm(),
         ];
+        let to_eye = corner.strut_chassis - corner.rocker_pivot;
+        let d = to_eye.norm();
+        if d < 1e-6 {
+            return Err("the strut's chassis eye is at the rocker pivot".to_string());
+        }
+        let [r_rocker, r_lca, r_uca] = corner.radii;
+        corner.inverse_squares =
+            [r_rocker, r_lca, r_uca, corner.upright_length].map(|r| 1.0 / (r * r));
+        corner.rocker_circle = (
+            to_eye / d,
+            0.5 / d,
+            corner.radii[0] * corner.radii[0] + d * d,
+        );
         let pairs = corner.link_pairs(&CornerJoints {
             lca_outer: corner.lca_outer,
             uca_outer: corner.uca_outer,
@@ -333,19 +355,24 @@ impl Corner {
         let pr = self.rocker_pivot;
         // Rocker: strut eye on the circle about the pivot at distance ℓ from the chassis eye.
         let [r_rocker, r_lca, r_uca] = self.radii;
-        let strut_rocker = circle_intersection(
-            pr,
-            r_rocker,
-            self.strut_chassis,
-            strut_length,
-            self.side_rocker,
-        )
-        .ok_or(PoseFailure::NoClosure("strut–rocker"))?;
-        let rocker_rotation = rotation_between(
-            self.strut_rocker - pr,
-            strut_rocker - pr,
-            r_rocker * r_rocker,
-        );
+        let strut_rocker = {
+            // circle_intersection with the fixed centres' part precomputed.
+            let (e, half_inverse_d, r2_plus_d2) = self.rocker_circle;
+            let a = (r2_plus_d2 - strut_length * strut_length) * half_inverse_d;
+            let h2 = r_rocker * r_rocker - a * a;
+            if h2 < 0.0 {
+                return Err(PoseFailure::NoClosure("strut–rocker"));
+            }
+            pr + e * a + perp(e) * (self.side_rocker * h2.sqrt())
+        };
+        let [
+            inverse_rocker2,
+            inverse_lca2,
+            inverse_uca2,
+            inverse_upright2,
+        ] = self.inverse_squares;
+        let rocker_rotation =
+            rotation_between(self.strut_rocker - pr, strut_rocker - pr, inverse_rocker2);
         let pushrod_rocker = pr + turn_by(self.pushrod_rocker - pr, rocker_rotation);
         let vsa_rocker = pr + turn_by(self.vsa_rocker - pr, rocker_rotation);
         // LCA: push-rod end on the circle about the LCA pivot at push-rod length.
@@ -358,18 +385,18 @@ impl Corner {
             self.side_lca,
         )
         .ok_or(PoseFailure::NoClosure("push rod–LCA"))?;
-        let lca_rotation = rotation_between(self.pushrod_lca - al, pushrod_lca - al, r_lca * r_lca);
+        let lca_rotation = rotation_between(self.pushrod_lca - al, pushrod_lca - al, inverse_lca2);
         let lca_outer = al + turn_by(self.lca_outer - al, lca_rotation);
         // UCA: upper ball joint on the circle about the UCA pivot at upright length.
         let au = self.uca_inner;
         let uca_outer =
             circle_intersection(au, r_uca, lca_outer, self.upright_length, self.side_uca)
                 .ok_or(PoseFailure::NoClosure("wishbone–upright"))?;
-        let uca_rotation = rotation_between(self.uca_outer - au, uca_outer - au, r_uca * r_uca);
+        let uca_rotation = rotation_between(self.uca_outer - au, uca_outer - au, inverse_uca2);
         let upright_rotation = rotation_between(
             self.uca_outer - self.lca_outer,
             uca_outer - lca_outer,
-            self.upright_length * self.upright_length,
+            inverse_upright2,
         );
         let upright_angle = angle(upright_rotation);
         let contact = lca_outer + turn_by(self.contact - self.lca_outer, upright_rotation);
