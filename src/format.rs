@@ -59,57 +59,90 @@ pub const FIXED_LIMIT: f64 = 1e9;
 /// assert_eq!(s, "-12.35 0.1");
 /// ```
 pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
-    let mut bytes = Vec::with_capacity(24);
-    push_fixed_bytes(&mut bytes, x, decimals);
-    out.push_str(std::str::from_utf8(&bytes).expect("ASCII digits"));
+    let mut buffer = FixedBuffer::new();
+    out.push_str(buffer.format(x, decimals));
 }
 
 /// [`push_fixed`] into a byte buffer (ASCII), for writers that collect many numbers before
 /// turning them into text.
 pub fn push_fixed_bytes(out: &mut Vec<u8>, x: f64, decimals: usize) {
-    let decimals = decimals.min(MAX_FIXED_DECIMALS);
-    let x = if x.is_nan() {
-        0.0
-    } else {
-        x.clamp(-FIXED_LIMIT, FIXED_LIMIT)
-    };
-    let scale = [1.0, 10.0, 100.0, 1000.0][decimals];
-    let a = x.abs();
-    // m = a·scale rounded; whether the exact product lies above, below or on the half
-    // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
-    // product's rounding error (a fused multiply-add gives it exactly) settles it.
-    let m = a * scale;
-    // Truncation is the floor of a non-negative value (at most 10¹², exact in a u64).
-    let floor = m as u64;
-    let d = m - floor as f64 - 0.5;
-    let up = if d.abs() > 1e-3 {
-        d > 0.0
-    } else {
-        let err = a.mul_add(scale, -m);
-        if d == -err { floor % 2 == 1 } else { d > -err }
-    };
-    let mut r = floor + u64::from(up);
-    // The digits from the last, the point after `decimals` of them, at least one before it.
-    let mut buf = [0u8; 24];
-    let mut at = buf.len();
-    let mut written = 0;
-    loop {
-        if written == decimals && decimals > 0 {
+    let mut buffer = FixedBuffer::new();
+    out.extend_from_slice(buffer.format(x, decimals).as_bytes());
+}
+
+/// Room for the text [`push_fixed`] writes (a sign, ten digits before the point, the point
+/// and three after: at most 15 bytes), so that a writer that formats one number at a time
+/// needs no allocation.
+#[derive(Debug, Clone, Copy)]
+pub struct FixedBuffer {
+    bytes: [u8; 24],
+}
+
+impl Default for FixedBuffer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl FixedBuffer {
+    /// An empty buffer.
+    pub fn new() -> Self {
+        Self { bytes: [0; 24] }
+    }
+
+    /// `x` with `decimals` digits after the point, as [`push_fixed`] writes it.
+    pub fn format(&mut self, x: f64, decimals: usize) -> &str {
+        let start = self.write(x, decimals);
+        std::str::from_utf8(&self.bytes[start..]).expect("ASCII digits")
+    }
+
+    /// Write the text at the end of the buffer; where it starts.
+    fn write(&mut self, x: f64, decimals: usize) -> usize {
+        let decimals = decimals.min(MAX_FIXED_DECIMALS);
+        let x = if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(-FIXED_LIMIT, FIXED_LIMIT)
+        };
+        let scale = [1.0, 10.0, 100.0, 1000.0][decimals];
+        let a = x.abs();
+        // m = a·scale rounded; whether the exact product lies above, below or on the half
+        // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
+        // product's rounding error (a fused multiply-add gives it exactly) settles it.
+        let m = a * scale;
+        // Truncation is the floor of a non-negative value (at most 10¹², exact in a u64).
+        let floor = m as u64;
+        let d = m - floor as f64 - 0.5;
+        let up = if d.abs() > 1e-3 {
+            d > 0.0
+        } else {
+            let err = a.mul_add(scale, -m);
+            if d == -err { floor % 2 == 1 } else { d > -err }
+        };
+        let mut r = floor + u64::from(up);
+        // The digits from the last, the point after `decimals` of them, at least one before it.
+        let buf = &mut self.bytes;
+        let mut at = buf.len();
+        let mut written = 0;
+        loop {
+            if written == decimals && decimals > 0 {
+                at -= 1;
+                buf[at] = b'.';
+            }
             at -= 1;
-            buf[at] = b'.';
+            buf[at] = b'0' + (r % 10) as u8;
+            r /= 10;
+            written += 1;
+            if r == 0 && written > decimals {
+                break;
+            }
         }
-        at -= 1;
-        buf[at] = b'0' + (r % 10) as u8;
-        r /= 10;
-        written += 1;
-        if r == 0 && written > decimals {
-            break;
+        if x.is_sign_negative() {
+            at -= 1;
+            buf[at] = b'-';
         }
+        at
     }
-    if x.is_sign_negative() {
-        out.push(b'-');
-    }
-    out.extend_from_slice(&buf[at..]);
 }
 
 #[cfg(test)]

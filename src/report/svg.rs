@@ -49,9 +49,7 @@ struct Px(f64);
 
 impl std::fmt::Display for Px {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let mut text = String::with_capacity(16);
-        crate::format::push_fixed(&mut text, self.0, 1);
-        f.write_str(&text)
+        f.write_str(crate::format::FixedBuffer::new().format(self.0, 1))
     }
 }
 
@@ -432,12 +430,12 @@ impl Chart {
         }
         // Grid and ticks.
         for t in ticks(x0, x1) {
-            let x = sx(t);
+            let x = Px(sx(t));
             let _ = write!(
                 svg,
-                r##"<line x1="{x:.1}" y1="{top}" x2="{x:.1}" y2="{:.1}" stroke="#e5e5e5"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
-                top + ph,
-                top + ph + 16.0,
+                r##"<line x1="{x}" y1="{top}" x2="{x}" y2="{}" stroke="#e5e5e5"/><text x="{x}" y="{}" text-anchor="middle">{}</text>"##,
+                Px(top + ph),
+                Px(top + ph + 16.0),
                 format_tick(t)
             );
         }
@@ -445,10 +443,12 @@ impl Chart {
             let y = sy(t);
             let _ = write!(
                 svg,
-                r##"<line x1="{left}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e5e5e5"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
-                left + pw,
-                left - 6.0,
-                y + 4.0,
+                r##"<line x1="{left}" y1="{}" x2="{}" y2="{}" stroke="#e5e5e5"/><text x="{}" y="{}" text-anchor="end">{}</text>"##,
+                Px(y),
+                Px(left + pw),
+                Px(y),
+                Px(left - 6.0),
+                Px(y + 4.0),
                 format_tick(t)
             );
         }
@@ -458,11 +458,11 @@ impl Chart {
         );
         let _ = write!(
             svg,
-            r#"<text class="x-label" x="{:.1}" y="{:.1}" text-anchor="middle">{}</text><text class="y-label" transform="translate(18 {:.1}) rotate(-90)" text-anchor="middle">{}</text>"#,
-            left + pw / 2.0,
-            top + ph + 38.0,
+            r#"<text class="x-label" x="{}" y="{}" text-anchor="middle">{}</text><text class="y-label" transform="translate(18 {}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            Px(left + pw / 2.0),
+            Px(top + ph + 38.0),
             escape(&self.x_label),
-            top + ph / 2.0,
+            Px(top + ph / 2.0),
             escape(&self.y_label)
         );
         // Markers.
@@ -470,12 +470,12 @@ impl Chart {
             let px = sx(*x);
             let _ = write!(
                 svg,
-                r##"<line x1="{}" y1="{top}" x2="{}" y2="{:.1}" stroke="#555" stroke-dasharray="2 3"/><text x="{}" y="{:.1}" fill="#555">{}</text>"##,
+                r##"<line x1="{}" y1="{top}" x2="{}" y2="{}" stroke="#555" stroke-dasharray="2 3"/><text x="{}" y="{}" fill="#555">{}</text>"##,
                 Px(px),
                 Px(px),
-                top + ph,
+                Px(top + ph),
                 Px(px + 4.0),
-                top + 14.0,
+                Px(top + 14.0),
                 escape(label)
             );
         }
@@ -483,11 +483,11 @@ impl Chart {
             let py = sy(*y);
             let _ = write!(
                 svg,
-                r##"<line x1="{left}" y1="{}" x2="{:.1}" y2="{}" stroke="#555" stroke-dasharray="2 3"/><text x="{:.1}" y="{}" fill="#555">{}</text>"##,
+                r##"<line x1="{left}" y1="{}" x2="{}" y2="{}" stroke="#555" stroke-dasharray="2 3"/><text x="{}" y="{}" fill="#555">{}</text>"##,
                 Px(py),
-                left + pw,
+                Px(left + pw),
                 Px(py),
-                left + 4.0,
+                Px(left + 4.0),
                 Px(py - 4.0),
                 escape(label)
             );
@@ -528,8 +528,11 @@ impl Chart {
     fn draw_legend(&self, svg: &mut String, g: &Geometry, legend: Rect) {
         let _ = write!(
             svg,
-            r##"<g class="legend"><rect class="legend-box" x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="white" stroke="#ccc"/>"##,
-            legend.x, legend.y, legend.width, legend.height
+            r##"<g class="legend"><rect class="legend-box" x="{}" y="{}" width="{}" height="{}" fill="white" stroke="#ccc"/>"##,
+            Px(legend.x),
+            Px(legend.y),
+            Px(legend.width),
+            Px(legend.height)
         );
         for (i, s) in self.legend_entries().iter().enumerate() {
             let (row, col) = (i / g.legend_columns, i % g.legend_columns);
@@ -545,10 +548,11 @@ impl Chart {
             } else {
                 let _ = write!(
                     svg,
-                    r#"<line x1="{x:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="2"{dash}/>"#,
-                    y - 4.0,
-                    x + 28.0,
-                    y - 4.0,
+                    r#"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{dash}/>"#,
+                    Px(x),
+                    Px(y - 4.0),
+                    Px(x + 28.0),
+                    Px(y - 4.0),
                     s.color
                 );
                 if let Some(marker) = s.marker {
@@ -557,8 +561,9 @@ impl Chart {
             }
             let _ = write!(
                 svg,
-                r#"<text x="{:.1}" y="{y:.1}">{}</text>"#,
-                x + 34.0,
+                r#"<text x="{}" y="{}">{}</text>"#,
+                Px(x + 34.0),
+                Px(y),
                 escape(&s.label)
             );
         }
@@ -611,9 +616,157 @@ fn decimate(points: &[(f64, f64)], column: impl Fn(f64) -> i64) -> Vec<(f64, f64
     kept
 }
 
+/// How far a point left out of a drawn line may lie from the line drawn instead, in drawing
+/// units (px): a twentieth of the 1.8 px stroke and below the 0.05 px by which writing the
+/// coordinates at 0.1 px moves them anyway, so the picture is the same.
+const SIMPLIFY_TOLERANCE: f64 = 0.05;
+
+/// The points of a polyline (in drawing units) that draw it within `tolerance`: every point
+/// left out lies within `tolerance` of the segment between the kept points around it. One
+/// pass, from each kept point (the anchor) on: the directions from the anchor along which a
+/// segment passes within `tolerance` of every point since the anchor form a cone (for a
+/// point at distance r, the directions within asin(tolerance / r) of it); a point is left
+/// out while the next one lies in the cone of all before it and no nearer to the anchor
+/// than any of them (so each lies beside the segment, not beyond its end). The cone's edges
+/// are kept as vectors, compared by cross products (no angles and no division; one square root a point).
+/// Kept always: the first and last point, a non-finite point (a break) and the points
+/// around it, and the lowest and the highest point (the line's extremes, exactly).
+fn simplify(points: &[(f64, f64)], tolerance: f64) -> Vec<(f64, f64)> {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let (mut lowest, mut highest) = (None, None);
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (i, p) in points.iter().enumerate() {
+        if finite(p) {
+            if p.1 < low || lowest.is_none() {
+                (low, lowest) = (p.1, Some(i));
+            }
+            if p.1 > high || highest.is_none() {
+                (high, highest) = (p.1, Some(i));
+            }
+        }
+    }
+    let must_keep = |i: usize| Some(i) == lowest || Some(i) == highest;
+    let mut kept = Vec::with_capacity(points.len());
+    let mut sleeve: Option<Sleeve> = None;
+    for (i, &p) in points.iter().enumerate() {
+        if !finite(&p) {
+            if let Some(s) = sleeve.take() {
+                s.close(&mut kept);
+            }
+            kept.push(p);
+            continue;
+        }
+        let Some(s) = &mut sleeve else {
+            kept.push(p);
+            sleeve = Some(Sleeve::from(p));
+            continue;
+        };
+        let extends = s.extends_to(p, tolerance);
+        if extends && !must_keep(i) {
+            continue;
+        }
+        // Keep the candidate end (p itself when p must be kept and extends the sleeve).
+        let anchor = std::mem::replace(s, Sleeve::from(p)).close(&mut kept);
+        if !extends {
+            if must_keep(i) {
+                kept.push(p);
+            } else {
+                *s = Sleeve::from(anchor);
+                s.extends_to(p, tolerance);
+            }
+        }
+    }
+    if let Some(s) = sleeve {
+        s.close(&mut kept);
+    }
+    kept
+}
+
+/// The state of [`simplify`] since its anchor: the cone of directions that pass near every
+/// point since, the farthest distance of one, and the last point (the candidate end).
+struct Sleeve {
+    anchor: (f64, f64),
+    /// The cone's clockwise and counter-clockwise edges (`None`: no point yet farther than
+    /// the tolerance, so any direction will do).
+    cone: Option<((f64, f64), (f64, f64))>,
+    /// The squared distance of the farthest point since the anchor.
+    farthest: f64,
+    last: Option<(f64, f64)>,
+}
+
+fn cross(a: (f64, f64), b: (f64, f64)) -> f64 {
+    a.0 * b.1 - a.1 * b.0
+}
+
+fn dot(a: (f64, f64), b: (f64, f64)) -> f64 {
+    a.0 * b.0 + a.1 * b.1
+}
+
+impl Sleeve {
+    fn from(anchor: (f64, f64)) -> Self {
+        Self {
+            anchor,
+            cone: None,
+            farthest: 0.0,
+            last: None,
+        }
+    }
+
+    /// Whether the segment from the anchor to `p` passes within `tolerance` of every point
+    /// since the anchor; if so, `p` becomes the candidate end and its own cone narrows the
+    /// sleeve for the points after it.
+    fn extends_to(&mut self, p: (f64, f64), tolerance: f64) -> bool {
+        let d = (p.0 - self.anchor.0, p.1 - self.anchor.1);
+        // Squared distances: the comparisons need no square root.
+        let r2 = dot(d, d);
+        if r2 < self.farthest {
+            return false;
+        }
+        if let Some((lo, hi)) = self.cone {
+            // Within a quarter-turn of both edges, so that the signs of the cross products
+            // order the directions; a direction that is not is outside the cone anyway.
+            let inside =
+                dot(d, lo) > 0.0 && dot(d, hi) > 0.0 && cross(lo, d) >= 0.0 && cross(d, hi) >= 0.0;
+            if !inside {
+                return false;
+            }
+        }
+        let t2 = tolerance * tolerance;
+        if r2 > t2 {
+            // The directions within asin(tolerance / r) of d: d turned by that angle either
+            // way, scaled by r (w = r·cos, tolerance = r·sin), with no division.
+            let w = (r2 - t2).sqrt();
+            let lo_p = (d.0 * w + d.1 * tolerance, d.1 * w - d.0 * tolerance);
+            let hi_p = (d.0 * w - d.1 * tolerance, d.1 * w + d.0 * tolerance);
+            self.cone = Some(match self.cone {
+                None => (lo_p, hi_p),
+                Some((lo, hi)) => (
+                    if cross(lo, lo_p) > 0.0 { lo_p } else { lo },
+                    if cross(hi_p, hi) > 0.0 { hi_p } else { hi },
+                ),
+            });
+        }
+        self.farthest = r2;
+        self.last = Some(p);
+        true
+    }
+
+    /// Keep the candidate end (when there is one besides the anchor) and return the point
+    /// the next sleeve starts from.
+    fn close(self, kept: &mut Vec<(f64, f64)>) -> (f64, f64) {
+        match self.last {
+            Some(p) => {
+                kept.push(p);
+                p
+            }
+            None => self.anchor,
+        }
+    }
+}
+
 /// The line of a series, broken at non-finite points, with its hover text; decimated to
-/// the pixel columns ([`decimate`]), a point that would repeat the previous one at 0.1 px
-/// left out.
+/// the pixel columns ([`decimate`]) and simplified within [`SIMPLIFY_TOLERANCE`]
+/// ([`simplify`]), a point that would repeat the previous one at 0.1 px left out.
 fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(f64) -> f64) {
     let screen: Vec<(f64, f64)> = s
         .points
@@ -631,7 +784,7 @@ fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(
         let t = x as i64;
         if (t as f64) > x { t - 1 } else { t }
     };
-    let kept = decimate(&screen, column);
+    let kept = simplify(&decimate(&screen, column), SIMPLIFY_TOLERANCE);
     let dash = if s.dashed {
         r#" stroke-dasharray="7 4""#
     } else {
@@ -758,6 +911,113 @@ mod tests {
             let columns = extent_per_column(&points).len();
             prop_assert!(kept.len() <= 4 * columns, "{} points for {} columns", kept.len(), columns);
         }
+    }
+
+    /// Distance from `p` to the segment `a`–`b`.
+    fn to_segment(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let length2 = dx * dx + dy * dy;
+        let t = if length2 > 0.0 {
+            (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / length2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+    }
+
+    /// Drawing-unit polylines: a time series (x increasing, steps of a fraction of a pixel
+    /// to several, smooth or noisy) or a wandering path (a top view), with breaks.
+    fn drawn(time_series: bool) -> impl Strategy<Value = Vec<(f64, f64)>> {
+        prop::collection::vec(
+            (0.01..3.0f64, -2.0..2.0f64, prop::bool::weighted(0.01)),
+            1..2000,
+        )
+        .prop_flat_map(move |raw| (Just(raw), 0.0..0.2f64, 0.0..1.0f64, 0.0..6.0f64))
+        .prop_map(move |(raw, curve, noise, turn)| {
+            let (mut x, mut y, mut heading) = (0.0, 0.0, 0.0f64);
+            raw.iter()
+                .enumerate()
+                .map(|(i, &(step, wiggle, gap))| {
+                    if time_series {
+                        x += step;
+                        y = 100.0 * (curve * x).sin() + noise * wiggle;
+                    } else {
+                        heading += turn * 0.01 * wiggle;
+                        x += step * heading.cos();
+                        y += step * heading.sin() + noise * 0.1 * wiggle;
+                    }
+                    if gap && i > 0 {
+                        (f64::NAN, f64::NAN)
+                    } else {
+                        (x, y)
+                    }
+                })
+                .collect()
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn simplification_stays_within_the_tolerance_of_every_point_it_leaves_out(
+            points in prop_oneof![drawn(true), drawn(false)],
+            tolerance in prop_oneof![Just(SIMPLIFY_TOLERANCE), 0.01..1.0f64],
+        ) {
+            let kept = simplify(&points, tolerance);
+            let bits = |p: &(f64, f64)| (p.0.to_bits(), p.1.to_bits());
+            // Where each kept point is among the points (x increases or wanders: distinct).
+            let mut at = Vec::new();
+            let mut next = 0;
+            for (i, p) in points.iter().enumerate() {
+                if next < kept.len() && bits(p) == bits(&kept[next]) {
+                    at.push(i);
+                    next += 1;
+                }
+            }
+            prop_assert_eq!(next, kept.len(), "the kept points are a subsequence");
+            prop_assert_eq!(at.first(), Some(&0));
+            prop_assert_eq!(at.last(), Some(&(points.len() - 1)));
+            let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+            for w in at.windows(2) {
+                let (a, b) = (points[w[0]], points[w[1]]);
+                for &p in &points[w[0] + 1..w[1]] {
+                    prop_assert!(finite(&p), "a break is kept");
+                    prop_assert!(finite(&a) && finite(&b), "the points around a break are kept");
+                    let d = to_segment(p, a, b);
+                    prop_assert!(d <= tolerance * (1.0 + 1e-9), "{:?} is {} from {:?}–{:?}", p, d, a, b);
+                }
+            }
+            let ys = |v: &[(f64, f64)]| {
+                v.iter().filter(|p| finite(p)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)))
+            };
+            prop_assert_eq!(ys(&kept), ys(&points), "the extremes are kept");
+        }
+    }
+
+    #[test]
+    fn simplification_draws_a_smooth_curve_with_fewer_points() {
+        let points: Vec<(f64, f64)> = (0..1400)
+            .map(|i| {
+                (
+                    78.0 + f64::from(i) * 0.44,
+                    200.0 + 150.0 * (f64::from(i) * 0.004).sin(),
+                )
+            })
+            .collect();
+        let kept = simplify(&points, SIMPLIFY_TOLERANCE);
+        assert!(
+            kept.len() < points.len() / 3,
+            "{} of {} points kept",
+            kept.len(),
+            points.len()
+        );
+        let line: Vec<(f64, f64)> = (0..100)
+            .map(|i| (f64::from(i), 2.0 * f64::from(i)))
+            .collect();
+        assert_eq!(
+            simplify(&line, SIMPLIFY_TOLERANCE).len(),
+            2,
+            "a straight line is its ends"
+        );
     }
 
     #[test]
