@@ -21,17 +21,64 @@ pub fn number(x: f64) -> String {
 
 /// Append `x` as [`number`] writes it, without an allocation of its own.
 pub fn push_number(out: &mut String, x: f64) {
-    if x == 0.0 {
-        out.push('0');
-    } else if x.is_finite() {
-        let mut buffer = ryu::Buffer::new();
-        let text = buffer.format_finite(x);
-        out.push_str(text.strip_suffix(".0").unwrap_or(text));
-    } else {
-        use std::fmt::Write;
-        let _ = write!(out, "{x}");
+    out.push_str(NumberBuffer::new().format(x));
+}
+
+/// [`push_number`] into a byte buffer, for writers that build lines of bytes (the time
+/// series).
+pub fn push_number_bytes(out: &mut Vec<u8>, x: f64) {
+    out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
+}
+
+/// Room for the text of one [`number`]: Ryū's buffer, and digits for a whole number.
+struct NumberBuffer {
+    ryu: ryu::Buffer,
+    digits: [u8; 24],
+}
+
+impl NumberBuffer {
+    fn new() -> Self {
+        Self {
+            ryu: ryu::Buffer::new(),
+            digits: [0; 24],
+        }
+    }
+
+    /// The text of `x` (see the module docs).
+    fn format(&mut self, x: f64) -> &str {
+        if x == 0.0 {
+            "0"
+        } else if x.abs() < WHOLE_LIMIT && (x as i64) as f64 == x {
+            // A whole number below 2⁵³: Ryū's shortest text of it is its digits (it writes
+            // digits and no exponent up to 16 digits), so the integer's digits are that
+            // text without its 128-bit arithmetic (a switched VSA's stiffness, a count).
+            let mut n = (x as i64).unsigned_abs();
+            let mut at = self.digits.len();
+            while n > 0 {
+                at -= 1;
+                self.digits[at] = b'0' + (n % 10) as u8;
+                n /= 10;
+            }
+            if x < 0.0 {
+                at -= 1;
+                self.digits[at] = b'-';
+            }
+            std::str::from_utf8(&self.digits[at..]).expect("ASCII digits")
+        } else if x.is_finite() {
+            let text = self.ryu.format_finite(x);
+            text.strip_suffix(".0").unwrap_or(text)
+        } else if x.is_nan() {
+            "NaN"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        }
     }
 }
+
+/// 2⁵³: every whole `f64` below it is an exact `i64` with at most 16 digits.
+const WHOLE_LIMIT: f64 = 9_007_199_254_740_992.0;
 
 /// An optional number as a cell: empty for `None` and for a non-finite value.
 pub fn cell(x: Option<f64>) -> String {
@@ -192,6 +239,70 @@ mod tests {
         assert_eq!(fixed(f64::NEG_INFINITY, 2), "-1000000000.00");
         assert_eq!(fixed(-1e300, 0), "-1000000000");
         assert_eq!(fixed(1.25, 9), "1.250", "at most three decimals");
+    }
+
+    /// What [`number`] stands for: Ryū's shortest text without a trailing `.0`, `-0` as
+    /// `0`, and Rust's words for the non-finite values.
+    fn reference(x: f64) -> String {
+        if x == 0.0 {
+            "0".into()
+        } else if x.is_finite() {
+            let text = ryu::Buffer::new().format_finite(x).to_string();
+            text.strip_suffix(".0").map_or(text.clone(), str::to_string)
+        } else {
+            format!("{x}")
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn number_is_ryu_shortest_text_for_any_bits(bits in proptest::num::u64::ANY) {
+            let x = f64::from_bits(bits);
+            proptest::prop_assert_eq!(number(x), reference(x), "{:e}", x);
+        }
+
+        #[test]
+        fn number_is_ryu_shortest_text_for_whole_numbers_and_near_them(
+            n in -(1i64 << 54)..(1i64 << 54),
+            scale in proptest::sample::select(vec![1.0, 0.5, 0.1, 10.0, 1e-3, 1e6]),
+        ) {
+            let x = n as f64 * scale;
+            for x in [x, x.next_up(), x.next_down(), -x] {
+                let mut bytes = Vec::new();
+                push_number_bytes(&mut bytes, x);
+                proptest::prop_assert_eq!(String::from_utf8(bytes).unwrap(), reference(x));
+            }
+        }
+    }
+
+    #[test]
+    fn whole_numbers_at_the_edges_of_the_digit_path() {
+        for x in [
+            1.0,
+            -1.0,
+            9.0,
+            10.0,
+            40000.0,
+            1e15,
+            1e15 + 1.0,
+            9_007_199_254_740_991.0,
+            WHOLE_LIMIT,
+            -WHOLE_LIMIT,
+            WHOLE_LIMIT * 2.0,
+            1e16,
+            1e17,
+            1e22,
+            i64::MAX as f64,
+            i64::MIN as f64,
+            f64::MAX,
+            f64::MIN,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE.next_down(),
+        ] {
+            assert_eq!(number(x), reference(x), "{x:e}");
+        }
     }
 
     #[test]

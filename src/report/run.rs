@@ -20,18 +20,25 @@ use crate::vehicle::{RunOutcome, VehicleModel};
 
 /// Append one row of the time series to `out` as a CSV line: the `columns` of the run's
 /// model ([`columns::columns_for`]).
-fn timeseries_line(out: &mut String, columns: &[&Column], row: &Row) {
-    for (i, c) in columns.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
+fn timeseries_line(out: &mut Vec<u8>, columns: &[&Column], row: &Row) {
+    for c in columns {
         let v = (c.get)(row);
         match c.kind {
-            ColumnKind::Flag => out.push(if v as u8 == 0 { '0' } else { '1' }),
-            ColumnKind::Real => crate::format::push_number(out, v),
+            ColumnKind::Flag => out.push(if v as u8 == 0 { b'0' } else { b'1' }),
+            ColumnKind::Real => crate::format::push_number_bytes(out, v),
         }
+        out.push(b',');
     }
-    out.push('\n');
+    end_line(out, !columns.is_empty());
+}
+
+/// End a CSV line whose cells were each followed by a comma (`cells`: it has some): the
+/// last comma becomes the newline.
+fn end_line(out: &mut Vec<u8>, cells: bool) {
+    if cells {
+        out.pop();
+    }
+    out.push(b'\n');
 }
 
 /// The header of `track.csv`.
@@ -40,7 +47,7 @@ const TRACK_HEADER: &str =
 
 /// Append one dynamic row of a driven track to `out` as a line of `track.csv`: t, P's
 /// position and the reference, heading, the steer angles and a_y.
-fn track_line(out: &mut String, tm: &TrackManoeuvre, d: &DynOutputs) {
+fn track_line(out: &mut Vec<u8>, tm: &TrackManoeuvre, d: &DynOutputs) {
     let y_ref = tm.track.reference_y(d.path_x_m);
     let cells = [
         d.t_s,
@@ -53,13 +60,11 @@ fn track_line(out: &mut String, tm: &TrackManoeuvre, d: &DynOutputs) {
         d.steer_rad[1].to_degrees(),
         d.ay_mps2,
     ];
-    for (i, v) in cells.into_iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        crate::format::push_number(out, v);
+    for v in cells {
+        crate::format::push_number_bytes(out, v);
+        out.push(b',');
     }
-    out.push('\n');
+    end_line(out, true);
 }
 
 /// The metrics document of one run.
@@ -373,11 +378,10 @@ pub const MAX_CHART_ROWS: u64 = 50_000;
 pub struct RunWriter<'a> {
     dir: PathBuf,
     model: &'a VehicleModel,
-    timeseries: AtomicFile,
-    track: Option<(&'a TrackManoeuvre, AtomicFile)>,
+    timeseries: Lines,
+    track: Option<(&'a TrackManoeuvre, Lines)>,
     /// The time series' columns, known from the first row.
     columns: Option<Vec<&'static Column>>,
-    line: String,
     /// Rows for the charts: every `every`-th one.
     every: u64,
     seen: u64,
@@ -411,8 +415,8 @@ impl<'a> RunWriter<'a> {
         }
         let track = match model.manoeuvre.track() {
             Some(tm) => {
-                let mut file = AtomicFile::create(&dir.join(RunFiles::TRACK), "run")?;
-                file.write(TRACK_HEADER.as_bytes())?;
+                let mut file = Lines::create(&dir.join(RunFiles::TRACK))?;
+                file.pending.extend_from_slice(TRACK_HEADER.as_bytes());
                 Some((tm, file))
             }
             None => None,
@@ -421,10 +425,9 @@ impl<'a> RunWriter<'a> {
         Ok(Self {
             dir: dir.to_path_buf(),
             model,
-            timeseries: AtomicFile::create(&dir.join(RunFiles::TIMESERIES), "run")?,
+            timeseries: Lines::create(&dir.join(RunFiles::TIMESERIES))?,
             track,
             columns: None,
-            line: String::with_capacity(4096),
             every,
             seen: 0,
             kept: Vec::with_capacity(planned_rows.div_ceil(every) as usize + 1),
@@ -437,23 +440,21 @@ impl<'a> RunWriter<'a> {
     /// call for.
     fn write_header(&mut self, rows: &[Row]) -> Result<()> {
         let columns: Vec<&Column> = columns::columns_for(rows).collect();
-        self.line.clear();
-        push_header(&mut self.line, &columns);
+        push_header(&mut self.timeseries.pending, &columns);
         self.columns = Some(columns);
-        self.timeseries.write(self.line.as_bytes())
+        self.timeseries.after_line()
     }
 
     fn write_row(&mut self, row: &Row) -> Result<()> {
         if self.columns.is_none() {
             self.write_header(std::slice::from_ref(row))?;
         }
-        self.line.clear();
-        timeseries_line(&mut self.line, self.columns.as_deref().unwrap_or(&[]), row);
-        self.timeseries.write(self.line.as_bytes())?;
+        let columns = self.columns.as_deref().unwrap_or(&[]);
+        timeseries_line(&mut self.timeseries.pending, columns, row);
+        self.timeseries.after_line()?;
         if let (Some((tm, file)), Some(d)) = (&mut self.track, &row.dynamic) {
-            self.line.clear();
-            track_line(&mut self.line, tm, d);
-            file.write(self.line.as_bytes())?;
+            track_line(&mut file.pending, tm, d);
+            file.after_line()?;
         }
         Ok(())
     }
@@ -523,14 +524,47 @@ impl Observer for RunWriter<'_> {
 }
 
 /// The header line of the time series.
-fn push_header(out: &mut String, columns: &[&Column]) {
-    for (i, c) in columns.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        out.push_str(c.name);
+fn push_header(out: &mut Vec<u8>, columns: &[&Column]) {
+    for c in columns {
+        out.extend_from_slice(c.name.as_bytes());
+        out.push(b',');
     }
-    out.push('\n');
+    end_line(out, !columns.is_empty());
+}
+
+/// A streamed CSV file: lines are built in `pending` and written in chunks of at least
+/// [`Lines::CHUNK`] bytes, which the file's own buffer passes straight to the system (one
+/// copy of the text, one write call per chunk, instead of a copy and a call per line).
+struct Lines {
+    file: AtomicFile,
+    pending: Vec<u8>,
+}
+
+impl Lines {
+    /// At least the capacity of [`AtomicFile`]'s buffer (64 KiB), so a chunk bypasses it.
+    const CHUNK: usize = 1 << 16;
+
+    fn create(path: &Path) -> Result<Self> {
+        Ok(Self {
+            file: AtomicFile::create(path, "run")?,
+            pending: Vec::with_capacity(Self::CHUNK + 4096),
+        })
+    }
+
+    /// After a line was appended to `pending`: write the chunk when it is full.
+    fn after_line(&mut self) -> Result<()> {
+        if self.pending.len() >= Self::CHUNK {
+            self.file.write(&self.pending)?;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+
+    /// Write what is pending and rename the file into place.
+    fn commit(mut self) -> Result<()> {
+        self.file.write(&self.pending)?;
+        self.file.commit()
+    }
 }
 
 /// Write everything `simulate` writes for one run into `dir`, from its rows (a named case
