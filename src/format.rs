@@ -114,7 +114,7 @@ pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
 /// turning them into text.
 pub fn push_fixed_bytes(out: &mut Vec<u8>, x: f64, decimals: usize) {
     let mut buffer = FixedBuffer::new();
-    out.extend_from_slice(buffer.format(x, decimals).as_bytes());
+    out.extend_from_slice(buffer.format_bytes(x, decimals));
 }
 
 /// Room for the text [`push_fixed`] writes (a sign, ten digits before the point, the point
@@ -139,12 +139,11 @@ impl FixedBuffer {
 
     /// `x` with `decimals` digits after the point, as [`push_fixed`] writes it.
     pub fn format(&mut self, x: f64, decimals: usize) -> &str {
-        let start = self.write(x, decimals);
-        std::str::from_utf8(&self.bytes[start..]).expect("ASCII digits")
+        std::str::from_utf8(self.format_bytes(x, decimals)).expect("ASCII digits")
     }
 
-    /// Write the text at the end of the buffer; where it starts.
-    fn write(&mut self, x: f64, decimals: usize) -> usize {
+    /// [`FixedBuffer::format`] as bytes (ASCII), for writers of bytes (no UTF-8 check).
+    pub fn format_bytes(&mut self, x: f64, decimals: usize) -> &[u8] {
         let decimals = decimals.min(MAX_FIXED_DECIMALS);
         let x = if x.is_nan() {
             0.0
@@ -157,8 +156,9 @@ impl FixedBuffer {
         // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
         // product's rounding error (a fused multiply-add gives it exactly) settles it.
         let m = a * scale;
-        // Truncation is the floor of a non-negative value (at most 10¹², exact in a u64).
-        let floor = m as u64;
+        // Truncation is the floor of a non-negative value (at most 10¹², exact in an i64,
+        // whose conversions are one instruction each way, unlike a u64's).
+        let floor = m as i64;
         let d = m - floor as f64 - 0.5;
         let up = if d.abs() > 1e-3 {
             d > 0.0
@@ -166,21 +166,24 @@ impl FixedBuffer {
             let err = a.mul_add(scale, -m);
             if d == -err { floor % 2 == 1 } else { d > -err }
         };
-        let mut r = floor + u64::from(up);
-        // The digits from the last, the point after `decimals` of them, at least one before it.
+        let mut r = (floor + i64::from(up)).unsigned_abs();
+        // From the last digit: the decimals, the point, then at least one digit before it.
         let buf = &mut self.bytes;
         let mut at = buf.len();
-        let mut written = 0;
-        loop {
-            if written == decimals && decimals > 0 {
-                at -= 1;
-                buf[at] = b'.';
-            }
+        for _ in 0..decimals {
             at -= 1;
             buf[at] = b'0' + (r % 10) as u8;
             r /= 10;
-            written += 1;
-            if r == 0 && written > decimals {
+        }
+        if decimals > 0 {
+            at -= 1;
+            buf[at] = b'.';
+        }
+        loop {
+            at -= 1;
+            buf[at] = b'0' + (r % 10) as u8;
+            r /= 10;
+            if r == 0 {
                 break;
             }
         }
@@ -188,7 +191,7 @@ impl FixedBuffer {
             at -= 1;
             buf[at] = b'-';
         }
-        at
+        &buf[at..]
     }
 }
 

@@ -499,7 +499,7 @@ impl Chart {
         );
         for s in &self.series {
             if s.marker.is_none() || s.line_and_markers {
-                draw_line(&mut svg, s, &sx, &sy);
+                draw_line(&mut svg, s, &sx, &sy, pw);
             }
             if let Some(marker) = s.marker {
                 for (i, &(x, y)) in s.points.iter().enumerate() {
@@ -628,70 +628,82 @@ const SIMPLIFY_TOLERANCE: f64 = 0.05;
 /// point at distance r, the directions within asin(tolerance / r) of it); a point is left
 /// out while the next one lies in the cone of all before it and no nearer to the anchor
 /// than any of them (so each lies beside the segment, not beyond its end). The cone's edges
-/// are kept as vectors, compared by cross products (no angles and no division; one square root a point).
+/// are kept as vectors, compared by cross products (no angles and no division; one square
+/// root a point).
 /// Kept always: the first and last point, a non-finite point (a break) and the points
 /// around it, and the lowest and the highest point (the line's extremes, exactly).
 fn simplify(points: &[(f64, f64)], tolerance: f64) -> Vec<(f64, f64)> {
     let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let (mut lowest, mut highest) = (None, None);
+    let (mut lowest, mut highest) = (usize::MAX, usize::MAX);
     let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
     for (i, p) in points.iter().enumerate() {
         if finite(p) {
-            if p.1 < low || lowest.is_none() {
-                (low, lowest) = (p.1, Some(i));
+            if p.1 < low || lowest == usize::MAX {
+                (low, lowest) = (p.1, i);
             }
-            if p.1 > high || highest.is_none() {
-                (high, highest) = (p.1, Some(i));
+            if p.1 > high || highest == usize::MAX {
+                (high, highest) = (p.1, i);
             }
         }
     }
-    let must_keep = |i: usize| Some(i) == lowest || Some(i) == highest;
     let mut kept = Vec::with_capacity(points.len());
-    let mut sleeve: Option<Sleeve> = None;
+    // No sleeve before the first point and after a break.
+    let mut open = false;
+    let mut sleeve = Sleeve::from((0.0, 0.0), tolerance);
     for (i, &p) in points.iter().enumerate() {
         if !finite(&p) {
-            if let Some(s) = sleeve.take() {
-                s.close(&mut kept);
+            if open {
+                sleeve.close(&mut kept);
             }
             kept.push(p);
+            open = false;
             continue;
         }
-        let Some(s) = &mut sleeve else {
+        let must_keep = i == lowest || i == highest;
+        if !open {
             kept.push(p);
-            sleeve = Some(Sleeve::from(p));
-            continue;
-        };
-        let extends = s.extends_to(p, tolerance);
-        if extends && !must_keep(i) {
+            sleeve = Sleeve::from(p, tolerance);
+            open = true;
             continue;
         }
-        // Keep the candidate end (p itself when p must be kept and extends the sleeve).
-        let anchor = std::mem::replace(s, Sleeve::from(p)).close(&mut kept);
+        let extends = sleeve.extends_to(p);
+        if extends && !must_keep {
+            continue;
+        }
+        // Keep the candidate end (p itself when it extends the sleeve) and start from it.
+        let anchor = sleeve.close(&mut kept);
+        sleeve = Sleeve::from(anchor, tolerance);
         if !extends {
-            if must_keep(i) {
+            if must_keep {
                 kept.push(p);
+                sleeve = Sleeve::from(p, tolerance);
             } else {
-                *s = Sleeve::from(anchor);
-                s.extends_to(p, tolerance);
+                sleeve.extends_to(p);
             }
         }
     }
-    if let Some(s) = sleeve {
-        s.close(&mut kept);
+    if open {
+        sleeve.close(&mut kept);
     }
     kept
 }
 
 /// The state of [`simplify`] since its anchor: the cone of directions that pass near every
 /// point since, the farthest distance of one, and the last point (the candidate end).
+#[derive(Clone, Copy)]
 struct Sleeve {
     anchor: (f64, f64),
-    /// The cone's clockwise and counter-clockwise edges (`None`: no point yet farther than
-    /// the tolerance, so any direction will do).
-    cone: Option<((f64, f64), (f64, f64))>,
+    tolerance: f64,
+    /// The cone's clockwise and counter-clockwise edges, when `narrowed` (before, no point
+    /// was farther than the tolerance, so any direction will do).
+    lo: (f64, f64),
+    hi: (f64, f64),
+    narrowed: bool,
     /// The squared distance of the farthest point since the anchor.
     farthest: f64,
-    last: Option<(f64, f64)>,
+    /// The candidate end, when `ends`.
+    last: (f64, f64),
+    ends: bool,
 }
 
 fn cross(a: (f64, f64), b: (f64, f64)) -> f64 {
@@ -703,71 +715,83 @@ fn dot(a: (f64, f64), b: (f64, f64)) -> f64 {
 }
 
 impl Sleeve {
-    fn from(anchor: (f64, f64)) -> Self {
+    fn from(anchor: (f64, f64), tolerance: f64) -> Self {
         Self {
             anchor,
-            cone: None,
+            tolerance,
+            lo: (0.0, 0.0),
+            hi: (0.0, 0.0),
+            narrowed: false,
             farthest: 0.0,
-            last: None,
+            last: anchor,
+            ends: false,
         }
     }
 
-    /// Whether the segment from the anchor to `p` passes within `tolerance` of every point
-    /// since the anchor; if so, `p` becomes the candidate end and its own cone narrows the
-    /// sleeve for the points after it.
-    fn extends_to(&mut self, p: (f64, f64), tolerance: f64) -> bool {
+    /// Whether the segment from the anchor to `p` passes within the tolerance of every
+    /// point since the anchor; if so, `p` becomes the candidate end and its own cone
+    /// narrows the sleeve for the points after it.
+    #[inline]
+    fn extends_to(&mut self, p: (f64, f64)) -> bool {
         let d = (p.0 - self.anchor.0, p.1 - self.anchor.1);
         // Squared distances: the comparisons need no square root.
         let r2 = dot(d, d);
         if r2 < self.farthest {
             return false;
         }
-        if let Some((lo, hi)) = self.cone {
-            // Within a quarter-turn of both edges, so that the signs of the cross products
-            // order the directions; a direction that is not is outside the cone anyway.
-            let inside =
-                dot(d, lo) > 0.0 && dot(d, hi) > 0.0 && cross(lo, d) >= 0.0 && cross(d, hi) >= 0.0;
-            if !inside {
-                return false;
-            }
+        // Within a quarter-turn of both edges, so that the signs of the cross products
+        // order the directions; a direction that is not is outside the cone anyway.
+        if self.narrowed
+            && !(dot(d, self.lo) > 0.0
+                && dot(d, self.hi) > 0.0
+                && cross(self.lo, d) >= 0.0
+                && cross(d, self.hi) >= 0.0)
+        {
+            return false;
         }
-        let t2 = tolerance * tolerance;
+        let (t, t2) = (self.tolerance, self.tolerance * self.tolerance);
         if r2 > t2 {
             // The directions within asin(tolerance / r) of d: d turned by that angle either
             // way, scaled by r (w = r·cos, tolerance = r·sin), with no division.
             let w = (r2 - t2).sqrt();
-            let lo_p = (d.0 * w + d.1 * tolerance, d.1 * w - d.0 * tolerance);
-            let hi_p = (d.0 * w - d.1 * tolerance, d.1 * w + d.0 * tolerance);
-            self.cone = Some(match self.cone {
-                None => (lo_p, hi_p),
-                Some((lo, hi)) => (
-                    if cross(lo, lo_p) > 0.0 { lo_p } else { lo },
-                    if cross(hi_p, hi) > 0.0 { hi_p } else { hi },
-                ),
-            });
+            let lo = (d.0 * w + d.1 * t, d.1 * w - d.0 * t);
+            let hi = (d.0 * w - d.1 * t, d.1 * w + d.0 * t);
+            if !self.narrowed || cross(self.lo, lo) > 0.0 {
+                self.lo = lo;
+            }
+            if !self.narrowed || cross(hi, self.hi) > 0.0 {
+                self.hi = hi;
+            }
+            self.narrowed = true;
         }
         self.farthest = r2;
-        self.last = Some(p);
+        self.last = p;
+        self.ends = true;
         true
     }
 
     /// Keep the candidate end (when there is one besides the anchor) and return the point
     /// the next sleeve starts from.
-    fn close(self, kept: &mut Vec<(f64, f64)>) -> (f64, f64) {
-        match self.last {
-            Some(p) => {
-                kept.push(p);
-                p
-            }
-            None => self.anchor,
+    fn close(&self, kept: &mut Vec<(f64, f64)>) -> (f64, f64) {
+        if self.ends {
+            kept.push(self.last);
         }
+        self.last
     }
 }
 
 /// The line of a series, broken at non-finite points, with its hover text; decimated to
-/// the pixel columns ([`decimate`]) and simplified within [`SIMPLIFY_TOLERANCE`]
+/// the pixel columns ([`decimate`]) when it has more points than four a column of the plot
+/// area (`width` px wide; a shorter line is within that bound already, and the decimation
+/// would keep nearly all its points), then simplified within [`SIMPLIFY_TOLERANCE`]
 /// ([`simplify`]), a point that would repeat the previous one at 0.1 px left out.
-fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(f64) -> f64) {
+fn draw_line(
+    svg: &mut String,
+    s: &Series,
+    sx: &dyn Fn(f64) -> f64,
+    sy: &dyn Fn(f64) -> f64,
+    width: f64,
+) {
     let screen: Vec<(f64, f64)> = s
         .points
         .iter()
@@ -784,7 +808,11 @@ fn draw_line(svg: &mut String, s: &Series, sx: &dyn Fn(f64) -> f64, sy: &dyn Fn(
         let t = x as i64;
         if (t as f64) > x { t - 1 } else { t }
     };
-    let kept = simplify(&decimate(&screen, column), SIMPLIFY_TOLERANCE);
+    let kept = if screen.len() as f64 > 4.0 * (width + 1.0) {
+        simplify(&decimate(&screen, column), SIMPLIFY_TOLERANCE)
+    } else {
+        simplify(&screen, SIMPLIFY_TOLERANCE)
+    };
     let dash = if s.dashed {
         r#" stroke-dasharray="7 4""#
     } else {
