@@ -21,6 +21,8 @@ use crate::vehicle::{RunOutcome, VehicleModel};
 /// Append one row of the time series to `out` as a CSV line: the `columns` of the run's
 /// model ([`columns::columns_for`]).
 fn timeseries_line(out: &mut Vec<u8>, columns: &[&Column], row: &Row) {
+    // Room for the longest cells (24 bytes and a comma), so no cell grows the buffer.
+    out.reserve(25 * columns.len() + 1);
     for c in columns {
         let v = (c.get)(row);
         match c.kind {
