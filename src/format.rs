@@ -21,17 +21,64 @@ pub fn number(x: f64) -> String {
 
 /// Append `x` as [`number`] writes it, without an allocation of its own.
 pub fn push_number(out: &mut String, x: f64) {
-    if x == 0.0 {
-        out.push('0');
-    } else if x.is_finite() {
-        let mut buffer = ryu::Buffer::new();
-        let text = buffer.format_finite(x);
-        out.push_str(text.strip_suffix(".0").unwrap_or(text));
-    } else {
-        use std::fmt::Write;
-        let _ = write!(out, "{x}");
+    out.push_str(NumberBuffer::new().format(x));
+}
+
+/// [`push_number`] into a byte buffer, for writers that build lines of bytes (the time
+/// series).
+pub fn push_number_bytes(out: &mut Vec<u8>, x: f64) {
+    out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
+}
+
+/// Room for the text of one [`number`]: Ryū's buffer, and digits for a whole number.
+struct NumberBuffer {
+    ryu: ryu::Buffer,
+    digits: [u8; 24],
+}
+
+impl NumberBuffer {
+    fn new() -> Self {
+        Self {
+            ryu: ryu::Buffer::new(),
+            digits: [0; 24],
+        }
+    }
+
+    /// The text of `x` (see the module docs).
+    fn format(&mut self, x: f64) -> &str {
+        if x == 0.0 {
+            "0"
+        } else if x.abs() < WHOLE_LIMIT && (x as i64) as f64 == x {
+            // A whole number below 2⁵³: Ryū's shortest text of it is its digits (it writes
+            // digits and no exponent up to 16 digits), so the integer's digits are that
+            // text without its 128-bit arithmetic (a switched VSA's stiffness, a count).
+            let mut n = (x as i64).unsigned_abs();
+            let mut at = self.digits.len();
+            while n > 0 {
+                at -= 1;
+                self.digits[at] = b'0' + (n % 10) as u8;
+                n /= 10;
+            }
+            if x < 0.0 {
+                at -= 1;
+                self.digits[at] = b'-';
+            }
+            std::str::from_utf8(&self.digits[at..]).expect("ASCII digits")
+        } else if x.is_finite() {
+            let text = self.ryu.format_finite(x);
+            text.strip_suffix(".0").unwrap_or(text)
+        } else if x.is_nan() {
+            "NaN"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        }
     }
 }
+
+/// 2⁵³: every whole `f64` below it is an exact `i64` with at most 16 digits.
+const WHOLE_LIMIT: f64 = 9_007_199_254_740_992.0;
 
 /// An optional number as a cell: empty for `None` and for a non-finite value.
 pub fn cell(x: Option<f64>) -> String {
@@ -59,57 +106,93 @@ pub const FIXED_LIMIT: f64 = 1e9;
 /// assert_eq!(s, "-12.35 0.1");
 /// ```
 pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
-    let mut bytes = Vec::with_capacity(24);
-    push_fixed_bytes(&mut bytes, x, decimals);
-    out.push_str(std::str::from_utf8(&bytes).expect("ASCII digits"));
+    let mut buffer = FixedBuffer::new();
+    out.push_str(buffer.format(x, decimals));
 }
 
 /// [`push_fixed`] into a byte buffer (ASCII), for writers that collect many numbers before
 /// turning them into text.
 pub fn push_fixed_bytes(out: &mut Vec<u8>, x: f64, decimals: usize) {
-    let decimals = decimals.min(MAX_FIXED_DECIMALS);
-    let x = if x.is_nan() {
-        0.0
-    } else {
-        x.clamp(-FIXED_LIMIT, FIXED_LIMIT)
-    };
-    let scale = [1.0, 10.0, 100.0, 1000.0][decimals];
-    let a = x.abs();
-    // m = a·scale rounded; whether the exact product lies above, below or on the half
-    // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
-    // product's rounding error (a fused multiply-add gives it exactly) settles it.
-    let m = a * scale;
-    // Truncation is the floor of a non-negative value (at most 10¹², exact in a u64).
-    let floor = m as u64;
-    let d = m - floor as f64 - 0.5;
-    let up = if d.abs() > 1e-3 {
-        d > 0.0
-    } else {
-        let err = a.mul_add(scale, -m);
-        if d == -err { floor % 2 == 1 } else { d > -err }
-    };
-    let mut r = floor + u64::from(up);
-    // The digits from the last, the point after `decimals` of them, at least one before it.
-    let mut buf = [0u8; 24];
-    let mut at = buf.len();
-    let mut written = 0;
-    loop {
-        if written == decimals && decimals > 0 {
+    let mut buffer = FixedBuffer::new();
+    out.extend_from_slice(buffer.format_bytes(x, decimals));
+}
+
+/// Room for the text [`push_fixed`] writes (a sign, ten digits before the point, the point
+/// and three after: at most 15 bytes), so that a writer that formats one number at a time
+/// needs no allocation.
+#[derive(Debug, Clone, Copy)]
+pub struct FixedBuffer {
+    bytes: [u8; 24],
+}
+
+impl Default for FixedBuffer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl FixedBuffer {
+    /// An empty buffer.
+    pub fn new() -> Self {
+        Self { bytes: [0; 24] }
+    }
+
+    /// `x` with `decimals` digits after the point, as [`push_fixed`] writes it.
+    pub fn format(&mut self, x: f64, decimals: usize) -> &str {
+        std::str::from_utf8(self.format_bytes(x, decimals)).expect("ASCII digits")
+    }
+
+    /// [`FixedBuffer::format`] as bytes (ASCII), for writers of bytes (no UTF-8 check).
+    pub fn format_bytes(&mut self, x: f64, decimals: usize) -> &[u8] {
+        let decimals = decimals.min(MAX_FIXED_DECIMALS);
+        let x = if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(-FIXED_LIMIT, FIXED_LIMIT)
+        };
+        let scale = [1.0, 10.0, 100.0, 1000.0][decimals];
+        let a = x.abs();
+        // m = a·scale rounded; whether the exact product lies above, below or on the half
+        // between two integers is decided exactly: m − ⌊m⌋ − ½ is exact, and near a tie the
+        // product's rounding error (a fused multiply-add gives it exactly) settles it.
+        let m = a * scale;
+        // Truncation is the floor of a non-negative value (at most 10¹², exact in an i64,
+        // whose conversions are one instruction each way, unlike a u64's).
+        let floor = m as i64;
+        let d = m - floor as f64 - 0.5;
+        let up = if d.abs() > 1e-3 {
+            d > 0.0
+        } else {
+            let err = a.mul_add(scale, -m);
+            if d == -err { floor % 2 == 1 } else { d > -err }
+        };
+        let mut r = (floor + i64::from(up)).unsigned_abs();
+        // From the last digit: the decimals, the point, then at least one digit before it.
+        let buf = &mut self.bytes;
+        let mut at = buf.len();
+        for _ in 0..decimals {
+            at -= 1;
+            buf[at] = b'0' + (r % 10) as u8;
+            r /= 10;
+        }
+        if decimals > 0 {
             at -= 1;
             buf[at] = b'.';
         }
-        at -= 1;
-        buf[at] = b'0' + (r % 10) as u8;
-        r /= 10;
-        written += 1;
-        if r == 0 && written > decimals {
-            break;
+        loop {
+            at -= 1;
+            buf[at] = b'0' + (r % 10) as u8;
+            r /= 10;
+            if r == 0 {
+                break;
+            }
         }
+        if x.is_sign_negative() {
+            at -= 1;
+            buf[at] = b'-';
+        }
+        &buf[at..]
     }
-    if x.is_sign_negative() {
-        out.push(b'-');
-    }
-    out.extend_from_slice(&buf[at..]);
 }
 
 #[cfg(test)]
@@ -159,6 +242,70 @@ mod tests {
         assert_eq!(fixed(f64::NEG_INFINITY, 2), "-1000000000.00");
         assert_eq!(fixed(-1e300, 0), "-1000000000");
         assert_eq!(fixed(1.25, 9), "1.250", "at most three decimals");
+    }
+
+    /// What [`number`] stands for: Ryū's shortest text without a trailing `.0`, `-0` as
+    /// `0`, and Rust's words for the non-finite values.
+    fn reference(x: f64) -> String {
+        if x == 0.0 {
+            "0".into()
+        } else if x.is_finite() {
+            let text = ryu::Buffer::new().format_finite(x).to_string();
+            text.strip_suffix(".0").map_or(text.clone(), str::to_string)
+        } else {
+            format!("{x}")
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn number_is_ryu_shortest_text_for_any_bits(bits in proptest::num::u64::ANY) {
+            let x = f64::from_bits(bits);
+            proptest::prop_assert_eq!(number(x), reference(x), "{:e}", x);
+        }
+
+        #[test]
+        fn number_is_ryu_shortest_text_for_whole_numbers_and_near_them(
+            n in -(1i64 << 54)..(1i64 << 54),
+            scale in proptest::sample::select(vec![1.0, 0.5, 0.1, 10.0, 1e-3, 1e6]),
+        ) {
+            let x = n as f64 * scale;
+            for x in [x, x.next_up(), x.next_down(), -x] {
+                let mut bytes = Vec::new();
+                push_number_bytes(&mut bytes, x);
+                proptest::prop_assert_eq!(String::from_utf8(bytes).unwrap(), reference(x));
+            }
+        }
+    }
+
+    #[test]
+    fn whole_numbers_at_the_edges_of_the_digit_path() {
+        for x in [
+            1.0,
+            -1.0,
+            9.0,
+            10.0,
+            40000.0,
+            1e15,
+            1e15 + 1.0,
+            9_007_199_254_740_991.0,
+            WHOLE_LIMIT,
+            -WHOLE_LIMIT,
+            WHOLE_LIMIT * 2.0,
+            1e16,
+            1e17,
+            1e22,
+            i64::MAX as f64,
+            i64::MIN as f64,
+            f64::MAX,
+            f64::MIN,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE.next_down(),
+        ] {
+            assert_eq!(number(x), reference(x), "{x:e}");
+        }
     }
 
     #[test]
