@@ -17,7 +17,9 @@
 //!    (a warm-started secant solve from the neighbouring step's root and slope, with argmin's
 //!    Brent root finder on a bracket as its fallback; least squares where no sign change is
 //!    found). The tires' camber-dependent coefficients are computed once per evaluation, at
-//!    its inclination, and the forces at the root are the solver's last evaluation.
+//!    its inclination, the forces at the root are the solver's last evaluation, and a call
+//!    of `tan`, `atan` or `sin` near its last argument is answered from its Taylor
+//!    polynomial ([`StepMemo`]).
 //! 3. Strut forces. With the chassis held, a corner has one freedom (its strut length ℓ);
 //!    virtual power on it gives the strut force the linkage needs,
 //!    S = −F·(dp/dℓ) − S_VSA·(dℓ_VSA/dℓ), with F the road force on the upright in the
@@ -584,8 +586,9 @@ pub fn evaluate(
     evaluate_near(model, statics, inputs, state, &StepMemo::default())
 }
 
-/// [`evaluate`] with the slip residual's transcendental calls through `memo`, the run's
-/// record of the last evaluation (the same answer to rounding, cheaper for a nearby one).
+/// [`evaluate`] with its transcendental calls (the slip residual's, the roll's and the
+/// uprights' angles) through `memo`, the run's record of the last evaluation: the same answer
+/// to rounding, cheaper for a nearby one.
 pub fn evaluate_near(
     model: &VehicleModel,
     statics: &Statics,
