@@ -45,7 +45,7 @@ pub struct MobilityCounts {
     pub rank_motion: usize,
     /// Net mobility F − rank[M̂N].
     pub mobility: usize,
-    /// Rank of [ÂN] with every action as a column: passive constraints, unknown actuator and
+    /// Rank of \[ÂN\] with every action as a column: passive constraints, unknown actuator and
     /// friction actions, known efforts and loads.
     pub rank_action: usize,
     /// Degree of constraint: the number of those action columns minus `rank_action`.

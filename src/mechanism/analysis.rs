@@ -33,7 +33,7 @@ pub struct MechanismReport {
     pub actions: BTreeMap<String, CouplingActions>,
     /// Solved actuator efforts by actuator key (`"name"` or `"name/k"`).
     pub actuators: BTreeMap<String, f64>,
-    /// Number of action columns of [ÂN] minus its rank.
+    /// Number of action columns of \[ÂN\] minus its rank.
     pub degree_of_constraint: usize,
     /// Solved friction (tangential) actions by freedom key.
     pub friction: BTreeMap<String, f64>,
@@ -41,7 +41,7 @@ pub struct MechanismReport {
     pub mobility: usize,
     /// Velocity (m/s, [x, y]) of each named point.
     pub points: BTreeMap<String, [f64; 2]>,
-    /// Rank of the full action matrix [ÂN].
+    /// Rank of the full action matrix \[ÂN\].
     pub rank_action: usize,
     /// Rank of the motion matrix [M̂N].
     pub rank_motion: usize,

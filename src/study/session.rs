@@ -510,7 +510,7 @@ fn check_planned(study: &Study, path: &Path, r: &Record) -> Result<()> {
 }
 
 /// Index the stored records of `path` for the cases of `range` in one pass, each record
-/// checked against the study ([`check_planned`]); of duplicates of one case the first copy
+/// checked against the study (`check_planned`); of duplicates of one case the first copy
 /// counts. Returns the index and the counts of the indexed records.
 pub fn checked_index(study: &Study, path: &Path, range: CaseRange) -> Result<(CaseIndex, Tally)> {
     let mut index = CaseIndex::new(range);

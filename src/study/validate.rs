@@ -99,7 +99,7 @@ impl Study {
     ///
     /// A spec that serde cannot read (an unknown key, a wrong type) is checked section by
     /// section instead, so that every such problem is listed, with the pointer checks that
-    /// still apply ([`structure_problems`]).
+    /// still apply (`structure_problems`).
     pub fn from_value(value: Value, file: &str, dir: &Path) -> Result<Study> {
         let spec: StudySpec = match from_value(&value, file) {
             Ok(spec) => spec,
