@@ -52,7 +52,14 @@ fn rotation_between(from: P2, to: P2, inverse_r2: f64) -> P2 {
 /// The angle of a rotation (cos, sin) \[rad\].
 #[inline]
 pub fn angle_of(rotation: P2) -> f64 {
-    rotation.y.atan2(rotation.x)
+    atan2(rotation.y, rotation.x)
+}
+
+/// atan2(y, x) \[rad\]: atan(y/x) where x > 0 (the same angle, and libm's `atan` costs about
+/// half its `atan2`), else `atan2` itself.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    if x > 0.0 { (y / x).atan() } else { y.atan2(x) }
 }
 
 /// z-component of the planar cross product a × b (about +x).

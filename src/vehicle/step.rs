@@ -28,7 +28,7 @@
 
 use std::cell::Cell;
 
-use super::corner::{CornerPose, P2, PoseFailure, turn_by};
+use super::corner::{CornerPose, P2, PoseFailure, angle_of, turn_by};
 use super::model::{GRAVITY, VehicleModel};
 use super::spec::RightTire;
 use crate::numerics::taylor::Memo;
@@ -167,13 +167,13 @@ fn travel_limit(side: usize, l: f64, e: PoseFailure) -> StepFailure {
 }
 
 /// The angle of the rotation (cos, sin) `r` through `memo`: atan(sin/cos) for cos > 0 (the
-/// same angle as `atan2`), else `atan2` itself.
+/// same angle as `atan2`), else [`angle_of`].
 #[inline]
 fn angle_near(r: P2, memo: &Memo) -> f64 {
     if r.x > 0.0 {
         memo.atan(r.y / r.x)
     } else {
-        r.y.atan2(r.x)
+        angle_of(r)
     }
 }
 

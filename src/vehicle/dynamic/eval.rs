@@ -30,7 +30,7 @@ use nalgebra::{Matrix2, SMatrix, Vector2};
 use super::model::DynamicModel;
 use super::spec::{LateralTireModel, TurnModel, VsaAxles};
 use crate::tire::MagicFormula;
-use crate::vehicle::corner::{CornerPose, P2, PoseFailure, cross, perp, rotate, turn_by};
+use crate::vehicle::corner::{CornerPose, P2, PoseFailure, atan2, cross, perp, rotate, turn_by};
 use crate::vehicle::model::{GRAVITY, VehicleModel};
 use crate::vehicle::step::{SideTire, StepFailure, solve_slip};
 
@@ -292,7 +292,7 @@ struct FrontCorner {
 #[inline]
 fn arb_twist(front: &[FrontCorner; 2]) -> f64 {
     let (l, r) = (front[0].pose.rocker_rotation, front[1].pose.rocker_rotation);
-    cross(r, l).atan2(r.dot(&l))
+    atan2(cross(r, l), r.dot(&l))
 }
 
 /// Wheel-level results.
@@ -341,7 +341,12 @@ pub fn evaluate(
     let h_wc = dm.wheel_centre_height_m;
     let steer = [steer_left, model.steering.outside_angle(steer_left)];
     let steer_all = [steer[0], steer[1], 0.0, 0.0];
+    // (sin δ, cos δ) of each wheel, once per evaluation.
+    let steer_sin_cos: [(f64, f64); 4] = std::array::from_fn(|i| steer_all[i].sin_cos());
     let heave = P2::new(0.0, z);
+    // The roll's rotation, (cos φ, sin φ), once for every point turned by it.
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    let roll = P2::new(cos_phi, sin_phi);
 
     // 1. Front corners.
     let corner = &model.corner;
@@ -357,8 +362,8 @@ pub fn evaluate(
         let arm = turn_by(P2::new(0.0, h_wc), pose.upright_rotation);
         let wc_local = mir(pose.contact + arm);
         let wc_rate_local = mir(pose.contact_rate + perp(arm) * pose.upright_rate);
-        let rc = rotate(c, phi);
-        let rc_rate = rotate(c_rate, phi);
+        let rc = turn_by(c, roll);
+        let rc_rate = turn_by(c_rate, roll);
         let contact = rc + heave;
         let sr = pose.joints.strut_rocker;
         let strut_dir = (sr - corner.strut_chassis) / l;
@@ -373,8 +378,8 @@ pub fn evaluate(
             contact,
             rc,
             rc_rate,
-            wheel_centre: rotate(wc_local, phi) + heave,
-            wc_rate: rotate(wc_rate_local, phi),
+            wheel_centre: turn_by(wc_local, roll) + heave,
+            wc_rate: turn_by(wc_rate_local, roll),
             q: -rc_rate.y,
             rocker_rate,
             deflection: statics.deflection_m[side] - contact.y,
@@ -387,7 +392,6 @@ pub fn evaluate(
     // Rear wheels: stations, travel, compression.
     let t_r = dm.rear_track_m;
     let h_rc = dm.rear_roll_centre_m;
-    let (sin_phi, cos_phi) = phi.sin_cos();
     let mut rear_contact = [P2::zeros(); 2];
     let mut rear_deflection = [0.0; 2];
     let mut rear_deflection_rate_body = [0.0; 2];
@@ -436,7 +440,7 @@ pub fn evaluate(
             };
             let uy = v + x_wheel[i] * r + relative;
             let ux = speed - contact_y[i] * r;
-            steer_all[i] - uy.atan2(ux)
+            steer_all[i] - atan2(uy, ux)
         })
     };
 
@@ -509,7 +513,7 @@ pub fn evaluate(
             }
             lateral[i] = tires[i].force(load[i], alpha_used[i]);
         }
-        let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_all[i].cos()).sum();
+        let lateral_yaw: f64 = (0..4).map(|i| lateral[i] * steer_sin_cos[i].1).sum();
         let a_estimate = match &kinematic_turn {
             Some(turn) => turn.ay,
             None => lateral_yaw / dm.total_mass_kg,
@@ -522,7 +526,7 @@ pub fn evaluate(
             let f_lat = if kinematic {
                 lateral[s]
             } else {
-                lateral[s] * steer[s].cos()
+                lateral[s] * steer_sin_cos[s].1
             };
             let rest_without_lateral = m_uf * a_estimate * fc.wc_rate.x
                 + m_uf * GRAVITY * fc.wc_rate.y
@@ -602,7 +606,7 @@ pub fn evaluate(
     // 4. Chassis.
     let m_s = model.sprung_mass_kg;
     let m = dm.total_mass_kg;
-    let rg = rotate(P2::new(model.cg[0], model.cg[1]), phi);
+    let rg = turn_by(P2::new(model.cg[0], model.cg[1]), roll);
     let cg = rg + heave;
     let (y_rel, c1) = (rg.x, rg.y);
     let points = [
@@ -626,7 +630,7 @@ pub fn evaluate(
     let mut unsprung_known = 0.0;
     let mut sum_mu_x = 0.0;
     for i in 0..4 {
-        let (sd, cd) = steer_all[i].sin_cos();
+        let (sd, cd) = steer_sin_cos[i];
         let fy = forces[i].lateral * cd;
         let fz = forces[i].normal;
         let d = points[i] - cg;
@@ -793,7 +797,7 @@ pub fn evaluate(
         steer_rad: steer,
         lateral_velocity_m_per_s: v,
         yaw_rate_rad_s: yaw_rate,
-        sideslip_rad: v.atan2(speed),
+        sideslip_rad: atan2(v, speed),
         ay_mps2: kinematic_turn.as_ref().map_or(sum_fy / m, |turn| turn.ay),
         heading_rad: x[PSI],
         path_y_m: x[Y],
