@@ -173,8 +173,15 @@ impl LateralFactors {
     /// Fy \[N\] at ISO slip angle `alpha_rad`, from these factors.
     #[inline]
     pub fn force(&self, alpha_rad: f64) -> f64 {
+        self.dy * self.sine_argument(alpha_rad).sin() + self.svy
+    }
+
+    /// The sine's argument θ = Cy·atan g at ISO slip angle `alpha_rad` (what
+    /// [`LateralFactors::past_peak`] reads), without the sine.
+    #[inline]
+    pub fn sine_argument(&self, alpha_rad: f64) -> f64 {
         let (bx, ey) = self.shifted(alpha_rad);
-        self.dy * (self.cy * (bx - ey * (bx - bx.atan())).atan()).sin() + self.svy
+        self.cy * (bx - ey * (bx - bx.atan())).atan()
     }
 
     /// [`LateralFactors::force`] with its three transcendental calls through `memo` (exact

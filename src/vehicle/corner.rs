@@ -79,11 +79,18 @@ fn circle_intersection(c1: P2, r1: f64, c2: P2, r2: f64, side: f64) -> Option<P2
     }
     let inverse_d = 1.0 / d;
     let a = (r1 * r1 - r2 * r2 + d * d) * (0.5 * inverse_d);
+    intersection_at(c1, r1, d_vec * inverse_d, a, side)
+}
+
+/// The point of [`circle_intersection`] from its parts: the unit vector `e` from c1 towards
+/// c2 and the distance `a` along it from c1 to the chord; `None` when the chord misses the
+/// circle (c1, r1).
+#[inline]
+fn intersection_at(c1: P2, r1: f64, e: P2, a: f64, side: f64) -> Option<P2> {
     let h2 = r1 * r1 - a * a;
     if h2 < 0.0 {
         return None;
     }
-    let e = d_vec * inverse_d;
     Some(c1 + e * a + perp(e) * (side * h2.sqrt()))
 }
 
@@ -362,16 +369,11 @@ impl Corner {
         let pr = self.rocker_pivot;
         // Rocker: strut eye on the circle about the pivot at distance ℓ from the chassis eye.
         let [r_rocker, r_lca, r_uca] = self.radii;
-        let strut_rocker = {
-            // circle_intersection with the fixed centres' part precomputed.
-            let (e, half_inverse_d, r2_plus_d2) = self.rocker_circle;
-            let a = (r2_plus_d2 - strut_length * strut_length) * half_inverse_d;
-            let h2 = r_rocker * r_rocker - a * a;
-            if h2 < 0.0 {
-                return Err(PoseFailure::NoClosure("strut–rocker"));
-            }
-            pr + e * a + perp(e) * (self.side_rocker * h2.sqrt())
-        };
+        // circle_intersection with the fixed centres' part precomputed.
+        let (e, half_inverse_d, r2_plus_d2) = self.rocker_circle;
+        let a = (r2_plus_d2 - strut_length * strut_length) * half_inverse_d;
+        let strut_rocker = intersection_at(pr, r_rocker, e, a, self.side_rocker)
+            .ok_or(PoseFailure::NoClosure("strut–rocker"))?;
         let [
             inverse_rocker2,
             inverse_lca2,

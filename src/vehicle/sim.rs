@@ -232,7 +232,6 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     let mut slope_history: [Option<(f64, f64)>; 3] = [None; 3];
     let mut last_stage: Option<(f64, Option<f64>)> = None;
     let memo = step::StepMemo::default();
-    let mut previous_slope: Option<f64> = None;
     let mut t = 0.0;
     let mut h = dt;
     let mut n: u64 = 0;
@@ -246,7 +245,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             },
             // Explicit Euler has no stage: the extrapolation and the last step's slope.
             None => SlipHint {
-                slope: previous_slope,
+                slope: slope_history[0].map(|(_, s)| s),
                 ..h
             },
         });
@@ -263,7 +262,6 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
             slip_history[0],
             slip_history[1],
         ];
-        previous_slope = first.slip_slope;
         slope_history = [
             first.slip_slope.map(|s| (t, s)),
             slope_history[0],
@@ -272,7 +270,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
         let stage = std::cell::Cell::new(None);
         let f = |t: f64, x: &State| {
             let hint = extrapolate(slip_history, t).map(|h| SlipHint {
-                slope: lagrange(slope_history, t).or(first.slip_slope),
+                slope: lagrange(slope_history, t),
                 ..h
             });
             let inputs = Inputs::at(model, t, k_vsa, hint);
@@ -465,10 +463,10 @@ fn parabolic_crossing(samples: [(f64, f64); 3], t_end: f64) -> Option<f64> {
 }
 
 /// Add one row to the metrics and pass it to the observer. `previous` are the three rows
-/// before it (newest first), `saturated` its tires' saturation flags; with `refine` (variable steps, which may be long) the
-/// wheel-lift margin between samples is the minimum of the parabola through the three
-/// samples around a sampled minimum, rather than the sample itself, and the lift time the
-/// parabola's zero rather than the chord's.
+/// before it (newest first), `saturated` its tires' saturation flags; with `refine`
+/// (variable steps, which may be long) the wheel-lift margin between samples is the minimum
+/// of the parabola through the three samples around a sampled minimum, rather than the
+/// sample itself, and the lift time the parabola's zero rather than the chord's.
 fn record(
     statics: &step::Statics,
     out: &StepOutputs,

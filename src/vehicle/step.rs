@@ -225,7 +225,7 @@ pub(crate) fn past_peak(
     gamma: f64,
 ) -> bool {
     let tire = SideTire::new(model, side, gamma);
-    let (_, theta) = tire.force_near(fz, alpha, &CurveMemo::default());
+    let theta = tire.tire.factors(fz).sine_argument(tire.iso_slip(alpha));
     tire.past_peak(fz, alpha, theta)
 }
 
