@@ -37,18 +37,41 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
 /// never sees half a file (several shard processes may write the same snapshot); `tag` keeps
 /// the temporary names of concurrent writers apart.
 pub fn write_json_atomic(path: &Path, value: &impl Serialize, tag: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("json.tmp-{tag}-{}", std::process::id()));
+    let tmp = temporary(path, tag);
     write_json(&tmp, value)?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
 /// The temporary file beside `path` that an atomic write goes through: `NAME.tmp-TAG-PID`.
-fn temporary(path: &Path, tag: &str) -> std::path::PathBuf {
+pub fn temporary(path: &Path, tag: &str) -> std::path::PathBuf {
     let mut name = path
         .file_name()
         .map_or_else(Default::default, |n| n.to_os_string());
-    name.push(format!(".tmp-{tag}-{}", std::process::id()));
+    name.push(format!("{}{}", temporary_prefix(tag), std::process::id()));
     path.with_file_name(name)
+}
+
+/// What follows a file's name in the name of its temporary: `.tmp-TAG-`, then the writer's
+/// process id.
+fn temporary_prefix(tag: &str) -> String {
+    format!(".tmp-{tag}-")
+}
+
+/// Remove the temporary files that interrupted atomic writes tagged `tag` of the files
+/// `names` left in `dir` (of any process).
+pub fn remove_temporaries(dir: &Path, names: &[&str], tag: &str) -> Result<()> {
+    let prefix = temporary_prefix(tag);
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if names.iter().any(|f| {
+            name.strip_prefix(f)
+                .is_some_and(|rest| rest.starts_with(&prefix))
+        }) {
+            remove(&entry.path())?;
+        }
+    }
+    Ok(())
 }
 
 /// Write a text file through a temporary file and a rename.

@@ -372,6 +372,9 @@ pub const RUN_CHARTS: [&str; 12] = [
 /// (the first and last always), k the smallest that keeps at most this many.
 pub const MAX_CHART_ROWS: u64 = 50_000;
 
+/// The tag of a run's temporary files (`fsio`'s atomic writes).
+const RUN_TAG: &str = "run";
+
 /// Writes a run's files as the run produces its rows (an [`Observer`]): `timeseries.csv`
 /// and a driven track's `track.csv` stream through temporary files in the folder, and at
 /// most [`MAX_CHART_ROWS`] rows are kept for the charts, so memory does not grow with the
@@ -405,16 +408,7 @@ impl<'a> RunWriter<'a> {
             crate::fsio::remove(&dir.join(file))?;
         }
         // The temporary files an interrupted run left.
-        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if earlier
-                .iter()
-                .any(|f| name.starts_with(&format!("{f}.tmp-run-")))
-            {
-                crate::fsio::remove(&entry.path())?;
-            }
-        }
+        crate::fsio::remove_temporaries(dir, &earlier, RUN_TAG)?;
         let track = match model.manoeuvre.track() {
             Some(tm) => {
                 let mut file = Lines::create(&dir.join(RunFiles::TRACK))?;
@@ -548,7 +542,7 @@ impl Lines {
 
     fn create(path: &Path) -> Result<Self> {
         Ok(Self {
-            file: AtomicFile::create(path, "run")?,
+            file: AtomicFile::create(path, RUN_TAG)?,
             pending: Vec::with_capacity(Self::CHUNK + 4096),
         })
     }

@@ -627,7 +627,7 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     // The merged records in case order, written to a temporary file (case `c` is in shard
     // `c % count`) and indexed as they are written.
     let merged = layout.evaluations();
-    let tmp = merged.with_extension(format!("jsonl.tmp-merge-{}", std::process::id()));
+    let tmp = fsio::temporary(&merged, "merge");
     let (index, tally) = write_merged(&shards, total, &tmp)?;
     let summary = Merged {
         study: study.name().to_string(),
