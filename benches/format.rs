@@ -1,14 +1,15 @@
 //! The cost of the time series' number text (`format::push_number_bytes`, shortest
-//! round-trip through Ryū) on realistic values: every real cell of the paper run's
+//! round-trip through Żmij) on realistic values: every real cell of the paper run's
 //! `timeseries.csv` (≈ 50 000 cells, ≈ 39 000 of them neither 0 nor whole, most with 15–17
-//! significant digits), written as one buffer.
+//! significant digits), written as one buffer; beside it the same cells through Ryū (the
+//! formatter it replaced, and the tests' reference), with the same `.0` trim.
 //!
-//! Alternatives measured (December 2026, callgrind, on the ≈ 39 000 values that reach Ryū,
-//! thin LTO): Ryū with our `.0` trim ≈ 347 instructions per number (≈ 33 ns);
+//! Alternatives measured earlier (callgrind, on the ≈ 39 000 values that reach the
+//! formatter, thin LTO): Ryū with our `.0` trim ≈ 347 instructions per number;
 //! `lexical-write-float` 1.0.6 (Dragonbox; `trim_floats` and exponent breaks −5 and 15 give
-//! Ryū's layout) ≈ 308 (−11 %) but no faster in wall time, and not always shortest (whole
-//! numbers near 10¹⁹: `1.835140267921088e19` as `1.8351402679210881e19`, 78 in 5·10⁷ random
-//! bit patterns); std's `{:e}` ≈ 1 190. None replaced Ryū.
+//! Ryū's layout) ≈ 308 but no faster in wall time, and not always shortest (whole numbers
+//! near 10¹⁹: `1.835140267921088e19` as `1.8351402679210881e19`, 78 in 5·10⁷ random bit
+//! patterns); std's `{:e}` ≈ 1 190.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -43,6 +44,22 @@ fn bench(c: &mut Criterion) {
             out.clear();
             for &x in &cells {
                 pushrod::format::push_number_bytes(&mut out, black_box(x));
+                out.push(b',');
+            }
+            black_box(out.len())
+        })
+    });
+    c.bench_function("paper time series cells, ryu (reference)", |b| {
+        b.iter(|| {
+            out.clear();
+            for &x in &cells {
+                if x == 0.0 {
+                    out.push(b'0');
+                } else {
+                    let mut buffer = ryu::Buffer::new();
+                    let text = buffer.format_finite(black_box(x));
+                    out.extend_from_slice(text.strip_suffix(".0").unwrap_or(text).as_bytes());
+                }
                 out.push(b',');
             }
             black_box(out.len())

@@ -1,5 +1,5 @@
 //! Numbers as the tool writes them in every CSV cell: the shortest text that reads back as
-//! the same `f64` (Ryū), so `2.498e-16` rather than `0.0000000000000002498…`, integers
+//! the same `f64` (Żmij, laid out as Ryū lays it out), so `2.498e-16` rather than `0.0000000000000002498…`, integers
 //! without a trailing `.0`, and `-0` written as `0`. Non-finite values keep Rust's words
 //! (`NaN`, `inf`, `-inf`); callers that want an empty cell for them filter first.
 
@@ -30,16 +30,17 @@ pub fn push_number_bytes(out: &mut Vec<u8>, x: f64) {
     out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
 }
 
-/// Room for the text of one [`number`]: Ryū's buffer, and digits for a whole number.
+/// Room for the text of one [`number`]: Żmij's buffer, and digits for a whole number or a
+/// large number's exponent form.
 struct NumberBuffer {
-    ryu: ryu::Buffer,
+    zmij: zmij::Buffer,
     digits: [u8; 24],
 }
 
 impl NumberBuffer {
     fn new() -> Self {
         Self {
-            ryu: ryu::Buffer::new(),
+            zmij: zmij::Buffer::new(),
             digits: [0; 24],
         }
     }
@@ -49,9 +50,9 @@ impl NumberBuffer {
         if x == 0.0 {
             "0"
         } else if x.abs() < WHOLE_LIMIT && (x as i64) as f64 == x {
-            // A whole number below 2⁵³: Ryū's shortest text of it is its digits (it writes
-            // digits and no exponent up to 16 digits), so the integer's digits are that
-            // text without its 128-bit arithmetic (a switched VSA's stiffness, a count).
+            // A whole number below 2⁵³: its shortest text is its digits (digits and no
+            // exponent up to 16 digits), so the integer's digits are that text without the
+            // 128-bit arithmetic (a switched VSA's stiffness, a count).
             let mut n = (x as i64).unsigned_abs();
             let mut at = self.digits.len();
             while n > 0 {
@@ -65,8 +66,17 @@ impl NumberBuffer {
             }
             std::str::from_utf8(&self.digits[at..]).expect("ASCII digits")
         } else if x.is_finite() {
-            let text = self.ryu.format_finite(x);
-            text.strip_suffix(".0").unwrap_or(text)
+            // Żmij (Schubfach with faster digit output; serde_json's formatter) finds the
+            // same shortest digits as Ryū in 0.66× the time on the paper run's cells
+            // (`benches/format.rs`). Its layout differs from Ryū's in two places: a whole
+            // number ends in `.0`, which is trimmed, and a positive exponent is written `e+`,
+            // which is written `e` here, as Ryū writes it (only from 10¹⁶ on).
+            let text = self.zmij.format_finite(x);
+            if x.abs() < POSITIVE_EXPONENT_FROM {
+                text.strip_suffix(".0").unwrap_or(text)
+            } else {
+                without_plus(text, &mut self.digits)
+            }
         } else if x.is_nan() {
             "NaN"
         } else if x > 0.0 {
@@ -79,6 +89,26 @@ impl NumberBuffer {
 
 /// 2⁵³: every whole `f64` below it is an exact `i64` with at most 16 digits.
 const WHOLE_LIMIT: f64 = 9_007_199_254_740_992.0;
+
+/// Below this magnitude the shortest text has no positive exponent (an exponent is written
+/// from 17 digits before the point on, that is from 10¹⁶; the bound leaves a decade's margin).
+const POSITIVE_EXPONENT_FROM: f64 = 1e15;
+
+/// `text` (at most 24 bytes) without the `+` of its exponent and without a trailing `.0`,
+/// copied into `room`.
+fn without_plus<'a>(text: &'a str, room: &'a mut [u8; 24]) -> &'a str {
+    let text = text.strip_suffix(".0").unwrap_or(text);
+    match text.split_once("e+") {
+        None => text,
+        Some((mantissa, exponent)) => {
+            let (m, e) = (mantissa.len(), exponent.len());
+            room[..m].copy_from_slice(mantissa.as_bytes());
+            room[m] = b'e';
+            room[m + 1..m + 1 + e].copy_from_slice(exponent.as_bytes());
+            std::str::from_utf8(&room[..m + 1 + e]).expect("ASCII digits")
+        }
+    }
+}
 
 /// An optional number as a cell: empty for `None` and for a non-finite value.
 pub fn cell(x: Option<f64>) -> String {
@@ -244,8 +274,9 @@ mod tests {
         assert_eq!(fixed(1.25, 9), "1.250", "at most three decimals");
     }
 
-    /// What [`number`] stands for: Ryū's shortest text without a trailing `.0`, `-0` as
-    /// `0`, and Rust's words for the non-finite values.
+    /// What [`number`] stands for: Ryū's shortest text (an implementation independent of
+    /// the Żmij that [`number`] calls) without a trailing `.0`, `-0` as `0`, and Rust's
+    /// words for the non-finite values.
     fn reference(x: f64) -> String {
         if x == 0.0 {
             "0".into()
@@ -274,6 +305,34 @@ mod tests {
                 let mut bytes = Vec::new();
                 push_number_bytes(&mut bytes, x);
                 proptest::prop_assert_eq!(String::from_utf8(bytes).unwrap(), reference(x));
+            }
+        }
+    }
+
+    /// Żmij against Ryū on a million bit patterns (every exponent) and on short decimals
+    /// at every decade from 10⁻⁴⁰ to 10⁴⁰, where the layouts switch between digits and an
+    /// exponent.
+    #[test]
+    fn number_is_ryu_shortest_text_on_a_million_values() {
+        let mut state = 0x2545_F491_4F6C_DD1D_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..1_000_000 {
+            let x = f64::from_bits(next());
+            assert_eq!(number(x), reference(x), "{x:e}");
+        }
+        for decade in -40..=40 {
+            for _ in 0..2000 {
+                let r = next();
+                let digits = [1.0, 10.0, 1e3, 1e5, 1e8][(r >> 40) as usize % 5];
+                let x = ((r % 100_000) as f64 / digits) * 10f64.powi(decade);
+                for x in [x, -x, x.next_up(), x.next_down()] {
+                    assert_eq!(number(x), reference(x), "{x:e}");
+                }
             }
         }
     }
