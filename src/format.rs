@@ -27,7 +27,14 @@ pub fn push_number(out: &mut String, x: f64) {
 /// [`push_number`] into a byte buffer, for writers that build lines of bytes (the time
 /// series).
 pub fn push_number_bytes(out: &mut Vec<u8>, x: f64) {
-    out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
+    // Most cells of a time series are neither 0 nor whole nor large: Żmij's text as it is
+    // (the `.0` to trim ends whole numbers only, the `e+` to rewrite comes from 10¹⁶ on).
+    // A NaN fails the comparison and takes the general path.
+    if x != 0.0 && x.abs() < POSITIVE_EXPONENT_FROM && (x as i64) as f64 != x {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
+    } else {
+        out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
+    }
 }
 
 /// Room for the text of one [`number`]: Żmij's buffer, and digits for a whole number or a

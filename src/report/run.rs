@@ -88,10 +88,81 @@ pub fn metrics_json(
 
 pub use crate::fsio::{create_dir, write_text as write_file};
 
-/// Column of the time series, as (t, value) points.
-fn column(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
-    let c = columns::column(name).expect("chart columns are in the column tables");
-    rows.iter().map(|r| (r.outputs.t_s, (c.get)(r))).collect()
+/// The time-series columns the charts draw against time, in [`ChartRow::values`] order.
+const CHARTED: [&str; 13] = [
+    "fn_left_n",
+    "fn_right_n",
+    "fl_left_n",
+    "fl_right_n",
+    "alpha_left_deg",
+    "alpha_right_deg",
+    "strut_length_left_m",
+    "strut_length_right_m",
+    "steer_inside_deg",
+    "steer_outside_deg",
+    "roll_deg",
+    "ay_mps2",
+    "vsa_stiffness_n_per_m",
+];
+
+/// What the charts draw of one row of the run: 200 bytes where the row has 968, so the rows
+/// kept for the charts take a fifth of the memory (and of the page faults and copies).
+#[derive(Clone, Copy)]
+struct ChartRow {
+    t_s: f64,
+    /// The values of the [`CHARTED`] columns (their getters in the column table).
+    values: [f64; CHARTED.len()],
+    /// The dynamic model's part, `None` for a quasi-static row.
+    dynamic: Option<DynamicChartRow>,
+}
+
+/// What the charts draw of a dynamic row: P's path and heading, the steer angles, a_y and
+/// the wheel loads (FL, FR, RL, RR).
+#[derive(Clone, Copy)]
+struct DynamicChartRow {
+    path_x_m: f64,
+    path_y_m: f64,
+    heading_rad: f64,
+    steer_rad: [f64; 2],
+    ay_mps2: f64,
+    normal_force_n: [f64; 4],
+}
+
+/// The getters of the [`CHARTED`] columns.
+type ChartGetters = [fn(&Row) -> f64; CHARTED.len()];
+
+fn chart_getters() -> ChartGetters {
+    CHARTED.map(|name| {
+        columns::column(name)
+            .expect("chart columns are in the column tables")
+            .get
+    })
+}
+
+impl ChartRow {
+    fn of(row: &Row, getters: &ChartGetters) -> Self {
+        Self {
+            t_s: row.outputs.t_s,
+            values: getters.map(|get| get(row)),
+            dynamic: row.dynamic.as_ref().map(|d| DynamicChartRow {
+                path_x_m: d.path_x_m,
+                path_y_m: d.path_y_m,
+                heading_rad: d.heading_rad,
+                steer_rad: d.steer_rad,
+                ay_mps2: d.ay_mps2,
+                normal_force_n: d.normal_force_n,
+            }),
+        }
+    }
+}
+
+/// A [`CHARTED`] column of the kept rows, as (t, value) points.
+fn column(rows: &[ChartRow], name: &str) -> Vec<(f64, f64)> {
+    let i = CHARTED
+        .iter()
+        .position(|&c| c == name)
+        .expect("a charted column");
+    rows.iter().map(|r| (r.t_s, r.values[i])).collect()
 }
 
 /// How a chart names its run: the case (or run folder) and the vehicle, and where and why
@@ -109,15 +180,19 @@ pub struct RunLabel {
 }
 
 impl RunLabel {
-    /// The label of a run written into `dir` (the case's folder).
-    pub fn of(dir: &Path, model: &VehicleModel, outcome: &RunOutcome, rows: &[Row]) -> Self {
+    /// The label of a run written into `dir` (the case's folder) whose last row is at
+    /// `last_t_s`.
+    pub fn of(dir: &Path, model: &VehicleModel, outcome: &RunOutcome, last_t_s: f64) -> Self {
         let case = dir
             .file_name()
             .map(|n| super::labels::case(&n.to_string_lossy()))
             .unwrap_or_else(|| "run".into());
         let ended = (outcome.status.name() != "ok").then(|| {
-            let t = rows.last().map_or(0.0, |r| r.outputs.t_s);
-            format!("{} at {} s", outcome.status.name(), super::labels::num(t))
+            format!(
+                "{} at {} s",
+                outcome.status.name(),
+                super::labels::num(last_t_s)
+            )
         });
         Self {
             case,
@@ -190,21 +265,15 @@ fn varies(points: &[(f64, f64)]) -> bool {
 }
 
 /// The four wheels' normal forces of a dynamic run (FL, FR, RL, RR) against `x` of a row.
-fn wheel_loads(rows: &[Row], x: fn(&Row) -> Option<f64>) -> Vec<Series> {
-    const WHEELS: [(&str, &str); 4] = [
-        ("fn_front_left_n", "front left"),
-        ("fn_front_right_n", "front right"),
-        ("fn_rear_left_n", "rear left"),
-        ("fn_rear_right_n", "rear right"),
-    ];
+fn wheel_loads(rows: &[ChartRow], x: fn(&ChartRow, &DynamicChartRow) -> f64) -> Vec<Series> {
+    const WHEELS: [&str; 4] = ["front left", "front right", "rear left", "rear right"];
     WHEELS
         .iter()
         .enumerate()
-        .map(|(i, (name, label))| {
-            let c = columns::column(name).expect("wheel-load columns are in the column tables");
+        .map(|(i, label)| {
             let points = rows
                 .iter()
-                .filter_map(|r| Some((x(r)?, (c.get)(r))))
+                .filter_map(|r| r.dynamic.as_ref().map(|d| (x(r, d), d.normal_force_n[i])))
                 .collect();
             let s = Series::line(*label, points, COLORS[i]);
             if i >= 2 { s.dashed() } else { s }
@@ -213,7 +282,7 @@ fn wheel_loads(rows: &[Row], x: fn(&Row) -> Option<f64>) -> Vec<Series> {
 }
 
 /// The charts of one run: (file name, SVG).
-fn run_charts(rows: &[Row], label: &RunLabel) -> Vec<(&'static str, String)> {
+fn run_charts(rows: &[ChartRow], label: &RunLabel) -> Vec<(&'static str, String)> {
     let pair = |left: &str, right: &str| {
         vec![
             Series::line(
@@ -344,7 +413,7 @@ fn run_charts(rows: &[Row], label: &RunLabel) -> Vec<(&'static str, String)> {
             "Wheel loads",
             time,
             "normal force [N]",
-            wheel_loads(rows, |r| r.dynamic.as_ref().map(|_| r.outputs.t_s)),
+            wheel_loads(rows, |r, _| r.t_s),
         );
         loads.horizontal_markers.push((0.0, "lift".into()));
         charts.push(("wheel_loads.svg", loads.to_svg()));
@@ -390,8 +459,9 @@ pub struct RunWriter<'a> {
     /// Rows for the charts: every `every`-th one.
     every: u64,
     seen: u64,
-    kept: Vec<Row>,
-    last: Option<Row>,
+    kept: Vec<ChartRow>,
+    last: Option<ChartRow>,
+    chart_getters: ChartGetters,
     /// The first write error; later rows are not written.
     error: Option<Error>,
 }
@@ -428,6 +498,7 @@ impl<'a> RunWriter<'a> {
             seen: 0,
             kept: Vec::with_capacity(planned_rows.div_ceil(every) as usize + 1),
             last: None,
+            chart_getters: chart_getters(),
             error: None,
         })
     }
@@ -472,7 +543,8 @@ impl<'a> RunWriter<'a> {
         if let Some((_, file)) = self.track {
             file.commit()?;
         }
-        let mut label = RunLabel::of(&dir, model, outcome, &rows);
+        let last_t_s = rows.last().map_or(0.0, |r| r.t_s);
+        let mut label = RunLabel::of(&dir, model, outcome, last_t_s);
         if self.every > 1 {
             label.sampled = Some(format!(
                 "charts drawn from 1 in {} of the {} steps",
@@ -509,11 +581,12 @@ impl Observer for RunWriter<'_> {
         {
             self.error = Some(e);
         }
+        let kept = ChartRow::of(row, &self.chart_getters);
         if self.seen.is_multiple_of(self.every) {
-            self.kept.push(*row);
+            self.kept.push(kept);
             self.last = None;
         } else {
-            self.last = Some(*row);
+            self.last = Some(kept);
         }
         self.seen += 1;
     }
@@ -579,13 +652,18 @@ pub fn write_run(
 }
 
 /// The dynamic rows of a run, with the path position of P.
-fn dynamic_rows(rows: &[Row]) -> impl Iterator<Item = &DynOutputs> {
+fn dynamic_rows(rows: &[ChartRow]) -> impl Iterator<Item = &DynamicChartRow> {
     rows.iter().filter_map(|r| r.dynamic.as_ref())
 }
 
 /// The top view: lane boundaries, cones (struck ones marked), the reference path, the path
 /// of P and the body outline at the struck cones' first touch.
-pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], label: &RunLabel) -> Chart {
+fn track_chart(
+    tm: &TrackManoeuvre,
+    rows: &[ChartRow],
+    struck: &[usize],
+    label: &RunLabel,
+) -> Chart {
     let track = &tm.track;
     let mut series = Vec::new();
     let mut boundaries = Vec::new();
@@ -619,7 +697,7 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], label: &
     series.push(Series::line("path of P (driven)", path, COLORS[0]));
     // The body's outline every 0.25 s.
     let every = rows.first().zip(rows.get(1)).map_or(1, |(a, b)| {
-        ((0.25 / (b.outputs.t_s - a.outputs.t_s)).round() as usize).max(1)
+        ((0.25 / (b.t_s - a.t_s)).round() as usize).max(1)
     });
     let mut outline = Vec::new();
     for d in dynamic_rows(rows).step_by(every) {
@@ -671,7 +749,11 @@ pub fn track_chart(tm: &TrackManoeuvre, rows: &[Row], struck: &[usize], label: &
 }
 
 /// Steer, lateral acceleration and wheel loads against the distance along the track.
-fn track_charts(tm: &TrackManoeuvre, rows: &[Row], label: &RunLabel) -> Vec<(&'static str, Chart)> {
+fn track_charts(
+    tm: &TrackManoeuvre,
+    rows: &[ChartRow],
+    label: &RunLabel,
+) -> Vec<(&'static str, Chart)> {
     let lanes: Vec<(f64, String)> = tm
         .track
         .lanes
@@ -684,7 +766,7 @@ fn track_charts(tm: &TrackManoeuvre, rows: &[Row], label: &RunLabel) -> Vec<(&'s
             ]
         })
         .collect();
-    let along = |f: fn(&DynOutputs) -> f64| -> Vec<(f64, f64)> {
+    let along = |f: fn(&DynamicChartRow) -> f64| -> Vec<(f64, f64)> {
         dynamic_rows(rows).map(|d| (d.path_x_m, f(d))).collect()
     };
     let x_label = "x along the track [m]";
@@ -696,7 +778,7 @@ fn track_charts(tm: &TrackManoeuvre, rows: &[Row], label: &RunLabel) -> Vec<(&'s
         "Wheel loads along the track",
         x_label,
         "normal force [N]",
-        wheel_loads(rows, |r| r.dynamic.as_ref().map(|d| d.path_x_m)),
+        wheel_loads(rows, |_, d| d.path_x_m),
     ));
     loads.horizontal_markers.push((0.0, "lift".into()));
     vec![
