@@ -590,6 +590,13 @@ impl Observer for RunWriter<'_> {
         }
         self.seen += 1;
     }
+
+    /// After a write error the rest of the run is computed without rows (its outcome is
+    /// still returned; `finish` reports the error): a long run on a full disk does not
+    /// format the rows it can no longer write.
+    fn wants_rows(&self) -> bool {
+        self.error.is_none()
+    }
 }
 
 /// The header line of the time series.

@@ -130,6 +130,32 @@ fn a_failed_write_leaves_no_finished_looking_folder() {
     );
 }
 
+/// A write that fails in the middle of a run (here the file-size limit, `ulimit -f`, with
+/// its signal ignored so the write returns `EFBIG` as on a full disk): one line naming the
+/// file, exit 2, and no `metrics.json` or temporary file left; the rest of the run is
+/// computed without rows (`RunWriter::wants_rows`), and still ends.
+#[test]
+fn a_write_that_fails_mid_run_is_one_line_and_leaves_no_finished_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    // 30 000 rows (≈ 16 MB of time series) against a limit of 500 KB.
+    let output = Command::new("sh")
+        .arg("-c")
+        .arg(r#"trap '' XFSZ; ulimit -f 1000; exec "$0" simulate "$1" --set /simulation/duration_s=30 --out "$2""#)
+        .arg(env!("CARGO_BIN_EXE_pushrod"))
+        .arg(paper_vehicle_path())
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2), "{output:?}");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("timeseries.csv"), "{stderr}");
+    let names = files_and_folders(&dir);
+    assert!(!names.iter().any(|n| n == "metrics.json"), "{names:?}");
+    assert!(!names.iter().any(|n| n.contains(".tmp-")), "{names:?}");
+}
+
 fn files_and_folders(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)
         .unwrap()
