@@ -90,15 +90,13 @@ pub fn create_dir(path: &Path) -> Result<()> {
 /// Remove a file or a folder with its contents; nothing when absent. A symbolic link is
 /// removed itself, never what it points to.
 pub fn remove(path: &Path) -> Result<()> {
-    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
-    let result = if is_link {
-        std::fs::remove_file(path)
-    } else if path.is_dir() {
-        std::fs::remove_dir_all(path)
-    } else if path.exists() {
-        std::fs::remove_file(path)
-    } else {
-        Ok(())
+    use std::io::ErrorKind::{NotADirectory, NotFound};
+    // One look at the entry itself (a link is not followed: it is a file here).
+    let result = match std::fs::symlink_metadata(path) {
+        Err(e) if matches!(e.kind(), NotFound | NotADirectory) => Ok(()),
+        Err(e) => Err(e),
+        Ok(entry) if entry.is_dir() => std::fs::remove_dir_all(path),
+        Ok(_) => std::fs::remove_file(path),
     };
     result.map_err(|e| Error::io(path, e))
 }
@@ -156,5 +154,34 @@ impl Drop for AtomicFile {
         if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remove_takes_files_folders_and_links_but_never_what_a_link_points_to() {
+        let tmp = tempfile::tempdir().unwrap();
+        let at = |name: &str| tmp.path().join(name);
+        std::fs::write(at("file"), "x").unwrap();
+        std::fs::create_dir_all(at("folder/inside")).unwrap();
+        std::fs::write(at("folder/inside/file"), "x").unwrap();
+        std::fs::create_dir(at("kept")).unwrap();
+        std::fs::write(at("kept/target"), "x").unwrap();
+        std::os::unix::fs::symlink(at("kept/target"), at("file_link")).unwrap();
+        std::os::unix::fs::symlink(at("kept"), at("folder_link")).unwrap();
+        for name in ["file", "folder", "file_link", "folder_link"] {
+            remove(&at(name)).unwrap();
+            assert!(std::fs::symlink_metadata(at(name)).is_err(), "{name} left");
+        }
+        assert!(
+            at("kept/target").is_file(),
+            "a link's target is never removed"
+        );
+        // Nothing there, or a path through a file: nothing to do.
+        remove(&at("absent")).unwrap();
+        remove(&at("kept/target/below")).unwrap();
     }
 }
