@@ -287,17 +287,32 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     (first..=last).map(|i| i as f64 * step).collect()
 }
 
-/// Axis range with a margin; a flat range is widened.
-fn range(values: impl Iterator<Item = f64>, markers: &[f64]) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    // Beyond ±1e300 a value is off any chart (and the span would overflow).
-    for v in values
-        .chain(markers.iter().copied())
-        .filter(|v| v.abs() <= 1e300)
-    {
-        lo = lo.min(v);
-        hi = hi.max(v);
+/// The lowest and highest of values, from `(f64::INFINITY, f64::NEG_INFINITY)` on: an
+/// axis's extent before [`range`] adds the margin.
+#[derive(Clone, Copy)]
+struct Extent(f64, f64);
+
+impl Extent {
+    const EMPTY: Self = Self(f64::INFINITY, f64::NEG_INFINITY);
+
+    /// Take `v` in, unless it is beyond ±1e300: off any chart (and the span would
+    /// overflow), or not finite.
+    #[inline]
+    fn add(&mut self, v: f64) {
+        if v.abs() <= 1e300 {
+            self.0 = self.0.min(v);
+            self.1 = self.1.max(v);
+        }
     }
+}
+
+/// Axis range with a margin around the extent of the data and then `markers`; a flat
+/// range is widened.
+fn range(mut extent: Extent, markers: impl Iterator<Item = f64>) -> (f64, f64) {
+    for v in markers {
+        extent.add(v);
+    }
+    let Extent(lo, hi) = extent;
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
@@ -387,18 +402,17 @@ impl Chart {
     pub fn to_svg(&self) -> String {
         let g = self.geometry();
         let plot = g.plot;
-        let xs = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0));
-        let vx: Vec<f64> = self.vertical_markers.iter().map(|m| m.0).collect();
-        let (x0, x1) = range(xs, &vx);
-        let ys = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1));
-        let hy: Vec<f64> = self.horizontal_markers.iter().map(|m| m.0).collect();
-        let (y0, y1) = range(ys, &hy);
+        // One pass over the points for both axes (each axis takes its values in the same
+        // order as on its own, so the extents are the same to the bit).
+        let (mut xs, mut ys) = (Extent::EMPTY, Extent::EMPTY);
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                xs.add(x);
+                ys.add(y);
+            }
+        }
+        let (x0, x1) = range(xs, self.vertical_markers.iter().map(|m| m.0));
+        let (y0, y1) = range(ys, self.horizontal_markers.iter().map(|m| m.0));
         let (left, top, pw, ph) = (plot.x, plot.y, plot.width, plot.height);
         let sx = |x: f64| left + (x - x0) / (x1 - x0) * pw;
         let sy = |y: f64| top + (1.0 - (y - y0) / (y1 - y0)) * ph;
@@ -499,7 +513,7 @@ impl Chart {
         );
         for s in &self.series {
             if s.marker.is_none() || s.line_and_markers {
-                draw_line(&mut svg, s, &sx, &sy, pw);
+                draw_line(&mut svg, s, sx, sy, pw);
             }
             if let Some(marker) = s.marker {
                 for (i, &(x, y)) in s.points.iter().enumerate() {
@@ -633,57 +647,90 @@ const SIMPLIFY_TOLERANCE: f64 = 0.05;
 /// Kept always: the first and last point, a non-finite point (a break) and the points
 /// around it, and the lowest and the highest point (the line's extremes, exactly).
 fn simplify(points: &[(f64, f64)], tolerance: f64) -> Vec<(f64, f64)> {
-    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let (mut lowest, mut highest) = (usize::MAX, usize::MAX);
-    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (i, p) in points.iter().enumerate() {
-        if finite(p) {
-            if p.1 < low || lowest == usize::MAX {
-                (low, lowest) = (p.1, i);
-            }
-            if p.1 > high || highest == usize::MAX {
-                (high, highest) = (p.1, i);
-            }
-        }
-    }
-    let mut kept = Vec::with_capacity(points.len());
-    // No sleeve before the first point and after a break.
-    let mut open = false;
-    let mut sleeve = Sleeve::from((0.0, 0.0), tolerance);
+    let mut extremes = Extremes::NONE;
     for (i, &p) in points.iter().enumerate() {
-        if !finite(&p) {
-            if open {
-                sleeve.close(&mut kept);
+        extremes.add(i, p);
+    }
+    simplify_keeping(points, tolerance, extremes)
+}
+
+fn finite(p: (f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+/// The first lowest and the first highest of the finite points of a polyline, by index
+/// (`usize::MAX` while there is none): the points [`simplify`] keeps besides the ends and
+/// breaks. Gathered by the pass that makes the points when there is one
+/// ([`draw_line`]), so that [`simplify_keeping`] needs no pass of its own.
+#[derive(Clone, Copy)]
+struct Extremes {
+    lowest: usize,
+    highest: usize,
+    low: f64,
+    high: f64,
+}
+
+impl Extremes {
+    const NONE: Self = Self {
+        lowest: usize::MAX,
+        highest: usize::MAX,
+        low: f64::INFINITY,
+        high: f64::NEG_INFINITY,
+    };
+
+    /// Take the point at index `i` in (the points in order; a finite y lies strictly
+    /// between the initial bounds, so the first finite point sets both).
+    #[inline]
+    fn add(&mut self, i: usize, p: (f64, f64)) {
+        if finite(p) {
+            if p.1 < self.low {
+                (self.low, self.lowest) = (p.1, i);
             }
-            kept.push(p);
-            open = false;
-            continue;
-        }
-        let must_keep = i == lowest || i == highest;
-        if !open {
-            kept.push(p);
-            sleeve = Sleeve::from(p, tolerance);
-            open = true;
-            continue;
-        }
-        let extends = sleeve.extends_to(p);
-        if extends && !must_keep {
-            continue;
-        }
-        // Keep the candidate end (p itself when it extends the sleeve) and start from it.
-        let anchor = sleeve.close(&mut kept);
-        sleeve = Sleeve::from(anchor, tolerance);
-        if !extends {
-            if must_keep {
-                kept.push(p);
-                sleeve = Sleeve::from(p, tolerance);
-            } else {
-                sleeve.extends_to(p);
+            if p.1 > self.high {
+                (self.high, self.highest) = (p.1, i);
             }
         }
     }
-    if open {
-        sleeve.close(&mut kept);
+}
+
+/// [`simplify`] with the `extremes` of `points` known.
+fn simplify_keeping(points: &[(f64, f64)], tolerance: f64, extremes: Extremes) -> Vec<(f64, f64)> {
+    let Extremes {
+        lowest, highest, ..
+    } = extremes;
+    let mut kept = Vec::with_capacity(points.len());
+    let mut i = 0;
+    while let Some(&p) = points.get(i) {
+        i += 1;
+        if !finite(p) {
+            kept.push(p);
+            continue;
+        }
+        // A piece of line from p (the first point, or the first after a break) on.
+        kept.push(p);
+        let mut sleeve = Sleeve::from(p, tolerance);
+        loop {
+            i = sleeve.extend(points, i, lowest, highest);
+            let Some(&p) = points.get(i).filter(|&&p| finite(p)) else {
+                // The end or a break: the piece ends at its candidate end.
+                sleeve.close(&mut kept);
+                break;
+            };
+            let must_keep = i == lowest || i == highest;
+            let extends = must_keep && sleeve.extends_to(p);
+            i += 1;
+            // Keep the candidate end (p itself when it extends the sleeve) and start from it.
+            let anchor = sleeve.close(&mut kept);
+            sleeve = Sleeve::from(anchor, tolerance);
+            if !extends {
+                if must_keep {
+                    kept.push(p);
+                    sleeve = Sleeve::from(p, tolerance);
+                } else {
+                    sleeve.extends_to(p);
+                }
+            }
+        }
     }
     kept
 }
@@ -728,6 +775,28 @@ impl Sleeve {
         }
     }
 
+    /// Extend the sleeve over `points[from..]` as far as it goes with no point to keep: up
+    /// to the first point (returned; `points.len()` at the end) that is not finite, is the
+    /// `lowest` or `highest` or does not extend it. A loop with no call in it (pushing a
+    /// kept point may allocate), so that the sleeve stays in registers.
+    #[inline]
+    fn extend(
+        &mut self,
+        points: &[(f64, f64)],
+        from: usize,
+        lowest: usize,
+        highest: usize,
+    ) -> usize {
+        let mut i = from;
+        while let Some(&p) = points.get(i) {
+            if !(finite(p) && i != lowest && i != highest && self.extends_to(p)) {
+                break;
+            }
+            i += 1;
+        }
+        i
+    }
+
     /// Whether the segment from the anchor to `p` passes within the tolerance of every
     /// point since the anchor; if so, `p` becomes the candidate end and its own cone
     /// narrows the sleeve for the points after it.
@@ -740,12 +809,13 @@ impl Sleeve {
             return false;
         }
         // Within a quarter-turn of both edges, so that the signs of the cross products
-        // order the directions; a direction that is not is outside the cone anyway.
+        // order the directions; a direction that is not is outside the cone anyway. (The
+        // cross products first: where a point leaves the cone, one of them tells.)
         if self.narrowed
-            && !(dot(d, self.lo) > 0.0
-                && dot(d, self.hi) > 0.0
-                && cross(self.lo, d) >= 0.0
-                && cross(d, self.hi) >= 0.0)
+            && !(cross(self.lo, d) >= 0.0
+                && cross(d, self.hi) >= 0.0
+                && dot(d, self.lo) > 0.0
+                && dot(d, self.hi) > 0.0)
         {
             return false;
         }
@@ -788,19 +858,24 @@ impl Sleeve {
 fn draw_line(
     svg: &mut String,
     s: &Series,
-    sx: &dyn Fn(f64) -> f64,
-    sy: &dyn Fn(f64) -> f64,
+    sx: impl Fn(f64) -> f64,
+    sy: impl Fn(f64) -> f64,
     width: f64,
 ) {
+    // The points in drawing units, and their extremes in the same pass.
+    let mut extremes = Extremes::NONE;
     let screen: Vec<(f64, f64)> = s
         .points
         .iter()
-        .map(|&(x, y)| {
-            if x.is_finite() && y.is_finite() {
+        .enumerate()
+        .map(|(i, &(x, y))| {
+            let p = if x.is_finite() && y.is_finite() {
                 (sx(x), sy(y))
             } else {
                 (f64::NAN, f64::NAN)
-            }
+            };
+            extremes.add(i, p);
+            p
         })
         .collect();
     // The pixel column: ⌊x⌋ (a truncation corrected for negative x, without a libm call).
@@ -811,41 +886,44 @@ fn draw_line(
     let kept = if screen.len() as f64 > 4.0 * (width + 1.0) {
         simplify(&decimate(&screen, column), SIMPLIFY_TOLERANCE)
     } else {
-        simplify(&screen, SIMPLIFY_TOLERANCE)
+        simplify_keeping(&screen, SIMPLIFY_TOLERANCE, extremes)
     };
     let dash = if s.dashed {
         r#" stroke-dasharray="7 4""#
     } else {
         ""
     };
+    // Each pair is written straight into the path and taken back out when its text repeats
+    // the previous pair's (`previous`, where that one is in the path).
     let mut path: Vec<u8> = Vec::with_capacity(16 * kept.len() + 16);
-    let (mut pair, mut previous) = (Vec::with_capacity(24), Vec::with_capacity(24));
+    let mut number = crate::format::FixedBuffer::new();
+    let mut previous = 0..0;
     let mut pen_down = false;
     for (x, y) in kept {
         if !(x.is_finite() && y.is_finite()) {
             pen_down = false;
             continue;
         }
-        pair.clear();
-        crate::format::push_fixed_bytes(&mut pair, x, 1);
-        pair.push(b',');
-        crate::format::push_fixed_bytes(&mut pair, y, 1);
-        if pen_down && pair == previous {
+        let start = path.len();
+        path.push(if pen_down { b'L' } else { b'M' });
+        path.extend_from_slice(number.format_bytes(x, 1));
+        path.push(b',');
+        path.extend_from_slice(number.format_bytes(y, 1));
+        if pen_down && path[start + 1..] == path[previous.clone()] {
+            path.truncate(start);
             continue;
         }
-        path.push(if pen_down { b'L' } else { b'M' });
-        path.extend_from_slice(&pair);
+        previous = start + 1..path.len();
         path.push(b' ');
-        std::mem::swap(&mut pair, &mut previous);
         pen_down = true;
     }
     svg.push_str(r#"<path d=""#);
     svg.push_str(std::str::from_utf8(&path).expect("ASCII path data"));
-    let _ = write!(
-        svg,
-        r#"" fill="none" stroke="{}" stroke-width="1.8"{dash}>"#,
-        s.color
-    );
+    svg.push_str(r#"" fill="none" stroke=""#);
+    svg.push_str(&s.color);
+    svg.push_str(r#"" stroke-width="1.8""#);
+    svg.push_str(dash);
+    svg.push('>');
     if let Some(title) = &s.title {
         let _ = write!(svg, "<title>{}</title>", escape(title));
     }
@@ -863,13 +941,15 @@ pub fn stack(charts: &[Chart]) -> String {
     let mut y = 0.0;
     for (chart, g) in charts.iter().zip(&geometries) {
         let inner = chart.to_svg();
-        let _ = write!(
-            svg,
-            "{}",
-            inner
-                .trim_end()
-                .replacen("<svg ", &format!(r#"<svg x="0" y="{y:.0}" "#), 1)
-        );
+        // The chart's own `<svg ` tag (its first) placed at y.
+        let inner = inner.trim_end();
+        match inner.split_once("<svg ") {
+            Some((before, after)) => {
+                let _ = write!(svg, r#"{before}<svg x="0" y="{y:.0}" "#);
+                svg.push_str(after);
+            }
+            None => svg.push_str(inner),
+        }
         y += g.height.round();
     }
     svg.push_str("</svg>\n");
