@@ -414,8 +414,9 @@ impl Chart {
         let (x0, x1) = range(xs, self.vertical_markers.iter().map(|m| m.0));
         let (y0, y1) = range(ys, self.horizontal_markers.iter().map(|m| m.0));
         let (left, top, pw, ph) = (plot.x, plot.y, plot.width, plot.height);
-        let sx = |x: f64| left + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| top + (1.0 - (y - y0) / (y1 - y0)) * ph;
+        // By value (no loads through references in the loops of `draw_line`).
+        let sx = move |x: f64| left + (x - x0) / (x1 - x0) * pw;
+        let sy = move |y: f64| top + (1.0 - (y - y0) / (y1 - y0)) * ph;
         let (width, height) = (g.width, g.height);
         let mut svg = String::new();
         let _ = write!(
@@ -660,7 +661,8 @@ fn finite(p: (f64, f64)) -> bool {
 
 /// The first lowest and the first highest of the finite points of a polyline, by index
 /// (`usize::MAX` while there is none): the points [`simplify`] keeps besides the ends and
-/// breaks. Gathered by the pass that makes the points when there is one
+/// breaks; and whether there are breaks. Gathered by the pass that makes the points when
+/// there is one
 /// ([`draw_line`]), so that [`simplify_keeping`] needs no pass of its own.
 #[derive(Clone, Copy)]
 struct Extremes {
@@ -668,6 +670,8 @@ struct Extremes {
     highest: usize,
     low: f64,
     high: f64,
+    /// Whether there is a point that is not finite.
+    breaks: bool,
 }
 
 impl Extremes {
@@ -676,6 +680,7 @@ impl Extremes {
         highest: usize::MAX,
         low: f64::INFINITY,
         high: f64::NEG_INFINITY,
+        breaks: false,
     };
 
     /// Take the point at index `i` in (the points in order; a finite y lies strictly
@@ -689,50 +694,71 @@ impl Extremes {
             if p.1 > self.high {
                 (self.high, self.highest) = (p.1, i);
             }
+        } else {
+            self.breaks = true;
         }
     }
 }
 
-/// [`simplify`] with the `extremes` of `points` known.
+/// [`simplify`] with the `extremes` of `points` known. Piece by piece: the runs of finite
+/// points between breaks, each cut at the lowest and the highest point in it. Such a point
+/// ends one piece and starts the next, just as `simplify` keeps it (it closes the sleeve
+/// there and starts afresh from it), so the pieces need no test for either in their loop.
 fn simplify_keeping(points: &[(f64, f64)], tolerance: f64, extremes: Extremes) -> Vec<(f64, f64)> {
-    let Extremes {
-        lowest, highest, ..
-    } = extremes;
     let mut kept = Vec::with_capacity(points.len());
-    let mut i = 0;
-    while let Some(&p) = points.get(i) {
-        i += 1;
+    let (first, second) = (
+        extremes.lowest.min(extremes.highest),
+        extremes.lowest.max(extremes.highest),
+    );
+    let mut start = 0;
+    while let Some(&p) = points.get(start) {
+        kept.push(p);
         if !finite(p) {
-            kept.push(p);
+            start += 1;
             continue;
         }
-        // A piece of line from p (the first point, or the first after a break) on.
-        kept.push(p);
-        let mut sleeve = Sleeve::from(p, tolerance);
-        loop {
-            i = sleeve.extend(points, i, lowest, highest);
-            let Some(&p) = points.get(i).filter(|&&p| finite(p)) else {
-                // The end or a break: the piece ends at its candidate end.
-                sleeve.close(&mut kept);
-                break;
-            };
-            let must_keep = i == lowest || i == highest;
-            let extends = must_keep && sleeve.extends_to(p);
-            i += 1;
-            // Keep the candidate end (p itself when it extends the sleeve) and start from it.
-            let anchor = sleeve.close(&mut kept);
-            sleeve = Sleeve::from(anchor, tolerance);
-            if !extends {
-                if must_keep {
-                    kept.push(p);
-                    sleeve = Sleeve::from(p, tolerance);
-                } else {
-                    sleeve.extends_to(p);
-                }
+        // The run of finite points from `start` on (all of them without a break).
+        let end = if extremes.breaks {
+            points[start..]
+                .iter()
+                .position(|&p| !finite(p))
+                .map_or(points.len(), |n| start + n)
+        } else {
+            points.len()
+        };
+        let mut from = start;
+        for stop in [first, second, end - 1] {
+            if from < stop && stop < end {
+                simplify_piece(&points[from..=stop], tolerance, &mut kept);
+                from = stop;
             }
         }
+        start = end;
     }
     kept
+}
+
+/// The one pass of [`simplify`] over a piece of line (finite points; the first kept
+/// already): keeps the points it needs after the first, the last among them.
+fn simplify_piece(points: &[(f64, f64)], tolerance: f64, kept: &mut Vec<(f64, f64)>) {
+    let mut sleeve = Sleeve::from(points[0], tolerance);
+    let mut i = 1;
+    loop {
+        // As far as the sleeve extends: a loop with no call in it (keeping a point may
+        // allocate), so that the sleeve stays in registers.
+        while i < points.len() && sleeve.extends_to(points[i]) {
+            i += 1;
+        }
+        let Some(&p) = points.get(i) else {
+            break;
+        };
+        i += 1;
+        // Keep the candidate end and start from it; p extends the fresh sleeve.
+        let anchor = sleeve.close(kept);
+        sleeve = Sleeve::from(anchor, tolerance);
+        sleeve.extends_to(p);
+    }
+    sleeve.close(kept);
 }
 
 /// The state of [`simplify`] since its anchor: the cone of directions that pass near every
@@ -773,28 +799,6 @@ impl Sleeve {
             last: anchor,
             ends: false,
         }
-    }
-
-    /// Extend the sleeve over `points[from..]` as far as it goes with no point to keep: up
-    /// to the first point (returned; `points.len()` at the end) that is not finite, is the
-    /// `lowest` or `highest` or does not extend it. A loop with no call in it (pushing a
-    /// kept point may allocate), so that the sleeve stays in registers.
-    #[inline]
-    fn extend(
-        &mut self,
-        points: &[(f64, f64)],
-        from: usize,
-        lowest: usize,
-        highest: usize,
-    ) -> usize {
-        let mut i = from;
-        while let Some(&p) = points.get(i) {
-            if !(finite(p) && i != lowest && i != highest && self.extends_to(p)) {
-                break;
-            }
-            i += 1;
-        }
-        i
     }
 
     /// Whether the segment from the anchor to `p` passes within the tolerance of every
@@ -864,20 +868,15 @@ fn draw_line(
 ) {
     // The points in drawing units, and their extremes in the same pass.
     let mut extremes = Extremes::NONE;
-    let screen: Vec<(f64, f64)> = s
-        .points
-        .iter()
-        .enumerate()
-        .map(|(i, &(x, y))| {
-            let p = if x.is_finite() && y.is_finite() {
-                (sx(x), sy(y))
-            } else {
-                (f64::NAN, f64::NAN)
-            };
-            extremes.add(i, p);
-            p
-        })
-        .collect();
+    let mut screen = vec![(0.0, 0.0); s.points.len()];
+    for (i, (q, &(x, y))) in screen.iter_mut().zip(&s.points).enumerate() {
+        *q = if x.is_finite() && y.is_finite() {
+            (sx(x), sy(y))
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        extremes.add(i, *q);
+    }
     // The pixel column: ⌊x⌋ (a truncation corrected for negative x, without a libm call).
     let column = |x: f64| {
         let t = x as i64;
