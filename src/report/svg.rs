@@ -868,14 +868,16 @@ fn draw_line(
 ) {
     // The points in drawing units, and their extremes in the same pass.
     let mut extremes = Extremes::NONE;
-    let mut screen = vec![(0.0, 0.0); s.points.len()];
-    for (i, (q, &(x, y))) in screen.iter_mut().zip(&s.points).enumerate() {
-        *q = if x.is_finite() && y.is_finite() {
+    // Pushed into room made beforehand (zeroing it first would cost a pass of its own).
+    let mut screen = Vec::with_capacity(s.points.len());
+    for (i, &(x, y)) in s.points.iter().enumerate() {
+        let q = if x.is_finite() && y.is_finite() {
             (sx(x), sy(y))
         } else {
             (f64::NAN, f64::NAN)
         };
-        extremes.add(i, *q);
+        extremes.add(i, q);
+        screen.push(q);
     }
     // The pixel column: ⌊x⌋ (a truncation corrected for negative x, without a libm call).
     let column = |x: f64| {
