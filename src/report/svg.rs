@@ -296,12 +296,14 @@ impl Extent {
     const EMPTY: Self = Self(f64::INFINITY, f64::NEG_INFINITY);
 
     /// Take `v` in, unless it is beyond ±1e300: off any chart (and the span would
-    /// overflow), or not finite.
+    /// overflow), or not finite. (Compared directly: neither bound is ever NaN, so
+    /// `f64::min`'s and `max`'s care for NaN would be a cost for nothing; an equal `v`
+    /// leaves the bound as they do.)
     #[inline]
     fn add(&mut self, v: f64) {
         if v.abs() <= 1e300 {
-            self.0 = self.0.min(v);
-            self.1 = self.1.max(v);
+            self.0 = if v < self.0 { v } else { self.0 };
+            self.1 = if v > self.1 { v } else { self.1 };
         }
     }
 }
@@ -655,8 +657,12 @@ fn simplify(points: &[(f64, f64)], tolerance: f64) -> Vec<(f64, f64)> {
     simplify_keeping(points, tolerance, extremes)
 }
 
+/// Whether both coordinates are finite: x − x is 0 for a finite x and NaN for an infinite
+/// or NaN one (fewer instructions than two `is_finite`, on the hot paths of drawing).
+#[inline]
+#[allow(clippy::eq_op)] // x − x is the test
 fn finite(p: (f64, f64)) -> bool {
-    p.0.is_finite() && p.1.is_finite()
+    (p.0 - p.0) + (p.1 - p.1) == 0.0
 }
 
 /// The first lowest and the first highest of the finite points of a polyline, by index
@@ -871,7 +877,7 @@ fn draw_line(
     // Pushed into room made beforehand (zeroing it first would cost a pass of its own).
     let mut screen = Vec::with_capacity(s.points.len());
     for (i, &(x, y)) in s.points.iter().enumerate() {
-        let q = if x.is_finite() && y.is_finite() {
+        let q = if finite((x, y)) {
             (sx(x), sy(y))
         } else {
             (f64::NAN, f64::NAN)
