@@ -668,8 +668,7 @@ fn finite(p: (f64, f64)) -> bool {
 /// The first lowest and the first highest of the finite points of a polyline, by index
 /// (`usize::MAX` while there is none): the points [`simplify`] keeps besides the ends and
 /// breaks; and whether there are breaks. Gathered by the pass that makes the points when
-/// there is one
-/// ([`draw_line`]), so that [`simplify_keeping`] needs no pass of its own.
+/// there is one ([`draw_line`]), so that [`simplify_keeping`] needs no pass of its own.
 #[derive(Clone, Copy)]
 struct Extremes {
     lowest: usize,
