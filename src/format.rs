@@ -1,7 +1,8 @@
 //! Numbers as the tool writes them in every CSV cell: the shortest text that reads back as
-//! the same `f64` (Żmij, laid out as Ryū lays it out), so `2.498e-16` rather than `0.0000000000000002498…`, integers
-//! without a trailing `.0`, and `-0` written as `0`. Non-finite values keep Rust's words
-//! (`NaN`, `inf`, `-inf`); callers that want an empty cell for them filter first.
+//! the same `f64` (Żmij, laid out as Ryū lays it out), so `2.498e-16` rather than
+//! `0.0000000000000002498…`, integers without a trailing `.0`, and `-0` written as `0`.
+//! Non-finite values keep Rust's words (`NaN`, `inf`, `-inf`); callers that want an empty
+//! cell for them filter first.
 
 /// `x` as a CSV cell (see the module docs).
 ///
@@ -74,7 +75,7 @@ impl NumberBuffer {
             std::str::from_utf8(&self.digits[at..]).expect("ASCII digits")
         } else if x.is_finite() {
             // Żmij (Schubfach with faster digit output; serde_json's formatter) finds the
-            // same shortest digits as Ryū in 0.66× the time on the paper run's cells
+            // same shortest digits as Ryū in about 0.6× the time on the paper run's cells
             // (`benches/format.rs`). Its layout differs from Ryū's in two places: a whole
             // number ends in `.0`, which is trimmed, and a positive exponent is written `e+`,
             // which is written `e` here, as Ryū writes it (only from 10¹⁶ on).
