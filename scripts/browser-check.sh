@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Browser check of the study reports: runs every shipped study (studies/*.json) into a
 # temporary folder with the release binary and opens each report.html in headless Chromium.
-# A page fails when
+# Each page is opened at a desktop width (1280 px) and at a phone's (420 px). A page fails when
 #   - the browser logs a console message (an error, an uncaught exception; the reports carry
 #     no scripts, so any message is a fault),
 #   - an SVG chart is blank (no drawn data shape with a non-empty box) or has no size,
 #   - the content is wider than the page (document scrollWidth > window width),
+#   - at the desktop width, a table is wider than its box (it would scroll sideways; at the
+#     phone's width a wide table scrolls in its own box, which is how it is meant to be read),
 #   - the screenshot is blank (almost every pixel the same colour).
 # The layout is read by a small script added to a *copy* of each page (the report itself
 # stays script-free; <details> are opened first), whose result the browser writes into the
@@ -20,7 +22,8 @@
 # Installs Debian's chromium (and python3) with apt-get when missing (needs root then).
 # Environment: PUSHROD (default ${CARGO_TARGET_DIR:-target}/release/pushrod, built when
 # missing), CHROMIUM (default: chromium on the PATH), BROWSER_CHECK_KEEP=1 keeps the
-# temporary folder (with the screenshots, shots/*.png), BROWSER_CHECK_WIDTH (default 1280).
+# temporary folder (with the screenshots, shots/*.png), BROWSER_CHECK_WIDTHS (default
+# "1280 420": the first is the desktop width, the others narrower ones).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -102,12 +105,14 @@ printf '%s' "${good/<path d=\"M10,10L200,150\" stroke=\"black\"\/>/<text x=\"5\"
 printf '%s' "${good/<h1>good<\/h1>/<table style=\"width:3000px\"><tr><td>wide<\/td><\/tr><\/table>}" > "$T/broken/wide.html"
 printf '%s' "${good/<h1>good<\/h1>/<div class=\"table\" style=\"overflow-x:auto\"><table style=\"width:3000px\"><tr><td>wide<\/td><\/tr><\/table><\/div>}" > "$T/broken/wide_table.html"
 printf '%s' '<!DOCTYPE html><html><body></body></html>' > "$T/broken/blank_page.html"
+printf '%s' "${good/<h1>good<\/h1>/<div style=\"width:1000px\">wide on a phone<\/div>}" > "$T/broken/wide_on_phone.html"
 
 # --- the check ---------------------------------------------------------------------------
-python3 - "$CHROMIUM" "$T" "${BROWSER_CHECK_WIDTH:-1280}" "${pages[@]}" << 'PY'
+python3 - "$CHROMIUM" "$T" "${BROWSER_CHECK_WIDTHS:-1280 420}" "${pages[@]}" << 'PY'
 import concurrent.futures, json, pathlib, struct, subprocess, sys, tempfile, zlib
 
-chromium, tmp, width, pages = sys.argv[1], pathlib.Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+chromium, tmp, pages = sys.argv[1], pathlib.Path(sys.argv[2]), sys.argv[4:]
+widths = [int(w) for w in sys.argv[3].split()]
 shots = tmp / "shots"
 shots.mkdir(exist_ok=True)
 
@@ -162,11 +167,11 @@ def ink(path):
     return varied / h
 
 
-def check(page, label):
-    """The problems of one page (empty: it passes)."""
+def check(page, label, width=widths[0]):
+    """The problems of one page at one window width (empty: it passes)."""
     page = pathlib.Path(page)
     html = page.read_text()
-    probe_page = page.with_name(page.stem + ".browser-check.html")
+    probe_page = page.with_name(f"{page.stem}.browser-check-{width}.html")
     probe_page.write_text(html.replace("</body>", PROBE + "</body>") if "</body>" in html
                           else html + PROBE)
     shot = shots / (label + ".png")
@@ -195,7 +200,7 @@ def check(page, label):
                        .replace("&amp;", "&"))
         if r["scrollWidth"] > r["innerWidth"]:
             problems.append(f"content {r['scrollWidth']} px wide in a {r['innerWidth']} px page")
-        if r["scrolled"]:
+        if r["scrolled"] and width == widths[0]:
             problems.append(f"{r['scrolled']} tables wider than the page (they scroll)")
         problems += [f"blank SVG {b}" for b in r["blank"]]
         if r["svgs"] == 0 and "<svg" in html:
@@ -210,29 +215,38 @@ def check(page, label):
 failed = False
 # Two pages at a time (each check is one Chromium process).
 pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
-# The check must catch every broken page and pass the good one.
-expect = {"good": None, "console": "console", "blank_svg": "blank SVG", "wide": "wide",
-          "wide_table": "tables wider", "blank_page": "blank"}
-results = pool.map(lambda n: check(tmp / "broken" / f"{n}.html", "broken-" + n), expect)
-for (name, word), problems in zip(expect.items(), results):
+# The check must catch every broken page and pass the good one (a page 1000 px wide is
+# good on the desktop and too wide on a phone).
+expect = [("good", widths[0], None), ("console", widths[0], "console"),
+          ("blank_svg", widths[0], "blank SVG"), ("wide", widths[0], "wide"),
+          ("wide_table", widths[0], "tables wider"), ("blank_page", widths[0], "blank"),
+          ("wide_on_phone", widths[0], None)]
+if len(widths) > 1:
+    expect.append(("wide_on_phone", widths[-1], "wide"))
+results = pool.map(lambda e: check(tmp / "broken" / f"{e[0]}.html", f"broken-{e[0]}-{e[1]}",
+                                   e[1]), expect)
+for (name, width, word), problems in zip(expect, results):
     if word is None and problems:
-        print(f"[browser-check] FAIL self-test: the good page fails: {problems}", file=sys.stderr)
+        print(f"[browser-check] FAIL self-test: {name}.html at {width} px fails: {problems}",
+              file=sys.stderr)
         failed = True
     elif word is not None and not any(word in p for p in problems):
-        print(f"[browser-check] FAIL self-test: {name}.html not caught ({problems})",
-              file=sys.stderr)
+        print(f"[browser-check] FAIL self-test: {name}.html at {width} px not caught "
+              f"({problems})", file=sys.stderr)
         failed = True
 if failed:
     sys.exit(1)
-print(f"[browser-check] self-test: {len(expect) - 1} broken pages caught, the good one passes")
-names = [pathlib.Path(page).parent.name for page in pages]
-for name, problems in zip(names, pool.map(check, pages, names)):
+caught = sum(1 for e in expect if e[2] is not None)
+print(f"[browser-check] self-test: {caught} broken pages caught, the good ones pass")
+runs = [(page, pathlib.Path(page).parent.name, width) for page in pages for width in widths]
+results = pool.map(lambda r: check(r[0], f"{r[1]}-{r[2]}", r[2]), runs)
+for (_, name, width), problems in zip(runs, results):
     if problems:
         failed = True
         for p in problems:
-            print(f"[browser-check] FAIL {name}/report.html: {p}", file=sys.stderr)
+            print(f"[browser-check] FAIL {name}/report.html at {width} px: {p}", file=sys.stderr)
     else:
-        print(f"[browser-check] ok   {name}/report.html")
+        print(f"[browser-check] ok   {name}/report.html at {width} px")
 sys.exit(1 if failed else 0)
 PY
 log "all reports pass"
