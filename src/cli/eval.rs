@@ -13,7 +13,9 @@
 //! Output columns: `case` (the point's position in the file, from 0), the variables (the
 //! inputs echoed), the study's metrics, `status`, `reason`; names `name [unit]` as in
 //! `evaluations.csv`, or plain with `--plain-headers`. Rows are printed as soon as every
-//! earlier point has finished, so the order is always the file's.
+//! earlier point has finished, so the order is always the file's; the output is flushed
+//! whenever the next row is not ready yet (a reader sees each row as soon as it could
+//! without one system call per row when rows come faster than that).
 
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
@@ -73,7 +75,9 @@ pub fn eval(args: EvalArgs) -> Result<ExitCode> {
     header.extend(variable_headers(&study, units));
     header.extend(metric_headers(study.metrics(), objective.as_ref(), units));
     header.extend(["status".to_string(), "reason".to_string()]);
-    let mut out = std::io::stdout().lock();
+    // Buffered here (standard output alone writes at every line end) and flushed when the
+    // next row is not ready yet.
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
     let stdout_error = |e| Error::io("<stdout>", e);
     out.write_all(csv_line(&header).as_bytes())
         .and_then(|()| out.flush())
@@ -81,12 +85,19 @@ pub fn eval(args: EvalArgs) -> Result<ExitCode> {
     let progress = Progress::new(std::io::stderr().is_terminal());
     progress.start(points.rows.len() as u64, "points");
     let mut written = Ok(());
-    evaluate_in_order(&study, objective.as_ref(), &points, threads, |i, result| {
-        progress.done(result.is_ok());
-        let row = eval_row(&study, i, &points.rows[i], &result);
-        written = out.write_all(row.as_bytes()).and_then(|()| out.flush());
+    evaluate_in_order(&study, objective.as_ref(), &points, threads, |delivery| {
+        written = match delivery {
+            Delivery::Row(i, result) => {
+                progress.done(result.is_ok());
+                out.write_all(eval_row(&study, i, &points.rows[i], &result).as_bytes())
+            }
+            Delivery::Waiting => out.flush(),
+        };
         written.is_ok()
     })?;
+    if written.is_ok() {
+        written = out.flush();
+    }
     progress.finish();
     match written {
         // The reader stopped reading (`| head`): what it wanted was written.
@@ -137,15 +148,24 @@ fn document(
 /// whatever the number of points.
 const BLOCK: usize = 1024;
 
+/// What [`evaluate_in_order`] hands its sink.
+enum Delivery {
+    /// The result of the point at this index (in file order).
+    Row(usize, CaseResult),
+    /// No further row is ready: the evaluation waits for one (the moment to flush).
+    Waiting,
+}
+
 /// Evaluate every point on `threads` workers and hand the results to `sink` in file order,
-/// each as soon as every earlier one is done; stop after the block in flight once `sink`
-/// returns false (its output is gone).
+/// each as soon as every earlier one is done, with [`Delivery::Waiting`] before each wait
+/// for the next; stop after the block in flight once `sink` returns false (its output is
+/// gone).
 fn evaluate_in_order(
     study: &Study,
     objective: &dyn Objective,
     points: &Points,
     threads: usize,
-    mut sink: impl FnMut(usize, CaseResult) -> bool,
+    mut sink: impl FnMut(Delivery) -> bool,
 ) -> Result<()> {
     let vehicle_file = study.vehicle_file();
     let pool = crate::study::runner::pool(threads)?;
@@ -171,10 +191,21 @@ fn evaluate_in_order(
             });
             let mut pending = BTreeMap::new();
             let mut next = block.start;
-            for (i, result) in receiver {
+            loop {
+                let message = match receiver.try_recv() {
+                    Ok(message) => Some(message),
+                    Err(std::sync::mpsc::TryRecvError::Empty) => {
+                        going = going && sink(Delivery::Waiting);
+                        receiver.recv().ok()
+                    }
+                    Err(std::sync::mpsc::TryRecvError::Disconnected) => None,
+                };
+                let Some((i, result)) = message else {
+                    break;
+                };
                 pending.insert(i, result);
                 while going && let Some(result) = pending.remove(&next) {
-                    going = sink(next, result);
+                    going = sink(Delivery::Row(next, result));
                     next += 1;
                 }
             }

@@ -292,3 +292,40 @@ fn a_closed_output_stops_the_evaluation_quietly() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
 }
+
+/// Rows stream: each is on the output as soon as it is done, not at the end (the output is
+/// buffered, and flushed whenever the next row is not ready). Four points of 500 ms each on
+/// one thread: the first row is read about 1.5 s before the output ends (at least 0.7 s:
+/// it would be 0 if the rows came out at the end, and a slower machine only widens it).
+#[test]
+fn each_row_is_on_the_output_while_later_points_are_evaluated() {
+    use std::io::BufRead;
+    let (dir, spec) = analytic();
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&spec).unwrap()).unwrap();
+    doc["objective"] = json!({"analytic_test": {"delay_ms": 500}});
+    std::fs::write(&spec, doc.to_string()).unwrap();
+    let points = "spring,vsa,rocker\n30000,0,0.35\n40000,0,0.35\n50000,0,0.35\n60000,0,0.35\n";
+    std::fs::write(dir.path().join("points.csv"), points).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .args(["eval", spec.to_str().unwrap(), "--points", "points.csv"])
+        .args(["--threads", "1"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    assert_eq!(lines.next().unwrap().unwrap(), HEADER);
+    let first = lines.next().unwrap().unwrap();
+    let first_at = std::time::Instant::now();
+    assert!(first.starts_with("0,30000,"), "{first}");
+    let rest: Vec<String> = lines.map(Result::unwrap).collect();
+    let before_end = first_at.elapsed();
+    assert_eq!(rest.len(), 3, "{rest:?}");
+    assert_eq!(child.wait().unwrap().code(), Some(0));
+    assert!(
+        before_end >= std::time::Duration::from_millis(700),
+        "the first row came {before_end:?} before the end: held back, not streamed"
+    );
+}
