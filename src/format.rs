@@ -28,14 +28,7 @@ pub fn push_number(out: &mut String, x: f64) {
 /// [`push_number`] into a byte buffer, for writers that build lines of bytes (the time
 /// series).
 pub fn push_number_bytes(out: &mut Vec<u8>, x: f64) {
-    // Most cells of a time series are neither 0 nor whole nor large: Żmij's text as it is
-    // (the `.0` to trim ends whole numbers only, the `e+` to rewrite comes from 10¹⁶ on).
-    // A NaN fails the comparison and takes the general path.
-    if x != 0.0 && x.abs() < POSITIVE_EXPONENT_FROM && (x as i64) as f64 != x {
-        out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
-    } else {
-        out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
-    }
+    out.extend_from_slice(NumberBuffer::new().format(x).as_bytes());
 }
 
 /// Room for the text of one [`number`]: Żmij's buffer, and digits for a whole number or a
@@ -55,9 +48,16 @@ impl NumberBuffer {
 
     /// The text of `x` (see the module docs).
     fn format(&mut self, x: f64) -> &str {
-        if x == 0.0 {
+        let whole = (x as i64) as f64 == x;
+        if x != 0.0 && x.abs() < POSITIVE_EXPONENT_FROM && !whole {
+            // Most cells of a time series: neither 0 nor whole nor large, Żmij's text as it
+            // is (Schubfach with faster digit output; serde_json's formatter: the same
+            // shortest digits as Ryū in about 0.6× the time on the paper run's cells,
+            // `benches/format.rs`). A NaN fails the comparison and is written below.
+            self.zmij.format_finite(x)
+        } else if x == 0.0 {
             "0"
-        } else if x.abs() < WHOLE_LIMIT && (x as i64) as f64 == x {
+        } else if x.abs() < WHOLE_LIMIT && whole {
             // A whole number below 2⁵³: its shortest text is its digits (digits and no
             // exponent up to 16 digits), so the integer's digits are that text without the
             // 128-bit arithmetic (a switched VSA's stiffness, a count).
@@ -74,17 +74,10 @@ impl NumberBuffer {
             }
             std::str::from_utf8(&self.digits[at..]).expect("ASCII digits")
         } else if x.is_finite() {
-            // Żmij (Schubfach with faster digit output; serde_json's formatter) finds the
-            // same shortest digits as Ryū in about 0.6× the time on the paper run's cells
-            // (`benches/format.rs`). Its layout differs from Ryū's in two places: a whole
-            // number ends in `.0`, which is trimmed, and a positive exponent is written `e+`,
-            // which is written `e` here, as Ryū writes it (only from 10¹⁶ on).
-            let text = self.zmij.format_finite(x);
-            if x.abs() < POSITIVE_EXPONENT_FROM {
-                text.strip_suffix(".0").unwrap_or(text)
-            } else {
-                without_plus(text, &mut self.digits)
-            }
+            // Large: Żmij's layout differs from Ryū's in two places, a whole number ends in
+            // `.0`, which is trimmed, and a positive exponent is written `e+`, which is
+            // written `e` here, as Ryū writes it (only from 10¹⁶ on).
+            without_plus(self.zmij.format_finite(x), &mut self.digits)
         } else if x.is_nan() {
             "NaN"
         } else if x > 0.0 {
