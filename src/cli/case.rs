@@ -76,7 +76,7 @@ pub fn run(args: CaseArgs) -> Result<ExitCode> {
             .iter()
             .filter_map(|v| Some(format!("{}={}", v.path, record.values.get(&v.name)?)))
             .collect();
-        let line = simulate_document(&document, &label, &base, out, &assignments, args.force)?;
+        let line = simulate_document(&document, &label, &base, out, &assignments, args.force, 1)?;
         println!("{line}");
     }
     if let Some(file) = &args.export {

@@ -43,6 +43,10 @@ enum Command {
         /// Replace an earlier run in the output folder.
         #[arg(long)]
         force: bool,
+        /// Write every K-th step to the CSV files and charts (the first and the last
+        /// always); the metrics use every step.
+        #[arg(long, value_name = "K")]
+        every: Option<u64>,
     },
     /// Re-render a finished study's reports (report.html, report.md, figures) from its
     /// stored results, without simulating.
@@ -116,8 +120,16 @@ pub fn run() -> Result<ExitCode> {
             out,
             set,
             force,
+            every,
         } => {
-            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force)
+            let every = match every {
+                Some(0) => {
+                    return Err(Error::Usage("--every: expected at least 1, found 0".into()));
+                }
+                Some(k) => k,
+                None => 1,
+            };
+            let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force, every)
                 .map_err(|e| FileKind::Vehicle.or_hint(e, &vehicle))?;
             println!("{line}");
             Ok(ExitCode::SUCCESS)

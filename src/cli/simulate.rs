@@ -8,13 +8,14 @@ use crate::study::store::RunFiles;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
 /// The `simulate` command: load a vehicle, apply `--set` patches, run, write the outputs
-/// (refusing a folder that holds a run unless `force`, and one pushrod did not write).
-/// Returns the one-line summary to print.
+/// (every `every`-th step of the time series; refusing a folder that holds a run unless
+/// `force`, and one pushrod did not write). Returns the one-line summary to print.
 pub fn simulate_command(
     vehicle: &Path,
     out: Option<&Path>,
     sets: &[String],
     force: bool,
+    every: u64,
 ) -> Result<String> {
     let mut document = crate::json::read_value(vehicle)?;
     let mut problems = Vec::new();
@@ -44,12 +45,13 @@ pub fn simulate_command(
             Path::new("results").join(stem)
         }
     };
-    simulate_document(&document, &file, base, &dir, sets, force)
+    simulate_document(&document, &file, base, &dir, sets, force, every)
 }
 
 /// Validate a vehicle document (`file` names it in messages, `base` is the folder its
-/// relative paths start from), run it and write its outputs into `dir`, recording `sets`
-/// as the overrides it was given. Returns the one-line summary to print.
+/// relative paths start from), run it and write its outputs into `dir` (every `every`-th
+/// step of the time series), recording `sets` as the overrides it was given. Returns the
+/// one-line summary to print.
 pub fn simulate_document(
     document: &serde_json::Value,
     file: &str,
@@ -57,6 +59,7 @@ pub fn simulate_document(
     dir: &Path,
     sets: &[String],
     force: bool,
+    every: u64,
 ) -> Result<String> {
     let model =
         VehicleModel::from_document(document, file, base).map_err(|e| blame_overrides(e, sets))?;
@@ -78,7 +81,7 @@ pub fn simulate_document(
             )));
         }
     }
-    let mut writer = RunWriter::create(dir, &model, rows)?;
+    let mut writer = RunWriter::create(dir, &model, rows, every)?;
     let outcome = crate::vehicle::run(&model, &mut writer);
     writer.finish(&outcome, sets)?;
     Ok(summary_line(&outcome, dir))

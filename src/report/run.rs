@@ -456,9 +456,15 @@ pub struct RunWriter<'a> {
     track: Option<(&'a TrackManoeuvre, Lines)>,
     /// The time series' columns, known from the first row.
     columns: Option<Vec<&'static Column>>,
-    /// Rows for the charts: every `every`-th one.
+    /// Rows written: every `output_every`-th step (and the last).
+    output_every: u64,
+    /// The last step, when it was not written (yet).
+    unwritten: Option<Row>,
+    /// Rows for the charts: every `every`-th written one.
     every: u64,
+    /// Steps seen and rows written.
     seen: u64,
+    written: u64,
     kept: Vec<ChartRow>,
     last: Option<ChartRow>,
     chart_getters: ChartGetters,
@@ -468,9 +474,18 @@ pub struct RunWriter<'a> {
 
 impl<'a> RunWriter<'a> {
     /// Start writing the run of `model` into `dir` (created, marked as a run folder and
-    /// cleared of an earlier run's outputs), planned for `planned_rows` rows (which sets
-    /// how many rows the charts keep).
-    pub fn create(dir: &Path, model: &'a VehicleModel, planned_rows: u64) -> Result<Self> {
+    /// cleared of an earlier run's outputs), planned for `planned_steps` rows of steps (t = 0
+    /// included) of which every `output_every`-th (at least 1) and the last are written
+    /// (which sets how many rows the charts keep).
+    pub fn create(
+        dir: &Path,
+        model: &'a VehicleModel,
+        planned_steps: u64,
+        output_every: u64,
+    ) -> Result<Self> {
+        let output_every = output_every.max(1);
+        // Rows 0, k, 2k, … and the last.
+        let planned_rows = planned_steps.saturating_sub(1).div_ceil(output_every) + 1;
         create_dir(dir)?;
         write_file(&dir.join(RunFiles::MARKER), "")?;
         let earlier = [RunFiles::METRICS, RunFiles::TIMESERIES, RunFiles::TRACK];
@@ -494,8 +509,11 @@ impl<'a> RunWriter<'a> {
             timeseries: Lines::create(&dir.join(RunFiles::TIMESERIES))?,
             track,
             columns: None,
+            output_every,
+            unwritten: None,
             every,
             seen: 0,
+            written: 0,
             kept: Vec::with_capacity(planned_rows.div_ceil(every) as usize + 1),
             last: None,
             chart_getters: chart_getters(),
@@ -529,6 +547,9 @@ impl<'a> RunWriter<'a> {
     /// Finish the files of the run that ended with `outcome` (`overrides`: the `--set`
     /// arguments, recorded in `metrics.json`); the first write error of the run, if any.
     pub fn finish(mut self, outcome: &RunOutcome, overrides: &[String]) -> Result<()> {
+        if let Some(row) = self.unwritten.take() {
+            self.write_kept(&row);
+        }
         if let Some(e) = self.error.take() {
             return Err(e);
         }
@@ -545,10 +566,11 @@ impl<'a> RunWriter<'a> {
         }
         let last_t_s = rows.last().map_or(0.0, |r| r.t_s);
         let mut label = RunLabel::of(&dir, model, outcome, last_t_s);
-        if self.every > 1 {
+        let one_in = self.every * self.output_every;
+        if one_in > 1 {
             label.sampled = Some(format!(
-                "charts drawn from 1 in {} of the {} steps",
-                self.every, self.seen
+                "charts drawn from 1 in {one_in} of the {} steps",
+                self.seen
             ));
         }
         for (file, svg) in run_charts(&rows, &label) {
@@ -574,19 +596,32 @@ impl<'a> RunWriter<'a> {
     }
 }
 
-impl Observer for RunWriter<'_> {
-    fn on_row(&mut self, row: &Row) {
+impl RunWriter<'_> {
+    /// Write `row` and keep it for the charts if it is one of theirs.
+    fn write_kept(&mut self, row: &Row) {
         if self.error.is_none()
             && let Err(e) = self.write_row(row)
         {
             self.error = Some(e);
         }
         let kept = ChartRow::of(row, &self.chart_getters);
-        if self.seen.is_multiple_of(self.every) {
+        if self.written.is_multiple_of(self.every) {
             self.kept.push(kept);
             self.last = None;
         } else {
             self.last = Some(kept);
+        }
+        self.written += 1;
+    }
+}
+
+impl Observer for RunWriter<'_> {
+    fn on_row(&mut self, row: &Row) {
+        if self.seen.is_multiple_of(self.output_every) {
+            self.unwritten = None;
+            self.write_kept(row);
+        } else {
+            self.unwritten = Some(*row);
         }
         self.seen += 1;
     }
@@ -651,7 +686,7 @@ pub fn write_run(
     outcome: &RunOutcome,
     rows: &[Row],
 ) -> Result<()> {
-    let mut writer = RunWriter::create(dir, model, rows.len() as u64)?;
+    let mut writer = RunWriter::create(dir, model, rows.len() as u64, 1)?;
     for row in rows {
         writer.on_row(row);
     }

@@ -10,6 +10,16 @@ use pushrod::report::run::{MAX_CHART_ROWS, RunWriter, write_run};
 use pushrod::vehicle::sim::Recorder;
 use serde_json::json;
 
+/// A chart's subtitle, its wrapped lines joined by spaces.
+fn subtitle(svg: &str) -> String {
+    let lines: Vec<&str> = svg
+        .split(r#"<text class="subtitle""#)
+        .skip(1)
+        .filter_map(|t| t.split('>').nth(1)?.split('<').next())
+        .collect();
+    lines.join(" ")
+}
+
 /// The files of a folder, sorted, with their contents.
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut list: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
@@ -38,7 +48,7 @@ fn streamed_files_equal_the_files_written_from_the_rows() {
         let model = pushrod::vehicle::VehicleModel::load(&root().join(vehicle)).unwrap();
         let tmp = tempfile::tempdir().unwrap();
         let (streamed, kept) = (tmp.path().join("a/run"), tmp.path().join("b/run"));
-        let mut writer = RunWriter::create(&streamed, &model, 10).unwrap();
+        let mut writer = RunWriter::create(&streamed, &model, 10, 1).unwrap();
         let outcome = pushrod::vehicle::run(&model, &mut writer);
         writer.finish(&outcome, &[]).unwrap();
         let mut recorder = Recorder::default();
@@ -79,7 +89,7 @@ fn a_long_run_streams_every_row_and_samples_its_charts() {
     let dir = tmp.path().join("long");
     let rows = 70_001;
     assert!(rows > MAX_CHART_ROWS);
-    let mut writer = RunWriter::create(&dir, &model, rows).unwrap();
+    let mut writer = RunWriter::create(&dir, &model, rows, 1).unwrap();
     let outcome = pushrod::vehicle::run(&model, &mut writer);
     writer.finish(&outcome, &[]).unwrap();
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
@@ -87,16 +97,10 @@ fn a_long_run_streams_every_row_and_samples_its_charts() {
     let last_t = csv.lines().last().unwrap().split(',').next().unwrap();
     assert_eq!(last_t, "3500");
     let svg = std::fs::read_to_string(dir.join("normal_force.svg")).unwrap();
-    let subtitle: Vec<&str> = svg
-        .split(r#"<text class="subtitle""#)
-        .skip(1)
-        .filter_map(|t| t.split('>').nth(1)?.split('<').next())
-        .collect();
+    let subtitle = subtitle(&svg);
     assert!(
-        subtitle
-            .join(" ")
-            .ends_with("(charts drawn from 1 in 2 of the 70001 steps)"),
-        "{subtitle:?}"
+        subtitle.ends_with("(charts drawn from 1 in 2 of the 70001 steps)"),
+        "{subtitle}"
     );
     // Two series over 618 pixel columns: at most four points a column each.
     let points = svg.matches('L').count();
@@ -116,7 +120,7 @@ fn a_failed_write_leaves_no_finished_looking_folder() {
     let model = pushrod::vehicle::VehicleModel::load(&paper_vehicle_path()).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let mut writer = RunWriter::create(&dir, &model, 10).unwrap();
+    let mut writer = RunWriter::create(&dir, &model, 10, 1).unwrap();
     std::fs::create_dir_all(dir.join("timeseries.csv/in_the_way")).unwrap();
     let outcome = pushrod::vehicle::run(&model, &mut writer);
     let err = writer.finish(&outcome, &[]).unwrap_err().to_string();
@@ -200,4 +204,79 @@ fn force_replaces_every_file_of_the_earlier_run() {
             "timeseries.csv"
         ]
     );
+}
+
+/// `simulate --every K` writes the steps 0, K, 2K, … and the last, each line as the full run
+/// writes it (`timeseries.csv` and a driven track's `track.csv`), and the same metrics (they
+/// use every step); the charts say they show 1 step in K. `--every 0` is refused.
+#[test]
+fn every_k_writes_the_full_runs_lines_of_every_kth_step_and_the_last() {
+    let tmp = tempfile::tempdir().unwrap();
+    let simulate = |vehicle: &str, out: &str, extra: &[&str]| {
+        let dir = tmp.path().join(out);
+        let output = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+            .arg("simulate")
+            .arg(root().join(vehicle))
+            .arg("--out")
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{vehicle} {extra:?}: {output:?}");
+        dir
+    };
+    let read = |dir: &Path, file: &str| std::fs::read_to_string(dir.join(file)).unwrap();
+    let k = 9;
+    for (vehicle, csv_files) in [
+        (
+            "studies/base/peugeot307_paper.json",
+            &["timeseries.csv"][..],
+        ),
+        (
+            "studies/base/peugeot307_iso3888_2.json",
+            &["timeseries.csv", "track.csv"][..],
+        ),
+    ] {
+        let full = simulate(vehicle, "full", &[]);
+        let sparse = simulate(vehicle, "sparse", &["--every", &k.to_string()]);
+        for file in csv_files {
+            let all: Vec<String> = read(&full, file).lines().map(String::from).collect();
+            let steps = all.len() - 1;
+            assert!(
+                !(steps - 1).is_multiple_of(k),
+                "{vehicle}: the last step is not a K-th one"
+            );
+            let mut expected = vec![all[0].clone()];
+            expected.extend((0..steps).step_by(k).map(|i| all[1 + i].clone()));
+            expected.push(all[steps].clone());
+            let written: Vec<String> = read(&sparse, file).lines().map(String::from).collect();
+            assert_eq!(written, expected, "{vehicle}: {file}");
+        }
+        let metrics = |dir: &Path| -> serde_json::Value {
+            serde_json::from_str(&read(dir, "metrics.json")).unwrap()
+        };
+        assert_eq!(metrics(&full), metrics(&sparse), "{vehicle}");
+        let steps = read(&full, "timeseries.csv").lines().count() - 1;
+        let subtitle = subtitle(&read(&sparse, "roll.svg"));
+        assert!(
+            subtitle.contains(&format!(
+                "(charts drawn from 1 in {k} of the {steps} steps)"
+            )),
+            "{vehicle}: {subtitle}"
+        );
+        std::fs::remove_dir_all(full).unwrap();
+        std::fs::remove_dir_all(sparse).unwrap();
+    }
+    let refused = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        .arg("simulate")
+        .arg(paper_vehicle_path())
+        .args(["--every", "0", "--out"])
+        .arg(tmp.path().join("none"))
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("--every"), "{stderr}");
+    assert!(!tmp.path().join("none").exists());
 }
