@@ -12,7 +12,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::driver::DriverParams;
-use super::spec::{LaneReturn, ProfileSpec};
+use super::spec::{ProfileSpec, SineSpec, TableSpec};
 use super::track::{BodyRect, Track, TrackKind};
 use crate::error::InputError;
 
@@ -21,20 +21,9 @@ use crate::error::InputError;
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ManoeuvreSpec {
     /// The paper's steering sine (docs/model.md), as `steering.profile.sine`.
-    SteeringSine {
-        /// Peak inside-tire angle \[deg\] (paper: 10.8).
-        amplitude_deg: f64,
-        /// Duration of one full sine \[s\] (paper: 0.7).
-        period_s: f64,
-        /// The lane return: `mirrored` (default) or `repeated`.
-        #[serde(default)]
-        lane_return: LaneReturn,
-    },
+    SteeringSine(SineSpec),
     /// A table of (time \[s\], inside-tire angle \[deg\]), as `steering.profile.table`.
-    Table {
-        /// Strictly increasing times with their angles.
-        points: Vec<[f64; 2]>,
-    },
+    Table(TableSpec),
     /// The ISO 3888-2 severe lane change (obstacle avoidance) with the preview driver.
     #[serde(rename = "iso3888_2")]
     Iso3888_2(TrackSpec),
@@ -176,18 +165,8 @@ impl ManoeuvreSpec {
     /// The steering profile an open-loop manoeuvre replaces `steering.profile` with.
     pub fn profile(&self) -> Option<ProfileSpec> {
         match self {
-            ManoeuvreSpec::SteeringSine {
-                amplitude_deg,
-                period_s,
-                lane_return,
-            } => Some(ProfileSpec::Sine {
-                amplitude_deg: *amplitude_deg,
-                period_s: *period_s,
-                lane_return: *lane_return,
-            }),
-            ManoeuvreSpec::Table { points } => Some(ProfileSpec::Table {
-                points: points.clone(),
-            }),
+            ManoeuvreSpec::SteeringSine(sine) => Some(ProfileSpec::Sine(sine.clone())),
+            ManoeuvreSpec::Table(table) => Some(ProfileSpec::Table(table.clone())),
             _ => None,
         }
     }

@@ -10,7 +10,7 @@ use super::dynamic::{DynamicModel, ModelKind};
 use super::manoeuvre::{Manoeuvre, resolve_track};
 use super::spec::{
     HardpointsSpec, Integrator, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire,
-    SimulationSpec, SteeringSpec, VehicleSpec, VsaSchedule, VsaSpec,
+    SimulationSpec, SineSpec, SteeringSpec, TableSpec, VehicleSpec, VsaSchedule, VsaSpec,
 };
 use super::steering::Steering;
 use crate::error::{Error, InputError, Result};
@@ -331,7 +331,7 @@ impl VehicleModel {
         // The coarsest step that still resolves the manoeuvre: a tenth of the steering sine's
         // period and a twentieth of the run (a coarser step reports nonsense as `ok`).
         let resolvable = match (profile, manoeuvre.track()) {
-            (ProfileSpec::Sine { period_s, .. }, None) => (period_s / 10.0).min(duration_s / 20.0),
+            (ProfileSpec::Sine(sine), None) => (sine.period_s / 10.0).min(duration_s / 20.0),
             _ => duration_s / 20.0,
         };
         if duration_s > 0.0 && sim.dt_s > resolvable {
@@ -567,11 +567,11 @@ fn check_steering(
         ("/steering/profile/sine", "/steering/profile/table")
     };
     match profile {
-        ProfileSpec::Sine {
+        ProfileSpec::Sine(SineSpec {
             amplitude_deg,
             period_s,
             ..
-        } => {
+        }) => {
             if c.finite(&format!("{sine_ptr}/amplitude_deg"), *amplitude_deg)
                 && amplitude_deg.abs() >= 45.0
             {
@@ -582,7 +582,7 @@ fn check_steering(
             }
             c.positive(&format!("{sine_ptr}/period_s"), *period_s);
         }
-        ProfileSpec::Table { points } => {
+        ProfileSpec::Table(TableSpec { points }) => {
             if points.len() < 2 {
                 c.fail(
                     &format!("{table_ptr}/points"),

@@ -236,25 +236,35 @@ pub struct SteeringSpec {
     pub ackermann: Ackermann,
 }
 
-/// Steering profile shapes.
+/// Steering profile shapes (also the open-loop manoeuvres of the `manoeuvre` section).
 #[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProfileSpec {
     /// The paper's: one full sine for the lane departure, then the return.
-    Sine {
-        /// Peak inside-tire angle \[deg\] (paper: 10.8).
-        amplitude_deg: f64,
-        /// Duration of one full sine \[s\] (paper: 0.7).
-        period_s: f64,
-        /// The lane return: `mirrored` (default) or `repeated`.
-        #[serde(default)]
-        lane_return: LaneReturn,
-    },
+    Sine(SineSpec),
     /// A user table of (time \[s\], inside-tire angle \[deg\]), linearly interpolated.
-    Table {
-        /// Strictly increasing times with their angles.
-        points: Vec<[f64; 2]>,
-    },
+    Table(TableSpec),
+}
+
+/// The paper's steering sine: one full sine for the lane departure, then the return.
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineSpec {
+    /// Peak inside-tire angle \[deg\] (paper: 10.8).
+    pub amplitude_deg: f64,
+    /// Duration of one full sine \[s\] (paper: 0.7).
+    pub period_s: f64,
+    /// The lane return: `mirrored` (default) or `repeated`.
+    #[serde(default)]
+    pub lane_return: LaneReturn,
+}
+
+/// A table of (time \[s\], inside-tire angle \[deg\]), linearly interpolated.
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    /// Strictly increasing times with their angles.
+    pub points: Vec<[f64; 2]>,
 }
 
 /// How the lane return follows the lane departure.

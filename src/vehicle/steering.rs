@@ -1,7 +1,7 @@
 //! The steering input (docs/model.md): the inside (left) tire's angle over time and the
 //! outside (right) tire's angle from Ackermann geometry.
 
-use super::spec::{Ackermann, LaneReturn, ProfileSpec};
+use super::spec::{Ackermann, LaneReturn, ProfileSpec, TableSpec};
 
 /// A validated steering profile (angles in radians, times in seconds).
 #[derive(Debug, Clone)]
@@ -37,16 +37,12 @@ impl Steering {
         track_over_wheelbase: f64,
     ) -> Self {
         let profile = match profile {
-            ProfileSpec::Sine {
-                amplitude_deg,
-                period_s,
-                lane_return,
-            } => Profile::Sine {
-                amplitude: amplitude_deg.to_radians(),
-                period: *period_s,
-                lane_return: *lane_return,
+            ProfileSpec::Sine(sine) => Profile::Sine {
+                amplitude: sine.amplitude_deg.to_radians(),
+                period: sine.period_s,
+                lane_return: sine.lane_return,
             },
-            ProfileSpec::Table { points } => Profile::Table {
+            ProfileSpec::Table(TableSpec { points }) => Profile::Table {
                 times: points.iter().map(|p| p[0]).collect(),
                 angles: points.iter().map(|p| p[1].to_radians()).collect(),
             },
@@ -131,13 +127,14 @@ fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::spec::SineSpec;
 
     fn paper() -> Steering {
-        let profile = ProfileSpec::Sine {
+        let profile = ProfileSpec::Sine(SineSpec {
             amplitude_deg: 10.8,
             period_s: 0.7,
             lane_return: LaneReturn::Mirrored,
-        };
+        });
         Steering::new(&profile, 0.0, 0.0, Ackermann::Geometric, 1.4 / 2.6)
     }
 
@@ -168,9 +165,9 @@ mod tests {
 
     #[test]
     fn table_interpolates_and_clamps() {
-        let profile = ProfileSpec::Table {
+        let profile = ProfileSpec::Table(TableSpec {
             points: vec![[0.0, 0.0], [1.0, 10.0], [2.0, 0.0]],
-        };
+        });
         let s = Steering::new(&profile, 0.5, 0.0, Ackermann::Geometric, 0.5);
         assert_eq!(s.inside_angle(0.2), 0.0);
         assert!((s.inside_angle(1.0).to_degrees() - 5.0).abs() < 1e-12);
