@@ -27,12 +27,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
-START=$(date +%s)
-log() { printf '[browser-check %3ds] %s\n' "$(($(date +%s) - START))" "$*"; }
-die() {
-    printf '[browser-check] FAIL: %s\n' "$*" >&2
-    exit 1
-}
+# shellcheck source=scripts/lib.sh
+source scripts/lib.sh
+script_init browser-check
 
 # --- packages ----------------------------------------------------------------------------
 CHROMIUM=${CHROMIUM:-chromium}
@@ -40,27 +37,12 @@ missing=()
 command -v "$CHROMIUM" > /dev/null 2>&1 || missing+=(chromium)
 command -v python3 > /dev/null 2>&1 || missing+=(python3)
 if ((${#missing[@]})); then
-    [[ $(id -u) == 0 ]] || die "${missing[*]} missing; install it (apt-get install ${missing[*]}) or run as root"
-    log "installing ${missing[*]} with apt-get"
-    export DEBIAN_FRONTEND=noninteractive
-    APTLOG=$(mktemp /tmp/browser-check-apt.XXXXXX.log)
-    if ! { apt-get update -qq > "$APTLOG" 2>&1 &&
-        apt-get install -y -qq --no-install-recommends "${missing[@]}" >> "$APTLOG" 2>&1; }; then
-        tail -n 30 "$APTLOG" >&2 || true
-        die "apt-get install ${missing[*]} failed (log above: $APTLOG)"
-    fi
-    rm -f "$APTLOG"
+    apt_install "${missing[@]}"
     command -v "$CHROMIUM" > /dev/null 2>&1 || die "'$CHROMIUM' missing after installing chromium"
 fi
 
 # --- pushrod -----------------------------------------------------------------------------
-PUSHROD=${PUSHROD:-${CARGO_TARGET_DIR:-target}/release/pushrod}
-if [[ ! -x $PUSHROD ]]; then
-    log "building $PUSHROD (cargo build --release)"
-    cargo build --release --quiet
-fi
-[[ -x $PUSHROD ]] || die "no pushrod binary at $PUSHROD"
-PUSHROD=$(realpath "$PUSHROD")
+pushrod_binary
 
 T=$(mktemp -d /tmp/browser-check.XXXXXX)
 cleanup() {

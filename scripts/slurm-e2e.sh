@@ -18,12 +18,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 
-START=$(date +%s)
-log() { printf '[slurm-e2e %3ds] %s\n' "$(($(date +%s) - START))" "$*"; }
-die() {
-    printf '[slurm-e2e] FAIL: %s\n' "$*" >&2
-    exit 1
-}
+# shellcheck source=scripts/lib.sh
+source scripts/lib.sh
+script_init slurm-e2e
 
 [[ $(id -u) == 0 ]] || die "must run as root (the test cluster runs with SlurmUser=root)"
 
@@ -37,24 +34,7 @@ for cmd in munged slurmctld slurmd sbatch; do
     command -v "$cmd" > /dev/null 2>&1 || need_install=1
 done
 if [[ $need_install == 1 ]]; then
-    log "installing slurm-wlm and munge with apt-get"
-    POLICY=""
-    if [[ ! -e /usr/sbin/policy-rc.d ]]; then
-        # Keep the packages' maintainer scripts from starting the system daemons.
-        POLICY=/usr/sbin/policy-rc.d
-        printf '#!/bin/sh\nexit 101\n' > "$POLICY"
-        chmod 755 "$POLICY"
-    fi
-    export DEBIAN_FRONTEND=noninteractive
-    APTLOG=$(mktemp /tmp/slurm-e2e-apt.XXXXXX.log)
-    if ! { apt-get update -qq > "$APTLOG" 2>&1 &&
-        apt-get install -y -qq --no-install-recommends slurm-wlm munge >> "$APTLOG" 2>&1; }; then
-        [[ -n $POLICY ]] && rm -f "$POLICY"
-        tail -n 30 "$APTLOG" >&2 || true
-        die "apt-get install slurm-wlm munge failed (log above: $APTLOG)"
-    fi
-    [[ -n $POLICY ]] && rm -f "$POLICY"
-    rm -f "$APTLOG"
+    apt_install --no-daemons slurm-wlm munge
     for cmd in munged slurmctld slurmd sbatch squeue scontrol sinfo; do
         command -v "$cmd" > /dev/null 2>&1 || die "'$cmd' missing after installing slurm-wlm and munge"
     done
@@ -62,13 +42,7 @@ fi
 log "$(slurmctld -V), $(munged --version 2>&1 | awk '{print $1; exit}')"
 
 # --- pushrod -----------------------------------------------------------------------------
-PUSHROD=${PUSHROD:-${CARGO_TARGET_DIR:-target}/release/pushrod}
-if [[ ! -x $PUSHROD ]]; then
-    log "building $PUSHROD (cargo build --release)"
-    cargo build --release --quiet
-fi
-[[ -x $PUSHROD ]] || die "no pushrod binary at $PUSHROD"
-PUSHROD=$(realpath "$PUSHROD")
+pushrod_binary
 export PUSHROD # run_array.sbatch reads it; the docs' --export=ALL passes it on
 
 # --- temporary cluster -------------------------------------------------------------------
@@ -342,4 +316,4 @@ restarts=$(scontrol show job "${JOBID}_1" | sed -n 's/.*Restarts=\([0-9]*\).*/\1
 [[ ${restarts:-0} -ge 1 ]] || die "array task ${JOBID}_1 shows Restarts=${restarts:-?}: the requeue did not happen"
 wait_jobs "$MERGEID2"
 same_outputs "after requeue + second merge"
-log "total $(($(date +%s) - START)) s"
+log "total $(($(date +%s) - SCRIPT_START)) s"
