@@ -460,8 +460,8 @@ pub struct RunWriter<'a> {
     output_every: u64,
     /// The last step, when it was not written (yet).
     unwritten: Option<Row>,
-    /// Rows for the charts: every `every`-th written one.
-    every: u64,
+    /// Rows for the charts: every `chart_every`-th written one.
+    chart_every: u64,
     /// Steps seen and rows written.
     seen: u64,
     written: u64,
@@ -502,7 +502,7 @@ impl<'a> RunWriter<'a> {
             }
             None => None,
         };
-        let every = planned_rows.div_ceil(MAX_CHART_ROWS).max(1);
+        let chart_every = planned_rows.div_ceil(MAX_CHART_ROWS).max(1);
         Ok(Self {
             dir: dir.to_path_buf(),
             model,
@@ -511,10 +511,10 @@ impl<'a> RunWriter<'a> {
             columns: None,
             output_every,
             unwritten: None,
-            every,
+            chart_every,
             seen: 0,
             written: 0,
-            kept: Vec::with_capacity(planned_rows.div_ceil(every) as usize + 1),
+            kept: Vec::with_capacity(planned_rows.div_ceil(chart_every) as usize + 1),
             last: None,
             chart_getters: chart_getters(),
             error: None,
@@ -528,6 +528,23 @@ impl<'a> RunWriter<'a> {
         push_header(&mut self.timeseries.pending, &columns);
         self.columns = Some(columns);
         self.timeseries.after_line()
+    }
+
+    /// Write `row` and keep it for the charts if it is one of theirs.
+    fn write_kept(&mut self, row: &Row) {
+        if self.error.is_none()
+            && let Err(e) = self.write_row(row)
+        {
+            self.error = Some(e);
+        }
+        let kept = ChartRow::of(row, &self.chart_getters);
+        if self.written.is_multiple_of(self.chart_every) {
+            self.kept.push(kept);
+            self.last = None;
+        } else {
+            self.last = Some(kept);
+        }
+        self.written += 1;
     }
 
     fn write_row(&mut self, row: &Row) -> Result<()> {
@@ -566,7 +583,7 @@ impl<'a> RunWriter<'a> {
         }
         let last_t_s = rows.last().map_or(0.0, |r| r.t_s);
         let mut label = RunLabel::of(&dir, model, outcome, last_t_s);
-        let one_in = self.every * self.output_every;
+        let one_in = self.chart_every * self.output_every;
         if one_in > 1 {
             label.sampled = Some(format!(
                 "charts drawn from 1 in {one_in} of the {} steps",
@@ -593,25 +610,6 @@ impl<'a> RunWriter<'a> {
         let metrics = serde_json::to_string_pretty(&metrics_json(model, outcome, overrides))
             .expect("metrics serialise");
         write_file(&dir.join(RunFiles::METRICS), &(metrics + "\n"))
-    }
-}
-
-impl RunWriter<'_> {
-    /// Write `row` and keep it for the charts if it is one of theirs.
-    fn write_kept(&mut self, row: &Row) {
-        if self.error.is_none()
-            && let Err(e) = self.write_row(row)
-        {
-            self.error = Some(e);
-        }
-        let kept = ChartRow::of(row, &self.chart_getters);
-        if self.written.is_multiple_of(self.every) {
-            self.kept.push(kept);
-            self.last = None;
-        } else {
-            self.last = Some(kept);
-        }
-        self.written += 1;
     }
 }
 
