@@ -759,7 +759,7 @@ fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 5] {
 /// ε (first order); at ε = 1e-3 (measured 0.53 % of the static front load, 0.059 mm,
 /// 0.077 mrad) they are within 1 %, 0.1 mm and 0.15 mrad. What remains at small ε is the
 /// integrator's: the stiff tire force K_p·δ converges only to first order in dt there
-/// (0.82 %, 0.53 %, 0.39 % at dt = 0.5, 0.25, 0.1 ms), `docs/model-dynamic.md` §12.
+/// (0.82 %, 0.53 %, 0.39 % at dt = 0.5, 0.25, 0.1 ms), `docs/model-dynamic.md` §11.
 #[test]
 fn kinematic_turn_limit_returns_the_quasi_static_run() {
     let dt = 2.5e-4;

@@ -60,7 +60,7 @@ pub enum TurnModel {
     /// Lateral and yaw dynamics from the tire forces (default).
     #[default]
     Dynamic,
-    /// Verification mode (`docs/model-dynamic.md` §12): the quasi-static model's kinematic
+    /// Verification mode (`docs/model-dynamic.md` §11): the quasi-static model's kinematic
     /// turn geometry (docs/model.md) imposed on the chassis. a_y = V²·κ with κ
     /// from the front axle's geometric model in turn, the inside slip angle solved so that the
     /// front lateral forces balance the front share of the d'Alembert load, no lateral or yaw
