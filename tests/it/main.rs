@@ -19,6 +19,7 @@ mod cli_study;
 mod cli_tire;
 mod cli_vehicle;
 mod davies;
+mod docs;
 mod dynamic;
 mod examples;
 mod nsga2;
