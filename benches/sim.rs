@@ -7,11 +7,16 @@
 //! against a 0.1 ms reference printed. And argmin's per-solve cost: the warm-started secant
 //! through `numerics::find_root_near` (an argmin `Solver`) against the same iteration as a
 //! plain loop, on a cheap residual.
+//!
+//! `simulate`'s work inside the process: the paper run with its files written by `RunWriter`
+//! into a temporary folder (`timeseries.csv`, the charts, `metrics.json`), every step and
+//! every 10th (`--every 10`); the command adds its start-up and exit.
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pushrod::report::run::RunWriter;
 use pushrod::vehicle::sim::{Discard, Recorder};
 use pushrod::vehicle::step::{self, Inputs, State};
 use pushrod::vehicle::{VehicleModel, simulate};
@@ -182,9 +187,29 @@ fn bench(c: &mut Criterion) {
     });
 }
 
+/// The paper run with its files, as `simulate` writes them, every step and every 10th.
+fn run_with_files(c: &mut Criterion) {
+    let model = paper("exponential");
+    let steps = (model.duration_s / model.simulation.dt_s).ceil() as u64 + 1;
+    let tmp = tempfile::tempdir().expect("temporary folder");
+    for every in [1, 10] {
+        let dir = tmp.path().join(format!("every_{every}"));
+        c.bench_function(
+            &format!("paper simulate with its files, every {every}"),
+            |b| {
+                b.iter(|| {
+                    let mut writer = RunWriter::create(&dir, &model, steps, every).expect("folder");
+                    let outcome = simulate(black_box(&model), &mut writer);
+                    writer.finish(&outcome, &[]).expect("files written");
+                })
+            },
+        );
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30);
-    targets = bench, error_against_cost, argmin_per_solve
+    targets = bench, error_against_cost, argmin_per_solve, run_with_files
 }
 criterion_main!(benches);
