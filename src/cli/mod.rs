@@ -106,7 +106,17 @@ enum SchemaOf {
 
 /// Parse the process arguments and run the chosen subcommand.
 pub fn run() -> Result<ExitCode> {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e)
+            if e.use_stderr()
+                && e.kind() != clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand =>
+        {
+            return Err(Error::Usage(usage_error(&e)));
+        }
+        // Help and version (and the help a bare `pushrod` prints) as clap prints them.
+        Err(e) => e.exit(),
+    };
     match cli.command {
         Command::Info => {
             println!(
@@ -255,4 +265,28 @@ fn write_stdout(text: &str) -> Result<()> {
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())
         .map_err(|e| Error::io("<stdout>", e))
+}
+
+/// A command-line error of clap's in one line: its message (the lines before clap's first
+/// blank line, joined), its tips (`a similar argument exists: '--force'`) and the usage of
+/// the command it is about, without clap's `--help` hint.
+fn usage_error(error: &clap::Error) -> String {
+    let text = error.render().to_string();
+    let mut blocks = text.split("\n\n").map(|b| {
+        b.lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join(" ")
+    });
+    let first = blocks.next().unwrap_or_default();
+    let mut line = first.strip_prefix("error: ").unwrap_or(&first).to_string();
+    for block in blocks {
+        if let Some(tip) = block.strip_prefix("tip: ") {
+            line.push_str(&format!("; {tip}"));
+        } else if let Some(usage) = block.strip_prefix("Usage: ") {
+            line.push_str(&format!(" (usage: {usage})"));
+        }
+    }
+    line
 }

@@ -264,3 +264,45 @@ fn ignored_tir_contents_are_warned_about_once() {
     assert_eq!(out.status.code(), Some(0));
     assert!(out.stderr.is_empty(), "{}", stderr(&out));
 }
+
+/// A command-line mistake (an unknown or misspelt subcommand or flag, a non-number, a missing
+/// argument) is one line with clap's message, its tip and the command's usage, exit 2;
+/// `--help`, `--version` and a bare `pushrod` still print clap's help.
+#[test]
+fn a_command_line_mistake_is_one_line() {
+    let here = root();
+    let vehicle = "studies/base/peugeot307_paper.json";
+    for (args, expected) in [
+        (
+            &["simulate", vehicle, "--forse"][..],
+            "pushrod: unexpected argument '--forse' found; a similar argument exists: '--force' (usage: pushrod simulate --force <VEHICLE>)\n",
+        ),
+        (
+            &["simulat"][..],
+            "pushrod: unrecognized subcommand 'simulat'; a similar subcommand exists: 'simulate' (usage: pushrod <COMMAND>)\n",
+        ),
+        (
+            &["simulate", vehicle, "--every", "x"][..],
+            "pushrod: invalid value 'x' for '--every <K>': invalid digit found in string\n",
+        ),
+        (
+            &["simulate"][..],
+            "pushrod: the following required arguments were not provided: <VEHICLE> (usage: pushrod simulate <VEHICLE>)\n",
+        ),
+    ] {
+        assert_refused_with(&pushrod(args, &here), expected);
+    }
+    let help = pushrod(&["simulate", "--help"], &here);
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--every <K>"));
+    let version = pushrod(&["--version"], &here);
+    assert_eq!(version.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&version.stdout).starts_with("pushrod "));
+    let bare = pushrod(&[], &here);
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(
+        stderr(&bare).contains("Usage: pushrod <COMMAND>"),
+        "{}",
+        stderr(&bare)
+    );
+}
