@@ -45,8 +45,8 @@ enum Command {
         force: bool,
         /// Write every K-th step to the CSV files and charts (the first and the last
         /// always); the metrics use every step.
-        #[arg(long, value_name = "K")]
-        every: Option<u64>,
+        #[arg(long, value_name = "K", default_value_t = 1)]
+        every: u64,
     },
     /// Re-render a finished study's reports (report.html, report.md, figures) from its
     /// stored results, without simulating.
@@ -132,13 +132,9 @@ pub fn run() -> Result<ExitCode> {
             force,
             every,
         } => {
-            let every = match every {
-                Some(0) => {
-                    return Err(Error::Usage("--every: expected at least 1, found 0".into()));
-                }
-                Some(k) => k,
-                None => 1,
-            };
+            if every == 0 {
+                return Err(Error::Usage("--every: expected at least 1, found 0".into()));
+            }
             let line = simulate::simulate_command(&vehicle, out.as_deref(), &set, force, every)
                 .map_err(|e| FileKind::Vehicle.or_hint(e, &vehicle))?;
             println!("{line}");
