@@ -236,6 +236,14 @@ mod tests {
         s
     }
 
+    /// The next value of a xorshift64 stream (a foundation module uses no other generator).
+    fn xorshift(state: &mut u64) -> u64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        *state
+    }
+
     #[test]
     fn fixed_point_matches_core_fmt() {
         let mut values = vec![
@@ -248,12 +256,9 @@ mod tests {
             let base = f64::from(k) / 2000.0;
             values.extend([base, base.next_up(), base.next_down()]);
         }
-        // xorshift64: a foundation module uses no other.
         let mut state = 0x9E37_79B9_7F4A_7C15_u64;
         for _ in 0..50000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = xorshift(&mut state);
             let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
             let exponent = (state % 21) as i32 - 12;
             let sign = if state & 1 == 0 { 1.0 } else { -1.0 };
@@ -316,12 +321,7 @@ mod tests {
     #[test]
     fn number_is_ryu_shortest_text_on_a_million_values() {
         let mut state = 0x2545_F491_4F6C_DD1D_u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = || xorshift(&mut state);
         for _ in 0..1_000_000 {
             let x = f64::from_bits(next());
             assert_eq!(number(x), reference(x), "{x:e}");
