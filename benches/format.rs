@@ -16,7 +16,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pushrod::vehicle::columns::{self, ColumnKind};
-use pushrod::vehicle::sim::Recorder;
+use pushrod::vehicle::run::Recorder;
 use pushrod::vehicle::{VehicleModel, simulate};
 
 /// The real cells of the paper run's time series, row by row.

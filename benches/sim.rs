@@ -17,8 +17,8 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pushrod::report::run::RunWriter;
-use pushrod::vehicle::sim::{Discard, Recorder};
-use pushrod::vehicle::step::{self, Inputs, State};
+use pushrod::vehicle::quasi_static::step::{self, Inputs, State};
+use pushrod::vehicle::run::{Discard, Recorder};
 use pushrod::vehicle::{VehicleModel, simulate};
 
 fn paper(integrator: &str) -> VehicleModel {

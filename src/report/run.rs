@@ -14,7 +14,7 @@ use crate::study::store::RunFiles;
 use crate::vehicle::columns::{self, Column, ColumnKind};
 use crate::vehicle::dynamic::DynOutputs;
 use crate::vehicle::manoeuvre::TrackManoeuvre;
-use crate::vehicle::sim::{Observer, Row};
+use crate::vehicle::run::{Observer, Row};
 use crate::vehicle::track::Pose;
 use crate::vehicle::{RunOutcome, VehicleModel};
 

@@ -12,7 +12,7 @@ use serde_json::Value;
 use super::objective::{CaseResult, Objective, Recorded, TireCache};
 use crate::error::{InputError, Result};
 use crate::vehicle::metrics::MetricDef;
-use crate::vehicle::sim::{Discard, Recorder};
+use crate::vehicle::run::{Discard, Recorder};
 use crate::vehicle::{Metrics, VehicleModel, run};
 
 /// Why the runs of `base` do not compute metric `d`, or `None` when they do.

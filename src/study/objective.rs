@@ -26,7 +26,7 @@ use super::spec::ObjectiveSpec;
 use super::validate::Study;
 use crate::error::{InputError, Result};
 use crate::tire::MagicFormula;
-use crate::vehicle::sim::Row;
+use crate::vehicle::run::Row;
 use crate::vehicle::{RunOutcome, RunStatus, VehicleModel};
 
 /// What a study evaluates. Implementations are pure: same document, same result.

@@ -6,7 +6,7 @@
 //! tire's ISO inclination γ is −camber on the left and +camber on the right.
 
 use super::dynamic::DynOutputs;
-use super::sim::Row;
+use super::run::Row;
 
 /// How a column's values are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

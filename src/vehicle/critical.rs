@@ -25,7 +25,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::model::VehicleModel;
-use super::sim::{Discard, Observer, RunOutcome, RunStatus, simulate};
+use super::run::{Discard, Observer, RunOutcome, RunStatus, simulate};
 use crate::error::InputError;
 
 /// The vehicle file's `critical_speed` section (see the module docs).

@@ -12,7 +12,7 @@
 
 use super::corner::{P2, rotate};
 use super::model::{GRAVITY, VehicleModel};
-use super::step::{State, StepOutputs};
+use super::quasi_static::step::{State, StepOutputs};
 use crate::davies::{
     Freedom, FreedomRef, KinematicSolver, Load, Network, NetworkBuilder, StaticSolver, StaticSpec,
 };

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use pushrod::vehicle::metrics::{Kind, METRICS};
-use pushrod::vehicle::sim::Discard;
+use pushrod::vehicle::run::Discard;
 use pushrod::vehicle::{RunOutcome, VehicleModel, simulate};
 use serde_json::{Value, json};
 

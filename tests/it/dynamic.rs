@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::common::root;
 use nalgebra::DMatrix;
 use pushrod::vehicle::dynamic::{self, DynamicModel, eval};
-use pushrod::vehicle::sim::{Discard, Recorder, Row};
+use pushrod::vehicle::run::{Discard, Recorder, Row};
 use pushrod::vehicle::{RunStatus, VehicleModel, simulate};
 use serde_json::{Value, json};
 
@@ -595,7 +595,10 @@ fn stroke_limit_is_a_status() {
         outcome.status
     );
     let reason = outcome.status.reason().unwrap();
-    assert!(reason.starts_with(dynamic::run::STROKE_LIMIT), "{reason}");
+    assert!(
+        reason.starts_with(pushrod::vehicle::run::STROKE_LIMIT),
+        "{reason}"
+    );
     assert!(outcome.metrics.steps > 0);
     assert!(outcome.metrics.wheel_lift_margin.is_finite());
 }

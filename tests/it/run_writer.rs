@@ -7,7 +7,7 @@ use std::process::Command;
 
 use crate::common::*;
 use pushrod::report::run::{MAX_CHART_ROWS, RunWriter, write_run};
-use pushrod::vehicle::sim::Recorder;
+use pushrod::vehicle::run::Recorder;
 use serde_json::json;
 
 /// A chart's subtitle, its wrapped lines joined by spaces.

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::common::root;
-use pushrod::vehicle::sim::{Discard, Recorder};
+use pushrod::vehicle::run::{Discard, Recorder};
 use pushrod::vehicle::track::{BodyRect, Pose, Track, TrackKind, cones_struck};
 use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
 use serde_json::{Value, json};

@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use approx::assert_relative_eq;
-use pushrod::vehicle::sim::{Recorder, Row};
+use pushrod::vehicle::run::{Recorder, Row};
 use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
 use serde_json::json;
 
@@ -346,7 +346,7 @@ fn stiff_designs_are_stable_with_the_default_integrator() {
 #[test]
 fn closed_form_step_equals_the_davies_network() {
     use pushrod::vehicle::network::RollPlaneNetwork;
-    use pushrod::vehicle::step::State;
+    use pushrod::vehicle::quasi_static::step::State;
     for patches in [
         vec![],
         vec![

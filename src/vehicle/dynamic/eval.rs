@@ -32,7 +32,8 @@ use super::spec::{LateralTireModel, TurnModel, VsaAxles};
 use crate::tire::MagicFormula;
 use crate::vehicle::corner::{CornerPose, P2, PoseFailure, atan2, cross, perp, rotate, turn_by};
 use crate::vehicle::model::{GRAVITY, VehicleModel};
-use crate::vehicle::step::{SideTire, StepFailure, solve_slip};
+use crate::vehicle::quasi_static::step::{SideTire, solve_slip};
+use crate::vehicle::run::Failure;
 
 /// Number of states.
 pub const N: usize = 16;
@@ -332,7 +333,7 @@ pub fn evaluate(
     k_vsa: f64,
     x: &DynState,
     detail: bool,
-) -> Result<DynEval, StepFailure> {
+) -> Result<DynEval, Failure> {
     let speed = model.speed_m_per_s;
     let (v, r, phi, p, z, w) = (x[V], x[R], x[PHI], x[P], x[Z], x[W]);
     let kp = model.tire_vertical_stiffness_n_per_m;
@@ -350,11 +351,11 @@ pub fn evaluate(
 
     // 1. Front corners.
     let corner = &model.corner;
-    let front_corner = |side: usize| -> Result<FrontCorner, StepFailure> {
+    let front_corner = |side: usize| -> Result<FrontCorner, Failure> {
         let l = x[STRUT + side];
         let pose = corner.pose(l).map_err(|e: PoseFailure| {
             let name = ["left", "right"][side];
-            StepFailure::TravelLimit(format!("{name} corner at strut length {l:.4} m: {e}"))
+            Failure::TravelLimit(format!("{name} corner at strut length {l:.4} m: {e}"))
         })?;
         let mir = |q: P2| if side == 1 { mirror(q) } else { q };
         let c = mir(pose.contact);
@@ -655,7 +656,7 @@ pub fn evaluate(
     let acc = mass
         .lu()
         .solve(&Vector2::new(rhs1, rhs2))
-        .ok_or(StepFailure::NonFinite("chassis mass matrix"))?;
+        .ok_or(Failure::NonFinite("chassis mass matrix"))?;
     let (v_dot, p_dot) = (acc[0], acc[1]);
     let weight = (m_s + 2.0 * m_uf + 2.0 * m_ur) * GRAVITY;
     let w_dot = (sum_fn - weight) / m_s - y_rel * p_dot + c1 * p * p;
@@ -716,7 +717,7 @@ pub fn evaluate(
         None => 0.0,
     };
     if !rate.iter().all(|q| q.is_finite()) {
-        return Err(StepFailure::NonFinite("state rates"));
+        return Err(Failure::NonFinite("state rates"));
     }
 
     // Stiff part of the vertical block's Jacobian (block order z, w, φ, p, ℓ_L, ℓ_R, s_L, s_R).
@@ -1068,12 +1069,12 @@ pub fn front_wheel_force(
 /// loads, rear preloads, static tire compressions. Static wheel loads split each axle's share
 /// of the sprung weight by the lever rule about its contacts (the sprung CG's lateral offset)
 /// and add the unsprung weight.
-pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, StepFailure> {
+pub fn statics(model: &VehicleModel, dm: &DynamicModel) -> Result<DynStatics, Failure> {
     let corner = &model.corner;
     let l0 = corner.static_strut_length();
     let pose = corner
         .pose(l0)
-        .map_err(|e| StepFailure::TravelLimit(format!("static pose: {e}")))?;
+        .map_err(|e| Failure::TravelLimit(format!("static pose: {e}")))?;
     let half_track = corner.contact.x;
     let y_g = model.cg[0];
     let front_sprung = model.sprung_mass_kg * model.front_share * GRAVITY;

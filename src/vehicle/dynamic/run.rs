@@ -35,22 +35,19 @@ use super::linear::{self, LinearYawRoll};
 use super::model::DynamicModel;
 use crate::vehicle::corner::{P2, rotate};
 use crate::vehicle::driver::{Driver, Perception, SteeringGeometry};
+use crate::vehicle::integrate::{self, axpy};
 use crate::vehicle::manoeuvre::{TrackManoeuvre, TrackMetrics};
+use crate::vehicle::metrics::Metrics;
 use crate::vehicle::model::VehicleModel;
-use crate::vehicle::sim::{Metrics, Observer, Row, RunOutcome, RunStatus};
-use crate::vehicle::spec::{Integrator, RideFrequencyMass};
-use crate::vehicle::step::{StepFailure, StepOutputs};
+use crate::vehicle::quasi_static::StepOutputs;
+use crate::vehicle::run::{
+    Failure, Observer, Row, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
+};
+use crate::vehicle::spec::Integrator;
 use crate::vehicle::track::{Pose, strike};
 
 /// NHTSA's wheel-lift threshold for the two-wheel-lift test: 2 in \[m\].
 pub const NHTSA_LIFT_M: f64 = 0.0508;
-
-/// Reason prefix of a run that ended at a stroke limit (status `travel_limit`; the status
-/// enum of studies has no separate word for it yet).
-pub const STROKE_LIMIT: &str = "stroke limit";
-
-/// Reason prefix of a run that ended rolling over (status `travel_limit`).
-pub const ROLLOVER: &str = "rollover";
 
 /// ROS2's γ = 1 + 1/√2.
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -100,19 +97,6 @@ pub struct DynamicMetrics {
     pub heave_frequency_hz: [f64; 2],
     /// Largest strut compression from static, left or right \[m\].
     pub max_strut_compression_m: f64,
-}
-
-/// Why a dynamic step failed.
-enum Failure {
-    Step(StepFailure),
-    Stroke(String),
-    Rollover(String),
-}
-
-impl From<StepFailure> for Failure {
-    fn from(e: StepFailure) -> Self {
-        Failure::Step(e)
-    }
 }
 
 /// The initial state: static, straight running, plus the file's perturbation of the chassis
@@ -193,11 +177,6 @@ impl WSolver {
     }
 }
 
-#[inline]
-fn axpy(x: &DynState, h: f64, k: &DynState) -> DynState {
-    std::array::from_fn(|i| x[i] + h * k[i])
-}
-
 /// Advance one step of size `h` from (t, x) whose evaluation is `e0`. `steer` gives the inside
 /// tire's angle at any time in the step.
 #[allow(clippy::too_many_arguments)]
@@ -211,23 +190,15 @@ fn advance(
     e0: &DynEval,
     h: f64,
     steer: &dyn Fn(f64) -> f64,
-) -> Result<DynState, StepFailure> {
+) -> Result<DynState, Failure> {
     let f = |t: f64, x: &DynState| eval::evaluate(model, dm, statics, t, steer(t), k_vsa, x, false);
     match model.simulation.integrator {
-        Integrator::Euler => Ok(axpy(x, h, &e0.rate)),
-        Integrator::Rk4 => {
-            let k1 = e0.rate;
-            let k2 = f(t + 0.5 * h, &axpy(x, 0.5 * h, &k1))?.rate;
-            let k3 = f(t + 0.5 * h, &axpy(x, 0.5 * h, &k2))?.rate;
-            let k4 = f(t + h, &axpy(x, h, &k3))?.rate;
-            Ok(std::array::from_fn(|i| {
-                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            }))
-        }
+        Integrator::Euler => Ok(integrate::euler(x, &e0.rate, h)),
+        Integrator::Rk4 => integrate::rk4(|t, x| f(t, x).map(|e| e.rate), t, x, &e0.rate, h),
         // `exponential_adaptive` is refused for the dynamic model when the file is read.
         Integrator::Exponential | Integrator::ExponentialAdaptive => {
             let w = WSolver::new(e0, h);
-            let singular = StepFailure::NonFinite("Rosenbrock matrix");
+            let singular = Failure::NonFinite("Rosenbrock matrix");
             let k1 = w.solve(&e0.rate).ok_or(singular.clone())?;
             let f1 = f(t + h, &axpy(x, h, &k1))?.rate;
             let b: DynState = std::array::from_fn(|i| f1[i] - 2.0 * k1[i]);
@@ -245,19 +216,19 @@ fn check_state(dm: &DynamicModel, statics: &DynStatics, x: &DynState) -> Result<
         let ext = x[STRUT + s] - statics.strut_m;
         let side = ["left", "right"][s];
         if -ext > dm.stroke_m[0] {
-            return Err(Failure::Stroke(format!(
+            return Err(Failure::StrokeLimit(format!(
                 "front {side} strut compressed {:.4} m, beyond its stroke of {} m",
                 -ext, dm.stroke_m[0]
             )));
         }
         if ext > dm.stroke_m[1] {
-            return Err(Failure::Stroke(format!(
+            return Err(Failure::StrokeLimit(format!(
                 "front {side} strut extended {ext:.4} m, beyond its stroke of {} m",
                 dm.stroke_m[1]
             )));
         }
         if x[REAR + s].abs() > dm.stroke_m[2] {
-            return Err(Failure::Stroke(format!(
+            return Err(Failure::StrokeLimit(format!(
                 "rear {side} suspension travel {:.4} m beyond ±{} m",
                 x[REAR + s],
                 dm.stroke_m[2]
@@ -315,7 +286,7 @@ fn saturation(model: &VehicleModel, dm: &DynamicModel, out: &DynOutputs) -> [boo
         return [false; 2];
     }
     std::array::from_fn(|side| {
-        crate::vehicle::step::past_peak(
+        crate::vehicle::quasi_static::step::past_peak(
             model,
             side,
             out.normal_force_n[side],
@@ -365,14 +336,12 @@ impl Tracker {
                 && airborne
                 && let Some((prev_t, prev_virtual)) = self.previous
             {
-                let v0 = prev_virtual[i];
-                let v1 = out.virtual_normal_force_n[i];
-                let frac = if v0 > v1 {
-                    (v0 / (v0 - v1)).clamp(0.0, 1.0)
-                } else {
-                    1.0
-                };
-                let t = prev_t + frac * (out.t_s - prev_t);
+                let t = lift_crossing(
+                    prev_t,
+                    prev_virtual[i],
+                    out.t_s,
+                    out.virtual_normal_force_n[i],
+                );
                 w.lift_time_s = Some(t);
                 if m.lift_time_s.is_none_or(|t0| t < t0) {
                     m.lift_time_s = Some(t);
@@ -417,11 +386,7 @@ impl Tracker {
     }
 
     fn finish(mut self, status: RunStatus) -> RunOutcome {
-        if self.metrics.wheel_lift_margin == f64::INFINITY {
-            self.metrics.wheel_lift_margin = f64::NAN;
-            self.metrics.min_normal_force_n = f64::NAN;
-            self.metrics.min_margin_time_s = f64::NAN;
-        }
+        self.metrics = self.metrics.close();
         self.dynamic.ltr_margin =
             1.0 - self.dynamic.max_abs_ltr[0].max(self.dynamic.max_abs_ltr[1]);
         self.metrics.dynamic = Some(Box::new(self.dynamic));
@@ -441,11 +406,7 @@ pub fn simulate(
     observer: &mut impl Observer,
 ) -> RunOutcome {
     let mut tracker = Tracker {
-        metrics: Metrics {
-            wheel_lift_margin: f64::INFINITY,
-            min_normal_force_n: f64::INFINITY,
-            ..Metrics::default()
-        },
+        metrics: Metrics::open(),
         dynamic: DynamicMetrics {
             wheels: [WheelMetrics {
                 min_normal_ratio: f64::INFINITY,
@@ -456,30 +417,10 @@ pub fn simulate(
         previous: None,
         track: None,
     };
-    let fail = |tracker: Tracker, t: f64, step: u64, e: Failure| {
-        let status = match e {
-            Failure::Step(StepFailure::TravelLimit(r)) => RunStatus::TravelLimit {
-                t_s: t,
-                reason: format!("step {step} (t = {t:.4} s): {r}"),
-            },
-            Failure::Step(StepFailure::NonFinite(what)) => RunStatus::NonFinite {
-                t_s: t,
-                reason: format!("step {step} (t = {t:.4} s): non-finite {what}"),
-            },
-            Failure::Stroke(r) => RunStatus::StrokeLimit {
-                t_s: t,
-                reason: format!("{STROKE_LIMIT}: step {step} (t = {t:.4} s): {r}"),
-            },
-            Failure::Rollover(r) => RunStatus::Rollover {
-                t_s: t,
-                reason: format!("{ROLLOVER}: step {step} (t = {t:.4} s): {r}"),
-            },
-        };
-        tracker.finish(status)
-    };
+    let fail = |tracker: Tracker, t: f64, step: u64, e: Failure| tracker.finish(e.status(t, step));
     let statics = match eval::statics(model, dm) {
         Ok(s) => s,
-        Err(e) => return fail(tracker, 0.0, 0, e.into()),
+        Err(e) => return fail(tracker, 0.0, 0, e),
     };
     let mut r_lever = model.vsa.target_position(model.steering.inside_angle(0.0));
     let k_soft = model.vsa.stiffness(r_lever);
@@ -508,7 +449,7 @@ pub fn simulate(
         };
         let mut e0 = match eval::evaluate(model, dm, &statics, t, steer_now, k_vsa, &x, true) {
             Ok(e) => e,
-            Err(e) => return fail(tracker, t, n, e.into()),
+            Err(e) => return fail(tracker, t, n, e),
         };
         e0.outputs.path_x_m = path_x;
         let pose = Pose {
@@ -542,14 +483,9 @@ pub fn simulate(
         let next = match advance(model, dm, &statics, k_vsa, t, &x, &e0, dt, steer) {
             Ok(next) if next.iter().all(|q| q.is_finite()) => next,
             Ok(_) => {
-                return fail(
-                    tracker,
-                    t + dt,
-                    n + 1,
-                    StepFailure::NonFinite("state").into(),
-                );
+                return fail(tracker, t + dt, n + 1, Failure::NonFinite("state"));
             }
-            Err(e) => return fail(tracker, t, n, e.into()),
+            Err(e) => return fail(tracker, t, n, e),
         };
         path_x += 0.5 * dt * (x_rate(&x) + x_rate(&next));
         x = next;
@@ -615,14 +551,7 @@ fn fill_design_metrics(
     m.vsa_motion_ratio = statics.motion_ratios[0];
     m.wheel_rate_n_per_m = lin.nominal_front_wheel_rate_n_per_m;
     m.vsa_stiffness_n_per_m = k_soft;
-    let kp = model.tire_vertical_stiffness_n_per_m;
-    let wheel = lin.nominal_front_wheel_rate_n_per_m;
-    let k_eq = kp * wheel / (kp + wheel);
-    let mass = match model.ride_frequency_mass {
-        RideFrequencyMass::Paper => model.axle_mass_kg,
-        RideFrequencyMass::PerCorner => 0.5 * model.axle_mass_kg,
-    };
-    m.ride_frequency_hz = (k_eq / mass).sqrt() / std::f64::consts::TAU;
+    m.ride_frequency_hz = ride_frequency_hz(model, lin.nominal_front_wheel_rate_n_per_m);
     let d = &mut tracker.dynamic;
     d.roll_frequency_hz = lin.roll_mode[0];
     d.roll_damping_ratio = lin.roll_mode[1];

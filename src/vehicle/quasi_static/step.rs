@@ -28,12 +28,13 @@
 
 use std::cell::Cell;
 
-use super::corner::{CornerPose, P2, PoseFailure, angle_of, turn_by};
-use super::model::{GRAVITY, VehicleModel};
-use super::spec::RightTire;
 use crate::numerics::taylor::Memo;
 use crate::numerics::{self, MinimizeSettings, RootSettings, SecantSettings};
 use crate::tire::{CurveMemo, InclinedTire, MagicFormula, slip};
+use crate::vehicle::corner::{CornerPose, P2, PoseFailure, angle_of, turn_by};
+use crate::vehicle::model::{GRAVITY, VehicleModel};
+use crate::vehicle::run::Failure;
+use crate::vehicle::spec::RightTire;
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +43,23 @@ pub struct State {
     pub strut_m: [f64; 2],
     /// Lateral position of the left contact relative to its start \[m\] (it changes no force).
     pub drift_m: f64,
+}
+
+impl State {
+    /// (ℓ_left, ℓ_right, drift), the order of [`Evaluation::rate`].
+    #[inline]
+    pub fn to_array(&self) -> [f64; 3] {
+        [self.strut_m[0], self.strut_m[1], self.drift_m]
+    }
+
+    /// The state of (ℓ_left, ℓ_right, drift).
+    #[inline]
+    pub fn from_array(x: [f64; 3]) -> Self {
+        Self {
+            strut_m: [x[0], x[1]],
+            drift_m: x[2],
+        }
+    }
 }
 
 /// Strut-force preloads and static references of one design.
@@ -109,15 +127,6 @@ pub struct StepOutputs {
     pub closure_error_m: f64,
 }
 
-/// Why an evaluation could not be made.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StepFailure {
-    /// The linkage cannot reach this pose.
-    TravelLimit(String),
-    /// A value became non-finite.
-    NonFinite(&'static str),
-}
-
 /// The state rates and the outputs at one (t, state).
 #[derive(Debug, Clone, Copy)]
 pub struct Evaluation {
@@ -161,9 +170,9 @@ struct Geometry {
 
 /// The failure of a corner's pose solve.
 #[cold]
-fn travel_limit(side: usize, l: f64, e: PoseFailure) -> StepFailure {
+fn travel_limit(side: usize, l: f64, e: PoseFailure) -> Failure {
     let side = ["left", "right"][side];
-    StepFailure::TravelLimit(format!("{side} corner at strut length {l:.4} m: {e}"))
+    Failure::TravelLimit(format!("{side} corner at strut length {l:.4} m: {e}"))
 }
 
 /// The angle of the rotation (cos, sin) `r` through `memo`: atan(sin/cos) for cos > 0 (the
@@ -177,7 +186,7 @@ fn angle_near(r: P2, memo: &Memo) -> f64 {
     }
 }
 
-fn geometry(model: &VehicleModel, state: &State, memo: &StepMemo) -> Result<Geometry, StepFailure> {
+fn geometry(model: &VehicleModel, state: &State, memo: &StepMemo) -> Result<Geometry, Failure> {
     let pose = |side: usize| {
         let l = state.strut_m[side];
         let upright = &memo.upright[side];
@@ -582,7 +591,7 @@ pub fn evaluate(
     statics: &Statics,
     inputs: &Inputs,
     state: &State,
-) -> Result<Evaluation, StepFailure> {
+) -> Result<Evaluation, Failure> {
     evaluate_near(model, statics, inputs, state, &StepMemo::default())
 }
 
@@ -595,7 +604,7 @@ pub fn evaluate_near(
     inputs: &Inputs,
     state: &State,
     memo: &StepMemo,
-) -> Result<Evaluation, StepFailure> {
+) -> Result<Evaluation, Failure> {
     let Inputs {
         t,
         steer,
@@ -687,7 +696,7 @@ pub fn evaluate_near(
     let d_rate = g.contact_rate[0] * rate[0] - g.contact_rate[1] * rate[1];
     out.roll_rate_rad_s = (d.y * d_rate.x - d.x * d_rate.y) / d.norm_squared();
     if !rate.iter().all(|r| r.is_finite()) {
-        return Err(StepFailure::NonFinite("strut rates"));
+        return Err(Failure::NonFinite("strut rates"));
     }
     let saturated = std::array::from_fn(|s| {
         setup.tires[s].past_peak(turn.normal[s], turn.alpha[s], turn.theta[s])
@@ -727,7 +736,7 @@ fn stop_force(model: &VehicleModel, extension: f64) -> (f64, f64) {
 /// The static references of a design: strut and VSA lengths at the hardpoints, and the
 /// spring preloads that hold the straight-running load there (so ride height does not depend
 /// on the spring rate; the VSA is unloaded at the static position).
-pub fn statics(model: &VehicleModel) -> Result<Statics, StepFailure> {
+pub fn statics(model: &VehicleModel) -> Result<Statics, Failure> {
     let l0 = model.corner.static_strut_length();
     let v0 = model.corner.static_vsa_length();
     let state = State {

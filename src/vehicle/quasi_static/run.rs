@@ -13,179 +13,37 @@
 //! scheme) and classical RK4 are available for comparison; both are unstable for stiff
 //! designs.
 
-use serde::Serialize;
-
-use super::dynamic::DynOutputs;
-pub use super::metrics::Metrics;
-use super::model::VehicleModel;
-use super::spec::{Integrator, RideFrequencyMass};
-use super::step::{self, Evaluation, Inputs, SlipHint, State, StepFailure, StepOutputs};
-
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum RunStatus {
-    /// The manoeuvre was completed.
-    Ok,
-    /// The linkage could not reach a pose (no closure, a toggle).
-    TravelLimit {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-    /// Dynamic model: a strut reached the end of its stroke (past its bump or rebound stop).
-    StrokeLimit {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-    /// Dynamic model: the chassis rolled beyond any suspension's travel.
-    Rollover {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-    /// A value became non-finite (e.g. an explicit integrator on a stiff design).
-    NonFinite {
-        /// Time of the failed step \[s\].
-        t_s: f64,
-        /// Step index and reason.
-        reason: String,
-    },
-}
-
-impl RunStatus {
-    /// The status as a short word (`ok`, `travel_limit`, `stroke_limit`, `rollover`,
-    /// `non_finite`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            RunStatus::Ok => "ok",
-            RunStatus::TravelLimit { .. } => "travel_limit",
-            RunStatus::StrokeLimit { .. } => "stroke_limit",
-            RunStatus::Rollover { .. } => "rollover",
-            RunStatus::NonFinite { .. } => "non_finite",
-        }
-    }
-
-    /// The reason, for failures.
-    pub fn reason(&self) -> Option<&str> {
-        match self {
-            RunStatus::Ok => None,
-            RunStatus::TravelLimit { reason, .. }
-            | RunStatus::StrokeLimit { reason, .. }
-            | RunStatus::Rollover { reason, .. }
-            | RunStatus::NonFinite { reason, .. } => Some(reason),
-        }
-    }
-}
-
-/// One recorded row: the outputs plus the per-step flags.
-#[derive(Debug, Clone, Copy)]
-pub struct Row {
-    /// Outputs of the evaluation at the start of the step.
-    pub outputs: StepOutputs,
-    /// Tire past the peak of its curve (left, right).
-    pub saturated: [bool; 2],
-    /// Normal force below zero (left, right).
-    pub lifted: [bool; 2],
-    /// The dynamic model's full row (all four wheels and the chassis states); `None` for the
-    /// quasi-static model.
-    pub dynamic: Option<DynOutputs>,
-}
-
-/// Receives every recorded row of a run.
-pub trait Observer {
-    /// Called once per time step, in time order.
-    fn on_row(&mut self, _row: &Row) {}
-
-    /// Whether this observer looks at rows at all (false: the run skips building them, e.g.
-    /// the dynamic model's front-axle view).
-    fn wants_rows(&self) -> bool {
-        true
-    }
-}
-
-/// An observer that keeps nothing (studies).
-pub struct Discard;
-impl Observer for Discard {
-    fn wants_rows(&self) -> bool {
-        false
-    }
-}
-
-/// An observer that keeps every row (a named case of a `simulate` study; `pushrod simulate`
-/// streams its rows to disk instead, `report::run::RunWriter`).
-#[derive(Default)]
-pub struct Recorder {
-    /// The rows.
-    pub rows: Vec<Row>,
-}
-
-impl Observer for Recorder {
-    fn on_row(&mut self, row: &Row) {
-        self.rows.push(*row);
-    }
-}
-
-/// The result of one run.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunOutcome {
-    /// How it ended.
-    pub status: RunStatus,
-    /// Metrics over the steps taken.
-    pub metrics: Metrics,
-}
+use super::step::{self, Evaluation, Inputs, SlipHint, State, StepOutputs};
+use crate::vehicle::integrate;
+use crate::vehicle::metrics::Metrics;
+use crate::vehicle::model::VehicleModel;
+use crate::vehicle::run::{
+    Failure, Observer, Row, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
+};
+use crate::vehicle::spec::Integrator;
 
 /// Static motion ratios and the ride frequency of a design.
-fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), StepFailure> {
+fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), Failure> {
     let pose = model
         .corner
         .pose(model.corner.static_strut_length())
-        .map_err(|e| StepFailure::TravelLimit(e.to_string()))?;
+        .map_err(|e| Failure::TravelLimit(e.to_string()))?;
     let dz = pose.contact_rate.y;
     let motion_ratio = (1.0 / dz).abs();
     let vsa_motion_ratio = (pose.vsa_rate / dz).abs();
     let k_vsa = model.vsa.stiffness(model.vsa.r_soft_m);
     let wheel = model.spring_rate_n_per_m * motion_ratio.powi(2) + k_vsa * vsa_motion_ratio.powi(2);
-    let kp = model.tire_vertical_stiffness_n_per_m;
-    let k_eq = kp * wheel / (kp + wheel);
-    let mass = match model.ride_frequency_mass {
-        RideFrequencyMass::Paper => model.axle_mass_kg,
-        RideFrequencyMass::PerCorner => 0.5 * model.axle_mass_kg,
-    };
-    let frequency = (k_eq / mass).sqrt() / std::f64::consts::TAU;
+    let frequency = ride_frequency_hz(model, wheel);
     Ok((motion_ratio, vsa_motion_ratio, wheel, k_vsa, frequency))
 }
 
 /// Run the manoeuvre. Never panics: failures end the run with a status, keeping the metrics
 /// of the steps taken.
 pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcome {
-    if let Some(dynamic) = &model.dynamic {
-        return super::dynamic::simulate(model, dynamic, observer);
-    }
-    let mut metrics = Metrics {
-        wheel_lift_margin: f64::INFINITY,
-        min_normal_force_n: f64::INFINITY,
-        ..Metrics::default()
-    };
-    let fail = |metrics: Metrics, t: f64, step: u64, e: StepFailure| {
-        let reason = match &e {
-            StepFailure::TravelLimit(r) => format!("step {step} (t = {t:.4} s): {r}"),
-            StepFailure::NonFinite(what) => {
-                format!("step {step} (t = {t:.4} s): non-finite {what}")
-            }
-        };
-        let status = match e {
-            StepFailure::TravelLimit(_) => RunStatus::TravelLimit { t_s: t, reason },
-            StepFailure::NonFinite(_) => RunStatus::NonFinite { t_s: t, reason },
-        };
-        RunOutcome {
-            status,
-            metrics: finish(metrics),
-        }
+    let mut metrics = Metrics::open();
+    let fail = |metrics: Metrics, t: f64, step: u64, e: Failure| RunOutcome {
+        status: e.status(t, step),
+        metrics: metrics.close(),
     };
     let statics = match step::statics(model) {
         Ok(s) => s,
@@ -301,8 +159,19 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
         // first try.
         let mut taken = dt;
         let next = match integrator {
-            Integrator::Euler => Ok(advance(&state, &first.rate, dt)),
-            Integrator::Rk4 => rk4(&f, t, &state, &first, dt),
+            Integrator::Euler => Ok(State::from_array(integrate::euler(
+                &state.to_array(),
+                &first.rate,
+                dt,
+            ))),
+            Integrator::Rk4 => integrate::rk4(
+                |t, x: &[f64; 3]| f(t, &State::from_array(*x)).map(|e| e.rate),
+                t,
+                &state.to_array(),
+                &first.rate,
+                dt,
+            )
+            .map(State::from_array),
             Integrator::Exponential => exponential(&f, t, &state, &first, dt).map(|(x, _)| x),
             Integrator::ExponentialAdaptive => loop {
                 taken = h.min(end - t);
@@ -320,7 +189,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
         };
         state = match next {
             Ok(s) if s.strut_m.iter().all(|l| l.is_finite()) && s.drift_m.is_finite() => s,
-            Ok(_) => return fail(metrics, t + taken, n + 1, StepFailure::NonFinite("state")),
+            Ok(_) => return fail(metrics, t + taken, n + 1, Failure::NonFinite("state")),
             Err(e) => return fail(metrics, t, n, e),
         };
         last_stage = stage.get();
@@ -337,7 +206,7 @@ pub fn simulate(model: &VehicleModel, observer: &mut impl Observer) -> RunOutcom
     }
     RunOutcome {
         status: RunStatus::Ok,
-        metrics: finish(metrics),
+        metrics: metrics.close(),
     }
 }
 
@@ -393,17 +262,6 @@ fn lagrange(history: [Option<(f64, f64)>; 3], t: f64) -> Option<f64> {
         [Some((_, y)), ..] => Some(y),
         _ => None,
     }
-}
-
-/// Close the metrics: a run that failed before its first step has no normal-force metrics,
-/// which study outputs show as null (NaN), never as a made-up value.
-fn finish(mut metrics: Metrics) -> Metrics {
-    if metrics.wheel_lift_margin == f64::INFINITY {
-        metrics.wheel_lift_margin = f64::NAN;
-        metrics.min_normal_force_n = f64::NAN;
-        metrics.min_margin_time_s = f64::NAN;
-    }
-    metrics
 }
 
 /// Initial lever position: the schedule's setting for straight running.
@@ -504,8 +362,7 @@ fn record(
             && let Some(prev) = &previous[0]
         {
             let f0 = prev.normal_force_n[side];
-            let w = if f0 > fz { f0 / (f0 - fz) } else { 1.0 };
-            let linear = prev.t_s + w * (out.t_s - prev.t_s);
+            let linear = lift_crossing(prev.t_s, f0, out.t_s, fz);
             // The normal force has a kink where the wheel lifts (its lateral force drops out),
             // so the crossing is extrapolated from the three rows before it.
             let quadratic = match (&previous[1], &previous[2]) {
@@ -542,35 +399,6 @@ fn record(
     });
 }
 
-#[inline]
-fn advance(state: &State, rate: &[f64; 3], h: f64) -> State {
-    State {
-        strut_m: [
-            state.strut_m[0] + h * rate[0],
-            state.strut_m[1] + h * rate[1],
-        ],
-        drift_m: state.drift_m + h * rate[2],
-    }
-}
-
-fn rk4(
-    f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
-    t: f64,
-    state: &State,
-    first: &Evaluation,
-    h: f64,
-) -> Result<State, StepFailure> {
-    let k1 = first.rate;
-    let k2 = f(t + 0.5 * h, &advance(state, &k1, 0.5 * h))?.rate;
-    let k3 = f(t + 0.5 * h, &advance(state, &k2, 0.5 * h))?.rate;
-    let k4 = f(t + h, &advance(state, &k3, h))?.rate;
-    let mut rate = [0.0; 3];
-    for i in 0..3 {
-        rate[i] = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
-    }
-    Ok(advance(state, &rate, h))
-}
-
 /// φ₁(z) = (eᶻ − 1)/z, regular at 0.
 #[inline]
 fn phi1(z: f64) -> f64 {
@@ -601,12 +429,12 @@ fn phi2(z: f64) -> f64 {
 /// estimates that method's local error (Hochbruck and Ostermann, "Exponential integrators",
 /// Acta Numerica 19 (2010), §2.3); the step advances with the second-order x₊.
 fn exponential(
-    f: &impl Fn(f64, &State) -> Result<Evaluation, StepFailure>,
+    f: &impl Fn(f64, &State) -> Result<Evaluation, Failure>,
     t: f64,
     state: &State,
     first: &Evaluation,
     h: f64,
-) -> Result<(State, f64), StepFailure> {
+) -> Result<(State, f64), Failure> {
     let l = [
         first.elastic_rate_per_s[0],
         first.elastic_rate_per_s[1],
