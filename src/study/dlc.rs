@@ -11,28 +11,23 @@ use serde_json::Value;
 
 use super::objective::{CaseResult, Objective, Recorded, TireCache};
 use crate::error::{InputError, Result};
-use crate::vehicle::metrics::MetricDef;
+use crate::vehicle::metrics::{MetricDef, Scope};
 use crate::vehicle::run::{Discard, Recorder};
 use crate::vehicle::{Metrics, VehicleModel, run};
 
-/// Why the runs of `base` do not compute metric `d`, or `None` when they do.
-fn unavailable(base: &Value, d: &MetricDef) -> Option<&'static str> {
-    let dynamic = base.get("model").and_then(Value::as_str) == Some("dynamic");
-    let manoeuvre = base.get("manoeuvre").and_then(Value::as_object);
-    let track = manoeuvre.is_some_and(|m| TRACK_KEYS.iter().any(|k| m.contains_key(*k)));
-    if d.dynamic && !dynamic {
-        Some("only the dynamic model computes it (\"model\": \"dynamic\")")
-    } else if d.track && !track {
-        Some("only a driven track computes it (manoeuvre iso3888_2, iso3888_1 or path)")
-    } else if d.critical && base.get("critical_speed").is_none() {
-        Some("only a critical-speed search computes it (the vehicle file's critical_speed section)")
-    } else {
-        None
+/// Why the runs of `model` do not compute metric `d`, or `None` when they do (a track's
+/// metrics need the dynamic model first).
+fn unavailable(model: &VehicleModel, d: &MetricDef) -> Option<&'static str> {
+    if model.computes(d.scope) {
+        return None;
     }
+    let missing = if d.scope == Scope::Track && !model.computes(Scope::Dynamic) {
+        Scope::Dynamic
+    } else {
+        d.scope
+    };
+    Some(missing.requirement())
 }
-
-/// The manoeuvre keys of a driven track.
-const TRACK_KEYS: [&str; 3] = ["iso3888_2", "iso3888_1", "path"];
 
 /// The double lane change (docs/model.md) as an [`Objective`].
 #[derive(Debug, Clone)]
@@ -66,16 +61,23 @@ impl Objective for DoubleLaneChange {
     /// The metrics this base document's runs compute: the quasi-static model's, the dynamic
     /// model's too for a dynamic vehicle, a driven track's for a track manoeuvre, the critical
     /// speed's for a vehicle with a `critical_speed` section.
+    /// (A base document that is no vehicle on its own, which the case checks report, gets
+    /// the metrics every run computes.)
     fn default_metrics(&self, base: &Value) -> Vec<&'static str> {
+        let model = self.model(base, "base").ok();
         crate::vehicle::metrics::METRICS
             .iter()
-            .filter(|d| unavailable(base, d).is_none())
+            .filter(|d| match &model {
+                Some(model) => model.computes(d.scope),
+                None => d.scope == Scope::Every,
+            })
             .map(|d| d.name)
             .collect()
     }
 
     fn unavailable(&self, base: &Value, metric: &str) -> Option<&'static str> {
-        crate::vehicle::metrics::metric(metric).and_then(|d| unavailable(base, d))
+        let d = crate::vehicle::metrics::metric(metric)?;
+        unavailable(&self.model(base, "base").ok()?, d)
     }
 
     fn metric_unit(&self, metric: &str) -> &'static str {

@@ -173,6 +173,15 @@ pub struct CornerPose {
 }
 
 impl CornerPose {
+    /// Rocker rate dθ/dℓ [rad/m] of this pose on `corner`: the strut's unit vector against
+    /// the strut eye's velocity per unit rocker rotation, 1/(u·perp(s − p)).
+    #[inline]
+    pub fn rocker_rate(&self, corner: &Corner) -> f64 {
+        let sr = self.joints.strut_rocker;
+        let strut_dir = (sr - corner.strut_chassis) / self.strut_length;
+        1.0 / strut_dir.dot(&perp(sr - corner.rocker_pivot))
+    }
+
     /// Rocker rotation from static \[rad\].
     pub fn rocker_angle(&self) -> f64 {
         angle_of(self.rocker_rotation)

@@ -74,13 +74,47 @@ pub struct MetricDef {
     /// The value of a run as computed (`None`: the event did not happen); may be non-finite,
     /// which [`Metrics::numeric`] reports as `None` and [`Metrics::non_finite`] names.
     pub get: fn(&Metrics) -> Option<f64>,
-    /// Whether only the dynamic model computes it (`None` for quasi-static runs, which then
-    /// leave it out of `metrics.json`).
-    pub dynamic: bool,
-    /// Whether only a driven track has it (left out of `metrics.json` for other manoeuvres).
-    pub track: bool,
-    /// Whether only a critical-speed search has it (left out of `metrics.json` without one).
-    pub critical: bool,
+    /// Which runs compute it (the others leave it out of `metrics.json`).
+    pub scope: Scope,
+}
+
+/// Which runs compute a metric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// Every run, of either model.
+    Every,
+    /// Runs of the dynamic model.
+    Dynamic,
+    /// Runs of the dynamic model on a driven track.
+    Track,
+    /// Runs of a vehicle file with a `critical_speed` section (a critical-speed search).
+    CriticalSpeed,
+}
+
+impl Scope {
+    /// Why a run outside this scope does not compute the metric.
+    pub fn requirement(self) -> &'static str {
+        match self {
+            Scope::Every => "every run computes it",
+            Scope::Dynamic => "only the dynamic model computes it (\"model\": \"dynamic\")",
+            Scope::Track => {
+                "only a driven track computes it (manoeuvre iso3888_2, iso3888_1 or path)"
+            }
+            Scope::CriticalSpeed => {
+                "only a critical-speed search computes it (the vehicle file's critical_speed section)"
+            }
+        }
+    }
+
+    /// Whether run metrics `m` hold this scope's part.
+    fn present_in(self, m: &Metrics) -> bool {
+        match self {
+            Scope::Every => true,
+            Scope::Dynamic => m.dynamic.is_some(),
+            Scope::Track => m.track.is_some(),
+            Scope::CriticalSpeed => m.critical.is_some(),
+        }
+    }
 }
 
 impl MetricDef {
@@ -110,9 +144,7 @@ macro_rules! real {
             name: stringify!($name),
             kind: Kind::Real,
             get: |m| Some(m.$name),
-            dynamic: false,
-            track: false,
-            critical: false,
+            scope: Scope::Every,
         }
     };
 }
@@ -123,9 +155,7 @@ macro_rules! count {
             name: stringify!($name),
             kind: Kind::Count,
             get: |m| Some(m.$name as f64),
-            dynamic: false,
-            track: false,
-            critical: false,
+            scope: Scope::Every,
         }
     };
 }
@@ -140,9 +170,7 @@ macro_rules! dynamic {
                 let get: fn(&DynamicMetrics) -> Option<f64> = $get;
                 m.dynamic.as_deref().and_then(get)
             },
-            dynamic: true,
-            track: false,
-            critical: false,
+            scope: Scope::Dynamic,
         }
     };
 }
@@ -157,9 +185,7 @@ macro_rules! wheel {
                 let get: fn(&WheelMetrics) -> Option<f64> = $get;
                 m.dynamic.as_deref().and_then(|d| get(&d.wheels[$wheel]))
             },
-            dynamic: true,
-            track: false,
-            critical: false,
+            scope: Scope::Dynamic,
         }
     };
 }
@@ -174,9 +200,7 @@ macro_rules! track {
                 let get: fn(&TrackMetrics) -> f64 = $get;
                 m.track.as_deref().map(get)
             },
-            dynamic: true,
-            track: true,
-            critical: false,
+            scope: Scope::Track,
         }
     };
 }
@@ -190,9 +214,7 @@ macro_rules! critical {
                 let get: fn(&CriticalMetrics) -> Option<f64> = $get;
                 m.critical.as_ref().and_then(get)
             },
-            dynamic: false,
-            track: false,
-            critical: true,
+            scope: Scope::CriticalSpeed,
         }
     };
 }
@@ -205,9 +227,7 @@ pub const METRICS: &[MetricDef] = &[
         name: "lift_time_s",
         kind: Kind::Real,
         get: |m| m.lift_time_s,
-        dynamic: false,
-        track: false,
-        critical: false,
+        scope: Scope::Every,
     },
     real!(min_normal_force_n),
     real!(ride_frequency_hz),
@@ -334,9 +354,7 @@ impl Serialize for Metrics {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut entries: Vec<(&str, serde_json::Value)> = METRICS
             .iter()
-            .filter(|d| !d.dynamic || self.dynamic.is_some())
-            .filter(|d| !d.track || self.track.is_some())
-            .filter(|d| !d.critical || self.critical.is_some())
+            .filter(|d| d.scope.present_in(self))
             .map(|d| {
                 let value = match ((d.get)(self).and_then(finite), d.kind) {
                     (None, _) => serde_json::Value::Null,
@@ -381,7 +399,7 @@ mod tests {
         for d in METRICS {
             assert_eq!(
                 value.get(d.name).is_some(),
-                !d.dynamic && !d.critical,
+                d.scope == Scope::Every,
                 "{}",
                 d.name
             );

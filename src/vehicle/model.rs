@@ -8,13 +8,14 @@ use super::corner::Corner;
 use super::critical::CriticalSpeedSpec;
 use super::dynamic::{DynamicModel, ModelKind};
 use super::manoeuvre::{Manoeuvre, resolve_track};
+use super::metrics::Scope;
 use super::spec::{
     HardpointsSpec, Integrator, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire,
     SimulationSpec, SineSpec, SteeringSpec, TableSpec, VehicleSpec, VsaSchedule, VsaSpec,
 };
 use super::steering::Steering;
 use crate::error::{Error, InputError, Result};
-use crate::tire::MagicFormula;
+use crate::tire::{MagicFormula, SideTire};
 
 /// Standard gravity [m/s²].
 pub const GRAVITY: f64 = 9.80665;
@@ -171,6 +172,35 @@ impl Checker<'_> {
 }
 
 impl VehicleModel {
+    /// The (front) tire of `side` (0 left, 1 right) at inclination `gamma` \[rad\], with the
+    /// file's right-tire convention.
+    #[inline]
+    pub fn side_tire(&self, side: usize, gamma: f64) -> SideTire {
+        self.side_tire_of(&self.tire, side, gamma)
+    }
+
+    /// The tire file `tire` on `side` at inclination `gamma` \[rad\], with this vehicle's
+    /// right-tire convention (the dynamic model's rear axle has its own file).
+    #[inline]
+    pub fn side_tire_of(&self, tire: &MagicFormula, side: usize, gamma: f64) -> SideTire {
+        SideTire::new(
+            tire,
+            side == 1 && self.right_tire == RightTire::Mirrored,
+            gamma,
+        )
+    }
+
+    /// Whether this vehicle's runs compute the metrics of `scope`
+    /// ([`crate::vehicle::metrics::METRICS`]).
+    pub fn computes(&self, scope: Scope) -> bool {
+        match scope {
+            Scope::Every => true,
+            Scope::Dynamic => self.dynamic.is_some(),
+            Scope::Track => self.manoeuvre.track().is_some(),
+            Scope::CriticalSpeed => self.critical_speed.is_some(),
+        }
+    }
+
     /// Read and validate a vehicle file; its `.tir` file is resolved relative to it.
     pub fn load(path: &Path) -> Result<Self> {
         let document = crate::json::read_value(path)?;

@@ -21,9 +21,10 @@
 
 use nalgebra::{Matrix4, Vector4};
 
-use super::eval::{DynStatics, cornering_stiffness, front_wheel_force, rear_vsa_rate};
+use super::eval::{DynStatics, front_wheel_force, rear_vsa_rate};
 use super::model::DynamicModel;
 use crate::tire::MagicFormula;
+use crate::tire::cornering_stiffness;
 use crate::vehicle::corner::perp;
 use crate::vehicle::model::{GRAVITY, VehicleModel};
 

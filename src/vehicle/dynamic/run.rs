@@ -28,8 +28,8 @@ use nalgebra::SVector;
 use serde::Serialize;
 
 use super::eval::{
-    self, ALPHA, BLOCK, BLOCK_LEN, DynEval, DynOutputs, DynState, DynStatics, N, P, PHI, PSI, R,
-    REAR, STRUT, V, WHEELS, Z,
+    self, ALPHA, BLOCK, BLOCK_LEN, Design, DynEval, DynOutputs, DynState, DynStatics, Inputs, N, P,
+    PHI, PSI, R, REAR, STRUT, V, WHEELS, Z,
 };
 use super::linear::{self, LinearYawRoll};
 use super::model::DynamicModel;
@@ -191,7 +191,16 @@ fn advance(
     h: f64,
     steer: &dyn Fn(f64) -> f64,
 ) -> Result<DynState, Failure> {
-    let f = |t: f64, x: &DynState| eval::evaluate(model, dm, statics, t, steer(t), k_vsa, x, false);
+    let design = Design { model, dm, statics };
+    let f = |t: f64, x: &DynState| {
+        let inputs = Inputs {
+            t,
+            steer_left: steer(t),
+            k_vsa,
+            detail: false,
+        };
+        eval::evaluate(&design, &inputs, x)
+    };
     match model.simulation.integrator {
         Integrator::Euler => Ok(integrate::euler(x, &e0.rate, h)),
         Integrator::Rk4 => integrate::rk4(|t, x| f(t, x).map(|e| e.rate), t, x, &e0.rate, h),
@@ -279,20 +288,12 @@ fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
     }
 }
 
-/// Whether each front tire works past the peak of its curve: F(α) is odd-like, so past the
-/// peak dF/dα < 0 on either side.
-fn saturation(model: &VehicleModel, dm: &DynamicModel, out: &DynOutputs) -> [bool; 2] {
-    if dm.lateral_tire_model == super::spec::LateralTireModel::Linear {
-        return [false; 2];
-    }
+/// Whether each front tire works past the peak of its curve (never for the linear law).
+fn saturation(design: &Design, out: &DynOutputs) -> [bool; 2] {
+    let Design { model, dm, statics } = *design;
     std::array::from_fn(|side| {
-        crate::vehicle::quasi_static::step::past_peak(
-            model,
-            side,
-            out.normal_force_n[side],
-            out.alpha_used_rad[side],
-            out.inclination_rad[side],
-        )
+        eval::tire_law(model, dm, statics, side, out.inclination_rad[side])
+            .past_peak(out.normal_force_n[side], out.alpha_used_rad[side])
     })
 }
 
@@ -306,15 +307,8 @@ struct Tracker {
 }
 
 impl Tracker {
-    fn record(
-        &mut self,
-        model: &VehicleModel,
-        dm: &DynamicModel,
-        statics: &DynStatics,
-        out: &DynOutputs,
-        dt: f64,
-        observer: &mut impl Observer,
-    ) {
+    fn record(&mut self, design: &Design, out: &DynOutputs, dt: f64, observer: &mut impl Observer) {
+        let Design { model, statics, .. } = *design;
         let m = &mut self.metrics;
         let d = &mut self.dynamic;
         for (i, wheel) in WHEELS.iter().enumerate() {
@@ -372,7 +366,7 @@ impl Tracker {
         m.max_roll_deg = m.max_roll_deg.max(out.roll_rad.abs().to_degrees());
         m.max_abs_ay_mps2 = m.max_abs_ay_mps2.max(out.ay_mps2.abs());
         m.max_closure_error_m = m.max_closure_error_m.max(out.closure_error_m);
-        let saturated = saturation(model, dm, out);
+        let saturated = saturation(design, out);
         m.saturated_steps += u64::from(saturated[0] || saturated[1]);
         if observer.wants_rows() {
             observer.on_row(&Row {
@@ -422,6 +416,11 @@ pub fn simulate(
         Ok(s) => s,
         Err(e) => return fail(tracker, 0.0, 0, e),
     };
+    let design = Design {
+        model,
+        dm,
+        statics: &statics,
+    };
     let mut r_lever = model.vsa.target_position(model.steering.inside_angle(0.0));
     let k_soft = model.vsa.stiffness(r_lever);
     fill_design_metrics(model, dm, &statics, k_soft, &mut tracker);
@@ -447,7 +446,13 @@ pub fn simulate(
             Some(d) => d.applied(),
             None => model.steering.inside_angle(t),
         };
-        let mut e0 = match eval::evaluate(model, dm, &statics, t, steer_now, k_vsa, &x, true) {
+        let inputs = Inputs {
+            t,
+            steer_left: steer_now,
+            k_vsa,
+            detail: true,
+        };
+        let mut e0 = match eval::evaluate(&design, &inputs, &x) {
             Ok(e) => e,
             Err(e) => return fail(tracker, t, n, e),
         };
@@ -458,7 +463,7 @@ pub fn simulate(
             heading_rad: x[PSI],
         };
         let step_time = if n == steps { 0.0 } else { dt };
-        tracker.record(model, dm, &statics, &e0.outputs, step_time, observer);
+        tracker.record(&design, &e0.outputs, step_time, observer);
         if n == steps {
             break;
         }
@@ -570,8 +575,16 @@ pub fn rates(
     x: &DynState,
 ) -> Option<DynState> {
     let statics = eval::statics(model, dm).ok()?;
-    let steer = model.steering.inside_angle(t);
-    eval::evaluate(model, dm, &statics, t, steer, k_vsa, x, false)
-        .ok()
-        .map(|e| e.rate)
+    let inputs = Inputs {
+        t,
+        steer_left: model.steering.inside_angle(t),
+        k_vsa,
+        detail: false,
+    };
+    let design = Design {
+        model,
+        dm,
+        statics: &statics,
+    };
+    eval::evaluate(&design, &inputs, x).ok().map(|e| e.rate)
 }

@@ -482,7 +482,7 @@ mod tests {
         let model = paper();
         for (alpha_deg, past_peak) in [(8.0, false), (-8.0, false), (30.0, true), (-30.0, true)] {
             let alpha = f64::to_radians(alpha_deg);
-            let flags = [0, 1].map(|side| step::past_peak(&model, side, 4000.0, alpha, 0.0));
+            let flags = [0, 1].map(|side| model.side_tire(side, 0.0).past_peak(4000.0, alpha));
             assert_eq!(flags, [past_peak, past_peak], "α = {alpha_deg}°");
         }
     }
@@ -515,7 +515,7 @@ mod tests {
                     o.alpha_rad[side],
                     o.inclination_rad[side],
                 );
-                step::past_peak(&model, side, fz, alpha, gamma)
+                model.side_tire(side, gamma).past_peak(fz, alpha)
             });
             assert_eq!(e.saturated, expected, "steer {steer_deg}°");
             seen[usize::from(expected[0] || expected[1])] = true;

@@ -30,11 +30,10 @@ use std::cell::Cell;
 
 use crate::numerics::taylor::Memo;
 use crate::numerics::{self, MinimizeSettings, RootSettings, SecantSettings};
-use crate::tire::{CurveMemo, InclinedTire, MagicFormula, slip};
+use crate::tire::{CurveMemo, SideTire};
 use crate::vehicle::corner::{CornerPose, P2, PoseFailure, angle_of, turn_by};
 use crate::vehicle::model::{GRAVITY, VehicleModel};
 use crate::vehicle::run::Failure;
-use crate::vehicle::spec::RightTire;
 
 /// The integrated state: strut lengths and the lateral drift of the left contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -220,94 +219,6 @@ fn geometry(model: &VehicleModel, state: &State, memo: &StepMemo) -> Result<Geom
         contact_y: [model.corner.contact.x + state.drift_m, right_ground.x],
         cg,
     })
-}
-
-/// Whether a tire at normal load `fz` works past the peak of its curve at slip `alpha` and
-/// inclination `gamma` (the saturation flag of both models): [`SideTire::past_peak`] at the
-/// curve's point there. The quasi-static step takes the flag from its own evaluation at the
-/// root instead.
-pub(crate) fn past_peak(
-    model: &VehicleModel,
-    side: usize,
-    fz: f64,
-    alpha: f64,
-    gamma: f64,
-) -> bool {
-    let tire = SideTire::new(model, side, gamma);
-    let theta = tire.tire.factors(fz).sine_argument(tire.iso_slip(alpha));
-    tire.past_peak(fz, alpha, theta)
-}
-
-/// The tire on `side` (0 left, 1 right) at one inclination, in the vehicle's convention (+y,
-/// slip positive toward the turn; the ISO conversion is `tire::slip`'s). The right tire is
-/// the mirror image of the file's tire unless told otherwise: mirroring y flips the slip, the
-/// inclination and the force, F_R(α, γ) = −F(−α, −γ), so it is the file's tire at −γ with
-/// the force's sign turned.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct SideTire {
-    tire: InclinedTire,
-    mirrored: bool,
-}
-
-impl SideTire {
-    /// The vehicle's (front) tire of `side` at inclination `gamma` \[rad\].
-    #[inline]
-    pub(crate) fn new(model: &VehicleModel, side: usize, gamma: f64) -> Self {
-        Self::of(&model.tire, model, side, gamma)
-    }
-
-    /// The tire law `tire` on `side` of `model` (its right-tire convention) at inclination
-    /// `gamma` \[rad\].
-    #[inline]
-    pub(crate) fn of(tire: &MagicFormula, model: &VehicleModel, side: usize, gamma: f64) -> Self {
-        let mirrored = side == 1 && model.right_tire == RightTire::Mirrored;
-        let gamma = if mirrored { -gamma } else { gamma };
-        Self {
-            tire: tire.at_inclination(gamma),
-            mirrored,
-        }
-    }
-
-    /// ISO slip of the file's tire for vehicle slip `alpha`: −α, or α for the mirrored one.
-    #[inline]
-    fn iso_slip(&self, alpha: f64) -> f64 {
-        let iso = slip::iso_slip(alpha);
-        if self.mirrored { -iso } else { iso }
-    }
-
-    /// ±1: the sign between the file's ISO force (and ISO slip) and the vehicle's F_L.
-    #[inline]
-    fn sign(&self) -> f64 {
-        if self.mirrored { -1.0 } else { 1.0 }
-    }
-
-    /// Lateral force F_L \[N\] at normal load `fz` and vehicle slip `alpha`.
-    #[inline]
-    pub(crate) fn force(&self, fz: f64, alpha: f64) -> f64 {
-        self.sign() * self.tire.lateral_force(fz, self.iso_slip(alpha))
-    }
-
-    /// [`SideTire::force`] with the tire's transcendental calls through `memo`, and the sine's
-    /// argument θ of the file's curve ([`crate::tire::LateralFactors::force_near`]).
-    #[inline]
-    pub(crate) fn force_near(&self, fz: f64, alpha: f64, memo: &CurveMemo) -> (f64, f64) {
-        let (force, theta) = self.tire.force_near(fz, self.iso_slip(alpha), memo);
-        (self.sign() * force, theta)
-    }
-
-    /// Whether the tire at normal load `fz` and vehicle slip `alpha`, where its curve's sine
-    /// argument is `theta` ([`SideTire::force_near`]), works past the peak: the slope has
-    /// turned against the cornering stiffness, cos θ < 0
-    /// ([`crate::tire::LateralFactors::past_peak`]). The curve is odd (F(−α) = −F(α) without
-    /// offsets), so this holds past the peak on either side. (Before issue 10 the test was
-    /// `slope·sign(α) < 0`, which flagged every step with α < 0 before the peak and none past
-    /// it; before issue 14 the slope was a central difference, four tire evaluations, then
-    /// its closed form, two `atan` and a `cos`.) A wheel off the ground, or at zero slip
-    /// (|α| ≤ 1 µrad), is never saturated.
-    #[inline]
-    pub(crate) fn past_peak(&self, fz: f64, alpha: f64, theta: f64) -> bool {
-        fz > 0.0 && alpha.abs() > 1e-6 && self.tire.factors(fz).past_peak(theta)
-    }
 }
 
 /// Slip angles, curvature and tire forces at inside slip `alpha_left`.
@@ -626,8 +537,8 @@ pub fn evaluate_near(
         normal_a: m * GRAVITY * (g.cg.x - g.contact_y[1]) / track,
         normal_b: -m * g.cg.y / track,
         tires: [
-            SideTire::new(model, 0, inclination[0]),
-            SideTire::new(model, 1, inclination[1]),
+            model.side_tire(0, inclination[0]),
+            model.side_tire(1, inclination[1]),
         ],
         memo,
     };
@@ -699,7 +610,7 @@ pub fn evaluate_near(
         return Err(Failure::NonFinite("strut rates"));
     }
     let saturated = std::array::from_fn(|s| {
-        setup.tires[s].past_peak(turn.normal[s], turn.alpha[s], turn.theta[s])
+        setup.tires[s].past_peak_at(turn.normal[s], turn.alpha[s], turn.theta[s])
     });
     Ok(Evaluation {
         rate,
