@@ -14,6 +14,7 @@
 //! ## Architecture
 //! See `ARCHITECTURE.md` for the module graph and its rule.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod cli;

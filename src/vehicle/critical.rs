@@ -21,97 +21,10 @@
 //! `entry_speed_kph` are not used. The metrics of the run at the critical speed compare
 //! designs at equal severity: each at its own limit.
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
+use super::metrics::CriticalMetrics;
 use super::model::VehicleModel;
 use super::run::{Discard, Observer, RunOutcome, RunStatus, simulate};
-use crate::error::InputError;
-
-/// The vehicle file's `critical_speed` section (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct CriticalSpeedSpec {
-    /// Lower end of the searched speeds \[km/h\].
-    #[serde(default = "default_min_kph")]
-    pub min_kph: f64,
-    /// Upper end of the searched speeds \[km/h\].
-    #[serde(default = "default_max_kph")]
-    pub max_kph: f64,
-    /// Width of the final bracket \[km/h\].
-    #[serde(default = "default_resolution_kph")]
-    pub resolution_kph: f64,
-}
-
-fn default_min_kph() -> f64 {
-    20.0
-}
-fn default_max_kph() -> f64 {
-    100.0
-}
-fn default_resolution_kph() -> f64 {
-    0.1
-}
-
-/// Highest searched speed accepted \[km/h\].
-const MAX_SPEED_KPH: f64 = 300.0;
-/// Equal steps of the ascending scan.
-const SCAN_STEPS: u32 = 8;
-
-impl CriticalSpeedSpec {
-    /// The problems of the section, each at its pointer under `/critical_speed`.
-    pub fn check(&self, file: &str) -> Vec<InputError> {
-        let mut errors = Vec::new();
-        let mut fail = |key: &str, message: String| {
-            errors.push(InputError::new(
-                file,
-                format!("/critical_speed/{key}"),
-                message,
-            ));
-        };
-        if !(self.min_kph.is_finite() && self.min_kph > 0.0) {
-            fail(
-                "min_kph",
-                format!("expected a speed > 0, found {}", self.min_kph),
-            );
-        }
-        if !(self.max_kph.is_finite()
-            && self.max_kph > self.min_kph
-            && self.max_kph <= MAX_SPEED_KPH)
-        {
-            fail(
-                "max_kph",
-                format!(
-                    "expected a speed above min_kph ({}) and at most {MAX_SPEED_KPH}, found {}",
-                    self.min_kph, self.max_kph
-                ),
-            );
-        }
-        let widest = (self.max_kph - self.min_kph) / f64::from(SCAN_STEPS);
-        if !(self.resolution_kph > 0.0 && self.resolution_kph <= widest) {
-            fail(
-                "resolution_kph",
-                format!(
-                    "expected a width > 0 and at most (max_kph − min_kph)/{SCAN_STEPS} = \
-                     {widest}, found {}",
-                    self.resolution_kph
-                ),
-            );
-        }
-        errors
-    }
-}
-
-/// The critical-speed metrics of a run made by [`run`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CriticalMetrics {
-    /// Greatest passing entry speed \[km/h\], `None` when even `min_kph` fails.
-    pub speed_kph: Option<f64>,
-    /// Simulations run, the final run at the answer included.
-    pub simulations: u32,
-    /// `max_kph` passed: the critical speed is above the searched range.
-    pub saturated: bool,
-}
+use super::spec::SCAN_STEPS;
 
 /// Run the vehicle: one simulation, or with a `critical_speed` section the critical-speed
 /// search and the run at its answer (see the module docs). What `simulate` and studies run.

@@ -12,7 +12,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::driver::DriverParams;
-use super::spec::{ProfileSpec, SineSpec, TableSpec};
+use super::profile::{ProfileSpec, SineSpec, TableSpec};
 use super::track::{BodyRect, Track, TrackKind};
 use crate::error::InputError;
 

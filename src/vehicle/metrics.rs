@@ -5,7 +5,6 @@
 
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
-use super::critical::CriticalMetrics;
 use super::dynamic::{DynamicMetrics, WheelMetrics};
 use super::manoeuvre::TrackMetrics;
 
@@ -53,6 +52,17 @@ pub struct Metrics {
     pub track: Option<Box<TrackMetrics>>,
     /// The critical-speed search of a vehicle file with a `critical_speed` section.
     pub critical: Option<CriticalMetrics>,
+}
+
+/// The critical-speed metrics of a run made by `vehicle::critical::run`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CriticalMetrics {
+    /// Greatest passing entry speed \[km/h\], `None` when even `min_kph` fails.
+    pub speed_kph: Option<f64>,
+    /// Simulations run, the final run at the answer included.
+    pub simulations: u32,
+    /// `max_kph` passed: the critical speed is above the searched range.
+    pub saturated: bool,
 }
 
 /// How a metric's number is written in `metrics.json`.

@@ -13,6 +13,7 @@ pub mod manoeuvre;
 pub mod metrics;
 pub mod model;
 pub mod network;
+pub mod profile;
 pub mod quasi_static;
 pub mod run;
 pub mod spec;

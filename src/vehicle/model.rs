@@ -5,13 +5,13 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::corner::Corner;
-use super::critical::CriticalSpeedSpec;
 use super::dynamic::{DynamicModel, ModelKind};
 use super::manoeuvre::{Manoeuvre, resolve_track};
 use super::metrics::Scope;
 use super::spec::{
-    HardpointsSpec, Integrator, LeverPosition, ProfileSpec, RideFrequencyMass, RightTire,
-    SimulationSpec, SineSpec, SteeringSpec, TableSpec, VehicleSpec, VsaSchedule, VsaSpec,
+    CriticalSpeedSpec, HardpointsSpec, Integrator, LeverPosition, ProfileSpec, RideFrequencyMass,
+    RightTire, SimulationSpec, SineSpec, SteeringSpec, TableSpec, VehicleSpec, VsaSchedule,
+    VsaSpec,
 };
 use super::steering::Steering;
 use crate::error::{Error, InputError, Result};

@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use super::dynamic::spec::{DynamicSpec, ModelKind};
 use super::manoeuvre::ManoeuvreSpec;
+pub use super::profile::{LaneReturn, ProfileSpec, SineSpec, TableSpec};
+use crate::error::InputError;
 
 /// A planar point [y, z] in metres, vehicle frame at the static position (left side).
 pub type Point = [f64; 2];
@@ -69,7 +71,7 @@ pub struct VehicleSpec {
     pub simulation: SimulationSpec,
     /// Run a critical-speed search instead of one run (see [`super::critical`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub critical_speed: Option<super::critical::CriticalSpeedSpec>,
+    pub critical_speed: Option<CriticalSpeedSpec>,
 }
 
 /// The entries of a vehicle document that name files relative to the vehicle file's folder
@@ -236,48 +238,6 @@ pub struct SteeringSpec {
     pub ackermann: Ackermann,
 }
 
-/// Steering profile shapes (also the open-loop manoeuvres of the `manoeuvre` section).
-#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum ProfileSpec {
-    /// The paper's: one full sine for the lane departure, then the return.
-    Sine(SineSpec),
-    /// A user table of (time \[s\], inside-tire angle \[deg\]), linearly interpolated.
-    Table(TableSpec),
-}
-
-/// The paper's steering sine: one full sine for the lane departure, then the return.
-#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct SineSpec {
-    /// Peak inside-tire angle \[deg\] (paper: 10.8).
-    pub amplitude_deg: f64,
-    /// Duration of one full sine \[s\] (paper: 0.7).
-    pub period_s: f64,
-    /// The lane return: `mirrored` (default) or `repeated`.
-    #[serde(default)]
-    pub lane_return: LaneReturn,
-}
-
-/// A table of (time \[s\], inside-tire angle \[deg\]), linearly interpolated.
-#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct TableSpec {
-    /// Strictly increasing times with their angles.
-    pub points: Vec<[f64; 2]>,
-}
-
-/// How the lane return follows the lane departure.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LaneReturn {
-    /// The departure's sine with the opposite sign (returning needs the opposite order).
-    #[default]
-    Mirrored,
-    /// The same sine again, as the paper's words read literally.
-    Repeated,
-}
-
 /// Outside-tire steering rule.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -337,4 +297,79 @@ pub enum Integrator {
     /// solution estimates each step's error in the strut lengths, and the step is the largest
     /// (up to `dt_s`) that keeps it within `tolerance_m`.
     ExponentialAdaptive,
+}
+
+/// The vehicle file's `critical_speed` section (the search: `vehicle::critical`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, JsonSchema, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticalSpeedSpec {
+    /// Lower end of the searched speeds \[km/h\].
+    #[serde(default = "default_min_kph")]
+    pub min_kph: f64,
+    /// Upper end of the searched speeds \[km/h\].
+    #[serde(default = "default_max_kph")]
+    pub max_kph: f64,
+    /// Width of the final bracket \[km/h\].
+    #[serde(default = "default_resolution_kph")]
+    pub resolution_kph: f64,
+}
+
+fn default_min_kph() -> f64 {
+    20.0
+}
+fn default_max_kph() -> f64 {
+    100.0
+}
+fn default_resolution_kph() -> f64 {
+    0.1
+}
+
+/// Highest searched speed accepted \[km/h\].
+const MAX_SPEED_KPH: f64 = 300.0;
+/// Equal steps of the critical-speed search's ascending scan (`vehicle::critical`), which
+/// bound the resolution.
+pub(crate) const SCAN_STEPS: u32 = 8;
+
+impl CriticalSpeedSpec {
+    /// The problems of the section, each at its pointer under `/critical_speed`.
+    pub fn check(&self, file: &str) -> Vec<InputError> {
+        let mut errors = Vec::new();
+        let mut fail = |key: &str, message: String| {
+            errors.push(InputError::new(
+                file,
+                format!("/critical_speed/{key}"),
+                message,
+            ));
+        };
+        if !(self.min_kph.is_finite() && self.min_kph > 0.0) {
+            fail(
+                "min_kph",
+                format!("expected a speed > 0, found {}", self.min_kph),
+            );
+        }
+        if !(self.max_kph.is_finite()
+            && self.max_kph > self.min_kph
+            && self.max_kph <= MAX_SPEED_KPH)
+        {
+            fail(
+                "max_kph",
+                format!(
+                    "expected a speed above min_kph ({}) and at most {MAX_SPEED_KPH}, found {}",
+                    self.min_kph, self.max_kph
+                ),
+            );
+        }
+        let widest = (self.max_kph - self.min_kph) / f64::from(SCAN_STEPS);
+        if !(self.resolution_kph > 0.0 && self.resolution_kph <= widest) {
+            fail(
+                "resolution_kph",
+                format!(
+                    "expected a width > 0 and at most (max_kph − min_kph)/{SCAN_STEPS} = \
+                     {widest}, found {}",
+                    self.resolution_kph
+                ),
+            );
+        }
+        errors
+    }
 }

@@ -1,7 +1,8 @@
 //! The steering input (docs/model.md): the inside (left) tire's angle over time and the
 //! outside (right) tire's angle from Ackermann geometry.
 
-use super::spec::{Ackermann, LaneReturn, ProfileSpec, TableSpec};
+use super::profile::{LaneReturn, ProfileSpec, TableSpec};
+use super::spec::Ackermann;
 
 /// A validated steering profile (angles in radians, times in seconds).
 #[derive(Debug, Clone)]

@@ -435,7 +435,8 @@ fn track_simulate_writes_the_track_figures() {
 /// metrics added.
 #[test]
 fn track_critical_speed_section_runs_the_vehicle_at_its_answer() {
-    use pushrod::vehicle::critical::{CriticalSpeedSpec, at_entry_speed};
+    use pushrod::vehicle::critical::at_entry_speed;
+    use pushrod::vehicle::spec::CriticalSpeedSpec;
     let mut model = iso(&[]);
     model.critical_speed = Some(CriticalSpeedSpec {
         min_kph: 20.0,
