@@ -1,8 +1,10 @@
 //! Shared fixtures and tolerances for the integration tests and benchmarks: the paper
 //! vehicle, the Davies oracle mechanisms and a two-sided roll-plane linkage like docs/model.md
-//! (*The linkage*).
+//! (*The linkage*); in `cli`, the harness of the tests that run the binary.
 
 #![allow(dead_code)]
+
+pub mod cli;
 
 use std::path::{Path, PathBuf};
 
@@ -18,16 +20,6 @@ pub const TOL_FD: f64 = 1e-6;
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The `pushrod` binary, as a command to give arguments to.
-pub fn bin() -> std::process::Command {
-    std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
-}
-
-/// A command's output bytes as text (lossy).
-pub fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 /// The shipped paper vehicle file.

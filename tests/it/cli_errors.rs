@@ -2,54 +2,21 @@
 //! name for a misspelt key, metric or variant, the command to use for a file of another
 //! kind, and the `.tir` warnings, each printed once.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
+use crate::common::cli::Dir;
 use crate::common::root;
 use serde_json::{Value, json};
 
-fn pushrod(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// Exit 2, nothing on stdout, no panic, and exactly `expected` on stderr.
-fn assert_refused_with(out: &Output, expected: &str) {
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(out));
-    assert!(out.stdout.is_empty());
-    assert_eq!(stderr(out), expected);
-}
-
-/// A temp folder with the analytic sweep of tests/data edited by `edit`, as `spec.json`.
-fn spec_with(edit: impl FnOnce(&mut Value)) -> (tempfile::TempDir, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let data = root().join("tests/data");
-    std::fs::copy(
-        data.join("vehicle_small.json"),
-        dir.path().join("vehicle_small.json"),
+/// A test folder with the analytic sweep of tests/data edited by `edit`, as `spec.json`.
+fn spec_with(edit: impl FnOnce(&mut Value)) -> (Dir, String) {
+    let dir = Dir::new();
+    dir.copy("tests/data/vehicle_small.json");
+    let mut spec: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("tests/data/sweep.json")).unwrap(),
     )
     .unwrap();
-    let mut spec: Value =
-        serde_json::from_str(&std::fs::read_to_string(data.join("sweep.json")).unwrap()).unwrap();
     edit(&mut spec);
-    std::fs::write(dir.path().join("spec.json"), spec.to_string()).unwrap();
+    dir.write("spec.json", spec.to_string());
     (dir, "spec.json".to_string())
-}
-
-/// Files in `dir` other than the two the test wrote.
-fn written(dir: &Path) -> Vec<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|n| n != "spec.json" && n != "vehicle_small.json")
-        .collect()
 }
 
 #[test]
@@ -65,17 +32,16 @@ fn a_spec_with_three_kinds_of_errors_lists_all_three_in_one_pass() {
         if command == "eval" {
             args.extend(["--points", "points.csv"]);
         }
-        let out = pushrod(&args, dir.path());
-        assert_refused_with(
-            &out,
+        assert_eq!(
+            dir.command().args(&args).run_refused(),
             "pushrod: spec.json: /variables/0/colour: unknown field `colour`; expected one of \
              `name`, `path`, `min`, `max`, `values`, `unit`\n\
              spec.json: /variables/2/path: expected a pointer to a number of the vehicle \
              document, found '/spring/rate', which addresses no entry\n\
              spec.json: /metrics/1: expected a metric of the objective, found 'f3'; did you \
              mean 'f1'?\n",
+            "{command}"
         );
-        assert!(written(dir.path()).is_empty(), "{command} wrote files");
     }
     // Without a structural error: a range error, a pointer error and a metric together.
     let (dir, spec) = spec_with(|s| {
@@ -83,9 +49,7 @@ fn a_spec_with_three_kinds_of_errors_lists_all_three_in_one_pass() {
         s["variables"][2]["path"] = json!("/spring/rate");
         s["objectives"][0]["metric"] = json!("f_1");
     });
-    let out = pushrod(&["validate", &spec], dir.path());
-    let text = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{text}");
+    let text = dir.command().args(["validate", &spec]).run_refused();
     for words in [
         "spec.json: /variables/0/max: expected max ≥ min (90000), found 80000",
         "spec.json: /variables/2/path: expected a pointer",
@@ -105,9 +69,7 @@ fn misspelt_keys_and_variants_get_the_nearest_name() {
         s["sampling"]["method"] = json!("gird");
         s["variables"][1]["nmae"] = json!("x");
     });
-    let out = pushrod(&["validate", &spec], dir.path());
-    let text = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{text}");
+    let text = dir.command().args(["validate", &spec]).run_refused();
     for words in [
         "spec.json: /kindd: unknown field `kindd`; did you mean `kind`?",
         "spec.json: /sampling/method: unknown variant `gird`, expected one of `grid`, \
@@ -118,7 +80,7 @@ fn misspelt_keys_and_variants_get_the_nearest_name() {
     }
 
     // A vehicle file: serde's list of expected fields gives the hint.
-    let dir = tempfile::tempdir().unwrap();
+    let dir = Dir::new();
     let mut doc: Value = serde_json::from_str(
         &std::fs::read_to_string(root().join("studies/base/peugeot307_paper.json")).unwrap(),
     )
@@ -130,16 +92,17 @@ fn misspelt_keys_and_variants_get_the_nearest_name() {
         .remove("schedule")
         .unwrap();
     doc["vsa"]["shedule"] = steer;
-    std::fs::write(dir.path().join("v.json"), doc.to_string()).unwrap();
-    let out = pushrod(&["simulate", "v.json", "--out", "o"], dir.path());
-    let text = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{text}");
+    dir.write("v.json", doc.to_string());
+    let text = dir
+        .command()
+        .args(["simulate", "v.json", "--out", "o"])
+        .run_refused();
     assert!(
         text.starts_with("pushrod: v.json: /vsa/shedule: unknown field `shedule`, expected one of")
             && text.trim_end().ends_with("; did you mean `schedule`?"),
         "{text}"
     );
-    assert!(!dir.path().join("o").exists());
+    assert!(!dir.exists("o"));
 }
 
 #[test]
@@ -201,14 +164,20 @@ fn a_file_of_another_kind_names_the_command_that_reads_it() {
              names its .tir file at /tire/file\n",
         ),
     ];
+    let dir = Dir::new();
     for (args, expected) in cases {
-        assert_refused_with(&pushrod(&args, &studies), expected);
+        let refused = dir
+            .command()
+            .current_dir(&studies)
+            .args(&args)
+            .run_refused();
+        assert_eq!(refused, expected);
     }
 }
 
 #[test]
 fn ignored_tir_contents_are_warned_about_once() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = Dir::new();
     let text = std::fs::read_to_string(root().join("studies/base/tire_205_60R15.tir")).unwrap();
     let text = text
         .replace(
@@ -219,7 +188,7 @@ fn ignored_tir_contents_are_warned_about_once() {
             "[VERTICAL]",
             "[OPERATING_CONDITIONS]\nINFLPRES = 180000\n[VERTICAL]",
         );
-    std::fs::write(dir.path().join("mf61.tir"), text).unwrap();
+    dir.write("mf61.tir", text);
     for args in [
         vec![
             "tire",
@@ -232,9 +201,7 @@ fn ignored_tir_contents_are_warned_about_once() {
         ],
         vec!["tire", "invert", "mf61.tir", "--fz", "4000", "--fy", "1000"],
     ] {
-        let out = pushrod(&args, dir.path());
-        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-        let text = stderr(&out);
+        let text = dir.command().args(&args).run_with_code(0).stderr;
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 2, "{text}");
         assert_eq!(
@@ -249,20 +216,13 @@ fn ignored_tir_contents_are_warned_about_once() {
         );
     }
     // The shipped file gives no warning.
-    let out = pushrod(
-        &[
-            "tire",
-            "invert",
-            "base/tire_205_60R15.tir",
-            "--fz",
-            "4000",
-            "--fy",
-            "1",
-        ],
-        &root().join("studies"),
-    );
-    assert_eq!(out.status.code(), Some(0));
-    assert!(out.stderr.is_empty(), "{}", stderr(&out));
+    let out = dir
+        .command()
+        .current_dir(root().join("studies"))
+        .args(["tire", "invert", "base/tire_205_60R15.tir"])
+        .args(["--fz", "4000", "--fy", "1"])
+        .run_with_code(0);
+    assert!(out.stderr.is_empty(), "{}", out.stderr);
 }
 
 /// A command-line mistake (an unknown or misspelt subcommand or flag, a non-number, a missing
@@ -270,7 +230,12 @@ fn ignored_tir_contents_are_warned_about_once() {
 /// `--help`, `--version` and a bare `pushrod` still print clap's help.
 #[test]
 fn a_command_line_mistake_is_one_line() {
-    let here = root();
+    let dir = Dir::new();
+    let pushrod = || {
+        let mut command = dir.command();
+        command.current_dir(root());
+        command
+    };
     let vehicle = "studies/base/peugeot307_paper.json";
     for (args, expected) in [
         (
@@ -290,19 +255,12 @@ fn a_command_line_mistake_is_one_line() {
             "pushrod: the following required arguments were not provided: <VEHICLE> (usage: pushrod simulate <VEHICLE>)\n",
         ),
     ] {
-        assert_refused_with(&pushrod(args, &here), expected);
+        assert_eq!(pushrod().args(args).run_refused(), expected);
     }
-    let help = pushrod(&["simulate", "--help"], &here);
-    assert_eq!(help.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&help.stdout).contains("--every <K>"));
-    let version = pushrod(&["--version"], &here);
-    assert_eq!(version.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&version.stdout).starts_with("pushrod "));
-    let bare = pushrod(&[], &here);
-    assert_eq!(bare.status.code(), Some(2));
-    assert!(
-        stderr(&bare).contains("Usage: pushrod <COMMAND>"),
-        "{}",
-        stderr(&bare)
-    );
+    let help = pushrod().args(["simulate", "--help"]).run_ok();
+    assert!(help.contains("--every <K>"), "{help}");
+    let version = pushrod().arg("--version").run_ok();
+    assert!(version.starts_with("pushrod "), "{version}");
+    let bare = pushrod().run_with_code(2).stderr;
+    assert!(bare.contains("Usage: pushrod <COMMAND>"), "{bare}");
 }

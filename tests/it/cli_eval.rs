@@ -1,58 +1,43 @@
 //! `pushrod eval` as optimisers call it: points files as pandas, spreadsheets and shells
 //! write them, invalid designs as rows, malformed files refused naming line and column.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
 
-use crate::common::{root, text};
+use crate::common::cli::{Dir, TestCommand};
+use crate::common::root;
 use serde_json::json;
 
-/// A temp folder with the analytic sweep of tests/data (variables spring, vsa, rocker).
-fn analytic() -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    for f in ["sweep.json", "vehicle_small.json"] {
-        std::fs::copy(root().join("tests/data").join(f), dir.path().join(f)).unwrap();
-    }
-    let spec = dir.path().join("sweep.json");
+/// A test folder with the analytic sweep of tests/data (variables spring, vsa, rocker).
+fn analytic() -> (Dir, PathBuf) {
+    let dir = Dir::new();
+    dir.copy("tests/data/vehicle_small.json");
+    let spec = dir.copy("tests/data/sweep.json");
     (dir, spec)
 }
 
-/// `pushrod eval SPEC --points POINTS extra…` in `cwd`, with `stdin` on standard input.
-fn eval(cwd: &Path, spec: &Path, points: &str, extra: &[&str], stdin: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+/// `pushrod eval SPEC --points POINTS extra…` in the test folder.
+fn eval(dir: &Dir, spec: &Path, points: &str, extra: &[&str]) -> TestCommand {
+    let mut command = dir.command();
+    command
         .arg("eval")
         .arg(spec)
         .args(["--points", points])
-        .args(extra)
-        .current_dir(cwd)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(stdin).unwrap();
-    child.wait_with_output().unwrap()
+        .args(extra);
+    command
 }
 
-fn eval_file(dir: &Path, spec: &Path, content: &[u8], extra: &[&str]) -> Output {
-    std::fs::write(dir.join("points.csv"), content).unwrap();
-    eval(dir, spec, "points.csv", extra, b"")
+/// [`eval`] of `content` written as `points.csv`.
+fn eval_file(dir: &Dir, spec: &Path, content: &[u8], extra: &[&str]) -> TestCommand {
+    dir.write("points.csv", content);
+    eval(dir, spec, "points.csv", extra)
 }
 
-fn assert_ok(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    text(&out.stdout)
-}
-
-fn assert_refused(out: &Output, lines: &[&str]) {
-    let stderr = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(out.stdout.is_empty(), "wrote {}", text(&out.stdout));
+/// Refused, with each of `lines` in the message.
+fn assert_refusal_names(command: &mut TestCommand, lines: &[&str]) {
+    let stderr = command.run_refused();
     for line in lines {
         assert!(stderr.contains(line), "expected '{line}' in '{stderr}'");
     }
-    assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
 const HEADER: &str = "case,spring [N/m],vsa [N/m],rocker [m],f1 [1],f2 [1],g [1],status,reason";
@@ -61,13 +46,13 @@ const HEADER: &str = "case,spring [N/m],vsa [N/m],rocker [m],f1 [1],f2 [1],g [1]
 fn rows_echo_the_inputs_in_file_order_with_units_or_plain() {
     let (dir, spec) = analytic();
     let out = eval_file(
-        dir.path(),
+        &dir,
         &spec,
         b"rocker,spring,vsa\n0.34,20000,0\n0.36,35000,20000\n0.38,80000,40000\n",
         &[],
-    );
-    let stdout = assert_ok(&out);
-    let lines: Vec<&str> = stdout.lines().collect();
+    )
+    .run_with_code(0);
+    let lines: Vec<&str> = out.stdout.lines().collect();
     assert_eq!(lines[0], HEADER);
     assert_eq!(lines[1], "0,20000,0,0.34,0,1,1,ok,");
     // Row 1: x = (0.25, 0.5, ≈0.5) → g = 1 + 9·mean(x2, x3), f2 = g·(1 − √(f1/g)).
@@ -81,15 +66,15 @@ fn rows_echo_the_inputs_in_file_order_with_units_or_plain() {
         lines[3]
     );
     assert_eq!(lines.len(), 4);
-    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", out.stderr);
 
-    let plain = eval_file(
-        dir.path(),
+    let stdout = eval_file(
+        &dir,
         &spec,
         b"rocker,spring,vsa\n0.34,20000,0\n",
         &["--plain-headers"],
-    );
-    let stdout = assert_ok(&plain);
+    )
+    .run_ok();
     assert_eq!(
         stdout.lines().next().unwrap(),
         "case,spring,vsa,rocker,f1,f2,g,status,reason"
@@ -114,22 +99,15 @@ fn bom_quoted_headers_index_column_crlf_and_stdin_are_read() {
         ),
     ];
     for (what, content) in inputs {
-        let stdout = assert_ok(&eval_file(dir.path(), &spec, content, &[]));
+        let stdout = eval_file(&dir, &spec, content, &[]).run_ok();
         let lines: Vec<&str> = stdout.lines().collect();
         assert_eq!(lines, [HEADER, expected], "{what}");
     }
     // `-` reads standard input; pandas' default to_csv with BOM and CRLF at once.
-    let out = eval(
-        dir.path(),
-        &spec,
-        "-",
-        &[],
-        b"\xef\xbb\xbf,rocker,spring,vsa\r\n7,0.34,20000,0\r\n",
-    );
-    assert_eq!(
-        assert_ok(&out).lines().collect::<Vec<_>>(),
-        [HEADER, expected]
-    );
+    let stdout = eval(&dir, &spec, "-", &[])
+        .stdin(b"\xef\xbb\xbf,rocker,spring,vsa\r\n7,0.34,20000,0\r\n")
+        .run_ok();
+    assert_eq!(stdout.lines().collect::<Vec<_>>(), [HEADER, expected]);
 }
 
 #[test]
@@ -161,10 +139,10 @@ fn malformed_files_are_refused_naming_line_and_column() {
         ),
     ];
     for (content, lines) in cases {
-        assert_refused(&eval_file(dir.path(), &spec, content, &[]), lines);
+        assert_refusal_names(&mut eval_file(&dir, &spec, content, &[]), lines);
     }
-    assert_refused(
-        &eval(dir.path(), &spec, "-", &[], b""),
+    assert_refusal_names(
+        eval(&dir, &spec, "-", &[]).stdin(b""),
         &["<stdin>: line 1: expected a header naming the variables, found an empty file"],
     );
 }
@@ -173,23 +151,22 @@ fn malformed_files_are_refused_naming_line_and_column() {
 fn points_outside_the_bounds_are_evaluated_with_one_warning_per_variable() {
     let (dir, spec) = analytic();
     let out = eval_file(
-        dir.path(),
+        &dir,
         &spec,
         b"rocker,spring,vsa\n0.30,20000,0\n0.40,20000,0\n0.35,20000,0\n",
         &[],
-    );
-    let stdout = assert_ok(&out);
-    assert_eq!(stdout.lines().count(), 4);
-    let stderr = text(&out.stderr);
+    )
+    .run_with_code(0);
+    assert_eq!(out.stdout.lines().count(), 4);
     assert_eq!(
-        stderr,
+        out.stderr,
         "pushrod: warning: points.csv: column 'rocker': 2 of 3 points outside the variable's \
          bounds [0.34, 0.38] (evaluated all the same)\n"
     );
 }
 
 /// The paper vehicle's spring and VSA rates, as the examples' spec asks.
-fn vehicle_spec(dir: &Path) -> PathBuf {
+fn vehicle_spec(dir: &Dir) -> PathBuf {
     let spec = json!({
         "schema_version": 1,
         "name": "eval_vehicle",
@@ -202,22 +179,21 @@ fn vehicle_spec(dir: &Path) -> PathBuf {
         "sampling": {"method": "grid", "counts": {"spring": 2, "vsa": 2}},
         "metrics": ["wheel_lift_margin", "ride_frequency_hz"]
     });
-    let path = dir.join("vehicle_spec.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&spec).unwrap()).unwrap();
-    path
+    dir.write_json("vehicle_spec.json", &spec)
 }
 
 #[test]
 fn a_non_physical_point_is_an_invalid_row_and_the_others_are_evaluated() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = vehicle_spec(dir.path());
+    let dir = Dir::new();
+    let spec = vehicle_spec(&dir);
     let out = eval_file(
-        dir.path(),
+        &dir,
         &spec,
         b"spring,vsa\n40000,20000\n-5000,20000\n60000,0\n",
         &["--threads", "2"],
-    );
-    let stdout = assert_ok(&out);
+    )
+    .run_with_code(0);
+    let stdout = &out.stdout;
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(
         lines[0],
@@ -232,7 +208,11 @@ fn a_non_physical_point_is_an_invalid_row_and_the_others_are_evaluated() {
     );
     assert!(lines[3].starts_with("2,60000,0,"), "{}", lines[3]);
     // Warned as out of bounds too (the bound is the sampling range, not physics).
-    assert!(text(&out.stderr).contains("column 'spring': 1 of 3 points"));
+    assert!(
+        out.stderr.contains("column 'spring': 1 of 3 points"),
+        "{}",
+        out.stderr
+    );
     let cells: Vec<&str> = lines[1].split(',').collect();
     let margin: f64 = cells[3].parse().unwrap();
     let frequency: f64 = cells[4].parse().unwrap();
@@ -250,7 +230,7 @@ fn points_beyond_one_block_come_back_in_file_order() {
     for i in 0..n {
         points.push_str(&format!("{},20000,0.36\n", 20000 + 24 * i));
     }
-    let stdout = assert_ok(&eval_file(dir.path(), &spec, points.as_bytes(), &[]));
+    let stdout = eval_file(&dir, &spec, points.as_bytes(), &[]).run_ok();
     let rows: Vec<&str> = stdout.lines().skip(1).collect();
     assert_eq!(rows.len(), n);
     for (i, row) in rows.iter().enumerate() {
@@ -276,21 +256,13 @@ fn a_closed_output_stops_the_evaluation_quietly() {
     for i in 0..5000 {
         points.push_str(&format!("{},20000,0.36\n", 20000 + 12 * i));
     }
-    std::fs::write(dir.path().join("points.csv"), points).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .args(["eval", spec.to_str().unwrap(), "--points", "points.csv"])
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdout = child.stdout.take().unwrap();
+    let mut child = eval_file(&dir, &spec, points.as_bytes(), &[]).spawn();
+    let mut stdout = child.take_stdout();
     let mut first = [0u8; 64];
     std::io::Read::read_exact(&mut stdout, &mut first).unwrap();
     drop(stdout);
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+    let out = child.wait_with_code(0);
+    assert!(out.stderr.is_empty(), "{}", out.stderr);
 }
 
 /// Rows stream: each is on the output as soon as it is done, not at the end (the output is
@@ -301,21 +273,12 @@ fn a_closed_output_stops_the_evaluation_quietly() {
 fn each_row_is_on_the_output_while_later_points_are_evaluated() {
     use std::io::BufRead;
     let (dir, spec) = analytic();
-    let mut doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&spec).unwrap()).unwrap();
+    let mut doc = dir.read_json("sweep.json");
     doc["objective"] = json!({"analytic_test": {"delay_ms": 500}});
-    std::fs::write(&spec, doc.to_string()).unwrap();
+    dir.write("sweep.json", doc.to_string());
     let points = "spring,vsa,rocker\n30000,0,0.35\n40000,0,0.35\n50000,0,0.35\n60000,0,0.35\n";
-    std::fs::write(dir.path().join("points.csv"), points).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .args(["eval", spec.to_str().unwrap(), "--points", "points.csv"])
-        .args(["--threads", "1"])
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut child = eval_file(&dir, &spec, points.as_bytes(), &["--threads", "1"]).spawn();
+    let mut lines = std::io::BufReader::new(child.take_stdout()).lines();
     assert_eq!(lines.next().unwrap().unwrap(), HEADER);
     let first = lines.next().unwrap().unwrap();
     let first_at = std::time::Instant::now();
@@ -323,7 +286,7 @@ fn each_row_is_on_the_output_while_later_points_are_evaluated() {
     let rest: Vec<String> = lines.map(Result::unwrap).collect();
     let before_end = first_at.elapsed();
     assert_eq!(rest.len(), 3, "{rest:?}");
-    assert_eq!(child.wait().unwrap().code(), Some(0));
+    child.wait_ok();
     assert!(
         before_end >= std::time::Duration::from_millis(700),
         "the first row came {before_end:?} before the end: held back, not streamed"

@@ -1,29 +1,18 @@
 //! The `mechanism` command on the shipped files and on broken files.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn run(file: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .arg("mechanism")
-        .arg(file)
-        .output()
-        .expect("the binary runs")
-}
+use crate::common::cli::{Dir, TestCommand};
+use crate::common::root;
 
+/// The analysis of the shipped mechanism file `name`.
 fn shipped(name: &str) -> Value {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("studies/mechanisms")
-        .join(name);
-    let out = run(&path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+    let stdout = Dir::new()
+        .command()
+        .arg("mechanism")
+        .arg(root().join("studies/mechanisms").join(name))
+        .run_ok();
+    serde_json::from_str(&stdout).expect("JSON on stdout")
 }
 
 fn num(v: &Value) -> f64 {
@@ -75,16 +64,13 @@ fn slider_crank_file_reproduces_the_oracle() {
     assert!((num(&v["points"]["B"][0]) - num(&vel["d"])).abs() < 1e-12);
 }
 
-fn broken(text: &str) -> (i32, String, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("m.json");
-    std::fs::write(&path, text).unwrap();
-    let out = run(&path);
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+/// `text` as `m.json` in a new test folder, and the command `pushrod mechanism` of it.
+fn mechanism_file(text: &str) -> (Dir, TestCommand) {
+    let dir = Dir::new();
+    let path = dir.write("m.json", text);
+    let mut command = dir.command();
+    command.arg("mechanism").arg(path);
+    (dir, command)
 }
 
 const GOOD: &str = r#"{"bodies": ["ground", "crank", "coupler", "rocker"],
@@ -98,8 +84,8 @@ const GOOD: &str = r#"{"bodies": ["ground", "crank", "coupler", "rocker"],
 
 #[test]
 fn broken_files_exit_2_naming_the_entry() {
-    let (code, out, _) = broken(GOOD);
-    assert_eq!(code, 0, "the base file is valid: {out}");
+    // The base file is valid.
+    mechanism_file(GOOD).1.run_ok();
     let cases = [
         (
             GOOD.replace(
@@ -153,10 +139,7 @@ fn broken_files_exit_2_naming_the_entry() {
         (GOOD.replace("]}", "]"), "line"),
     ];
     for (text, needle) in cases {
-        let (code, out, err) = broken(&text);
-        assert_eq!(code, 2, "expected exit 2 for {needle}: {err}");
-        assert!(out.is_empty(), "nothing on stdout: {out}");
-        assert!(err.starts_with("pushrod: "), "{err}");
+        let err = mechanism_file(&text).1.run_refused();
         assert!(err.contains("m.json"), "names the file: {err}");
         assert!(err.contains(needle), "expected '{needle}' in: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
@@ -164,8 +147,7 @@ fn broken_files_exit_2_naming_the_entry() {
 }
 
 fn analyse(text: &str) -> Value {
-    let (code, out, err) = broken(text);
-    assert_eq!(code, 0, "{err}");
+    let out = mechanism_file(text).1.run_ok();
     serde_json::from_str(&out).expect("JSON on stdout")
 }
 
@@ -218,21 +200,10 @@ fn an_oversized_mechanism_is_refused_before_it_is_solved() {
                                "type": "revolute", "at": [i as f64, 0.0]})
         })
         .collect();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("big.json");
-    std::fs::write(
-        &path,
-        serde_json::json!({"bodies": bodies, "couplings": couplings}).to_string(),
-    )
-    .unwrap();
+    let (_dir, mut mechanism) =
+        mechanism_file(&serde_json::json!({"bodies": bodies, "couplings": couplings}).to_string());
     let started = std::time::Instant::now();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .arg("mechanism")
-        .arg(&path)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let err = mechanism.run_refused();
     assert!(
         err.contains("/bodies: expected at most 500 entries"),
         "{err}"

@@ -1,7 +1,8 @@
 //! Memory exhaustion is an exit code 2 with one line, not an abort (issue 13, point 4).
 
 use std::io::Write;
-use std::process::Command;
+
+use crate::common::cli::Dir;
 
 /// A vehicle file within the input size limit whose parse needs far more memory than the
 /// process may have (`ulimit -v`): 20 million array elements take 40 MB of text and about
@@ -9,8 +10,8 @@ use std::process::Command;
 /// message; without it Rust aborts (SIGABRT, no exit code) with "memory allocation failed".
 #[test]
 fn an_allocation_that_cannot_succeed_exits_with_code_2_and_one_line() {
-    let dir = tempfile::tempdir().unwrap();
-    let vehicle = dir.path().join("huge.json");
+    let dir = Dir::new();
+    let vehicle = dir.join("huge.json");
     let mut file = std::io::BufWriter::new(std::fs::File::create(&vehicle).unwrap());
     file.write_all(b"{\"schema_version\": 1, \"padding\": [0")
         .unwrap();
@@ -20,20 +21,17 @@ fn an_allocation_that_cannot_succeed_exits_with_code_2_and_one_line() {
     file.write_all(b"]}\n").unwrap();
     file.flush().unwrap();
     drop(file);
-    let out = Command::new("sh")
+    let stderr = dir
+        .program("sh")
         .arg("-c")
-        .arg(r#"ulimit -v 400000 && exec "$0" simulate "$1" --out "$2""#)
-        .arg(env!("CARGO_BIN_EXE_pushrod"))
+        .arg(r#"ulimit -v 400000 && exec "$PUSHROD" simulate "$0" --out "$1""#)
         .arg(&vehicle)
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+        .arg(dir.join("out"))
+        .run_refused();
     assert!(
         stderr.starts_with("pushrod: out of memory: an allocation of ")
             && stderr.lines().count() == 1,
         "{stderr}"
     );
-    assert!(!dir.path().join("out").exists(), "nothing is written");
+    assert!(!dir.exists("out"), "nothing is written");
 }

@@ -2,43 +2,37 @@
 //! scripts, no network) and `report.md`, written by every sweep and search run and rendered
 //! again by `pushrod report DIR` from the stored results alone.
 
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-pub(crate) fn pushrod() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-}
+use crate::common::cli::Dir;
+use crate::common::root;
 
 pub(crate) fn vehicle() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    root()
         .join("studies/base/peugeot307_paper.json")
         .display()
         .to_string()
 }
 
-pub(crate) fn run_spec(spec: &serde_json::Value) -> (tempfile::TempDir, std::path::PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("spec.json");
-    std::fs::write(&spec_path, spec.to_string()).unwrap();
-    let out = dir.path().join("out");
-    run_file(&spec_path, &out);
+/// `spec` run from a new test folder into its `out`: the folder and the path of `out`.
+pub(crate) fn run_spec(spec: &serde_json::Value) -> (Dir, PathBuf) {
+    let dir = Dir::new();
+    let spec_path = dir.write("spec.json", spec.to_string());
+    let out = dir.join("out");
+    run_file(&dir, &spec_path, &out);
     (dir, out)
 }
 
-/// `pushrod run SPEC --quiet --out OUT`, which must succeed.
-pub(crate) fn run_file(spec: &Path, out: &Path) {
-    let output = pushrod()
-        .args(["run", spec.to_str().unwrap(), "--quiet", "--out"])
+/// `pushrod run SPEC --quiet --out OUT` in `dir`, which must succeed.
+pub(crate) fn run_file(dir: &Dir, spec: &Path, out: &Path) {
+    dir.command()
+        .arg("run")
+        .arg(spec)
+        .args(["--quiet", "--out"])
         .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+        .run_ok();
 }
 
 pub(crate) fn read(path: &Path) -> String {
@@ -59,7 +53,7 @@ fn sweep_report_shows_the_pareto_set_and_rerenders_identically() {
                        {"metric": "ride_frequency_hz", "sense": "minimize"}],
         "constraints": [{"metric": "max_roll_deg", "max": 4.5}]
     });
-    let (_dir, out) = run_spec(&spec);
+    let (dir, out) = run_spec(&spec);
     let html = read(&out.join("report.html"));
     assert!(html.starts_with("<!DOCTYPE html>"));
     // Self-contained: no scripts, no stylesheets or images fetched from anywhere (the only
@@ -108,23 +102,17 @@ fn sweep_report_shows_the_pareto_set_and_rerenders_identically() {
     );
     // Re-rendering from the stored results gives the same files.
     std::fs::remove_file(out.join("report.html")).unwrap();
-    let output = pushrod().arg("report").arg(&out).output().unwrap();
-    assert!(output.status.success());
+    dir.command().arg("report").arg(&out).run_ok();
     assert_eq!(read(&out.join("report.html")), html);
     assert_eq!(read(&out.join("report.md")), md);
 }
 
 #[test]
 fn report_of_a_folder_without_results_exits_2() {
-    let dir = tempfile::tempdir().unwrap();
-    let output = pushrod().arg("report").arg(dir.path()).output().unwrap();
-    assert_eq!(output.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let dir = Dir::new();
+    let stderr = dir.command().arg("report").arg(dir.path()).run_refused();
     assert!(stderr.contains("not a finished study folder"), "{stderr}");
-    assert!(
-        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
-        "wrote nothing"
-    );
+    assert!(dir.names().is_empty(), "wrote nothing");
 }
 
 #[test]

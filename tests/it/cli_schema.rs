@@ -3,22 +3,14 @@
 //! gets a completion script.
 
 use std::path::PathBuf;
-use std::process::Command;
 
+use crate::common::cli::Dir;
 use crate::common::root;
 use serde_json::{Value, json};
 
+/// `pushrod ARGS…` in a test folder of its own, which must succeed; its standard output.
 fn stdout_of(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    Dir::new().command().args(args).run_ok()
 }
 
 fn validator(file: &str) -> jsonschema::Validator {

@@ -2,41 +2,34 @@
 //! temporary folders.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
 
-use crate::common::{bin, root};
+use crate::common::cli::Dir;
+use crate::common::root;
 use pushrod::pareto::{Candidate, dominates, hypervolume_2d};
 use pushrod::study::store::ABORT_AFTER_RECORDS;
 use serde_json::{Value, json};
 
-/// `spec` written as `spec.json` in a temp folder, with the vehicle path made absolute.
-fn setup(spec: &Value) -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
+/// `spec` written as `spec.json` in a test folder, with the vehicle path made absolute.
+fn setup(spec: &Value) -> (Dir, PathBuf) {
+    let dir = Dir::new();
     let mut spec = spec.clone();
     if let Some(v) = spec["vehicle"].as_str() {
         spec["vehicle"] = json!(root().join(v).display().to_string());
     }
-    let path = dir.path().join("spec.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    let path = dir.write_json("spec.json", &spec);
     (dir, path)
 }
 
-fn run(spec: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "run",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
-    let output = bin().args(&args).output().unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
+/// `pushrod run SPEC --out OUT --quiet extra…`, which must succeed.
+fn run(dir: &Dir, spec: &Path, out: &Path, extra: &[&str]) {
+    dir.command()
+        .arg("run")
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .run_ok();
 }
 
 fn read(path: &Path) -> String {
@@ -112,8 +105,8 @@ fn analytic_sweep() -> Value {
 #[test]
 fn a_sweep_with_two_objectives_writes_its_pareto_front() {
     let (dir, spec) = setup(&analytic_sweep());
-    let out = dir.path().join("out");
-    run(&spec, &out, &["--threads", "2"]);
+    let out = dir.join("out");
+    run(&dir, &spec, &out, &["--threads", "2"]);
     let rows = pareto_rows(&out, &[1.0, 1.0]);
     let report = report(&out);
     // One row per ok case (f1 = a > 0.9 fails).
@@ -196,10 +189,10 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 #[test]
 fn nsga2_study_is_identical_for_one_and_two_threads() {
     let (dir, spec) = setup(&analytic_pareto(0, 20, 6));
-    let one = dir.path().join("one");
-    let two = dir.path().join("two");
-    run(&spec, &one, &["--threads", "1"]);
-    run(&spec, &two, &["--threads", "2"]);
+    let one = dir.join("one");
+    let two = dir.join("two");
+    run(&dir, &spec, &one, &["--threads", "1"]);
+    run(&dir, &spec, &two, &["--threads", "2"]);
     assert_same_outputs(&one, &two);
     let rows = pareto_rows(&one, &[-1.0, 1.0]);
     assert_front_is_pareto(&rows);
@@ -224,22 +217,15 @@ fn nsga2_study_is_identical_for_one_and_two_threads() {
 /// Run into `out` and interrupt the process right after it stored `records` records (the
 /// store's deterministic abort switch: no clean-up, like a SIGKILL); check that it had not
 /// finished.
-fn kill_midway(spec: &Path, out: &Path, records: u64) {
-    let status = bin()
-        .args([
-            "run",
-            spec.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .args(["--threads", "2"])
+fn kill_midway(dir: &Dir, spec: &Path, out: &Path, records: u64) {
+    dir.command()
+        .arg("run")
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .args(["--quiet", "--threads", "2"])
         .env(ABORT_AFTER_RECORDS, records.to_string())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(!status.success(), "the run was not interrupted");
+        .run_aborted();
     assert!(
         !out.join("report.json").exists(),
         "the run finished before it was interrupted"
@@ -250,11 +236,11 @@ fn kill_midway(spec: &Path, out: &Path, records: u64) {
 fn a_killed_nsga2_run_resumes_to_the_uninterrupted_result() {
     // 10 generations of 8 cases; the run is interrupted inside generation 4 (record 28).
     let (dir, spec) = setup(&analytic_pareto(0, 8, 10));
-    let full = dir.path().join("full");
-    run(&spec, &full, &["--threads", "2"]);
-    let cut = dir.path().join("cut");
-    kill_midway(&spec, &cut, 28);
-    run(&spec, &cut, &["--threads", "1", "--resume"]);
+    let full = dir.join("full");
+    run(&dir, &spec, &full, &["--threads", "2"]);
+    let cut = dir.join("cut");
+    kill_midway(&dir, &spec, &cut, 28);
+    run(&dir, &spec, &cut, &["--threads", "1", "--resume"]);
     assert_same_outputs(&full, &cut);
     let info: Value = serde_json::from_str(&read(&cut.join("run.json"))).unwrap();
     assert!(info["resumed"].as_u64().unwrap() >= 8, "{info}");
@@ -278,8 +264,8 @@ fn the_dynamic_min_vsa_answer_is_a_lift_threshold() {
         "search": {"target": 0.0, "tolerance": 1e-4}
     });
     let (dir, spec) = setup(&spec);
-    let out = dir.path().join("out");
-    run(&spec, &out, &[]);
+    let out = dir.join("out");
+    run(&dir, &spec, &out, &[]);
     let report = report(&out);
     let row = &report["min_vsa"]["rows"][0];
     assert_eq!(row["status"], "found", "{row}");
@@ -290,26 +276,16 @@ fn the_dynamic_min_vsa_answer_is_a_lift_threshold() {
     let answer = row["answer"].as_f64().unwrap();
     let vehicle = root().join("studies/base/peugeot307_dynamic.json");
     let simulate = |kv: f64, folder: &str| {
-        let out = dir.path().join(folder);
-        let output = bin()
-            .args([
-                "simulate",
-                vehicle.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
+        dir.command()
+            .arg("simulate")
+            .arg(&vehicle)
+            .args(["--out", folder])
             .args(["--set", "/spring/rate_n_per_m=30000"])
             .args(["--set", "/steering/profile/sine/amplitude_deg=5"])
             .arg("--set")
             .arg(format!("/vsa/spring_rate_n_per_m={kv}"))
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-        let metrics: Value = serde_json::from_str(&read(&out.join("metrics.json"))).unwrap();
+            .run_ok();
+        let metrics = dir.read_json(format!("{folder}/metrics.json"));
         metrics["metrics"]["wheel_lift_margin"].as_f64().unwrap()
     };
     assert!(
@@ -334,8 +310,8 @@ fn the_min_vsa_study_writes_its_tables() {
         "search": {"target": 0.07}
     });
     let (dir, spec) = setup(&spec);
-    let out = dir.path().join("out");
-    run(&spec, &out, &[]);
+    let out = dir.join("out");
+    run(&dir, &spec, &out, &[]);
     let table = read(&out.join("min_vsa.csv"));
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(
@@ -361,7 +337,7 @@ fn the_min_vsa_study_writes_its_tables() {
     // A rerun with --resume takes every evaluation from the store.
     std::fs::remove_file(out.join("report.json")).unwrap();
     let before = read(&out.join("min_vsa.csv"));
-    run(&spec, &out, &["--resume"]);
+    run(&dir, &spec, &out, &["--resume"]);
     assert_eq!(read(&out.join("min_vsa.csv")), before);
     let info: Value = serde_json::from_str(&read(&out.join("run.json"))).unwrap();
     assert_eq!(info["evaluated"], 0);
@@ -379,24 +355,14 @@ fn bad_search_settings_are_refused_with_their_pointer() {
             spec["search"][k] = v.clone();
         }
         let (dir, path) = setup(&spec);
-        let out = bin()
-            .args(["validate", path.to_str().unwrap()])
-            .current_dir(dir.path())
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        let stderr = dir.command().arg("validate").arg(&path).run_refused();
         assert!(stderr.contains(words), "expected '{words}' in '{stderr}'");
     }
     let mut one_objective = analytic_pareto(0, 8, 2);
     one_objective["objectives"] = json!([{"metric": "f1", "sense": "maximize"}]);
-    let (_dir, path) = setup(&one_objective);
-    let out = bin()
-        .args(["validate", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("at least two objectives"));
+    let (dir, path) = setup(&one_objective);
+    let stderr = dir.command().arg("validate").arg(&path).run_refused();
+    assert!(stderr.contains("at least two objectives"), "{stderr}");
 }
 
 /// NSGA-II against a Latin hypercube of the same size (128 evaluations) on the analytic ZDT1
@@ -423,8 +389,8 @@ fn nsga2_beats_a_latin_hypercube_of_the_same_size_for_every_seed() {
         lhs["sampling"] = json!({"method": "lhs", "samples": 128, "seed": seed});
         let h = |spec: &Value| {
             let (dir, path) = setup(spec);
-            let out = dir.path().join("out");
-            run(&path, &out, &[]);
+            let out = dir.join("out");
+            run(&dir, &path, &out, &[]);
             let report = report(&out);
             assert_eq!(report["cases"], 128);
             report["pareto"]["hypervolume"].as_f64().unwrap()
@@ -450,11 +416,11 @@ fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
         "search": {"variable": "k", "metric": "f2", "target": 3.0}
     });
     let (dir, spec) = setup(&spec);
-    let full = dir.path().join("full");
-    run(&spec, &full, &["--threads", "2"]);
-    let cut = dir.path().join("cut");
-    kill_midway(&spec, &cut, 30);
-    run(&spec, &cut, &["--threads", "1", "--resume"]);
+    let full = dir.join("full");
+    run(&dir, &spec, &full, &["--threads", "2"]);
+    let cut = dir.join("cut");
+    kill_midway(&dir, &spec, &cut, 30);
+    run(&dir, &spec, &cut, &["--threads", "1", "--resume"]);
     for f in [
         "report.json",
         "min_vsa.csv",
@@ -469,16 +435,14 @@ fn a_killed_min_vsa_run_resumes_to_the_uninterrupted_result() {
 }
 
 /// The ISO 3888-2 vehicle with a `critical_speed` section, written beside the spec.
-fn critical_vehicle(dir: &Path) -> PathBuf {
+fn critical_vehicle(dir: &Dir) -> PathBuf {
     let base = root().join("studies/base");
     let mut doc: Value =
         serde_json::from_str(&read(&base.join("peugeot307_iso3888_2.json"))).unwrap();
     doc["vsa"]["springs"] = json!(0);
     doc["tire"]["file"] = json!(base.join("tire_205_60R15.tir").display().to_string());
     doc["critical_speed"] = json!({"min_kph": 20, "max_kph": 100, "resolution_kph": 0.1});
-    let path = dir.join("vehicle.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
-    path
+    dir.write_json("vehicle.json", &doc)
 }
 
 /// The critical speed as a study metric (a nested search per case): a sweep over the front
@@ -486,8 +450,8 @@ fn critical_vehicle(dir: &Path) -> PathBuf {
 /// simulation count (at most 20 at 0.1 km/h), and the stiffer bar passes faster.
 #[test]
 fn critical_speed_is_a_study_metric_identical_across_threads() {
-    let dir = tempfile::tempdir().unwrap();
-    let vehicle = critical_vehicle(dir.path());
+    let dir = Dir::new();
+    let vehicle = critical_vehicle(&dir);
     let spec = json!({
         "schema_version": 1, "name": "critical", "vehicle": vehicle.display().to_string(),
         "kind": "sweep",
@@ -497,11 +461,10 @@ fn critical_speed_is_a_study_metric_identical_across_threads() {
         "metrics": ["critical_speed_kph", "critical_speed_simulations",
                     "critical_speed_saturated", "ride_frequency_hz", "lift_time_s"]
     });
-    let path = dir.path().join("spec.json");
-    std::fs::write(&path, spec.to_string()).unwrap();
-    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
-    run(&path, &one, &["--threads", "1"]);
-    run(&path, &two, &["--threads", "2"]);
+    let path = dir.write("spec.json", spec.to_string());
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    run(&dir, &path, &one, &["--threads", "1"]);
+    run(&dir, &path, &two, &["--threads", "2"]);
     for f in ["evaluations.csv", "report.json"] {
         assert!(read(&one.join(f)) == read(&two.join(f)), "{f} differs");
     }
@@ -533,7 +496,7 @@ fn critical_speed_is_a_study_metric_identical_across_threads() {
 /// section, are refused with their pointers.
 #[test]
 fn critical_speed_metric_needs_its_section() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = Dir::new();
     let spec = json!({
         "schema_version": 1, "name": "critical",
         "vehicle": root().join("studies/base/peugeot307_iso3888_2.json").display().to_string(),
@@ -542,32 +505,25 @@ fn critical_speed_metric_needs_its_section() {
         "sampling": {"method": "grid"},
         "metrics": ["critical_speed_kph"]
     });
-    let path = dir.path().join("spec.json");
-    std::fs::write(&path, spec.to_string()).unwrap();
-    let out = bin()
-        .args(["validate", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let path = dir.write("spec.json", spec.to_string());
+    let err = dir.command().arg("validate").arg(&path).run_refused();
     assert!(
         err.contains("/metrics/0") && err.contains("critical_speed section"),
         "{err}"
     );
-    let vehicle = critical_vehicle(dir.path());
-    let mut doc: Value = serde_json::from_str(&read(&vehicle)).unwrap();
+    let vehicle = critical_vehicle(&dir);
+    let mut doc = dir.read_json("vehicle.json");
     doc["critical_speed"] = json!({"min_kph": 50, "max_kph": 40, "resolution_kph": 0});
-    std::fs::write(&vehicle, doc.to_string()).unwrap();
-    let out = bin()
-        .args(["simulate", vehicle.to_str().unwrap(), "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    dir.write("vehicle.json", doc.to_string());
+    let err = dir
+        .command()
+        .arg("simulate")
+        .arg(&vehicle)
+        .args(["--out", "out"])
+        .run_refused();
     assert!(err.contains("/critical_speed/max_kph"), "{err}");
     assert!(err.contains("/critical_speed/resolution_kph"), "{err}");
-    assert!(!dir.path().join("out").exists());
+    assert!(!dir.exists("out"));
 }
 
 /// Ctrl-C (SIGINT) during a run prints how to resume, exits with 130, and the printed
@@ -575,32 +531,24 @@ fn critical_speed_metric_needs_its_section() {
 #[test]
 fn an_interrupted_run_says_how_to_resume() {
     let (dir, spec) = setup(&analytic_pareto(20, 8, 10));
-    let cut = dir.path().join("cut");
-    let child = bin()
-        .args([
-            "run",
-            spec.to_str().unwrap(),
-            "--out",
-            cut.to_str().unwrap(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let cut = dir.join("cut");
+    let child = dir
+        .command()
+        .arg("run")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&cut)
+        .spawn();
     let records = cut.join("evaluations.jsonl");
     let started = std::time::Instant::now();
     while std::fs::read_to_string(&records).map_or(0, |t| t.lines().count()) < 10 {
         assert!(started.elapsed().as_secs() < 60, "no records after 60 s");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let killed = Command::new("kill")
+    dir.program("kill")
         .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let output = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(130), "{stderr}");
+        .run_ok();
+    let stderr = child.wait_with_code(130).stderr;
     let command = stderr
         .lines()
         .map(str::trim)
@@ -609,31 +557,17 @@ fn an_interrupted_run_says_how_to_resume() {
     assert!(command.ends_with("--resume"), "{command}");
     assert!(!cut.join("report.json").exists());
     let args: Vec<&str> = command.split_whitespace().skip(1).collect();
-    let resumed = bin().args(&args).arg("--quiet").output().unwrap();
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
-    let full = dir.path().join("full");
-    run(&spec, &full, &[]);
+    dir.command().args(&args).arg("--quiet").run_ok();
+    let full = dir.join("full");
+    run(&dir, &spec, &full, &[]);
     assert_same_outputs(&full, &cut);
 }
 
 /// `validate` of a search estimates its run time from the planned simulation count.
 #[test]
 fn validate_estimates_a_search_from_its_planned_simulations() {
-    let (_dir, spec) = setup(&analytic_pareto(0, 8, 10));
-    let out = bin()
-        .args(["validate", spec.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (dir, spec) = setup(&analytic_pareto(0, 8, 10));
+    let text = dir.command().arg("validate").arg(&spec).run_ok();
     assert!(
         text.contains("; 80 simulations, estimated run time "),
         "{text}"
@@ -654,8 +588,8 @@ fn the_threshold_study_writes_its_tables_and_report() {
         "search": {"variable": "a", "find": "greatest", "metric": "f2", "target": 0.5}
     });
     let (dir, path) = setup(&spec);
-    let out = dir.path().join("out");
-    run(&path, &out, &[]);
+    let out = dir.join("out");
+    run(&dir, &path, &out, &[]);
     let table = read(&out.join("threshold.csv"));
     assert!(table.starts_with("b,answer,status,"), "{table}");
     assert!(out.join("threshold_samples.csv").exists());

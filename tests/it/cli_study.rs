@@ -1,59 +1,32 @@
 //! The study commands run as a user runs them: the binary on small specs in temporary
 //! folders (base document: tests/data/vehicle_small.json).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::PathBuf;
 
-use crate::common::{bin, text};
+use crate::common::cli::Dir;
+use crate::common::root;
 use pushrod::study::store::ABORT_AFTER_RECORDS;
 use serde_json::{Value, json};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
 fn sweep_spec() -> Value {
-    serde_json::from_str(&std::fs::read_to_string(data("sweep.json")).unwrap()).unwrap()
+    serde_json::from_str(&std::fs::read_to_string(root().join("tests/data/sweep.json")).unwrap())
+        .unwrap()
 }
 
-/// A temp folder holding the vehicle file and `spec` as `spec.json`.
-fn setup(spec: &Value) -> (tempfile::TempDir, PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        data("vehicle_small.json"),
-        dir.path().join("vehicle_small.json"),
-    )
-    .unwrap();
-    let path = dir.path().join("spec.json");
-    std::fs::write(&path, serde_json::to_string_pretty(spec).unwrap()).unwrap();
+/// A test folder holding the vehicle file and `spec` as `spec.json`.
+fn setup(spec: &Value) -> (Dir, PathBuf) {
+    let dir = Dir::new();
+    dir.copy("tests/data/vehicle_small.json");
+    let path = dir.write_json("spec.json", spec);
     (dir, path)
 }
 
-fn run(args: &[&str], cwd: &Path) -> Output {
-    bin().args(args).current_dir(cwd).output().unwrap()
-}
-
-/// The command was refused as bad input: exit 2, `words` in the message, no panic.
-fn assert_refused(out: &Output, words: &str) {
-    let stderr = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains(words), "expected '{words}' in '{stderr}'");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-}
-
-fn read(path: &Path) -> Vec<u8> {
-    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn assert_same_results(a: &Path, b: &Path) {
+/// The result files of the runs in the test folder's `a` and `b` are equal.
+fn assert_same_results(dir: &Dir, a: &str, b: &str) {
     for file in ["report.json", "evaluations.csv"] {
         assert!(
-            read(&a.join(file)) == read(&b.join(file)),
-            "{file} differs between {} and {}",
-            a.display(),
-            b.display()
+            dir.read_bytes(format!("{a}/{file}")) == dir.read_bytes(format!("{b}/{file}")),
+            "{file} differs between {a} and {b}"
         );
     }
 }
@@ -68,24 +41,15 @@ fn one_and_two_threads_give_byte_identical_results() {
     ] {
         spec["sampling"] = sampling;
         let (dir, spec_path) = setup(&spec);
-        let spec_arg = spec_path.to_str().unwrap();
         for threads in ["1", "2"] {
-            let out = run(
-                &[
-                    "run",
-                    spec_arg,
-                    "--threads",
-                    threads,
-                    "--out",
-                    threads,
-                    "--quiet",
-                ],
-                dir.path(),
-            );
-            assert_eq!(out.status.code(), Some(0), "{name}: {}", text(&out.stderr));
+            dir.command()
+                .arg("run")
+                .arg(&spec_path)
+                .args(["--threads", threads, "--out", threads, "--quiet"])
+                .run_ok();
         }
-        assert_same_results(&dir.path().join("1"), &dir.path().join("2"));
-        let csv = text(&read(&dir.path().join("1/evaluations.csv")));
+        assert_same_results(&dir, "1", "2");
+        let csv = dir.read("1/evaluations.csv");
         assert_eq!(
             csv.lines().count(),
             1 + if name == "grid" { 195 } else { 150 }
@@ -96,56 +60,46 @@ fn one_and_two_threads_give_byte_identical_results() {
 #[test]
 fn three_shards_in_separate_processes_merge_to_the_unsharded_run() {
     let (dir, spec_path) = setup(&sweep_spec());
-    let spec_arg = spec_path.to_str().unwrap();
-    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
-    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole.stderr));
+    dir.command()
+        .arg("run")
+        .arg(&spec_path)
+        .args(["--out", "whole", "--quiet"])
+        .run_ok();
     let children: Vec<_> = (0..3)
         .map(|i| {
-            bin()
-                .args([
-                    "run",
-                    spec_arg,
-                    "--out",
-                    "sharded",
-                    "--quiet",
-                    "--threads",
-                    "1",
-                ])
+            dir.command()
+                .arg("run")
+                .arg(&spec_path)
+                .args(["--out", "sharded", "--quiet", "--threads", "1"])
                 .args(["--shard", &format!("{i}/3")])
-                .current_dir(dir.path())
-                .stdout(Stdio::null())
                 .spawn()
-                .unwrap()
         })
         .collect();
-    for mut child in children {
-        assert!(child.wait().unwrap().success());
+    for child in children {
+        child.wait_ok();
     }
-    assert!(!dir.path().join("sharded/report.json").exists());
-    let merged = run(&["merge", "sharded"], dir.path());
-    assert_eq!(merged.status.code(), Some(0), "{}", text(&merged.stderr));
-    assert_same_results(&dir.path().join("whole"), &dir.path().join("sharded"));
+    assert!(!dir.exists("sharded/report.json"));
+    dir.command().args(["merge", "sharded"]).run_ok();
+    assert_same_results(&dir, "whole", "sharded");
 }
 
 #[test]
 fn merge_refuses_missing_or_incomplete_shards() {
     let (dir, spec_path) = setup(&sweep_spec());
-    let spec_arg = spec_path.to_str().unwrap();
     for i in [0, 2] {
-        let s = format!("{i}/3");
-        let out = run(
-            &["run", spec_arg, "--out", "o", "--quiet", "--shard", &s],
-            dir.path(),
-        );
-        assert_eq!(out.status.code(), Some(0));
+        dir.command()
+            .arg("run")
+            .arg(&spec_path)
+            .args(["--out", "o", "--quiet", "--shard", &format!("{i}/3")])
+            .run_ok();
     }
-    let merged = run(&["merge", "o"], dir.path());
-    assert_refused(&merged, "shard 1/3 is missing");
-    assert!(!dir.path().join("o/report.json").exists());
+    let refused = dir.command().args(["merge", "o"]).run_refused();
+    assert!(refused.contains("shard 1/3 is missing"), "{refused}");
+    assert!(!dir.exists("o/report.json"));
 }
 
-fn count_lines(path: &Path) -> usize {
-    std::fs::read_to_string(path).map_or(0, |t| t.matches('\n').count())
+fn count_lines(text: &str) -> usize {
+    text.matches('\n').count()
 }
 
 #[test]
@@ -154,72 +108,41 @@ fn a_run_killed_part_way_and_resumed_equals_an_uninterrupted_run() {
     spec["objective"] = json!({"analytic_test": {"delay_ms": 0}});
     spec["sampling"]["counts"] = json!({"spring": 20, "rocker": 2});
     let (dir, spec_path) = setup(&spec);
-    let spec_arg = spec_path.to_str().unwrap();
+    let run = |out: &str, extra: &[&str]| {
+        let mut command = dir.command();
+        command
+            .arg("run")
+            .arg(&spec_path)
+            .args(["--out", out])
+            .args(extra);
+        command
+    };
     let total = 20 * 3 * 2;
 
     // Interrupted right after the 37th stored record (no clean-up, like a SIGKILL).
-    let status = bin()
-        .args([
-            "run",
-            spec_arg,
-            "--out",
-            "killed",
-            "--threads",
-            "2",
-            "--quiet",
-        ])
+    run("killed", &["--threads", "2", "--quiet"])
         .env(ABORT_AFTER_RECORDS, "37")
-        .current_dir(dir.path())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .unwrap();
-    assert!(!status.success());
-    let jsonl = dir.path().join("killed/evaluations.jsonl");
-    let stored = count_lines(&jsonl);
+        .run_aborted();
+    let stored = count_lines(&dir.read("killed/evaluations.jsonl"));
     assert_eq!(
         stored, 37,
         "the run stops right after the record that trips the switch"
     );
-    assert!(!dir.path().join("killed/report.json").exists());
+    assert!(!dir.exists("killed/report.json"));
 
     // Without --resume the unfinished run is not touched.
-    let refused = run(&["run", spec_arg, "--out", "killed", "--quiet"], dir.path());
-    assert_refused(&refused, "--resume");
+    let refused = run("killed", &["--quiet"]).run_refused();
+    assert!(refused.contains("--resume"), "{refused}");
 
-    let resumed = run(
-        &[
-            "run",
-            spec_arg,
-            "--out",
-            "killed",
-            "--resume",
-            "--threads",
-            "2",
-        ],
-        dir.path(),
-    );
-    assert_eq!(resumed.status.code(), Some(0), "{}", text(&resumed.stderr));
-    let summary = text(&resumed.stdout);
+    let summary = run("killed", &["--resume", "--threads", "2"]).run_ok();
     assert!(
         summary.contains(&format!("{} resumed", stored)),
         "{summary}"
     );
-    assert_eq!(count_lines(&jsonl), total);
+    assert_eq!(count_lines(&dir.read("killed/evaluations.jsonl")), total);
 
-    let whole = run(
-        &[
-            "run",
-            spec_arg,
-            "--out",
-            "whole",
-            "--threads",
-            "2",
-            "--quiet",
-        ],
-        dir.path(),
-    );
-    assert_eq!(whole.status.code(), Some(0));
-    assert_same_results(&dir.path().join("killed"), &dir.path().join("whole"));
+    run("whole", &["--threads", "2", "--quiet"]).run_ok();
+    assert_same_results(&dir, "killed", "whole");
 }
 
 /// Each broken spec: (what, edit, JSON path expected in the message, words expected).
@@ -303,9 +226,7 @@ fn broken_specs_exit_2_name_the_path_and_write_nothing() {
         let (dir, spec_path) = setup(&spec);
         let spec_arg = spec_path.to_str().unwrap();
         for command in ["validate", "run"] {
-            let out = run(&[command, spec_arg], dir.path());
-            let stderr = text(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "{what} ({command}): {stderr}");
+            let stderr = dir.command().args([command, spec_arg]).run_refused();
             let expected = format!("{spec_arg}: {pointer}: ");
             assert!(
                 stderr.starts_with(&format!("pushrod: {expected}")),
@@ -315,15 +236,9 @@ fn broken_specs_exit_2_name_the_path_and_write_nothing() {
                 stderr.contains(words),
                 "{what}: expected '{words}' in '{stderr}'"
             );
-            assert!(!stderr.contains("panicked"), "{what}: {stderr}");
         }
-        let mut left: Vec<_> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .collect();
-        left.sort();
         assert_eq!(
-            left,
+            dir.names(),
             ["spec.json", "vehicle_small.json"],
             "{what} wrote files"
         );
@@ -338,8 +253,7 @@ fn every_problem_of_a_spec_is_listed_one_per_line() {
     spec["name"] = json!("a b");
     let (dir, spec_path) = setup(&spec);
     let spec_arg = spec_path.to_str().unwrap();
-    let out = run(&["validate", spec_arg], dir.path());
-    assert_eq!(out.status.code(), Some(2));
+    let refused = dir.command().args(["validate", spec_arg]).run_refused();
     let expected = format!(
         "pushrod: {f}: /name: expected 1 to 64 letters, digits, '-' or '_' (it names a folder \
          or a column), found 'a b'\n\
@@ -348,49 +262,54 @@ fn every_problem_of_a_spec_is_listed_one_per_line() {
          {f}: /sampling/counts/spring: expected a count ≥ 1, found 0\n",
         f = spec_arg
     );
-    assert_eq!(text(&out.stderr), expected);
+    assert_eq!(refused, expected);
 }
 
 #[test]
 fn failing_cases_are_recorded_and_the_study_completes() {
     let (dir, spec_path) = setup(&sweep_spec());
-    let spec_arg = spec_path.to_str().unwrap();
-    let out = run(&["run", spec_arg, "--out", "o", "--quiet"], dir.path());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    dir.command()
+        .arg("run")
+        .arg(&spec_path)
+        .args(["--out", "o", "--quiet"])
+        .run_ok();
     // spring levels 20000 + i·5000: scaled i/12 > 0.9 for i = 11, 12: 2 × 3 × 5 = 30 cases.
-    let report: Value = serde_json::from_slice(&read(&dir.path().join("o/report.json"))).unwrap();
+    let report = dir.read_json("o/report.json");
     assert_eq!(report["counts_by_status"], json!({"failed": 30, "ok": 165}));
     assert_eq!(report["failures_listed"][0]["case"], 165);
-    let csv = text(&read(&dir.path().join("o/evaluations.csv")));
+    let csv = dir.read("o/evaluations.csv");
     let row = csv.lines().nth(166).unwrap();
     assert!(row.starts_with("165,"), "{row}");
     assert!(row.ends_with(",,,,failed,analytic_test: first variable scaled to 0.9166666666666666 > 0.9 (the documented failure region)"), "{row}");
 
-    let strict = run(
-        &["run", spec_arg, "--out", "s", "--quiet", "--strict"],
-        dir.path(),
-    );
-    assert_eq!(strict.status.code(), Some(1));
-    assert!(dir.path().join("s/report.json").exists());
+    dir.command()
+        .arg("run")
+        .arg(&spec_path)
+        .args(["--out", "s", "--quiet", "--strict"])
+        .run_with_code(1);
+    assert!(dir.exists("s/report.json"));
 }
 
 #[test]
 fn a_finished_run_is_kept_unless_forced() {
     let (dir, spec_path) = setup(&sweep_spec());
-    let spec_arg = spec_path.to_str().unwrap();
-    assert!(
-        run(&["run", spec_arg, "--quiet"], dir.path())
-            .status
-            .success()
-    );
+    let run = |extra: &[&str]| {
+        let mut command = dir.command();
+        command
+            .arg("run")
+            .arg(&spec_path)
+            .arg("--quiet")
+            .args(extra);
+        command
+    };
+    run(&[]).run_ok();
     // Default output folder: results/<name>/ under the current folder.
-    let report = dir.path().join("results/test_sweep/report.json");
-    let first = read(&report);
-    let again = run(&["run", spec_arg, "--quiet"], dir.path());
-    assert_refused(&again, "--force");
-    let forced = run(&["run", spec_arg, "--quiet", "--force"], dir.path());
-    assert!(forced.status.success(), "{}", text(&forced.stderr));
-    assert_eq!(read(&report), first);
+    let report = "results/test_sweep/report.json";
+    let first = dir.read_bytes(report);
+    let refused = run(&[]).run_refused();
+    assert!(refused.contains("--force"), "{refused}");
+    run(&["--force"]).run_ok();
+    assert_eq!(dir.read_bytes(report), first);
 }
 
 #[test]
@@ -405,17 +324,19 @@ fn simulate_writes_each_named_case_and_a_summary() {
                   {"name": "with_vsa", "set": {}}]
     });
     let (dir, spec_path) = setup(&spec);
-    let out = run(&["run", spec_path.to_str().unwrap(), "--quiet"], dir.path());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let root = dir.path().join("results/vsa_compare");
-    let case: Value = serde_json::from_slice(&read(&root.join("without_vsa/case.json"))).unwrap();
+    dir.command()
+        .arg("run")
+        .arg(&spec_path)
+        .arg("--quiet")
+        .run_ok();
+    let case = dir.read_json("results/vsa_compare/without_vsa/case.json");
     assert_eq!(case["document"]["vsa"]["springs"], 0);
     assert_eq!(case["result"]["status"], "ok");
-    let case: Value = serde_json::from_slice(&read(&root.join("with_vsa/case.json"))).unwrap();
+    let case = dir.read_json("results/vsa_compare/with_vsa/case.json");
     assert_eq!(case["document"]["vsa"]["springs"], 2);
-    let summary = text(&read(&root.join("summary.md")));
+    let summary = dir.read("results/vsa_compare/summary.md");
     assert!(summary.contains("| without_vsa | ok |"), "{summary}");
-    let csv = text(&read(&root.join("evaluations.csv")));
+    let csv = dir.read("results/vsa_compare/evaluations.csv");
     assert!(
         csv.starts_with("case,key,name,f1 [1],f2 [1],g [1],status,reason\n"),
         "{csv}"
@@ -425,21 +346,19 @@ fn simulate_writes_each_named_case_and_a_summary() {
     bad["cases"][1]["name"] = json!("../up");
     bad["cases"][0]["set"] = json!({"/vsa/spring_count": 0});
     let (dir, spec_path) = setup(&bad);
-    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_refused(&out, "/cases/0/set/~1vsa~1spring_count");
-    assert_refused(&out, "/cases/1/name");
+    let refused = dir.command().arg("validate").arg(&spec_path).run_refused();
+    for words in ["/cases/0/set/~1vsa~1spring_count", "/cases/1/name"] {
+        assert!(refused.contains(words), "expected '{words}' in '{refused}'");
+    }
 }
 
 #[test]
 fn validate_reports_the_case_count() {
     let (dir, spec_path) = setup(&sweep_spec());
-    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let stdout = text(&out.stdout);
+    let stdout = dir.command().arg("validate").arg(&spec_path).run_ok();
     assert!(stdout.contains("with 195 cases"), "{stdout}");
     assert!(stdout.contains("estimated run time"), "{stdout}");
-    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
-    assert_eq!(left.len(), 2, "validate wrote files");
+    assert_eq!(dir.names().len(), 2, "validate wrote files");
 }
 
 #[test]
@@ -451,12 +370,12 @@ fn vehicle_objective_validates_the_base_document_as_a_vehicle() {
         spec.as_object_mut().unwrap().remove(key);
     }
     let (dir, spec_path) = setup(&spec);
-    let out = run(&["run", spec_path.to_str().unwrap()], dir.path());
-    assert_refused(
-        &out,
-        "vehicle_small.json: /_source: unknown field `_source`",
+    let refused = dir.command().arg("run").arg(&spec_path).run_refused();
+    assert!(
+        refused.contains("vehicle_small.json: /_source: unknown field `_source`"),
+        "{refused}"
     );
-    assert!(!dir.path().join("results").exists());
+    assert!(!dir.exists("results"));
 }
 
 #[test]
@@ -466,8 +385,11 @@ fn a_search_without_its_method_is_refused() {
     spec.as_object_mut().unwrap().remove("sampling");
     spec["search"] = json!({"population": 40, "generations": 30});
     let (dir, spec_path) = setup(&spec);
-    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_refused(&out, "/search/method: expected \"nsga2\"");
+    let refused = dir.command().arg("validate").arg(&spec_path).run_refused();
+    assert!(
+        refused.contains("/search/method: expected \"nsga2\""),
+        "{refused}"
+    );
 }
 
 #[test]
@@ -475,8 +397,8 @@ fn too_large_studies_need_allow_large() {
     let mut spec = sweep_spec();
     spec["sampling"] = json!({"method": "sobol", "samples": 20_000_000u64});
     let (dir, spec_path) = setup(&spec);
-    let out = run(&["validate", spec_path.to_str().unwrap()], dir.path());
-    assert_refused(&out, "--allow-large");
+    let refused = dir.command().arg("validate").arg(&spec_path).run_refused();
+    assert!(refused.contains("--allow-large"), "{refused}");
 }
 
 #[test]
@@ -485,18 +407,14 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
     // another with the variables Slurm would set.
     let (dir, spec_path) = setup(&sweep_spec());
     let spec_arg = spec_path.to_str().unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/slurm/run_array.sbatch");
+    let script = root().join("studies/slurm/run_array.sbatch");
     let job = |vars: &[(&str, &str)]| {
-        let status = Command::new("bash")
-            .arg(&script)
-            .env("PUSHROD", env!("CARGO_BIN_EXE_pushrod"))
-            .env("OUT", "array")
-            .envs(vars.iter().copied())
-            .current_dir(dir.path())
-            .stdout(Stdio::null())
-            .status()
-            .unwrap();
-        assert!(status.success(), "{vars:?}");
+        let mut command = dir.program("bash");
+        command.arg(&script).env("OUT", "array");
+        for (key, value) in vars {
+            command.env(key, value);
+        }
+        command.run_ok();
     };
     for task in ["0", "1", "2", "3"] {
         job(&[
@@ -506,9 +424,10 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
         ]);
     }
     job(&[("MERGE", "1")]);
-    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
-    assert!(whole.status.success());
-    assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
+    dir.command()
+        .args(["run", spec_arg, "--out", "whole", "--quiet"])
+        .run_ok();
+    assert_same_results(&dir, "array", "whole");
     // A requeued task whose shard is complete succeeds without work; the merge again.
     job(&[
         ("SPEC", spec_arg),
@@ -516,7 +435,7 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
         ("SLURM_ARRAY_TASK_ID", "1"),
     ]);
     job(&[("MERGE", "1")]);
-    assert_same_results(&dir.path().join("array"), &dir.path().join("whole"));
+    assert_same_results(&dir, "array", "whole");
 }
 
 /// A run whose end cannot be held in memory (here 10¹⁰ cases, allowed by
@@ -524,10 +443,9 @@ fn the_shipped_slurm_script_runs_shards_and_merges_like_one_run() {
 /// written, instead of aborting on an allocation hours later.
 #[test]
 fn a_run_too_large_for_memory_is_refused_before_it_starts() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = dir.path().join("big.json");
-    std::fs::write(
-        &spec,
+    let dir = Dir::new();
+    let spec = dir.write(
+        "big.json",
         serde_json::json!({
             "schema_version": 1, "name": "big", "objective": {"analytic_test": {}},
             "vehicle": {"a": 0.0, "b": 0.0}, "kind": "sweep",
@@ -540,28 +458,16 @@ fn a_run_too_large_for_memory_is_refused_before_it_starts() {
                            {"metric": "f2", "sense": "minimize"}]
         })
         .to_string(),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
+    );
+    let spec = spec.to_str().unwrap();
     for args in [
-        vec!["validate", spec.to_str().unwrap(), "--allow-large"],
-        vec![
-            "run",
-            spec.to_str().unwrap(),
-            "--allow-large",
-            "--out",
-            out.to_str().unwrap(),
-        ],
+        vec!["validate", spec, "--allow-large"],
+        vec!["run", spec, "--allow-large", "--out", "out"],
     ] {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
-            .args(&args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let err = dir.command().args(&args).run_refused();
         assert!(err.contains("10000000000 records at its end"), "{err}");
     }
-    assert!(!out.exists());
+    assert!(!dir.exists("out"));
 }
 
 /// An analytic sweep with two objectives over `a × b` grid levels of `a, b ∈ [0, 1]`.
@@ -578,7 +484,7 @@ fn analytic_grid(a: u64, b: u64) -> Value {
 }
 
 /// Every file a finished run writes but `run.json` and the records, equal in both folders.
-fn assert_same_outputs(a: &Path, b: &Path) {
+fn assert_same_outputs(dir: &Dir, a: &str, b: &str) {
     for file in [
         "report.json",
         "evaluations.csv",
@@ -587,19 +493,10 @@ fn assert_same_outputs(a: &Path, b: &Path) {
         "report.html",
         "pareto.svg",
     ] {
-        let (x, y) = (read(&a.join(file)), read(&b.join(file)));
         // The reports name their own folder (in the commands that re-run a case), as given
         // to --out.
-        let strip = |bytes: Vec<u8>, dir: &Path| {
-            let name = dir.file_name().unwrap().to_str().unwrap();
-            text(&bytes).replace(name, "DIR")
-        };
-        assert!(
-            strip(x, a) == strip(y, b),
-            "{file} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
+        let strip = |folder: &str| dir.read(format!("{folder}/{file}")).replace(folder, "DIR");
+        assert!(strip(a) == strip(b), "{file} differs between {a} and {b}");
     }
 }
 
@@ -612,17 +509,10 @@ fn a_resumed_run_over_a_shuffled_store_with_duplicates_matches_a_straight_run() 
     // selection is made too.
     let (dir, spec_path) = setup(&analytic_grid(70, 60));
     let spec_arg = spec_path.to_str().unwrap();
-    let straight = run(
-        &["run", spec_arg, "--out", "straight", "--quiet"],
-        dir.path(),
-    );
-    assert_eq!(
-        straight.status.code(),
-        Some(0),
-        "{}",
-        text(&straight.stderr)
-    );
-    let records = text(&read(&dir.path().join("straight/evaluations.jsonl")));
+    dir.command()
+        .args(["run", spec_arg, "--out", "straight", "--quiet"])
+        .run_ok();
+    let records = dir.read("straight/evaluations.jsonl");
     let lines: Vec<&str> = records.lines().collect();
     // Reversed, every 7th dropped (left to the resume), every 5th stored twice.
     let mut shuffled = String::new();
@@ -637,23 +527,14 @@ fn a_resumed_run_over_a_shuffled_store_with_duplicates_matches_a_straight_run() 
             shuffled.push('\n');
         }
     }
-    let resumed = dir.path().join("resumed");
-    std::fs::create_dir(&resumed).unwrap();
-    std::fs::copy(
-        dir.path().join("straight/study.json"),
-        resumed.join("study.json"),
-    )
-    .unwrap();
-    std::fs::write(resumed.join("evaluations.jsonl"), shuffled).unwrap();
-    let out = run(
-        &["run", spec_arg, "--out", "resumed", "--quiet", "--resume"],
-        dir.path(),
-    );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    assert_same_outputs(&dir.path().join("straight"), &resumed);
-    let report: Value = serde_json::from_slice(&read(&resumed.join("report.json"))).unwrap();
-    assert_eq!(report["cases"], 4200);
-    let html = text(&read(&resumed.join("report.html")));
+    dir.write("resumed/study.json", dir.read_bytes("straight/study.json"));
+    dir.write("resumed/evaluations.jsonl", shuffled);
+    dir.command()
+        .args(["run", spec_arg, "--out", "resumed", "--quiet", "--resume"])
+        .run_ok();
+    assert_same_outputs(&dir, "straight", "resumed");
+    assert_eq!(dir.read_json("resumed/report.json")["cases"], 4200);
+    let html = dir.read("resumed/report.html");
     assert!(html.contains("every 2-th in case order"), "{html}");
 }
 
@@ -662,28 +543,20 @@ fn a_resumed_run_over_a_shuffled_store_with_duplicates_matches_a_straight_run() 
 fn four_shards_of_an_analytic_sweep_merge_to_the_unsharded_outputs() {
     let (dir, spec_path) = setup(&analytic_grid(50, 70));
     let spec_arg = spec_path.to_str().unwrap();
-    let whole = run(&["run", spec_arg, "--out", "whole", "--quiet"], dir.path());
-    assert_eq!(whole.status.code(), Some(0), "{}", text(&whole.stderr));
+    dir.command()
+        .args(["run", spec_arg, "--out", "whole", "--quiet"])
+        .run_ok();
     for i in 0..4 {
-        let shard = format!("{i}/4");
-        let out = run(
-            &[
-                "run", spec_arg, "--out", "sharded", "--quiet", "--shard", &shard,
-            ],
-            dir.path(),
-        );
-        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        dir.command()
+            .args(["run", spec_arg, "--out", "sharded", "--quiet"])
+            .args(["--shard", &format!("{i}/4")])
+            .run_ok();
     }
-    let merged = run(&["merge", "sharded"], dir.path());
-    assert_eq!(merged.status.code(), Some(0), "{}", text(&merged.stderr));
-    assert_same_outputs(&dir.path().join("whole"), &dir.path().join("sharded"));
+    dir.command().args(["merge", "sharded"]).run_ok();
+    assert_same_outputs(&dir, "whole", "sharded");
     // A second merge of the same shards changes nothing.
-    let again = run(&["merge", "sharded"], dir.path());
-    assert!(
-        text(&again.stdout).contains("already merged"),
-        "{}",
-        text(&again.stdout)
-    );
+    let again = dir.command().args(["merge", "sharded"]).run_ok();
+    assert!(again.contains("already merged"), "{again}");
 }
 
 /// A 10⁵-case analytic sweep: its rows agree with the closed form (ZDT1 with the failure
@@ -692,12 +565,12 @@ fn four_shards_of_an_analytic_sweep_merge_to_the_unsharded_outputs() {
 fn a_hundred_thousand_case_analytic_sweep_agrees_with_the_closed_form() {
     let (na, nb) = (200u64, 500u64);
     let (dir, spec_path) = setup(&analytic_grid(na, nb));
-    let out = run(
-        &["run", spec_path.to_str().unwrap(), "--out", "o", "--quiet"],
-        dir.path(),
-    );
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let csv = text(&read(&dir.path().join("o/evaluations.csv")));
+    dir.command()
+        .arg("run")
+        .arg(&spec_path)
+        .args(["--out", "o", "--quiet"])
+        .run_ok();
+    let csv = dir.read("o/evaluations.csv");
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows[0], "case,key,a,b,f1 [1],f2 [1],g [1],status,reason");
     assert_eq!(rows.len() as u64, na * nb + 1);
@@ -732,7 +605,7 @@ fn a_hundred_thousand_case_analytic_sweep_agrees_with_the_closed_form() {
         assert!((cell(6) - g).abs() <= 1e-12 * g, "case {case}");
     }
     // a > 0.9 from level 180 of 200 on: 20 levels × 500 cases fail.
-    let report: Value = serde_json::from_slice(&read(&dir.path().join("o/report.json"))).unwrap();
+    let report = dir.read_json("o/report.json");
     assert_eq!(report["cases"], 100_000);
     assert_eq!(report["counts_by_status"]["failed"], 10_000);
     assert_eq!(report["counts_by_status"]["ok"], 90_000);
@@ -745,6 +618,6 @@ fn a_hundred_thousand_case_analytic_sweep_agrees_with_the_closed_form() {
         front.iter().all(|c| c.as_u64().unwrap() % nb == 0),
         "{front:?}"
     );
-    let pareto = text(&read(&dir.path().join("o/pareto.csv")));
+    let pareto = dir.read("o/pareto.csv");
     assert_eq!(pareto.lines().count(), 90_001);
 }

@@ -1,7 +1,6 @@
 //! `pushrod tire curve|invert` run as a process: output format, values, and bad arguments.
 
-use std::process::{Command, Output};
-
+use crate::common::cli::Dir;
 use pushrod::tire::{MagicFormula, invert_lateral_force};
 
 const TIR: &str = concat!(
@@ -9,24 +8,14 @@ const TIR: &str = concat!(
     "/studies/base/tire_205_60R15.tir"
 );
 
-fn pushrod(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-        .args(args)
-        .output()
-        .expect("the pushrod binary runs")
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8(output.stdout.clone()).unwrap()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8(output.stderr.clone()).unwrap()
+/// `pushrod ARGS…` in a test folder of its own, which must succeed; its standard output.
+fn pushrod(args: &[&str]) -> String {
+    Dir::new().command().args(args).run_ok()
 }
 
 #[test]
 fn curve_prints_csv_with_oracle_values() {
-    let out = pushrod(&[
+    let text = pushrod(&[
         "tire",
         "curve",
         TIR,
@@ -35,8 +24,6 @@ fn curve_prints_csv_with_oracle_values() {
         "--alpha-deg",
         "-12:12:0.5",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = stdout(&out);
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
@@ -66,14 +53,14 @@ fn curve_prints_csv_with_oracle_values() {
         "--camber-deg",
         "0",
     ]);
-    let line = stdout(&out).lines().nth(1).unwrap().to_string();
+    let line = out.lines().nth(1).unwrap().to_string();
     let fy: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
     assert!((fy - -2170.099672).abs() < 1e-3, "{line}");
 }
 
 #[test]
 fn curve_with_camber_list() {
-    let out = pushrod(&[
+    let text = pushrod(&[
         "tire",
         "curve",
         TIR,
@@ -84,8 +71,6 @@ fn curve_with_camber_list() {
         "--camber-deg",
         "-2,2",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = stdout(&out);
     let cambers: Vec<f64> = text
         .lines()
         .skip(1)
@@ -99,8 +84,7 @@ fn invert_prints_json() {
     let out = pushrod(&[
         "tire", "invert", TIR, "--fz", "4000", "--fy", "3000", "--json",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let value: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&out).unwrap();
     let keys: Vec<&String> = value.as_object().unwrap().keys().collect();
     assert_eq!(keys.len(), 4);
     let alpha = value["alpha_rad"].as_f64().unwrap();
@@ -114,12 +98,12 @@ fn invert_prints_json() {
     assert_eq!(value["alpha_deg"].as_f64().unwrap(), alpha.to_degrees());
     assert!(value["residual_n"].as_f64().unwrap().abs() < 1e-6);
     assert_eq!(value["saturated"], serde_json::Value::Bool(false));
-    assert!(stdout(&out).starts_with("{\"alpha_rad\":"));
+    assert!(out.starts_with("{\"alpha_rad\":"));
 }
 
 #[test]
 fn invert_reports_saturation() {
-    let out = pushrod(&[
+    let text = pushrod(&[
         "tire",
         "invert",
         TIR,
@@ -130,8 +114,6 @@ fn invert_reports_saturation() {
         "--camber-deg",
         "1",
     ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = stdout(&out);
     let expected = invert_lateral_force(
         &MagicFormula::pacejka_205_60r15(),
         4000.0,
@@ -150,11 +132,9 @@ fn invert_reports_saturation() {
     );
 }
 
-fn assert_fails(args: &[&str], expected_stderr: &str) {
-    let out = pushrod(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}");
-    assert_eq!(stderr(&out), expected_stderr, "{args:?}");
-    assert!(stdout(&out).is_empty());
+fn assert_fails(dir: &Dir, args: &[&str], expected_stderr: &str) {
+    let refused = dir.command().args(args).run_refused();
+    assert_eq!(refused, expected_stderr, "{args:?}");
 }
 
 #[test]
@@ -189,36 +169,42 @@ fn bad_arguments_exit_2_with_one_line_naming_the_flag() {
             "--camber-deg: expected a value in [-30, 30], found -45",
         ),
     ];
+    let dir = Dir::new();
     for (args, message) in cases {
         let args: Vec<&str> = std::iter::once("tire")
             .chain(args.split(' ').map(|a| if a == "TIR" { TIR } else { a }))
             .collect();
-        assert_fails(&args, &format!("pushrod: <command line>: {message}\n"));
+        assert_fails(
+            &dir,
+            &args,
+            &format!("pushrod: <command line>: {message}\n"),
+        );
     }
 }
 
 #[test]
 fn missing_and_bad_files_exit_2_naming_the_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let missing = dir.path().join("nope.tir");
+    let dir = Dir::new();
+    let missing = dir.join("nope.tir");
     let missing = missing.to_str().unwrap();
-    let out = pushrod(&["tire", "invert", missing, "--fz", "4000", "--fy", "1"]);
-    assert_eq!(out.status.code(), Some(2));
-    let message = stderr(&out);
+    let message = dir
+        .command()
+        .args(["tire", "invert", missing, "--fz", "4000", "--fy", "1"])
+        .run_refused();
     assert!(
         message.starts_with(&format!("pushrod: {missing}: ")),
         "{message}"
     );
     assert_eq!(message.lines().count(), 1);
 
-    let bad = dir.path().join("bad.tir");
     let text = std::fs::read_to_string(TIR)
         .unwrap()
         .replace("FNOMIN                   = 4000", "FNOMIN = -4000");
-    std::fs::write(&bad, &text).unwrap();
+    let bad = dir.write("bad.tir", &text);
     let line = text.lines().position(|l| l.starts_with("FNOMIN")).unwrap() + 1;
     let bad = bad.to_str().unwrap();
     assert_fails(
+        &dir,
         &["tire", "curve", bad, "--fz", "4000", "--alpha-deg", "1"],
         &format!(
             "pushrod: {bad}: line {line}, FNOMIN: FNOMIN must be a positive load, found -4000 N\n"

@@ -1,61 +1,38 @@
 //! The `simulate` command on the shipped vehicle and on broken vehicle files.
 
-use std::process::Command;
-
+use crate::common::cli::{Dir, TestCommand};
 use crate::common::*;
 use serde_json::{Value, json};
 
-fn pushrod() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pushrod"))
-}
-
-/// Write `doc` next to a copy of the shipped tire file, run `simulate` on it and return
-/// (exit code, stdout, stderr, whether the output folder exists).
-fn simulate_document(doc: &Value, extra: &[&str]) -> (i32, String, String, bool) {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        root().join("studies/base/tire_205_60R15.tir"),
-        dir.path().join("tire_205_60R15.tir"),
-    )
-    .unwrap();
-    let file = dir.path().join("vehicle.json");
-    std::fs::write(&file, serde_json::to_string_pretty(doc).unwrap()).unwrap();
-    let out = dir.path().join("out");
-    let output = pushrod()
-        .arg("simulate")
-        .arg(&file)
-        .arg("--out")
-        .arg(&out)
-        .args(extra)
-        .output()
-        .unwrap();
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-        out.exists(),
-    )
+/// A test folder with `doc` as `vehicle.json` beside a copy of the shipped tire file, and
+/// the command `pushrod simulate vehicle.json --out out extra…` in it.
+fn simulate_document(doc: &Value, extra: &[&str]) -> (Dir, TestCommand) {
+    let dir = Dir::new();
+    dir.copy("studies/base/tire_205_60R15.tir");
+    dir.write_json("vehicle.json", doc);
+    let mut command = dir.command();
+    command
+        .args(["simulate", "vehicle.json", "--out", "out"])
+        .args(extra);
+    (dir, command)
 }
 
 #[test]
 fn simulate_writes_timeseries_metrics_and_charts() {
-    let (code, stdout, stderr, _) = simulate_document(&paper_document(), &[]);
-    assert_eq!(code, 0, "{stderr}");
+    let (_dir, mut simulate) = simulate_document(&paper_document(), &[]);
+    let stdout = simulate.run_ok();
     assert!(stdout.starts_with("ok: wheel-lift margin"), "{stdout}");
-    let dir = tempfile::tempdir().unwrap();
-    let output = pushrod()
-        .args(["simulate", paper_vehicle_path().to_str().unwrap(), "--out"])
+    // Into a folder that exists and is empty.
+    let dir = Dir::new();
+    dir.command()
+        .arg("simulate")
+        .arg(paper_vehicle_path())
+        .arg("--out")
         .arg(dir.path())
-        .args([
-            "--set",
-            "/vsa/springs=0",
-            "--set",
-            "/bump_stops/enabled=true",
-        ])
-        .output()
-        .unwrap();
-    assert!(output.status.success());
-    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+        .args(["--set", "/vsa/springs=0"])
+        .args(["--set", "/bump_stops/enabled=true"])
+        .run_ok();
+    let csv = dir.read("timeseries.csv");
     let header = csv.lines().next().unwrap();
     for column in [
         "t_s",
@@ -90,12 +67,10 @@ fn simulate_writes_timeseries_metrics_and_charts() {
         );
     }
     assert_eq!(csv.lines().count(), 1 + 1401);
-    let metrics: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
-            .unwrap();
+    let metrics = dir.read_json("metrics.json");
     assert_eq!(metrics["metrics"]["vsa_stiffness_n_per_m"], json!(0.0));
     for chart in ["normal_force.svg", "lateral_force.svg", "slip_angle.svg"] {
-        let svg = std::fs::read_to_string(dir.path().join(chart)).unwrap();
+        let svg = dir.read(chart);
         assert!(svg.starts_with("<svg") && svg.contains("time [s]"));
     }
 }
@@ -133,61 +108,50 @@ fn broken_vehicle_files_exit_2_naming_the_field() {
         "/cg/height_m: invalid type: string \"high\", expected f64",
     ));
     for (doc, expected) in cases {
-        let (code, stdout, stderr, wrote) = simulate_document(&doc, &[]);
-        assert_eq!(code, 2, "{expected}: {stderr}");
+        let (dir, mut simulate) = simulate_document(&doc, &[]);
+        let stderr = simulate.run_refused();
         assert!(stderr.contains("vehicle.json: "), "{stderr}");
         assert!(
             stderr.contains(expected),
             "expected «{expected}» in «{stderr}»"
         );
         assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-        assert!(stdout.is_empty() && !wrote);
+        assert!(!dir.exists("out"));
     }
     // Several problems are all listed, one per line.
     let mut doc = paper_document();
     doc["sprung_mass_kg"] = json!(-1);
     doc["wheelbase_m"] = json!(0);
-    let (code, _, stderr, _) = simulate_document(&doc, &[]);
-    assert_eq!(code, 2);
+    let stderr = simulate_document(&doc, &[]).1.run_refused();
     assert!(
         stderr.contains("/sprung_mass_kg") && stderr.contains("/wheelbase_m"),
         "{stderr}"
     );
     // A bad --set names the flag.
-    let (code, _, stderr, wrote) = simulate_document(&paper_document(), &["--set", "/vsa/nope=1"]);
-    assert_eq!(code, 2);
+    let (dir, mut simulate) = simulate_document(&paper_document(), &["--set", "/vsa/nope=1"]);
+    let stderr = simulate.run_refused();
     assert!(stderr.contains("--set /vsa/nope=1"), "{stderr}");
-    assert!(!wrote);
+    assert!(!dir.exists("out"));
     // A missing file names it.
-    let output = pushrod()
+    let stderr = dir
+        .command()
         .args(["simulate", "/nonexistent/vehicle.json"])
-        .output()
-        .unwrap();
-    assert_eq!(output.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&output.stderr).contains("/nonexistent/vehicle.json"));
+        .run_refused();
+    assert!(stderr.contains("/nonexistent/vehicle.json"), "{stderr}");
 }
 
 /// The main job: the shipped paper comparison writes the case folders, the paper's Figures
 /// 7–12, the metrics table and a report that states the verdict; `report` re-renders it.
 #[test]
 fn paper_dlc_study_writes_figures_and_verdict() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("paper_dlc");
-    let output = pushrod()
-        .args([
-            "run",
-            root().join("studies/paper_dlc.json").to_str().unwrap(),
-            "--quiet",
-            "--out",
-        ])
+    let dir = Dir::new();
+    let out = dir.join("paper_dlc");
+    dir.command()
+        .arg("run")
+        .arg(root().join("studies/paper_dlc.json"))
+        .args(["--quiet", "--out"])
         .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+        .run_ok();
     for case in ["without_vsa", "with_vsa", "without_vsa_bump_stops"] {
         assert!(out.join(case).join("timeseries.csv").is_file(), "{case}");
         assert!(out.join(case).join("metrics.json").is_file(), "{case}");
@@ -231,12 +195,7 @@ fn paper_dlc_study_writes_figures_and_verdict() {
     assert_eq!(metrics.lines().count(), 10);
     // Re-rendering from the stored results gives the same report.
     std::fs::remove_file(out.join("report.md")).unwrap();
-    let output = pushrod().arg("report").arg(&out).output().unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    dir.command().arg("report").arg(&out).run_ok();
     assert_eq!(
         std::fs::read_to_string(out.join("report.md")).unwrap(),
         report
@@ -246,7 +205,7 @@ fn paper_dlc_study_writes_figures_and_verdict() {
 /// The same sweep of the paper vehicle on 1 and 2 threads gives byte-identical results.
 #[test]
 fn vehicle_sweep_is_identical_on_1_and_2_threads() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = Dir::new();
     let spec = json!({
         "schema_version": 1, "name": "threads", "kind": "sweep",
         "vehicle": paper_vehicle_path().to_str().unwrap(),
@@ -257,26 +216,17 @@ fn vehicle_sweep_is_identical_on_1_and_2_threads() {
         "sampling": {"method": "grid", "counts": {"spring": 3}},
         "metrics": ["wheel_lift_margin", "ride_frequency_hz", "max_roll_deg"]
     });
-    let spec_path = dir.path().join("threads.json");
-    std::fs::write(&spec_path, spec.to_string()).unwrap();
+    let spec_path = dir.write("threads.json", spec.to_string());
     let run = |threads: &str| {
-        let out = dir.path().join(format!("out{threads}"));
-        let status = pushrod()
-            .args([
-                "run",
-                spec_path.to_str().unwrap(),
-                "--quiet",
-                "--threads",
-                threads,
-                "--out",
-            ])
-            .arg(&out)
-            .status()
-            .unwrap();
-        assert!(status.success());
+        let out = format!("out{threads}");
+        dir.command()
+            .arg("run")
+            .arg(&spec_path)
+            .args(["--quiet", "--threads", threads, "--out", &out])
+            .run_ok();
         (
-            std::fs::read(out.join("report.json")).unwrap(),
-            std::fs::read(out.join("evaluations.csv")).unwrap(),
+            dir.read_bytes(format!("{out}/report.json")),
+            dir.read_bytes(format!("{out}/evaluations.csv")),
         )
     };
     assert_eq!(run("1"), run("2"));
@@ -285,17 +235,12 @@ fn vehicle_sweep_is_identical_on_1_and_2_threads() {
 /// Every shipped study spec validates (spec, variable paths, vehicle and tire files).
 #[test]
 fn every_shipped_study_validates() {
+    let dir = Dir::new();
     let mut count = 0;
     for entry in std::fs::read_dir(root().join("studies")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "json") {
-            let output = pushrod().arg("validate").arg(&path).output().unwrap();
-            assert!(
-                output.status.success(),
-                "{}: {}",
-                path.display(),
-                String::from_utf8_lossy(&output.stderr)
-            );
+            dir.command().arg("validate").arg(&path).run_ok();
             count += 1;
         }
     }
@@ -308,9 +253,9 @@ fn every_shipped_study_validates() {
 #[test]
 fn simulate_streams_long_runs_and_refuses_one_beyond_the_step_bound() {
     let doc = paper_document();
-    let (code, _, err, written) =
-        simulate_document(&doc, &["--set", "/simulation/duration_s=100000"]);
-    assert_eq!(code, 2, "{err}");
+    let err = simulate_document(&doc, &["--set", "/simulation/duration_s=100000"])
+        .1
+        .run_refused();
     assert!(err.contains("--set /simulation/duration_s"), "{err}");
     assert!(
         err.contains("expected a run of at most 10000000 steps"),
@@ -321,9 +266,9 @@ fn simulate_streams_long_runs_and_refuses_one_beyond_the_step_bound() {
         "{err}"
     );
     // Without a duration in the file, the step is what makes the run long.
-    let (code, _, err, _) = simulate_document(&doc, &["--set", "/simulation/dt_s=1e-8"]);
-    assert_eq!(code, 2, "{err}");
+    let (dir, mut simulate) = simulate_document(&doc, &["--set", "/simulation/dt_s=1e-8"]);
+    let err = simulate.run_refused();
     assert!(err.contains("--set /simulation/dt_s"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(!written);
+    assert!(!dir.exists("out"));
 }

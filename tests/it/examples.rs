@@ -1,35 +1,31 @@
-//! The Python examples of `examples/` run against the built binary, when their optimiser is
-//! installed (`pip install pymoo optuna`); otherwise each test prints why it skipped. CI
-//! needs neither: the examples' spec is checked without Python.
+//! The Python examples of `examples/` run against the built binary. They need python3 with
+//! pymoo and optuna (`pip install -r examples/requirements.txt`), so a plain `cargo test`
+//! ignores them; `.ci/run` installs the packages in a virtual environment and runs them
+//! (`cargo test --release --test it examples -- --ignored`). Run without a package, a test
+//! fails, naming it. The examples' spec is checked without Python.
 
+use crate::common::cli::Dir;
 use crate::common::root;
-use std::path::Path;
-use std::process::Command;
 
-/// Whether `python3 -c "import MODULE"` works.
-fn importable(module: &str) -> bool {
-    Command::new("python3")
+/// Fails unless `python3 -c "import MODULE"` works.
+fn require(dir: &Dir, module: &str) {
+    let found = dir
+        .program("python3")
         .args(["-c", &format!("import {module}")])
-        .output()
-        .is_ok_and(|o| o.status.success())
+        .succeeds();
+    assert!(
+        found,
+        "python3 cannot import {module}: pip install -r examples/requirements.txt (what \
+         .ci/run installs in a virtual environment), then put its python3 first on the PATH"
+    );
 }
 
 /// Run `examples/SCRIPT args…` with this build's binary; its standard output.
-fn run_example(script: &str, args: &[&str]) -> String {
-    let out = Command::new("python3")
+fn run_example(dir: &Dir, script: &str, args: &[&str]) -> String {
+    dir.program("python3")
         .arg(root().join("examples").join(script))
         .args(args)
-        .env("PUSHROD", env!("CARGO_BIN_EXE_pushrod"))
-        .current_dir(std::env::temp_dir())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "{script}: {}\n{stdout}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    stdout
+        .run_ok()
 }
 
 /// The numbers of one CSV line.
@@ -39,25 +35,21 @@ fn numbers(line: &str) -> Vec<f64> {
 
 #[test]
 fn the_examples_spec_validates() {
-    let out = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+    Dir::new()
+        .command()
         .arg("validate")
-        .arg(Path::new(&root()).join("examples/spring_vsa.json"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .arg(root().join("examples/spring_vsa.json"))
+        .run_ok();
 }
 
 #[test]
+#[ignore = "needs python3 with pymoo (pip install -r examples/requirements.txt); .ci/run \
+            installs it and runs the ignored example tests"]
 fn pymoo_nsga2_finds_a_front() {
-    if !importable("pymoo") {
-        println!("skipped: pymoo is not installed (pip install pymoo)");
-        return;
-    }
+    let dir = Dir::new();
+    require(&dir, "pymoo");
     let stdout = run_example(
+        &dir,
         "pymoo_nsga2.py",
         &["--population", "8", "--generations", "2"],
     );
@@ -76,12 +68,16 @@ fn pymoo_nsga2_finds_a_front() {
 }
 
 #[test]
+#[ignore = "needs python3 with optuna (pip install -r examples/requirements.txt); .ci/run \
+            installs it and runs the ignored example tests"]
 fn optuna_tpe_reports_a_best_trial() {
-    if !importable("optuna") {
-        println!("skipped: optuna is not installed (pip install optuna)");
-        return;
-    }
-    let stdout = run_example("optuna_tpe.py", &["--batches", "2", "--batch-size", "4"]);
+    let dir = Dir::new();
+    require(&dir, "optuna");
+    let stdout = run_example(
+        &dir,
+        "optuna_tpe.py",
+        &["--batches", "2", "--batch-size", "4"],
+    );
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(
         lines[0],

@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 
 use crate::cli_report::{read, run_file, run_spec, vehicle};
+use crate::common::cli::Dir;
+use crate::common::root;
 
 /// A numeric attribute of the first tag at `from` in `svg`.
 fn attr(tag: &str, name: &str) -> f64 {
@@ -236,12 +238,9 @@ fn pareto_chart_keeps_its_legend_outside_titles_every_design_and_skips_failed_ru
 
 #[test]
 fn simulate_study_writes_a_page_with_the_answer_and_every_chart_outside_legends() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("paper_dlc");
-    run_file(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/paper_dlc.json"),
-        &out,
-    );
+    let dir = Dir::new();
+    let out = dir.join("paper_dlc");
+    run_file(&dir, &root().join("studies/paper_dlc.json"), &out);
     let html = read(&out.join("report.html"));
     check_answer_first(&html, "paper_dlc");
     assert!(html.contains("The paper's finding is not reproduced as stated"));
@@ -307,12 +306,7 @@ fn simulate_study_writes_a_page_with_the_answer_and_every_chart_outside_legends(
     }
     // `pushrod report` renders the same page again from the stored results.
     std::fs::remove_file(out.join("report.html")).unwrap();
-    let output = crate::cli_report::pushrod()
-        .arg("report")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(output.status.success());
+    dir.command().arg("report").arg(&out).run_ok();
     assert_eq!(read(&out.join("report.html")), html);
 }
 

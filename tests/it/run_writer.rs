@@ -3,8 +3,8 @@
 //! leaving no folder that looks finished.
 
 use std::path::Path;
-use std::process::Command;
 
+use crate::common::cli::Dir;
 use crate::common::*;
 use pushrod::report::run::{MAX_CHART_ROWS, RunWriter, write_run};
 use pushrod::vehicle::sim::Recorder;
@@ -140,19 +140,17 @@ fn a_failed_write_leaves_no_finished_looking_folder() {
 /// computed without rows (`RunWriter::wants_rows`), and still ends.
 #[test]
 fn a_write_that_fails_mid_run_is_one_line_and_leaves_no_finished_folder() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
+    let tmp = Dir::new();
+    let dir = tmp.join("run");
     // 30 000 rows (≈ 16 MB of time series) against a limit of 500 KB.
-    let output = Command::new("sh")
+    let stderr = tmp
+        .program("sh")
         .arg("-c")
-        .arg(r#"trap '' XFSZ; ulimit -f 1000; exec "$0" simulate "$1" --set /simulation/duration_s=30 --out "$2""#)
-        .arg(env!("CARGO_BIN_EXE_pushrod"))
+        .arg(r#"trap '' XFSZ; ulimit -f 1000; exec "$PUSHROD" simulate "$0" --set /simulation/duration_s=30 --out "$1""#)
         .arg(paper_vehicle_path())
         .arg(&dir)
-        .output()
-        .unwrap();
-    assert_eq!(output.status.code(), Some(2), "{output:?}");
-    let stderr = String::from_utf8_lossy(&output.stderr);
+        .run_with_code(2)
+        .stderr;
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("timeseries.csv"), "{stderr}");
     let names = files_and_folders(&dir);
@@ -171,18 +169,16 @@ fn files_and_folders(dir: &Path) -> Vec<String> {
 /// run's files behind, nor the temporary file of an interrupted run.
 #[test]
 fn force_replaces_every_file_of_the_earlier_run() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("out");
+    let tmp = Dir::new();
+    let out = tmp.join("out");
     for vehicle in ["peugeot307_iso3888_2", "peugeot307_paper"] {
-        let status = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        tmp.command()
             .arg("simulate")
             .arg(root().join(format!("studies/base/{vehicle}.json")))
             .arg("--out")
             .arg(&out)
             .arg("--force")
-            .output()
-            .unwrap();
-        assert!(status.status.success(), "{status:?}");
+            .run_ok();
         if vehicle == "peugeot307_iso3888_2" {
             // What an interrupted run leaves: its temporary file.
             std::fs::write(out.join("timeseries.csv.tmp-run-1"), "t_s\n0\n").unwrap();
@@ -211,19 +207,15 @@ fn force_replaces_every_file_of_the_earlier_run() {
 /// use every step); the charts say they show 1 step in K. `--every 0` is refused.
 #[test]
 fn every_k_writes_the_full_runs_lines_of_every_kth_step_and_the_last() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = Dir::new();
     let simulate = |vehicle: &str, out: &str, extra: &[&str]| {
-        let dir = tmp.path().join(out);
-        let output = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+        tmp.command()
             .arg("simulate")
             .arg(root().join(vehicle))
-            .arg("--out")
-            .arg(&dir)
+            .args(["--out", out])
             .args(extra)
-            .output()
-            .unwrap();
-        assert!(output.status.success(), "{vehicle} {extra:?}: {output:?}");
-        dir
+            .run_ok();
+        tmp.join(out)
     };
     let read = |dir: &Path, file: &str| std::fs::read_to_string(dir.join(file)).unwrap();
     let k = 9;
@@ -267,16 +259,13 @@ fn every_k_writes_the_full_runs_lines_of_every_kth_step_and_the_last() {
         std::fs::remove_dir_all(full).unwrap();
         std::fs::remove_dir_all(sparse).unwrap();
     }
-    let refused = Command::new(env!("CARGO_BIN_EXE_pushrod"))
+    let stderr = tmp
+        .command()
         .arg("simulate")
         .arg(paper_vehicle_path())
-        .args(["--every", "0", "--out"])
-        .arg(tmp.path().join("none"))
-        .output()
-        .unwrap();
-    assert_eq!(refused.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&refused.stderr);
+        .args(["--every", "0", "--out", "none"])
+        .run_refused();
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("--every"), "{stderr}");
-    assert!(!tmp.path().join("none").exists());
+    assert!(!tmp.exists("none"));
 }

@@ -408,16 +408,14 @@ fn track_iso3888_1_runs_through_the_whole_track() {
 /// and a_y against distance, and `track.csv`.
 #[test]
 fn track_simulate_writes_the_track_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_pushrod"))
+    let dir = crate::common::cli::Dir::new();
+    let out = dir.join("out");
+    dir.command()
         .arg("simulate")
         .arg(iso_path())
         .arg("--out")
         .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.code().is_some());
+        .run_ok();
     for file in ["track.svg", "track_steer.svg", "track_ay.svg", "track.csv"] {
         assert!(out.join(file).is_file(), "{file}");
     }
