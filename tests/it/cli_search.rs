@@ -574,8 +574,10 @@ fn validate_estimates_a_search_from_its_planned_simulations() {
     );
 }
 
-/// Kind `threshold` writes its own tables and report section, and its report answers with
-/// the greatest value.
+/// Kind `threshold` writes its own tables and report section, and answers with the greatest
+/// value: a = 0.2 in closed form (f2 = 1 − √(a/0.8) ≥ 0.5), and `pushrod eval` of the same
+/// spec meets the target at the answer, with the metric the table reports, and misses it one
+/// tolerance above.
 #[test]
 fn the_threshold_study_writes_its_tables_and_report() {
     let spec = json!({
@@ -591,16 +593,89 @@ fn the_threshold_study_writes_its_tables_and_report() {
     let out = dir.join("out");
     run(&dir, &path, &out, &[]);
     let table = read(&out.join("threshold.csv"));
-    assert!(table.starts_with("b,answer,status,"), "{table}");
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(
+        lines[0],
+        "b,answer,status,crossings,metric_at_answer,ride_frequency_hz,simulations,\
+         grid_equivalent,limited_by"
+    );
+    assert_eq!(lines.len(), 2, "{table}");
+    let cells: Vec<&str> = lines[1].split(',').collect();
+    let answer: f64 = cells[1].parse().unwrap();
+    let metric_at_answer: f64 = cells[4].parse().unwrap();
+    assert_eq!(
+        (cells[0], cells[2], cells[8]),
+        ("0", "found", "below target")
+    );
+    assert!((answer - 0.2).abs() < 1e-4 * 0.2, "{answer}");
     assert!(out.join("threshold_samples.csv").exists());
     assert!(!out.join("min_vsa.csv").exists());
     let report = report(&out);
     let row = &report["threshold"]["rows"][0];
     assert_eq!(row["status"], "found");
+    assert_eq!(row["answer"].as_f64(), Some(answer));
     assert_eq!(report["threshold"]["find"], "greatest");
-    let answer = row["answer"].as_f64().unwrap();
-    assert!((answer - 0.2).abs() < 1e-4 * 0.2, "{answer}");
+    let tolerance = report["threshold"]["tolerance"].as_f64().unwrap();
+    dir.write(
+        "points.csv",
+        format!("a,b\n{answer},0\n{},0\n", answer * (1.0 + tolerance)),
+    );
+    let rows = dir
+        .command()
+        .arg("eval")
+        .arg(&path)
+        .args(["--points", "points.csv", "--plain-headers"])
+        .run_ok();
+    let f2: Vec<f64> = rows
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(f2[0], metric_at_answer, "{rows}");
+    assert!(f2[0] >= 0.5 && f2[1] < 0.5, "{rows}");
     let html = read(&out.join("report.html"));
     assert!(html.contains("Answer: the greatest a"), "no answer heading");
     assert!(html.contains("what is the greatest"), "no question");
+}
+
+/// The shipped `greatest_steer_dynamic` study answers with lift thresholds (here for the
+/// middle one of its front anti-roll bars, 800 N·m/rad, to keep the test short): `pushrod
+/// simulate` of its vehicle at the answer gives the margin the table reports, and one
+/// tolerance below the answer the wheels stay down, one above a wheel lifts.
+#[test]
+fn the_greatest_steer_study_answers_with_a_lift_threshold() {
+    let mut spec: Value =
+        serde_json::from_str(&read(&root().join("studies/greatest_steer_dynamic.json"))).unwrap();
+    let vehicle = root().join("studies/base/peugeot307_dynamic.json");
+    spec["vehicle"] = json!(vehicle.display().to_string());
+    assert_eq!(spec["variables"][1]["name"], "front_arb");
+    spec["variables"][1]["values"] = json!([800]);
+    let (dir, path) = setup(&spec);
+    let out = dir.join("out");
+    run(&dir, &path, &out, &[]);
+    let table = read(&out.join("threshold.csv"));
+    let cells: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!((cells[0], cells[2]), ("800", "found"), "{table}");
+    assert!(cells[8].starts_with("lift "), "{table}");
+    let answer: f64 = cells[1].parse().unwrap();
+    let metric_at_answer: f64 = cells[4].parse().unwrap();
+    let tolerance = spec["search"]["tolerance"].as_f64().unwrap();
+    let margin = |amplitude: f64, folder: &str| {
+        dir.command()
+            .arg("simulate")
+            .arg(&vehicle)
+            .args(["--out", folder])
+            .arg("--set")
+            .arg(format!("/steering/profile/sine/amplitude_deg={amplitude}"))
+            .args(["--set", "/dynamic/front_anti_roll_bar_nm_per_rad=800"])
+            .run_ok();
+        let metrics = dir.read_json(format!("{folder}/metrics.json"));
+        metrics["metrics"]["wheel_lift_margin"].as_f64().unwrap()
+    };
+    assert_eq!(margin(answer, "at"), metric_at_answer);
+    assert!(metric_at_answer >= 0.0, "{table}");
+    let below = margin(answer * (1.0 - tolerance), "below");
+    let above = margin(answer * (1.0 + tolerance), "above");
+    assert!(below >= 0.0, "no lift just below the answer: {below}");
+    assert!(above < 0.0, "a wheel lifts just above the answer: {above}");
 }
