@@ -130,14 +130,19 @@ impl Dir {
 
     /// The `pushrod` binary as a command to give arguments to, run in this folder.
     pub fn command(&self) -> TestCommand {
-        self.program(PUSHROD)
+        self.test_command(Command::new(PUSHROD))
     }
 
     /// Another program (`sh`, `bash`, `python3`) run in this folder, with the binary under
     /// test in the environment variable `PUSHROD`.
     pub fn program(&self, program: impl AsRef<OsStr>) -> TestCommand {
         let mut command = Command::new(program);
-        command.current_dir(self.path()).env("PUSHROD", PUSHROD);
+        command.env("PUSHROD", PUSHROD);
+        self.test_command(command)
+    }
+
+    fn test_command(&self, mut command: Command) -> TestCommand {
+        command.current_dir(self.path());
         TestCommand {
             command,
             dir: self.path().to_path_buf(),
@@ -222,10 +227,7 @@ impl TestCommand {
     /// Run; it must exit with `code`. Both its streams.
     pub fn run_with_code(&mut self, code: i32) -> Outcome {
         let output = self.output();
-        if output.status.code() != Some(code) {
-            self.fail(&format!("expected exit code {code}"), &output);
-        }
-        self.outcome(&output)
+        self.context().expect_code(code, &output)
     }
 
     /// Run; it must be refused as bad input (see the module doc). Its standard error, the
@@ -234,7 +236,8 @@ impl TestCommand {
         let before = self.snapshot();
         let output = self.output();
         if output.status.code() != Some(2) {
-            self.fail("expected a refusal: exit code 2", &output);
+            self.context()
+                .fail("expected a refusal: exit code 2", &output);
         }
         self.refusal(&before, &output)
     }
@@ -245,9 +248,11 @@ impl TestCommand {
         let before = self.snapshot();
         let output = self.output();
         match output.status.code() {
-            Some(0) => Ok(self.outcome(&output).stdout),
+            Some(0) => Ok(self.context().outcome(&output).stdout),
             Some(2) => Err(self.refusal(&before, &output)),
-            _ => self.fail("expected exit code 0 or a refusal (2)", &output),
+            _ => self
+                .context()
+                .fail("expected exit code 0 or a refusal (2)", &output),
         }
     }
 
@@ -261,7 +266,8 @@ impl TestCommand {
 
     /// The refusal's message, once its output is checked (see the module doc).
     fn refusal(&self, before: &Option<Vec<Entry>>, output: &Output) -> String {
-        let Outcome { stdout, stderr } = self.outcome(output);
+        let context = self.context();
+        let Outcome { stdout, stderr } = context.outcome(output);
         let problem = if !stdout.is_empty() {
             Some("a refusal writes nothing on standard output".to_string())
         } else if !stderr.starts_with("pushrod: ") || !stderr.ends_with('\n') {
@@ -280,7 +286,7 @@ impl TestCommand {
             })
         };
         if let Some(problem) = problem {
-            self.fail(&problem, output);
+            context.fail(&problem, output);
         }
         stderr
     }
@@ -294,10 +300,11 @@ impl TestCommand {
     /// (`pushrod::study::store::ABORT_AFTER_RECORDS`) ends it.
     pub fn run_aborted(&mut self) -> Outcome {
         let output = self.output();
+        let context = self.context();
         if output.status.signal() != Some(SIGABRT) {
-            self.fail("expected the process to abort (SIGABRT)", &output);
+            context.fail("expected the process to abort (SIGABRT)", &output);
         }
-        self.outcome(&output)
+        context.outcome(&output)
     }
 
     /// Start it with standard output and standard error piped, and standard input empty
@@ -322,8 +329,7 @@ impl TestCommand {
         }
         Running {
             child,
-            command: self.describe(),
-            dir: self.dir.clone(),
+            context: self.context(),
         }
     }
 
@@ -331,34 +337,22 @@ impl TestCommand {
         self.spawn().wait()
     }
 
-    fn describe(&self) -> String {
+    fn context(&self) -> Context {
         let cwd = self
             .command
             .get_current_dir()
             .map_or_else(|| "(inherited)".into(), |d| d.display().to_string());
-        format!("command: {:?}\n\ncwd: {cwd}", self.command)
-    }
-
-    fn outcome(&self, output: &Output) -> Outcome {
-        match (
-            String::from_utf8(output.stdout.clone()),
-            String::from_utf8(output.stderr.clone()),
-        ) {
-            (Ok(stdout), Ok(stderr)) => Outcome { stdout, stderr },
-            _ => self.fail("expected UTF-8 output", output),
+        Context {
+            command: format!("command: {:?}\n\ncwd: {cwd}", self.command),
+            dir: self.dir.clone(),
         }
-    }
-
-    fn fail(&self, problem: &str, output: &Output) -> ! {
-        fail(problem, &self.describe(), &self.dir, output)
     }
 }
 
 /// A started command ([`TestCommand::spawn`]).
 pub struct Running {
     child: Child,
-    command: String,
-    dir: PathBuf,
+    context: Context,
 }
 
 impl Running {
@@ -383,23 +377,8 @@ impl Running {
 
     /// Wait; it must exit with `code`. Both its streams.
     pub fn wait_with_code(self, code: i32) -> Outcome {
-        let (command, dir) = (self.command.clone(), self.dir.clone());
-        let output = self.wait();
-        if output.status.code() != Some(code) {
-            fail(
-                &format!("expected exit code {code}"),
-                &command,
-                &dir,
-                &output,
-            );
-        }
-        match (
-            String::from_utf8(output.stdout.clone()),
-            String::from_utf8(output.stderr.clone()),
-        ) {
-            (Ok(stdout), Ok(stderr)) => Outcome { stdout, stderr },
-            _ => fail("expected UTF-8 output", &command, &dir, &output),
-        }
+        let context = self.context.clone();
+        context.expect_code(code, &self.wait())
     }
 
     fn wait(self) -> Output {
@@ -409,16 +388,47 @@ impl Running {
     }
 }
 
-fn fail(problem: &str, command: &str, dir: &Path, output: &Output) -> ! {
-    panic!(
-        "\n\n==========\n{problem}\n\n{command}\n\ntest folder {}:\n{}\n\nstatus: {}\n\n\
-         stdout:\n{}\n\nstderr:\n{}\n==========\n",
-        dir.display(),
-        listing_text(dir),
-        describe_status(output.status),
-        cut(&String::from_utf8_lossy(&output.stdout)),
-        cut(&String::from_utf8_lossy(&output.stderr)),
-    )
+/// What a failure report names besides the output: the command line with its working
+/// folder, and the test's folder.
+#[derive(Clone)]
+struct Context {
+    command: String,
+    dir: PathBuf,
+}
+
+impl Context {
+    /// The outcome of a command that had to exit with `code`.
+    fn expect_code(&self, code: i32, output: &Output) -> Outcome {
+        if output.status.code() != Some(code) {
+            self.fail(&format!("expected exit code {code}"), output);
+        }
+        self.outcome(output)
+    }
+
+    /// Both streams as text, which they must be.
+    fn outcome(&self, output: &Output) -> Outcome {
+        match (
+            String::from_utf8(output.stdout.clone()),
+            String::from_utf8(output.stderr.clone()),
+        ) {
+            (Ok(stdout), Ok(stderr)) => Outcome { stdout, stderr },
+            _ => self.fail("expected UTF-8 output", output),
+        }
+    }
+
+    /// Panic with `problem` and everything it takes to see why.
+    fn fail(&self, problem: &str, output: &Output) -> ! {
+        panic!(
+            "\n\n==========\n{problem}\n\n{}\n\ntest folder {}:\n{}\n\nstatus: {}\n\n\
+             stdout:\n{}\n\nstderr:\n{}\n==========\n",
+            self.command,
+            self.dir.display(),
+            listing_text(&self.dir),
+            describe_status(output.status),
+            cut(&String::from_utf8_lossy(&output.stdout)),
+            cut(&String::from_utf8_lossy(&output.stderr)),
+        )
+    }
 }
 
 fn describe_status(status: ExitStatus) -> String {

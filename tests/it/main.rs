@@ -22,6 +22,7 @@ mod davies;
 mod docs;
 mod dynamic;
 mod examples;
+mod harness;
 mod nsga2;
 mod pareto;
 mod report_render;
