@@ -9,7 +9,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pushrod::study::threshold::{Settings, search_all};
+use pushrod::study::kinds::threshold::{MIN_VSA, Settings, search_all};
+use pushrod::study::validate::Kind;
 use pushrod::study::{RunOptions, Study, objective_for};
 use serde_json::json;
 
@@ -31,7 +32,10 @@ fn bench(c: &mut Criterion) {
         let mut study = Study::from_value(spec, "bench.json", &studies).unwrap();
         let objective = objective_for(&study).unwrap();
         study.check_with(objective.as_ref()).unwrap();
-        let settings = Settings::of(&study).unwrap();
+        let Kind::MinVsa(search) = study.kind() else {
+            unreachable!("a min_vsa study")
+        };
+        let settings = Settings::of(&study, search, MIN_VSA).unwrap();
         let search = || {
             search_all(
                 &study,

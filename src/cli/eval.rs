@@ -26,8 +26,8 @@ use rayon::prelude::*;
 
 use crate::error::{Error, InputError, Result};
 use crate::format::{cell, number};
-use crate::study::output::{csv_line, metric_headers, variable_headers};
 use crate::study::runner::Progress;
+use crate::study::table::{csv_line, metric_headers, variable_headers};
 use crate::study::validate::Study;
 use crate::study::{CaseResult, Objective};
 

@@ -7,14 +7,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::study::CaseResult;
-use crate::study::runner::{Mode, Progress, RunOptions};
-use crate::study::search;
+use crate::study::kinds::{self, Planned};
+use crate::study::runner::{Progress, RunOptions};
 use crate::study::session::{
     OpenOptions, Opened, Session, Summary, available_memory, check_memory,
 };
 use crate::study::store::{Layout, Shard};
-use crate::study::validate::Cases;
 
 /// `pushrod validate SPEC`.
 #[derive(Debug, clap::Args)]
@@ -92,46 +90,48 @@ fn duration(seconds: f64) -> String {
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
     check_memory(&study, available_memory())?;
+    let kind = kinds::of(&study)?;
     let workers = threads(None)?;
-    if let Cases::Search(_) = study.cases() {
-        let size = search::describe(&study, objective.as_ref())?;
-        println!("{}: valid: study '{}': {size}", study.file(), study.name());
-        let (n, exact) = search::planned_simulations(&study)?;
-        // A search's design points are made as it runs: time the base document.
-        let start = Instant::now();
-        let result = objective.evaluate(study.base_document());
-        let one = start.elapsed().as_secs_f64();
-        println!(
-            "one evaluation (the base document, status {}) took {}; {}{n} simulations, \
-             estimated run time {} on {workers} threads",
-            result.status,
-            duration(one),
-            if exact { "" } else { "about " },
-            duration(one * n as f64 / workers as f64)
-        );
-        return Ok(ExitCode::SUCCESS);
-    }
-    let n = study.case_count();
-    // The middle case of the plan: the first one is a corner of the design space, where a
-    // run may end early and make the estimate too low.
-    let timed = n / 2;
-    let doc = study
-        .document(&study.case(timed))
-        .map_err(|m| Error::input(study.file(), "", m))?;
-    let start = Instant::now();
-    let result = objective.evaluate(&doc);
-    let one = start.elapsed().as_secs_f64();
     println!(
-        "{}: valid: study '{}' with {n} cases",
+        "{}: valid: study '{}'{}",
         study.file(),
-        study.name()
+        study.name(),
+        kind.describe(&study)
     );
-    println!(
-        "one evaluation (case {timed}, status {}) took {}; estimated run time {} on {workers} threads",
-        result.status,
-        duration(one),
-        duration(one * n as f64 / workers as f64)
-    );
+    match kind.planned(&study) {
+        Planned::Cases(n) => {
+            // The middle case of the plan: the first one is a corner of the design space,
+            // where a run may end early and make the estimate too low.
+            let timed = n / 2;
+            let doc = study
+                .document(&study.case(timed))
+                .map_err(|m| Error::input(study.file(), "", m))?;
+            let start = Instant::now();
+            let result = objective.evaluate(&doc);
+            let one = start.elapsed().as_secs_f64();
+            println!(
+                "one evaluation (case {timed}, status {}) took {}; estimated run time {} on \
+                 {workers} threads",
+                result.status,
+                duration(one),
+                duration(one * n as f64 / workers as f64)
+            );
+        }
+        Planned::Simulations { count, exact } => {
+            // A search's design points are made as it runs: time the base document.
+            let start = Instant::now();
+            let result = objective.evaluate(study.base_document());
+            let one = start.elapsed().as_secs_f64();
+            println!(
+                "one evaluation (the base document, status {}) took {}; {}{count} \
+                 simulations, estimated run time {} on {workers} threads",
+                result.status,
+                duration(one),
+                if exact { "" } else { "about " },
+                duration(one * count as f64 / workers as f64)
+            );
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -139,9 +139,7 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
 /// reports.
 pub fn run(args: RunArgs) -> Result<ExitCode> {
     let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
-    if let Cases::Search(_) = study.cases() {
-        search::describe(&study, objective.as_ref())?;
-    }
+    let kind = kinds::of(&study)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let threads = threads(args.threads)?;
     let session = match Session::open(
@@ -151,6 +149,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             resume: args.resume,
             force: args.force,
             shard,
+            outputs: kinds::every_output()
+                .chain(crate::report::FILES.iter().copied())
+                .collect(),
         },
     )? {
         Opened::Ready(session) => session,
@@ -174,36 +175,17 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     };
     let dir = session.layout().dir.clone();
     on_interrupt_explain_resume(&args, &dir);
-    let finished = match study.cases() {
-        Cases::Search(_) => search::run(&session, objective.as_ref(), &options)?,
-        Cases::Named(_) => {
-            let write = |name: &str, document: &serde_json::Value| {
-                let recorded = objective.evaluate_recorded(document)?;
-                crate::report::case::write_case(&dir.join(name), &recorded)?;
-                Ok(recorded.result())
-            };
-            session.evaluate_planned(objective.as_ref(), &options, Mode::WriteCases(&write))?
-        }
-        Cases::Sampled(_) => {
-            session.evaluate_planned(objective.as_ref(), &options, Mode::Evaluate)?
-        }
+    // A named case (kind `simulate`) keeps its full outputs in its own folder.
+    let write_case = |name: &str, document: &serde_json::Value| {
+        let recorded = objective.evaluate_recorded(document)?;
+        crate::report::case::write_case(&dir.join(name), &recorded)?;
+        Ok(recorded.result())
     };
-    // The named cases of a `simulate` study, for its summary (a handful).
-    let mut cases: Vec<(String, CaseResult)> = Vec::new();
-    if let Cases::Named(_) = study.cases() {
-        finished.records.for_each(|r| {
-            cases.push((r.name.clone().unwrap_or_default(), r.result()));
-            Ok(())
-        })?;
-    }
+    let finished = kind.run(&session, objective.as_ref(), &options, &write_case)?;
     let (summary, report) = session.finish(objective.as_ref(), threads, finished)?;
     if let Some(report) = report {
         // The rendered reports first, report.json (the finished marker) last.
-        if let Cases::Named(_) = study.cases() {
-            crate::report::compare::write_summary(study.objective(), study.name(), &cases, &dir)?;
-        } else {
-            crate::report::study::render_study_report(&dir, &report)?;
-        }
+        crate::report::study::render_study_report(&dir, &report)?;
         session.commit(&report)?;
     }
     if !args.quiet {
@@ -236,7 +218,7 @@ fn on_interrupt_explain_resume(args: &RunArgs, dir: &Path) {
 
 /// Whether the rendered reports of a finished run are all there.
 fn reports_present(layout: &Layout) -> bool {
-    [Layout::REPORT_HTML, Layout::REPORT_MD]
+    [crate::report::REPORT_HTML, crate::report::REPORT_MD]
         .iter()
         .all(|f| layout.file(f).is_file())
 }

@@ -6,12 +6,16 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::csv::Csv;
+use super::files::{
+    DYNAMIC_FIGURES as DYNAMIC_FILES, METRICS_CSV, PAPER_FIGURES, REPORT_HTML, REPORT_MD,
+    SUMMARY_MD,
+};
 use super::run::{create_dir, write_file};
 use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::Result;
 use crate::fsio;
 use crate::study::spec::ObjectiveSpec;
-use crate::study::store::{Layout, RunFiles};
+use crate::study::store::RunFiles;
 use crate::study::{CaseResult, CaseStatus};
 
 /// The time of the paper's lift event (paper §6) \[s\].
@@ -46,37 +50,37 @@ impl CaseSummary {
 /// (file, title, column, y label) of the paper's Figures 7–12.
 const FIGURES: [(&str, &str, &str, &str); 6] = [
     (
-        Layout::PAPER_FIGURES[0],
+        PAPER_FIGURES[0],
         "Fig. 7: normal force, inside (left) tire",
         "fn_left_n",
         "normal force [N]",
     ),
     (
-        Layout::PAPER_FIGURES[1],
+        PAPER_FIGURES[1],
         "Fig. 8: lateral force, inside (left) tire",
         "fl_left_n",
         "lateral force [N]",
     ),
     (
-        Layout::PAPER_FIGURES[2],
+        PAPER_FIGURES[2],
         "Fig. 9: slip angle, inside (left) tire",
         "alpha_left_deg",
         "slip angle [deg]",
     ),
     (
-        Layout::PAPER_FIGURES[3],
+        PAPER_FIGURES[3],
         "Fig. 10: normal force, outside (right) tire",
         "fn_right_n",
         "normal force [N]",
     ),
     (
-        Layout::PAPER_FIGURES[4],
+        PAPER_FIGURES[4],
         "Fig. 11: lateral force, outside (right) tire",
         "fl_right_n",
         "lateral force [N]",
     ),
     (
-        Layout::PAPER_FIGURES[5],
+        PAPER_FIGURES[5],
         "Fig. 12: slip angle, outside (right) tire",
         "alpha_right_deg",
         "slip angle [deg]",
@@ -140,9 +144,9 @@ fn write_analytic_summary(cases: &[(String, CaseResult)], out_dir: &Path) -> Res
         }
         text.push('\n');
     }
-    fsio::write_text(&out_dir.join(Layout::SUMMARY_MD), &text)?;
+    fsio::write_text(&out_dir.join(SUMMARY_MD), &text)?;
     fsio::write_text(
-        &out_dir.join(Layout::REPORT_HTML),
+        &out_dir.join(REPORT_HTML),
         &super::compare_html::analytic_page(cases, out_dir),
     )
 }
@@ -167,7 +171,7 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
     } else {
         write_figures(&cases, &FIGURES, Some(paper), out_dir, &index)?
     };
-    write_file(&out_dir.join(Layout::METRICS_CSV), &metrics_csv(all))?;
+    write_file(&out_dir.join(METRICS_CSV), &metrics_csv(all))?;
     let mut md = report_markdown(all, title);
     let dynamic_md = if dynamic.is_empty() {
         String::new()
@@ -175,7 +179,7 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
         dynamic_markdown(&dynamic, &cases)
     };
     md.push_str(&dynamic_md);
-    write_file(&out_dir.join(Layout::REPORT_MD), &md)?;
+    write_file(&out_dir.join(REPORT_MD), &md)?;
     let html = super::compare_html::page(
         all,
         out_dir,
@@ -187,32 +191,32 @@ pub fn write_comparison(cases: &[CaseSummary], out_dir: &Path, title: &str) -> R
             dynamic_figures: &dynamic_figures,
         },
     )?;
-    write_file(&out_dir.join(Layout::REPORT_HTML), &html)?;
+    write_file(&out_dir.join(REPORT_HTML), &html)?;
     Ok(())
 }
 
 /// (file, title, column, y label) of the dynamic cases' figures.
 const DYNAMIC_FIGURES: [(&str, &str, &str, &str); 4] = [
     (
-        Layout::DYNAMIC_FIGURES[0],
+        DYNAMIC_FILES[0],
         "Dynamic vehicle: normal force, front left (inside of the first turn)",
         "fn_front_left_n",
         "normal force [N]",
     ),
     (
-        Layout::DYNAMIC_FIGURES[1],
+        DYNAMIC_FILES[1],
         "Dynamic vehicle: normal force, front right",
         "fn_front_right_n",
         "normal force [N]",
     ),
     (
-        Layout::DYNAMIC_FIGURES[2],
+        DYNAMIC_FILES[2],
         "Dynamic vehicle: normal force, rear left",
         "fn_rear_left_n",
         "normal force [N]",
     ),
     (
-        Layout::DYNAMIC_FIGURES[3],
+        DYNAMIC_FILES[3],
         "Dynamic vehicle: roll angle",
         "roll_deg",
         "roll angle [deg]",
@@ -326,8 +330,7 @@ fn dynamic_markdown(cases: &[&CaseSummary], quasi_static: &[&CaseSummary]) -> St
          docs/model-dynamic.md). A lifted wheel carries no load and its height is recorded; \
          `lift margin` is the smallest unclipped tire force over its static load (negative once a \
          wheel is off the ground, in proportion to how far). Figures: `{}`–`{}`.\n",
-        Layout::DYNAMIC_FIGURES[0],
-        Layout::DYNAMIC_FIGURES[3]
+        DYNAMIC_FILES[0], DYNAMIC_FILES[3]
     );
     let columns: [(&str, &str, usize); 11] = [
         ("wheel_lift_margin", "lift margin [-]", 3),

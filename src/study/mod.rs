@@ -3,10 +3,15 @@
 //!
 //! Pipeline: `spec` (raw serde) → `validate` (resolved [`Study`]) → `sampling` (case values
 //! from the case index) → `runner` (rayon pool, progress bar) → `store` (JSON lines) →
-//! `output` (`evaluations.csv`, `pareto.csv`, the typed `report.json`). `session` owns a run's
-//! output folder; `search`, `threshold` (kinds `threshold` and `min_vsa`) and `pareto_kind`
-//! are the search kinds. Rendering (HTML, Markdown, charts) is `report`'s, printing the
+//! `output` (`evaluations.csv`, `pareto.csv` through `front`, the typed `report.json` with the
+//! kinds' `sections`). `session` owns a run's output folder; `kinds` holds what each study
+//! kind does (`simulate`, `sweep`, `threshold` for kinds `threshold` and `min_vsa`, `pareto`)
+//! and the table of them. Rendering (HTML, Markdown, charts) is `report`'s, printing the
 //! command layer's.
+//!
+//! Inside the module each file uses only those below it: `kinds` → `session` → `output` →
+//! `front` → `runner` → `store` → `validate` → `sampling`, `spec` (with `table` and
+//! `sections` beside `output`).
 //!
 //! ```
 //! use pushrod::study::{Study, objective_for};
@@ -29,16 +34,17 @@
 //! ```
 
 pub mod dlc;
+pub mod front;
+pub mod kinds;
 pub mod objective;
 pub mod output;
-pub mod pareto_kind;
 pub mod runner;
 pub mod sampling;
-pub mod search;
+pub mod sections;
 pub mod session;
 pub mod spec;
 pub mod store;
-pub mod threshold;
+pub mod table;
 pub mod validate;
 
 pub use dlc::DoubleLaneChange;

@@ -13,10 +13,13 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use super::front::{ParetoInput, ParetoSection};
 use super::objective::{CaseStatus, Objective};
-use super::spec::{ConstraintSpec, ObjectiveTermSpec, Sense};
+use super::sections::KindSections;
+use super::spec::{ConstraintSpec, Sense};
 use super::store::{CaseIndex, Layout, Record};
-use super::validate::{Cases, Study};
+use super::table::{csv_line, metric_headers, variable_headers};
+use super::validate::Study;
 use crate::error::Result;
 use crate::format::number;
 use crate::fsio;
@@ -62,50 +65,6 @@ fn csv_row(study: &Study, named: bool, r: &Record) -> String {
     csv_line(&row)
 }
 
-/// A column name: `name [unit]` ([`crate::units::with_unit`]), or the plain name when
-/// `units` is false (`eval --plain-headers`).
-fn with_unit(name: &str, unit: &str, units: bool) -> String {
-    if units {
-        crate::units::with_unit(name, unit)
-    } else {
-        name.to_string()
-    }
-}
-
-/// The variables' column names, in variable order.
-pub fn variable_headers(study: &Study, units: bool) -> Vec<String> {
-    study
-        .variables()
-        .iter()
-        .map(|v| with_unit(&v.name, &v.unit, units))
-        .collect()
-}
-
-/// The column names of `metrics`, with the objective's units.
-pub fn metric_headers(metrics: &[String], objective: &dyn Objective, units: bool) -> Vec<String> {
-    metrics
-        .iter()
-        .map(|m| with_unit(m, objective.metric_unit(m), units))
-        .collect()
-}
-
-/// One CSV line (RFC 4180 quoting where needed).
-pub fn csv_line(fields: &[String]) -> String {
-    let mut line = fields
-        .iter()
-        .map(|f| {
-            if f.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", f.replace('"', "\"\""))
-            } else {
-                f.clone()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(",");
-    line.push('\n');
-    line
-}
-
 /// `report.json`: what a finished study found, deterministic (no timings, paths or host).
 /// Written by [`write_results`] with its keys sorted; read back by `report`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,18 +101,9 @@ pub struct StudyReport {
     /// The Pareto front (two or more objectives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pareto: Option<ParetoSection>,
-    /// The min_vsa search: its settings and one row per grid point.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min_vsa: Option<Value>,
-    /// The threshold search: its settings and one row per grid point.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub threshold: Option<Value>,
-    /// The NSGA-II settings.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub nsga2: Option<Value>,
-    /// NSGA-II convergence, one entry per generation.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub generations: Option<Value>,
+    /// The search kind's own sections (`min_vsa`, `threshold`, `nsga2`, `generations`).
+    #[serde(flatten)]
+    pub kind: KindSections,
 }
 
 /// One metric over the cases that have it.
@@ -216,20 +166,6 @@ pub struct FailureSummary {
     pub status: CaseStatus,
     /// Why.
     pub reason: Option<String>,
-}
-
-/// The Pareto front of a study with two or more objectives.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParetoSection {
-    /// The objectives, in spec order.
-    pub objectives: Vec<ObjectiveTermSpec>,
-    /// Front members (case indices) in `pareto.csv` order.
-    pub front: Vec<u64>,
-    /// Exact hypervolume (2 or 3 objectives).
-    pub hypervolume: Option<f64>,
-    /// Reference point, in the objectives' own units and senses.
-    pub reference: Vec<f64>,
 }
 
 /// The `report.json` summaries, built from the records one at a time in case order
@@ -366,10 +302,7 @@ impl<'a> Summaries<'a> {
             objectives,
             failures_listed: self.failures_listed,
             pareto: None,
-            min_vsa: None,
-            threshold: None,
-            nsga2: None,
-            generations: None,
+            kind: KindSections::default(),
         }
     }
 }
@@ -381,19 +314,6 @@ fn satisfies(c: &ConstraintSpec, r: &Record) -> bool {
         .copied()
         .flatten()
         .is_some_and(|x| c.min.is_none_or(|lo| x >= lo) && c.max.is_none_or(|hi| x <= hi))
-}
-
-/// The sections a search kind adds to `report.json`.
-#[derive(Debug, Clone, Default)]
-pub struct KindSections {
-    /// `min_vsa`: its settings and rows.
-    pub min_vsa: Option<Value>,
-    /// `threshold`: its settings and rows.
-    pub threshold: Option<Value>,
-    /// `pareto`: the NSGA-II settings.
-    pub nsga2: Option<Value>,
-    /// `pareto`: the generation log.
-    pub generations: Option<Value>,
 }
 
 /// The records of a finished run, handed to the outputs one at a time in case order.
@@ -495,9 +415,9 @@ pub fn write_results(
     sections: KindSections,
 ) -> Result<StudyReport> {
     let layout = Layout::at(dir);
-    let named = matches!(study.cases(), Cases::Named(_));
+    let named = !study.kind().named_cases().is_empty();
     let mut summaries = Summaries::new(study, objective);
-    let mut pareto = super::search::ParetoInput::new(study);
+    let mut pareto = ParetoInput::new(study);
     let csv_path = layout.file(Layout::EVALUATIONS_CSV);
     let io = |e| crate::error::Error::io(&csv_path, e);
     write_buffered(&csv_path, |out| {
@@ -527,10 +447,7 @@ pub fn write_results(
         })?;
         report.pareto = section;
     }
-    report.min_vsa = sections.min_vsa;
-    report.threshold = sections.threshold;
-    report.nsga2 = sections.nsga2;
-    report.generations = sections.generations;
+    report.kind = sections;
     Ok(report)
 }
 

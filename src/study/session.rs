@@ -12,13 +12,14 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use serde::Serialize;
 
 use super::objective::{Objective, objective_for};
-use super::output::{KindSections, Records, StudyReport, Tally, commit_report, write_results};
+use super::output::{Records, StudyReport, Tally, commit_report, write_results};
 use super::runner::{Mode, RunOptions, run_cases};
+use super::sections::KindSections;
 use super::store::{
     Appender, CaseIndex, CaseRange, Layout, Record, RunFiles, Shard, Snapshot, read_records,
     read_snapshot, scan_records,
 };
-use super::validate::{Case, Cases, Study};
+use super::validate::{Case, Study};
 use crate::error::{Error, Result};
 use crate::fsio;
 
@@ -33,6 +34,9 @@ pub struct OpenOptions {
     pub force: bool,
     /// Evaluate only this slice of the cases, into `shards/`.
     pub shard: Option<Shard>,
+    /// The files a run may hold besides those of every run ([`Layout::outputs`]): every
+    /// kind's own and the rendered reports'. `force` removes them with the run's.
+    pub outputs: Vec<&'static str>,
 }
 
 /// What [`Session::open`] found.
@@ -146,19 +150,10 @@ impl<'a> Session<'a> {
     /// unfinished one (without `resume` or `force`) and a folder of another spec; with
     /// `force`, remove the previous run's outputs; create the folder and write the snapshot.
     pub fn open(study: &'a Study, options: &OpenOptions) -> Result<Opened<'a>> {
-        let search = matches!(study.cases(), Cases::Search(_));
-        let named = matches!(study.cases(), Cases::Named(_));
-        if options.shard.is_some() {
-            if search {
-                return Err(usage(
-                    "--shard: a search (min_vsa, pareto) runs in one process".into(),
-                ));
-            }
-            if named {
-                return Err(usage(
-                    "--shard: kind \"simulate\" runs its named cases in one process".into(),
-                ));
-            }
+        if options.shard.is_some()
+            && let Some(why) = study.kind().unshardable()
+        {
+            return Err(usage(format!("--shard: {why}")));
         }
         let layout = Layout {
             dir: options
@@ -243,28 +238,24 @@ impl<'a> Session<'a> {
                 Layout::STUDY
             )));
         }
-        if let Cases::Named(cases) = study.cases() {
-            for case in cases {
-                let dir = layout.file(&case.name);
-                if dir.exists() && !RunFiles::is_run_folder(&dir) {
-                    return Err(usage(format!(
-                        "{}: exists and was not written by pushrod; move it or use another --out",
-                        dir.display()
-                    )));
-                }
+        for case in study.kind().named_cases() {
+            let dir = layout.file(&case.name);
+            if dir.exists() && !RunFiles::is_run_folder(&dir) {
+                return Err(usage(format!(
+                    "{}: exists and was not written by pushrod; move it or use another --out",
+                    dir.display()
+                )));
             }
         }
         if options.force {
             fsio::remove(&records_path)?;
             fsio::remove(&finished_path)?;
             if shard.is_none() {
-                for name in Layout::outputs() {
+                for name in Layout::outputs().chain(options.outputs.iter().copied()) {
                     fsio::remove(&layout.file(name))?;
                 }
-                if let Cases::Named(cases) = study.cases() {
-                    for case in cases {
-                        fsio::remove(&layout.file(&case.name))?;
-                    }
+                for case in study.kind().named_cases() {
+                    fsio::remove(&layout.file(&case.name))?;
                 }
             }
         }
@@ -775,19 +766,18 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
     }
     // A search's cases are not a function of their index: its records are checked below,
     // by the key of their own values.
-    let found = match study.cases() {
-        Cases::Search(_) => read_records(&path)?.0.into_iter().find(|r| r.case == index),
-        _ => {
-            let mut found = None;
-            scan_records(&path, |_, r| {
-                check_planned(study, &path, &r)?;
-                if r.case == index && found.is_none() {
-                    found = Some(r);
-                }
-                Ok(())
-            })?;
-            found
-        }
+    let found = if study.kind().is_search() {
+        read_records(&path)?.0.into_iter().find(|r| r.case == index)
+    } else {
+        let mut found = None;
+        scan_records(&path, |_, r| {
+            check_planned(study, &path, &r)?;
+            if r.case == index && found.is_none() {
+                found = Some(r);
+            }
+            Ok(())
+        })?;
+        found
     };
     let record = found.ok_or_else(|| {
         usage(format!(
@@ -795,9 +785,9 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
             path.display()
         ))
     })?;
-    let values = match study.cases() {
-        Cases::Named(_) => Vec::new(),
-        _ => study
+    // A named case is its name; any other case is its variable values.
+    let values = if study.kind().named_cases().is_empty() {
+        study
             .variables()
             .iter()
             .map(|v| {
@@ -809,7 +799,9 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
                     ))
                 })
             })
-            .collect::<Result<Vec<f64>>>()?,
+            .collect::<Result<Vec<f64>>>()?
+    } else {
+        Vec::new()
     };
     let case = Case {
         index,
@@ -857,10 +849,10 @@ pub fn check_memory(study: &Study, available: Option<u64>) -> Result<()> {
     let Some(available) = available else {
         return Ok(());
     };
-    let cases = match study.cases() {
-        Cases::Search(_) => return Ok(()),
-        _ => study.case_count(),
-    };
+    if study.kind().is_search() {
+        return Ok(());
+    }
+    let cases = study.case_count();
     let needed = cases.saturating_mul(case_bytes(study.objective_terms().len()));
     if needed > available {
         return Err(usage(format!(

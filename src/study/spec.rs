@@ -47,10 +47,12 @@ pub struct StudySpec {
     /// Named cases (kind `simulate`).
     #[serde(default)]
     pub cases: Vec<CaseSpec>,
-    /// Search settings of kinds `min_vsa`, `threshold` and `pareto`, kept as an object here: each kind
-    /// reads it into its typed settings (`threshold::Settings`, the NSGA-II settings), and
-    /// `validate` does so before anything runs.
+    /// Search settings of kinds `min_vsa`, `threshold` ([`ThresholdSearchSpec`]) and `pareto`
+    /// ([`Nsga2SearchSpec`]). Which of the two it is depends on `kind`, so the object is kept
+    /// as read here and `validate` reads it into the kind's type (every problem at its
+    /// `/search/…` pointer); the schema lists both.
     #[serde(default)]
+    #[schemars(with = "Option<SearchSchema>")]
     pub search: Option<serde_json::Map<String, Value>>,
 }
 
@@ -81,13 +83,163 @@ pub enum KindSpec {
     Simulate,
     /// Evaluate every sampled point of the variables.
     Sweep,
-    /// Least VSA stiffness that keeps the wheels down (`study::threshold`).
+    /// Least VSA stiffness that keeps the wheels down (`study::kinds::threshold`).
     MinVsa,
     /// Least or greatest value of one variable for which a metric meets a target
-    /// (`study::threshold`).
+    /// (`study::kinds::threshold`).
     Threshold,
-    /// Multi-objective search with NSGA-II (`study::pareto_kind`).
+    /// Multi-objective search with NSGA-II (`study::kinds::pareto`).
     Pareto,
+}
+
+/// The search settings of kinds `min_vsa` and `threshold` (see `study::kinds::threshold`).
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdSearchSpec {
+    /// The searched variable (a range, min < max); `min_vsa`: default the variable at
+    /// `/vsa/spring_rate_n_per_m`, `threshold`: required.
+    #[serde(default)]
+    pub variable: Option<String>,
+    /// Least (default) or greatest value (`threshold` only).
+    #[serde(default)]
+    pub find: Find,
+    /// The metric that must meet the target (a stored metric).
+    #[serde(default = "default_threshold_metric")]
+    pub metric: String,
+    /// How the metric meets the target.
+    #[serde(default)]
+    pub meets: Meets,
+    /// The target (finite).
+    #[serde(default)]
+    pub target: f64,
+    /// Presample points over [min, max], 2 to 1000.
+    #[serde(default = "default_presample")]
+    pub presample: usize,
+    /// Relative tolerance on the answer, in (1e-12, 0.1].
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Iteration cap of each Brent solve, 1 to 1000.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u64,
+    /// A second metric reported at each answer (a stored metric when given; the default's
+    /// column is empty when it is not stored).
+    #[serde(default = "default_report_at_answer")]
+    pub report_at_answer: String,
+}
+
+/// The metric a threshold search checks when the spec names none.
+pub const DEFAULT_THRESHOLD_METRIC: &str = "wheel_lift_margin";
+/// The metric reported at each answer of a threshold search when the spec names none: the
+/// ride frequency of the design at the answer, the comfort side of a lift threshold.
+pub const DEFAULT_REPORT_AT_ANSWER: &str = "ride_frequency_hz";
+
+fn default_threshold_metric() -> String {
+    DEFAULT_THRESHOLD_METRIC.into()
+}
+fn default_presample() -> usize {
+    9
+}
+fn default_tolerance() -> f64 {
+    1e-4
+}
+fn default_max_iterations() -> u64 {
+    100
+}
+fn default_report_at_answer() -> String {
+    DEFAULT_REPORT_AT_ANSWER.into()
+}
+
+/// Which end of the met region a threshold search reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Find {
+    /// The least value of the variable that meets the target.
+    #[default]
+    Least,
+    /// The greatest value of the variable that meets the target.
+    Greatest,
+}
+
+impl Find {
+    /// `least` or `greatest`.
+    pub fn word(self) -> &'static str {
+        match self {
+            Find::Least => "least",
+            Find::Greatest => "greatest",
+        }
+    }
+}
+
+/// How a metric meets the target.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, JsonSchema, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Meets {
+    /// metric ≥ target.
+    #[default]
+    AtLeast,
+    /// metric ≤ target.
+    AtMost,
+}
+
+impl Meets {
+    /// `≥` or `≤`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Meets::AtLeast => "≥",
+            Meets::AtMost => "≤",
+        }
+    }
+}
+
+/// The search settings of kind `pareto` (see `study::kinds::pareto`); an absent setting
+/// takes its `Nsga2Settings` default.
+#[derive(Debug, Clone, Deserialize, JsonSchema, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Nsga2SearchSpec {
+    /// The search method; required.
+    #[serde(default)]
+    #[schemars(required)]
+    pub method: Option<SearchMethod>,
+    /// Population size, at least 2.
+    #[serde(default)]
+    pub population: Option<usize>,
+    /// Batches including the initial sample, at least 1.
+    #[serde(default)]
+    pub generations: Option<usize>,
+    /// Seed of every random choice.
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// SBX crossover probability, in [0, 1].
+    #[serde(default)]
+    pub crossover_probability: Option<f64>,
+    /// SBX distribution index, at least 0.
+    #[serde(default)]
+    pub crossover_eta: Option<f64>,
+    /// Mutation probability of each gene, in [0, 1] (default 1/genes).
+    #[serde(default)]
+    pub mutation_probability: Option<f64>,
+    /// Polynomial-mutation distribution index, at least 0.
+    #[serde(default)]
+    pub mutation_eta: Option<f64>,
+}
+
+/// The methods of kind `pareto`.
+#[derive(Debug, Clone, Copy, Deserialize, JsonSchema, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchMethod {
+    /// NSGA-II (`crate::nsga2`).
+    Nsga2,
+}
+
+/// The `search` object as the schema describes it: the settings of one of the search kinds.
+#[derive(JsonSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+enum SearchSchema {
+    /// Kinds `min_vsa` and `threshold`.
+    Threshold(ThresholdSearchSpec),
+    /// Kind `pareto`.
+    Nsga2(Nsga2SearchSpec),
 }
 
 /// One design variable: a number of the base document addressed by a JSON pointer, either a

@@ -159,7 +159,8 @@ impl Shard {
     }
 }
 
-/// Paths inside an output folder: the one owner of every file name a study run writes.
+/// Paths inside an output folder: the names of the files every study run writes (a kind's
+/// own files are named by its module in `study::kinds`, the rendered reports by `report`).
 #[derive(Debug, Clone)]
 pub struct Layout {
     /// The output folder.
@@ -186,72 +187,22 @@ impl Layout {
     pub const RUN_INFO: &'static str = "run.json";
     /// The Pareto table.
     pub const PARETO_CSV: &'static str = "pareto.csv";
-    /// The Pareto chart.
-    pub const PARETO_SVG: &'static str = "pareto.svg";
-    /// NSGA-II convergence, one row per generation.
-    pub const GENERATIONS_CSV: &'static str = "generations.csv";
-    /// NSGA-II state after the last finished generation (resume).
-    pub const NSGA2_STATE: &'static str = "nsga2_state.json";
-    /// min_vsa answers, one row per grid point.
-    pub const MIN_VSA_CSV: &'static str = "min_vsa.csv";
-    /// Every simulation of a min_vsa search.
-    pub const MIN_VSA_SAMPLES_CSV: &'static str = "min_vsa_samples.csv";
-    /// threshold answers, one row per grid point.
-    pub const THRESHOLD_CSV: &'static str = "threshold.csv";
-    /// Every simulation of a threshold search.
-    pub const THRESHOLD_SAMPLES_CSV: &'static str = "threshold_samples.csv";
-    /// The rendered report (HTML).
-    pub const REPORT_HTML: &'static str = "report.html";
-    /// The rendered report (Markdown).
-    pub const REPORT_MD: &'static str = "report.md";
-    /// Summary of an analytic `simulate` study.
-    pub const SUMMARY_MD: &'static str = "summary.md";
-    /// Metrics of the cases of a `simulate` study, one row per case.
-    pub const METRICS_CSV: &'static str = "metrics.csv";
-    /// The paper's Figures 7–12 of a `simulate` study.
-    pub const PAPER_FIGURES: [&'static str; 6] = [
-        "fig07_normal_force_inside.svg",
-        "fig08_lateral_force_inside.svg",
-        "fig09_slip_angle_inside.svg",
-        "fig10_normal_force_outside.svg",
-        "fig11_lateral_force_outside.svg",
-        "fig12_slip_angle_outside.svg",
-    ];
-    /// The dynamic cases' figures of a `simulate` study.
-    pub const DYNAMIC_FIGURES: [&'static str; 4] = [
-        "fig13_dynamic_normal_force_front_left.svg",
-        "fig14_dynamic_normal_force_front_right.svg",
-        "fig15_dynamic_normal_force_rear_left.svg",
-        "fig16_dynamic_roll.svg",
-    ];
     /// The shards' folder.
     pub const SHARDS: &'static str = "shards";
     /// The lock file a run holds for its life.
     pub const LOCK: &'static str = ".lock";
 
-    /// Files a finished unsharded run may hold besides the records and the snapshot: what
-    /// `--force` removes before a new run.
+    /// Files every finished unsharded run may hold besides the records and the snapshot:
+    /// what `--force` removes before a new run, with the files of the kinds
+    /// (`study::kinds::every_output`) and the rendered reports (`report::FILES`).
     pub fn outputs() -> impl Iterator<Item = &'static str> {
         [
             Self::EVALUATIONS_CSV,
             Self::REPORT,
             Self::RUN_INFO,
             Self::PARETO_CSV,
-            Self::PARETO_SVG,
-            Self::GENERATIONS_CSV,
-            Self::NSGA2_STATE,
-            Self::MIN_VSA_CSV,
-            Self::MIN_VSA_SAMPLES_CSV,
-            Self::THRESHOLD_CSV,
-            Self::THRESHOLD_SAMPLES_CSV,
-            Self::REPORT_HTML,
-            Self::REPORT_MD,
-            Self::SUMMARY_MD,
-            Self::METRICS_CSV,
         ]
         .into_iter()
-        .chain(Self::PAPER_FIGURES)
-        .chain(Self::DYNAMIC_FIGURES)
     }
 
     /// A file of the output folder.

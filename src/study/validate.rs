@@ -9,14 +9,15 @@ use serde_json::Value;
 use super::objective::{Objective, objective_for};
 use super::sampling::{Domain, Levels, Plan, SOBOL_MAX_DIMENSIONS, grid_count};
 use super::spec::{
-    CaseSpec, ConstraintSpec, KindSpec, ObjectiveSpec, ObjectiveTermSpec, SamplingSpec, StudySpec,
-    VariableSpec,
+    CaseSpec, ConstraintSpec, KindSpec, Nsga2SearchSpec, ObjectiveSpec, ObjectiveTermSpec,
+    SamplingSpec, SearchMethod, StudySpec, ThresholdSearchSpec, VariableSpec,
 };
 use crate::error::{Error, InputError, Result};
 use crate::json::{
     escape_pointer, from_value, kind_of, nearest, read_value, set_number, set_pointer,
     struct_fields,
 };
+use crate::nsga2::Nsga2Settings;
 
 /// More cases than this need `--allow-large`.
 pub const LARGE_STUDY: u64 = 10_000_000;
@@ -43,15 +44,47 @@ pub struct NamedCase {
     pub set: Vec<(String, Value)>,
 }
 
-/// How the cases of a study are made.
+/// The study's kind with what validation resolved of it: the cases of a `simulate` study or
+/// a sweep, the typed search settings of a search (whose cases are made as it runs). What each
+/// kind does with it is `study::kinds`'.
 #[derive(Debug, Clone)]
-pub enum Cases {
-    /// Sampled variable values (`sweep`).
-    Sampled(Plan),
-    /// Named cases (`simulate`).
-    Named(Vec<NamedCase>),
-    /// A search (`min_vsa`, `threshold`, `pareto`, see `study::search`): its cases are made as it runs.
-    Search(KindSpec),
+pub enum Kind {
+    /// Named cases.
+    Simulate(Vec<NamedCase>),
+    /// Sampled variable values.
+    Sweep(Plan),
+    /// The least VSA stiffness search.
+    MinVsa(ThresholdSearchSpec),
+    /// A threshold search.
+    Threshold(ThresholdSearchSpec),
+    /// An NSGA-II search, with every setting the spec leaves out at its default.
+    Pareto(Nsga2Settings),
+}
+
+impl Kind {
+    /// Whether the cases are made as the study runs (a search), not planned.
+    pub fn is_search(&self) -> bool {
+        matches!(self, Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_))
+    }
+
+    /// The named cases of a `simulate` study (none for other kinds).
+    pub fn named_cases(&self) -> &[NamedCase] {
+        match self {
+            Kind::Simulate(cases) => cases,
+            _ => &[],
+        }
+    }
+
+    /// Why the cases cannot be split into shards, if they cannot.
+    pub fn unshardable(&self) -> Option<&'static str> {
+        match self {
+            Kind::Simulate(_) => Some("kind \"simulate\" runs its named cases in one process"),
+            Kind::Sweep(_) => None,
+            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => {
+                Some("a search (min_vsa, pareto) runs in one process")
+            }
+        }
+    }
 }
 
 /// One case: its index, its name (simulate) and its variable values (sweep).
@@ -77,7 +110,7 @@ pub struct Study {
     base: Value,
     objective: ObjectiveSpec,
     variables: Vec<Variable>,
-    cases: Cases,
+    kind: Kind,
     metrics: Vec<String>,
     key_seed: u64,
 }
@@ -116,13 +149,13 @@ impl Study {
         check_header(&spec, &mut p);
         let (base, vehicle_path) = base_document(&spec.vehicle, dir, &mut p);
         let variables = resolve_variables(&spec, base.as_ref(), &mut p);
-        check_constraints_and_search(&spec, &mut p);
-        let cases = resolve_cases(&spec, base.as_ref(), &variables, &mut p);
+        check_constraints_and_reference(&spec, &mut p);
+        let kind = resolve_kind(&spec, base.as_ref(), &variables, &mut p);
         if !p.list.is_empty() {
             return Err(Error::from_list(p.list));
         }
         let base = base.expect("no errors means a base document");
-        let cases = cases.expect("no errors means resolved cases");
+        let kind = kind.expect("no errors means a resolved kind");
         let mut key = Fnv1a::new();
         key.write(serde_json::to_string(&value).expect("JSON").as_bytes());
         key.write(&[0]);
@@ -137,7 +170,7 @@ impl Study {
             vehicle_path,
             base,
             variables,
-            cases,
+            kind,
             key_seed: key.finish(),
         })
     }
@@ -192,9 +225,9 @@ impl Study {
     pub fn variables(&self) -> &[Variable] {
         &self.variables
     }
-    /// How cases are made.
-    pub fn cases(&self) -> &Cases {
-        &self.cases
+    /// The kind and what validation resolved of it.
+    pub fn kind(&self) -> &Kind {
+        &self.kind
     }
     /// Metrics stored per case (after [`prepare`]: the objective's names when the spec lists
     /// none).
@@ -211,35 +244,35 @@ impl Study {
     }
     /// The sampling seed, if any.
     pub fn seed(&self) -> Option<u64> {
-        match &self.cases {
-            Cases::Sampled(plan) => plan.seed(),
+        match &self.kind {
+            Kind::Sweep(plan) => plan.seed(),
             _ => None,
         }
     }
 
     /// Number of cases (0 for the searches, whose cases are made as they run).
     pub fn case_count(&self) -> u64 {
-        match &self.cases {
-            Cases::Sampled(plan) => plan.len(),
-            Cases::Named(cases) => cases.len() as u64,
-            Cases::Search(_) => 0,
+        match &self.kind {
+            Kind::Sweep(plan) => plan.len(),
+            Kind::Simulate(cases) => cases.len() as u64,
+            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => 0,
         }
     }
 
     /// Case `index` (< case_count).
     pub fn case(&self, index: u64) -> Case {
-        match &self.cases {
-            Cases::Sampled(plan) => Case {
+        match &self.kind {
+            Kind::Sweep(plan) => Case {
                 index,
                 name: None,
                 values: plan.values(index),
             },
-            Cases::Named(cases) => Case {
+            Kind::Simulate(cases) => Case {
                 index,
                 name: Some(cases[index as usize].name.clone()),
                 values: Vec::new(),
             },
-            Cases::Search(_) => Case {
+            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => Case {
                 index,
                 name: None,
                 values: Vec::new(),
@@ -259,7 +292,7 @@ impl Study {
         for (v, &x) in self.variables.iter().zip(&case.values) {
             set_number(doc, &v.path, x)?;
         }
-        if let (Cases::Named(cases), Some(_)) = (&self.cases, &case.name) {
+        if let (Kind::Simulate(cases), Some(_)) = (&self.kind, &case.name) {
             for (pointer, value) in &cases[case.index as usize].set {
                 set_pointer(doc, pointer, value.clone())?;
             }
@@ -298,26 +331,19 @@ impl Study {
                 format!("expected at most {LARGE_STUDY} cases without --allow-large, found {n}"),
             ));
         }
-        if let Cases::Search(KindSpec::Pareto) = self.cases
-            && let Some(search) = &self.spec.search
-        {
-            let count = |key: &str| search.get(key).and_then(Value::as_u64);
-            if let (Some(population), Some(generations)) =
-                (count("population"), count("generations"))
-            {
-                let planned = population.checked_mul(generations);
-                let too_many = planned.is_none_or(|p| p > LARGE_STUDY && !allow_large);
-                if too_many {
-                    let found = planned.map_or("more than 2⁶⁴".to_string(), |p| p.to_string());
-                    return Err(Error::input(
-                        &self.file,
-                        "/search",
-                        format!(
-                            "expected population × generations of at most {LARGE_STUDY} \
-                             simulations without --allow-large, found {found}"
-                        ),
-                    ));
-                }
+        if let Kind::Pareto(settings) = &self.kind {
+            let planned = (settings.population as u64).checked_mul(settings.generations as u64);
+            let too_many = planned.is_none_or(|p| p > LARGE_STUDY && !allow_large);
+            if too_many {
+                let found = planned.map_or("more than 2⁶⁴".to_string(), |p| p.to_string());
+                return Err(Error::input(
+                    &self.file,
+                    "/search",
+                    format!(
+                        "expected population × generations of at most {LARGE_STUDY} \
+                         simulations without --allow-large, found {found}"
+                    ),
+                ));
             }
         }
         Ok(())
@@ -365,8 +391,13 @@ impl Study {
         let mut docs = vec![Ok(self.base.clone())];
         let wrap =
             |r: std::result::Result<Value, String>| r.map_err(|m| Error::input(&self.file, "", m));
-        match &self.cases {
-            Cases::Sampled(_) | Cases::Search(_) => {
+        match &self.kind {
+            Kind::Simulate(_) => {
+                for i in 0..self.case_count() {
+                    docs.push(wrap(self.document(&self.case(i))));
+                }
+            }
+            Kind::Sweep(_) | Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => {
                 for pick in [0usize, 1] {
                     let values = self
                         .variables
@@ -382,11 +413,6 @@ impl Study {
                         values,
                     };
                     docs.push(wrap(self.document(&case)));
-                }
-            }
-            Cases::Named(_) => {
-                for i in 0..self.case_count() {
-                    docs.push(wrap(self.document(&self.case(i))));
                 }
             }
         }
@@ -964,9 +990,9 @@ fn resolve_variables(
     variables
 }
 
-/// Constraint bounds, the hypervolume reference and where `search` applies (metric names are
-/// checked against the objective in `check_metrics`).
-fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
+/// Constraint bounds and the hypervolume reference (metric names are checked against the
+/// objective in `check_with`).
+fn check_constraints_and_reference(spec: &StudySpec, p: &mut Problems<'_>) {
     for (i, c) in spec.constraints.iter().enumerate() {
         match (c.min, c.max) {
             (None, None) => p.at((
@@ -993,6 +1019,16 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
             ),
         ));
     }
+}
+
+/// The study's kind: the cases of a `simulate` study or a sweep, the `search` section of a
+/// search read into its kind's type (every problem at its `/search/…` pointer).
+fn resolve_kind(
+    spec: &StudySpec,
+    base: Option<&Value>,
+    variables: &[Variable],
+    p: &mut Problems<'_>,
+) -> Option<Kind> {
     if spec.search.is_some()
         && !matches!(
             spec.kind,
@@ -1006,99 +1042,142 @@ fn check_constraints_and_search(spec: &StudySpec, p: &mut Problems<'_>) {
                 .into(),
         ));
     }
+    match spec.kind {
+        KindSpec::Simulate => named_cases(spec, base, p).map(Kind::Simulate),
+        KindSpec::Sweep => sweep_plan(spec, variables, p).map(Kind::Sweep),
+        KindSpec::MinVsa => search_section(spec, p).map(Kind::MinVsa),
+        KindSpec::Threshold => search_section(spec, p).map(Kind::Threshold),
+        KindSpec::Pareto => search_section(spec, p)
+            .and_then(|s| nsga2_settings(s, p))
+            .map(Kind::Pareto),
+    }
 }
 
-/// The cases of the study's kind.
-fn resolve_cases(
+/// The named cases of a `simulate` study.
+fn named_cases(
     spec: &StudySpec,
     base: Option<&Value>,
-    variables: &[Variable],
     p: &mut Problems<'_>,
-) -> Option<Cases> {
-    match spec.kind {
-        KindSpec::Simulate => {
-            if !spec.variables.is_empty() || spec.sampling.is_some() {
-                p.at((
-                    "/variables".into(),
-                    "kind \"simulate\" evaluates \"cases\"; expected no variables or \
+) -> Option<Vec<NamedCase>> {
+    if !spec.variables.is_empty() || spec.sampling.is_some() {
+        p.at((
+            "/variables".into(),
+            "kind \"simulate\" evaluates \"cases\"; expected no variables or \
                      sampling, found some"
-                        .into(),
-                ));
-            }
-            if spec.cases.is_empty() {
-                p.at((
-                    "/cases".into(),
-                    "expected at least one named case for kind \"simulate\", found none".into(),
-                ));
-            }
-            let mut seen = BTreeSet::new();
-            let mut named = Vec::new();
-            for (i, case) in spec.cases.iter().enumerate() {
-                if let Some(message) = name_problem(&case.name) {
-                    p.at((format!("/cases/{i}/name"), message));
-                } else if !seen.insert(case.name.clone()) {
+                .into(),
+        ));
+    }
+    if spec.cases.is_empty() {
+        p.at((
+            "/cases".into(),
+            "expected at least one named case for kind \"simulate\", found none".into(),
+        ));
+    }
+    let mut seen = BTreeSet::new();
+    let mut named = Vec::new();
+    for (i, case) in spec.cases.iter().enumerate() {
+        if let Some(message) = name_problem(&case.name) {
+            p.at((format!("/cases/{i}/name"), message));
+        } else if !seen.insert(case.name.clone()) {
+            p.at((
+                format!("/cases/{i}/name"),
+                format!("expected a unique case name, found '{}' again", case.name),
+            ));
+        }
+        if let Some(base) = base {
+            for pointer in case.set.keys() {
+                if base.pointer(pointer).is_none() || !pointer.starts_with('/') {
                     p.at((
-                        format!("/cases/{i}/name"),
-                        format!("expected a unique case name, found '{}' again", case.name),
-                    ));
-                }
-                if let Some(base) = base {
-                    for pointer in case.set.keys() {
-                        if base.pointer(pointer).is_none() || !pointer.starts_with('/') {
-                            p.at((
-                                format!("/cases/{i}/set/{}", escape_pointer(pointer)),
-                                format!(
-                                    "expected a JSON pointer to an entry of the vehicle \
+                        format!("/cases/{i}/set/{}", escape_pointer(pointer)),
+                        format!(
+                            "expected a JSON pointer to an entry of the vehicle \
                                      document, found '{pointer}'"
-                                ),
-                            ));
-                        }
-                    }
-                }
-                named.push(NamedCase {
-                    name: case.name.clone(),
-                    set: case.set.clone().into_iter().collect(),
-                });
-            }
-            Some(Cases::Named(named))
-        }
-        KindSpec::Sweep => {
-            if !spec.cases.is_empty() {
-                p.at((
-                    "/cases".into(),
-                    "kind \"sweep\" samples \"variables\"; expected no cases, found some".into(),
-                ));
-            }
-            if spec.variables.is_empty() {
-                p.at((
-                    "/variables".into(),
-                    "expected at least one variable for kind \"sweep\", found none".into(),
-                ));
-            }
-            match &spec.sampling {
-                None => {
-                    p.at((
-                        "/sampling".into(),
-                        "expected a sampling plan for kind \"sweep\", found none".into(),
+                        ),
                     ));
-                    None
                 }
-                Some(sampling) if variables.len() == spec.variables.len() => {
-                    resolve_plan(sampling, variables, &mut |l, m| p.at((l, m))).map(Cases::Sampled)
-                }
-                Some(_) => None,
             }
         }
-        kind @ (KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto) => {
-            if spec.search.is_none() {
-                p.at((
-                    "/search".into(),
-                    "expected the search settings object, found none".into(),
-                ));
-            }
-            Some(Cases::Search(kind))
+        named.push(NamedCase {
+            name: case.name.clone(),
+            set: case.set.clone().into_iter().collect(),
+        });
+    }
+    Some(named)
+}
+
+/// The sampling plan of a sweep.
+fn sweep_plan(spec: &StudySpec, variables: &[Variable], p: &mut Problems<'_>) -> Option<Plan> {
+    if !spec.cases.is_empty() {
+        p.at((
+            "/cases".into(),
+            "kind \"sweep\" samples \"variables\"; expected no cases, found some".into(),
+        ));
+    }
+    if spec.variables.is_empty() {
+        p.at((
+            "/variables".into(),
+            "expected at least one variable for kind \"sweep\", found none".into(),
+        ));
+    }
+    match &spec.sampling {
+        None => {
+            p.at((
+                "/sampling".into(),
+                "expected a sampling plan for kind \"sweep\", found none".into(),
+            ));
+            None
+        }
+        Some(sampling) if variables.len() == spec.variables.len() => {
+            resolve_plan(sampling, variables, &mut |l, m| p.at((l, m)))
+        }
+        Some(_) => None,
+    }
+}
+
+/// The `search` object read as `T`; its problems are reported at `/search/…`.
+fn search_section<T: serde::de::DeserializeOwned>(
+    spec: &StudySpec,
+    p: &mut Problems<'_>,
+) -> Option<T> {
+    let Some(search) = &spec.search else {
+        p.at((
+            "/search".into(),
+            "expected the search settings object, found none".into(),
+        ));
+        return None;
+    };
+    match from_value(&Value::Object(search.clone()), p.file) {
+        Ok(settings) => Some(settings),
+        Err(e) => {
+            let inner = if e.location == "/" { "" } else { &e.location };
+            p.at((format!("/search{inner}"), e.message));
+            None
         }
     }
+}
+
+/// The NSGA-II settings of a `pareto` search: `method` must be `"nsga2"`, every setting left
+/// out takes its default (checked with the genes by `kinds::pareto`).
+fn nsga2_settings(spec: Nsga2SearchSpec, p: &mut Problems<'_>) -> Option<Nsga2Settings> {
+    let Some(SearchMethod::Nsga2) = spec.method else {
+        p.at((
+            "/search/method".into(),
+            "expected \"nsga2\", found nothing".into(),
+        ));
+        return None;
+    };
+    let d = Nsga2Settings::default();
+    Some(Nsga2Settings {
+        population: spec.population.unwrap_or(d.population),
+        generations: spec.generations.unwrap_or(d.generations),
+        seed: spec.seed.unwrap_or(d.seed),
+        crossover_probability: spec
+            .crossover_probability
+            .unwrap_or(d.crossover_probability),
+        crossover_eta: spec.crossover_eta.unwrap_or(d.crossover_eta),
+        mutation_probability: spec.mutation_probability.or(d.mutation_probability),
+        mutation_eta: spec.mutation_eta.unwrap_or(d.mutation_eta),
+    })
 }
 
 /// FNV-1a, 64 bit (Fowler, Noll, Vo): a stable hash that no dependency upgrade can change.

@@ -6,8 +6,10 @@ use std::collections::BTreeMap;
 
 use crate::common::root;
 use pushrod::pareto::Candidate;
-use pushrod::study::search::{candidate, reference_point};
-use pushrod::study::threshold::{Row, STRIDE, Settings, search_all};
+use pushrod::study::front::{candidate, reference_point};
+use pushrod::study::kinds::threshold::{MIN_VSA, STRIDE, Settings, THRESHOLD, search_all};
+use pushrod::study::sections::ThresholdRow as Row;
+use pushrod::study::validate::Kind;
 use pushrod::study::{CaseStatus, Objective, Record, RunOptions, Study, objective_for};
 use serde_json::{Value, json};
 
@@ -19,9 +21,18 @@ fn study(spec: Value) -> (Study, Box<dyn Objective>) {
     (study, objective)
 }
 
+/// The threshold settings of a `min_vsa` or `threshold` study.
+fn settings_of(study: &Study) -> pushrod::Result<Settings> {
+    match study.kind() {
+        Kind::MinVsa(search) => Settings::of(study, search, MIN_VSA),
+        Kind::Threshold(search) => Settings::of(study, search, THRESHOLD),
+        other => panic!("not a threshold study: {other:?}"),
+    }
+}
+
 fn min_vsa(spec: Value, threads: usize) -> (Study, Box<dyn Objective>, Vec<Row>, Vec<Record>) {
     let (study, objective) = study(spec);
-    let settings = Settings::of(&study).unwrap();
+    let settings = settings_of(&study).unwrap();
     let (rows, records) = search_all(
         &study,
         objective.as_ref(),
@@ -63,7 +74,7 @@ fn min_vsa_answer_brackets_the_target_on_the_paper_vehicle() {
     for (target, ks) in [(0.07, 40000.0), (0.0, 20000.0)] {
         let (study, objective, rows, records) = min_vsa(paper_spec(target, &[ks]), 1);
         let row = &rows[0];
-        assert_eq!(row.status, "found", "{row:?}");
+        assert_eq!(row.status.name(), "found", "{row:?}");
         let s = row.answer.unwrap();
         let tol = 1e-4;
         let above = margin(objective.as_ref(), &study, s * (1.0 + tol), ks);
@@ -83,12 +94,12 @@ fn min_vsa_answer_brackets_the_target_on_the_paper_vehicle() {
 fn min_vsa_says_so_when_the_target_is_out_of_range_or_met_at_min() {
     let (_, _, rows, _) = min_vsa(paper_spec(0.5, &[40000.0, 80000.0]), 2);
     for row in &rows {
-        assert_eq!(row.status, "none_in_range");
+        assert_eq!(row.status.name(), "none_in_range");
         assert_eq!(row.answer, None);
         assert_eq!(row.simulations, 9, "the presample only");
     }
     let (_, _, rows, _) = min_vsa(paper_spec(0.0, &[80000.0]), 1);
-    assert_eq!(rows[0].status, "met_at_min");
+    assert_eq!(rows[0].status.name(), "met_at_min");
     assert_eq!(rows[0].answer, Some(0.0));
 }
 
@@ -118,10 +129,10 @@ fn min_vsa_matches_the_closed_form_of_the_analytic_objective() {
         let u = (f1.sqrt() + (f1 + 4.0 * target).sqrt()) / 2.0;
         let exact = 100.0 + 100.0 * (u * u - 1.0) / 9.0;
         let s = row.answer.unwrap();
-        assert_eq!(row.status, "found");
+        assert_eq!(row.status.name(), "found");
         assert!(s >= exact && s <= exact * (1.0 + 1e-6), "{s} vs {exact}");
     }
-    assert_eq!(rows[3].status, "none_in_range");
+    assert_eq!(rows[3].status.name(), "none_in_range");
     // Evaluation order: grid point by grid point, case = g·STRIDE + n.
     let cases: Vec<u64> = records.iter().map(|r| r.case).collect();
     assert!(cases.windows(2).all(|w| w[0] < w[1]));
@@ -160,7 +171,7 @@ fn a_non_monotone_metric_lists_every_crossing() {
     let (study, _, rows, _) = min_vsa(spec, 1);
     let row = &rows[0];
     // Scaled x1 = a/0.8 and f2 = 1 − √x1 (b has one value, so x2 = 0 and g = 1).
-    assert_eq!(row.status, "not_monotone");
+    assert_eq!(row.status.name(), "not_monotone");
     assert_eq!(row.answer, Some(0.0));
     assert_eq!(row.crossings.len(), 1);
     let exact = 0.25 * 0.8;
@@ -252,7 +263,7 @@ fn threshold_finds_the_greatest_value_and_the_at_most_sense_in_closed_form() {
     let exact = 0.25 * 0.8;
     let (_, _, rows, _) = min_vsa(greatest_spec("greatest", "at_least"), 1);
     let row = &rows[0];
-    assert_eq!(row.status, "found", "{row:?}");
+    assert_eq!(row.status.name(), "found", "{row:?}");
     let s = row.answer.unwrap();
     assert!(s <= exact && s >= exact * (1.0 - 1e-6), "{s} vs {exact}");
     assert!(row.metric_at_answer.unwrap() >= 0.5);
@@ -261,7 +272,7 @@ fn threshold_finds_the_greatest_value_and_the_at_most_sense_in_closed_form() {
     // (x1 > 0.9) the analytic objective fails, which counts as not met: a second crossing.
     let (_, _, rows, _) = min_vsa(greatest_spec("least", "at_most"), 1);
     let row = &rows[0];
-    assert_eq!(row.status, "not_monotone", "{row:?}");
+    assert_eq!(row.status.name(), "not_monotone", "{row:?}");
     assert_eq!(row.crossings.len(), 2, "{row:?}");
     let failure_edge = 0.9 * 0.8;
     assert!(row.crossings[1] <= failure_edge && row.crossings[1] >= failure_edge * (1.0 - 1e-6));
@@ -273,7 +284,7 @@ fn threshold_finds_the_greatest_value_and_the_at_most_sense_in_closed_form() {
     let mut spec = greatest_spec("greatest", "at_most");
     spec["search"]["target"] = json!(1.0);
     let (_, _, rows, _) = min_vsa(spec, 1);
-    assert_eq!(rows[0].status, "found");
+    assert_eq!(rows[0].status.name(), "found");
     assert!(rows[0].answer.unwrap() <= failure_edge);
     assert_eq!(rows[0].limited_by, "failed");
     // Met over the whole range: the greatest is its top.
@@ -282,7 +293,7 @@ fn threshold_finds_the_greatest_value_and_the_at_most_sense_in_closed_form() {
     spec["search"]["find"] = json!("greatest");
     let (_, _, rows, _) = min_vsa(spec, 1);
     assert_eq!(
-        (rows[0].status, rows[0].answer),
+        (rows[0].status.name(), rows[0].answer),
         ("met_at_max", Some(200.0))
     );
     assert_eq!(rows[0].limited_by, "");
@@ -293,12 +304,12 @@ fn min_vsa_refuses_greatest_and_threshold_needs_its_variable() {
     let mut spec = analytic_spec(3.0, &[0.0]);
     spec["search"]["find"] = json!("greatest");
     let (min_vsa_study, _) = study(spec);
-    let e = Settings::of(&min_vsa_study).unwrap_err().to_string();
+    let e = settings_of(&min_vsa_study).unwrap_err().to_string();
     assert!(e.contains("/search/find") && e.contains("threshold"), "{e}");
     let mut spec = greatest_spec("greatest", "at_least");
     spec["search"].as_object_mut().unwrap().remove("variable");
     let (threshold_study, _) = study(spec);
-    let e = Settings::of(&threshold_study).unwrap_err().to_string();
+    let e = settings_of(&threshold_study).unwrap_err().to_string();
     assert!(e.contains("/search/variable"), "{e}");
 }
 
@@ -322,7 +333,7 @@ fn greatest_steer_amplitude_without_lift_is_a_lift_threshold() {
     });
     let (study, objective, rows, records) = min_vsa(spec, 2);
     let row = &rows[0];
-    assert_eq!(row.status, "found", "{row:?}");
+    assert_eq!(row.status.name(), "found", "{row:?}");
     assert!(row.limited_by.starts_with("lift"), "{row:?}");
     assert!(row.simulations <= 30, "{row:?}");
     assert_eq!(row.simulations, records.len() as u64);

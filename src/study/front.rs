@@ -1,4 +1,5 @@
-//! Pareto outputs of a study and the search kinds `min_vsa`, `threshold` and `pareto`.
+//! The Pareto outputs of a study (a sweep or a `pareto` search with two or more objectives):
+//! the candidates of its records, fronts, hypervolumes and `pareto.csv`.
 //!
 //! ## From records to candidates ([`candidate`])
 //! Each objective `{metric, sense}` of the spec becomes one minimised value of a
@@ -30,19 +31,29 @@
 
 use std::collections::BTreeMap;
 
-use serde::de::DeserializeOwned;
-use serde_json::Value;
+use serde::{Deserialize, Serialize};
 
 use super::objective::Objective;
-use super::output::{ParetoSection, csv_line};
-use super::runner::RunOptions;
-use super::session::{Finished, Session};
-use super::spec::{KindSpec, Sense};
+use super::spec::{ObjectiveTermSpec, Sense};
 use super::store::Record;
+use super::table::{csv_line, metric_headers, variable_headers};
 use super::validate::Study;
-use crate::error::{Error, InputError, Result};
 use crate::format::number;
 use crate::pareto::{Candidate, hypervolume_2d, hypervolume_3d, nondominated_ranks};
+
+/// The Pareto front of a study with two or more objectives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoSection {
+    /// The objectives, in spec order.
+    pub objectives: Vec<ObjectiveTermSpec>,
+    /// Front members (case indices) in `pareto.csv` order.
+    pub front: Vec<u64>,
+    /// Exact hypervolume (2 or 3 objectives).
+    pub hypervolume: Option<f64>,
+    /// Reference point, in the objectives' own units and senses.
+    pub reference: Vec<f64>,
+}
 
 /// The minimised candidate of one record (see the module docs).
 pub fn candidate(study: &Study, record: &Record) -> Candidate {
@@ -236,9 +247,9 @@ impl<'a> ParetoInput<'a> {
         let on_front = |i: usize| ranks[i] == 0 && candidates[i].is_feasible();
 
         let mut header = vec!["case".to_string()];
-        header.extend(super::output::variable_headers(study, true));
+        header.extend(variable_headers(study, true));
         let metrics: Vec<String> = terms.iter().map(|o| o.metric.clone()).collect();
-        header.extend(super::output::metric_headers(&metrics, objective, true));
+        header.extend(metric_headers(&metrics, objective, true));
         header.extend(["violation", "rank", "on_front"].map(String::from));
         out.write_all(csv_line(&header).as_bytes())?;
         let cell = |x: Option<f64>| x.map_or(String::new(), number);
@@ -275,66 +286,5 @@ impl<'a> ParetoInput<'a> {
                 .map(|(o, &x)| minimised(o.sense, x))
                 .collect(),
         })
-    }
-}
-
-/// The spec's `search` object deserialised into `T`; problems are reported at `/search/...`.
-pub(crate) fn search_settings<T: DeserializeOwned>(study: &Study, skip: &[&str]) -> Result<T> {
-    let mut map = study.spec().search.clone().unwrap_or_default();
-    for key in skip {
-        map.remove(*key);
-    }
-    crate::json::from_value(&Value::Object(map), study.file()).map_err(|e| {
-        Error::Input(InputError::new(
-            &e.file,
-            format!("/search{}", e.location),
-            e.message,
-        ))
-    })
-}
-
-/// An input error at `location` of the study's spec.
-pub(crate) fn spec_error(study: &Study, location: &str, message: impl Into<String>) -> Error {
-    Error::input(study.file(), location, message.into())
-}
-
-/// Check a search study's settings; returns a line describing its size for `validate`.
-pub fn describe(study: &Study, objective: &dyn Objective) -> Result<String> {
-    match study.spec().kind {
-        KindSpec::MinVsa | KindSpec::Threshold => super::threshold::describe(study, objective),
-        KindSpec::Pareto => super::pareto_kind::describe(study),
-        other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
-    }
-}
-
-/// The simulations a search plans: exact for NSGA-II (population × generations); for a
-/// threshold search, its presample plus a typical refinement (about 12 Brent evaluations per
-/// grid point for a single crossing at the default tolerance), so `exact` is false.
-pub fn planned_simulations(study: &Study) -> Result<(u64, bool)> {
-    match study.spec().kind {
-        KindSpec::MinVsa | KindSpec::Threshold => {
-            let s = super::threshold::Settings::of(study)?;
-            Ok((s.grid_points() * (s.presample as u64 + 12), false))
-        }
-        KindSpec::Pareto => {
-            let (_, s) = super::pareto_kind::settings(study)?;
-            Ok((s.population as u64 * s.generations as u64, true))
-        }
-        other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
-    }
-}
-
-/// `run` of a search kind in an opened session: its records, for [`Session::finish`].
-pub fn run(
-    session: &Session<'_>,
-    objective: &dyn Objective,
-    options: &RunOptions,
-) -> Result<Finished> {
-    match session.study().spec().kind {
-        KindSpec::MinVsa | KindSpec::Threshold => {
-            super::threshold::run(session, objective, options)
-        }
-        KindSpec::Pareto => super::pareto_kind::run(session, objective, options),
-        other => Err(Error::Usage(format!("{other:?} is not a search kind"))),
     }
 }

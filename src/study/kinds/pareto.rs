@@ -1,15 +1,15 @@
 //! Kind `pareto`: NSGA-II over the study's continuous variables.
 //!
 //! `"search": {"method": "nsga2", "population": 64, "generations": 40, "seed": 1}` plus any
-//! other [`Nsga2Settings`] field (`crossover_probability`, `crossover_eta`,
+//! other [`Nsga2Settings`] field (`spec::Nsga2SearchSpec`, read by `validate`) (`crossover_probability`, `crossover_eta`,
 //! `mutation_probability`, `mutation_eta`). The genes are the variables with `min < max`;
 //! a variable with `min == max` or a one-entry `values` list is a fixed setting. The spec
-//! needs two or more `objectives` (and may have `constraints`, see `study::search`).
+//! needs two or more `objectives` (and may have `constraints`, see `study::front`).
 //!
 //! Generation `g` (from 0) is one batch of `population` cases with indices
 //! `g·population + i`, evaluated in parallel through the runner and appended to
 //! `evaluations.jsonl`; the batch is then told to the optimiser (through the same
-//! [`candidate`](super::search::candidate()) mapping as `pareto.csv`) and the optimiser state is
+//! [`candidate`](crate::study::front::candidate()) mapping as `pareto.csv`) and the optimiser state is
 //! written atomically to `nsga2_state.json`. `--resume` reloads that state, reuses the stored
 //! records of the generation in flight and continues, so the final outputs equal those of an
 //! uninterrupted run (which also continues from the state as read back, so that a
@@ -20,29 +20,35 @@
 //! cases, `report.json`): `generations.csv` (`generation,evaluations,hypervolume,
 //! front_size`: the front of all cases evaluated up to and including each generation and
 //! its hypervolume with the final reference point), also in `report.json` as
-//! `"generations"`, next to `"nsga2"` (the settings in use).
+//! `"generations"` (`sections::GenerationRow`), next to `"nsga2"` (the settings in use).
 
 use std::collections::BTreeMap;
 use std::sync::Mutex;
 
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
-use super::objective::Objective;
-use super::output::csv_line;
-use super::output::{KindSections, Records};
-use super::runner::{RunOptions, run_points};
-use super::sampling::Domain;
-use super::search::{
-    candidate, front_of, hypervolume, reference_point, search_settings, spec_error,
-};
-use super::session::{Finished, Session};
-use super::store::{Appender, Layout, Record, read_records};
-use super::validate::{Case, Study};
+use super::{Planned, StudyKind, spec_error};
 use crate::error::{Error, Result};
 use crate::fsio;
 use crate::nsga2::{Nsga2, Nsga2Settings};
 use crate::pareto::Candidate;
+use crate::study::front::{candidate, front_of, hypervolume, reference_point};
+use crate::study::objective::Objective;
+use crate::study::output::Records;
+use crate::study::runner::{CaseWriter, RunOptions, run_points};
+use crate::study::sampling::Domain;
+use crate::study::sections::{GenerationRow, KindSections};
+use crate::study::session::{Finished, Session};
+use crate::study::store::{Appender, Record, read_records};
+use crate::study::table::csv_line;
+use crate::study::validate::{Case, Study};
+
+/// NSGA-II convergence, one row per generation.
+pub const GENERATIONS_CSV: &str = "generations.csv";
+/// NSGA-II state after the last finished generation (resume).
+pub const NSGA2_STATE: &str = "nsga2_state.json";
+/// The files of a `pareto` run besides those of every run.
+pub const OUTPUTS: &[&str] = &[GENERATIONS_CSV, NSGA2_STATE];
 
 /// The stored optimiser state (`nsga2_state.json`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -110,51 +116,71 @@ impl Genes {
     }
 }
 
-/// The NSGA-II settings of the spec (`method` must be `"nsga2"`), checked.
-pub fn settings(study: &Study) -> Result<(Genes, Nsga2Settings)> {
-    let method = study
-        .spec()
-        .search
-        .as_ref()
-        .and_then(|s| s.get("method"))
-        .cloned();
-    if method != Some(json!("nsga2")) {
-        return Err(spec_error(
-            study,
-            "/search/method",
-            format!(
-                "expected \"nsga2\", found {}",
-                method.map_or("nothing".into(), |m| m.to_string())
-            ),
-        ));
-    }
-    if study.objective_terms().len() < 2 {
-        return Err(spec_error(
-            study,
-            "/objectives",
-            format!(
-                "expected at least two objectives for kind \"pareto\", found {}",
-                study.objective_terms().len()
-            ),
-        ));
-    }
-    let settings: Nsga2Settings = search_settings(study, &["method"])?;
-    let genes = Genes::of(study)?;
-    Nsga2::new(genes.bounds.clone(), settings.clone())
-        .map_err(|m| spec_error(study, "/search", m))?;
-    Ok((genes, settings))
+/// Kind `pareto`: the genes of the study and the NSGA-II settings, checked together.
+#[derive(Debug, Clone)]
+pub struct Pareto {
+    /// How the variables map to genes.
+    pub genes: Genes,
+    /// The settings in use.
+    pub settings: Nsga2Settings,
 }
 
-/// `validate`'s description of a pareto study.
-pub fn describe(study: &Study) -> Result<String> {
-    let (genes, s) = settings(study)?;
-    Ok(format!(
-        "NSGA-II over {} genes: {} generations of {} = {} simulations",
-        genes.bounds.len(),
-        s.generations,
-        s.population,
-        s.generations * s.population
-    ))
+impl Pareto {
+    /// Check the NSGA-II settings against the study's objectives and variables.
+    pub fn of(study: &Study, settings: &Nsga2Settings) -> Result<Pareto> {
+        if study.objective_terms().len() < 2 {
+            return Err(spec_error(
+                study,
+                "/objectives",
+                format!(
+                    "expected at least two objectives for kind \"pareto\", found {}",
+                    study.objective_terms().len()
+                ),
+            ));
+        }
+        let genes = Genes::of(study)?;
+        Nsga2::new(genes.bounds.clone(), settings.clone())
+            .map_err(|m| spec_error(study, "/search", m))?;
+        Ok(Pareto {
+            genes,
+            settings: settings.clone(),
+        })
+    }
+}
+
+impl StudyKind for Pareto {
+    fn describe(&self, _study: &Study) -> String {
+        let s = &self.settings;
+        format!(
+            ": NSGA-II over {} genes: {} generations of {} = {} simulations",
+            self.genes.bounds.len(),
+            s.generations,
+            s.population,
+            s.generations * s.population
+        )
+    }
+
+    /// Exact: population × generations.
+    fn planned(&self, _study: &Study) -> Planned {
+        Planned::Simulations {
+            count: self.settings.population as u64 * self.settings.generations as u64,
+            exact: true,
+        }
+    }
+
+    fn run(
+        &self,
+        session: &Session<'_>,
+        objective: &dyn Objective,
+        options: &RunOptions,
+        _cases: &CaseWriter<'_>,
+    ) -> Result<Finished> {
+        run(self, session, objective, options)
+    }
+
+    fn outputs(&self) -> &'static [&'static str] {
+        OUTPUTS
+    }
 }
 
 /// A value after a JSON round trip (what a resumed run reads back).
@@ -166,21 +192,22 @@ fn round_trip<T: Serialize + serde::de::DeserializeOwned>(value: &T) -> T {
 /// Run a pareto study in `session` (see the module docs); writes `generations.csv` and the
 /// NSGA-II state after each generation, and returns the records with the `nsga2` and
 /// `generations` report sections.
-pub fn run(
+fn run(
+    pareto: &Pareto,
     session: &Session<'_>,
     objective: &dyn Objective,
     options: &RunOptions,
 ) -> Result<Finished> {
     let study = session.study();
-    let (genes, nsga2_settings) = settings(study)?;
+    let (genes, nsga2_settings) = (&pareto.genes, &pareto.settings);
     let records_path = session.records_path();
     let layout = session.layout();
-    let state_path = layout.file(Layout::NSGA2_STATE);
+    let state_path = layout.file(NSGA2_STATE);
     let mut opt = match session.resume() && state_path.exists() {
         true => {
             let value = crate::json::read_value(&state_path)?;
             let state: State = crate::json::from_value(&value, &state_path.display().to_string())?;
-            if state.study_key != study.study_key() || state.nsga2.settings() != &nsga2_settings {
+            if state.study_key != study.study_key() || state.nsga2.settings() != nsga2_settings {
                 return Err(Error::Usage(format!(
                     "{}: holds the state of another spec; use --force",
                     state_path.display()
@@ -281,10 +308,10 @@ pub fn run(
             row.front_size.to_string(),
         ]));
     }
-    fsio::write_text(&layout.file(Layout::GENERATIONS_CSV), &csv)?;
+    fsio::write_text(&layout.file(GENERATIONS_CSV), &csv)?;
     let sections = KindSections {
-        nsga2: Some(json!(nsga2_settings)),
-        generations: Some(json!(log)),
+        nsga2: Some(nsga2_settings.clone()),
+        generations: Some(log),
         ..KindSections::default()
     };
     Ok(Finished {
@@ -293,19 +320,6 @@ pub fn run(
         evaluated,
         resumed: expected - evaluated,
     })
-}
-
-/// One line of `generations.csv`.
-#[derive(Debug, Clone, Serialize)]
-pub struct GenerationRow {
-    /// Generation, from 0.
-    pub generation: u64,
-    /// Cases evaluated up to and including it.
-    pub evaluations: u64,
-    /// Hypervolume of their front with the final reference point (null beyond 3 objectives).
-    pub hypervolume: Option<f64>,
-    /// Size of their front.
-    pub front_size: u64,
 }
 
 /// The hypervolume log of the records (sorted by case, `population` per generation).

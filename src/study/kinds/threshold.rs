@@ -4,7 +4,8 @@
 //!
 //! `"search": {"variable": NAME, "find": "least", "metric": "wheel_lift_margin",
 //! "meets": "at_least", "target": 0, "presample": 9, "tolerance": 1e-4,
-//! "max_iterations": 100}`. Kind `threshold` names its `variable`; `find` is `least`
+//! "max_iterations": 100, "report_at_answer": "ride_frequency_hz"}` (`spec::ThresholdSearchSpec`,
+//! read by `validate`). Kind `threshold` names its `variable`; `find` is `least`
 //! (default) or `greatest`, `meets` is `at_least` (m ≥ target, default) or `at_most`
 //! (m ≤ target). Kind `min_vsa` is the VSA case of it: `find` is always `least` and
 //! `variable` defaults to the variable whose path is `/vsa/spring_rate_n_per_m` (name a
@@ -38,14 +39,16 @@
 //!
 //! Outputs (`<kind>` is `min_vsa` or `threshold`):
 //! - `<kind>.csv`: one row per grid point: `<grid variables…>,answer,status,crossings,
-//!   metric_at_answer,ride_frequency_hz,simulations,grid_equivalent,limited_by` (`answer`
-//!   empty when none; `crossings` separated by `;`; `ride_frequency_hz` of the case at the
-//!   answer; `simulations` used at this grid point; `grid_equivalent` = ceil((max −
-//!   min)/(tolerance · |answer|)) + 1, the points of a uniform grid of the same precision,
-//!   empty when the answer is missing or 0; `limited_by`: see [`Row::limited_by`]);
+//!   metric_at_answer,<report_at_answer>,simulations,grid_equivalent,limited_by` (`answer`
+//!   empty when none; `crossings` separated by `;`; the `report_at_answer` metric (default
+//!   `ride_frequency_hz`) of the case at the answer; `simulations` used at this grid point;
+//!   `grid_equivalent` = ceil((max − min)/(tolerance · |answer|)) + 1, the points of a uniform
+//!   grid of the same precision, empty when the answer is missing or 0; `limited_by`: see
+//!   [`ThresholdRow::limited_by`]);
 //! - `<kind>_samples.csv`: `grid_point,x,metric,status`, every evaluation in evaluation
 //!   order;
-//! - `report.json` gains `"<kind>"` (settings and the rows); `evaluations.csv` and
+//! - `report.json` gains `"<kind>"` (`sections::ThresholdSection`: the settings and the
+//!   rows, from which `report` renders the answer); `evaluations.csv` and
 //!   `evaluations.jsonl` hold every evaluation as case `grid_point·10000 + n` (n-th evaluation
 //!   of the grid point).
 //!
@@ -56,93 +59,72 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use serde_json::json;
 
-use super::objective::Objective;
-use super::output::csv_line;
-use super::output::{KindSections, Records};
-use super::runner::RunOptions;
-use super::runner::{evaluate_point, pool};
-use super::sampling::Domain;
-use super::search::{search_settings, spec_error};
-use super::session::{Finished, Session};
-use super::spec::KindSpec;
-use super::store::Layout;
-use super::store::{Appender, Record};
-use super::validate::{Case, Study};
+use super::{Planned, StudyKind, spec_error};
 use crate::error::{Error, Result};
 use crate::fsio;
 use crate::numerics::{RootSettings, find_root};
+use crate::study::objective::Objective;
+use crate::study::output::Records;
+use crate::study::runner::{CaseWriter, RunOptions, evaluate_point, pool};
+use crate::study::sampling::Domain;
+use crate::study::sections::{KindSections, ThresholdRow, ThresholdSection, ThresholdStatus};
+use crate::study::session::{Finished, Session};
+use crate::study::spec::{DEFAULT_REPORT_AT_ANSWER, Find, Meets, ThresholdSearchSpec};
+use crate::study::store::{Appender, Record};
+use crate::study::table::csv_line;
+use crate::study::validate::{Case, Study};
 
 /// Case indices of grid point g are g·STRIDE + n.
 pub const STRIDE: u64 = 10_000;
 /// Most Brent restarts per crossing.
 const ROUNDS: usize = 12;
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SearchSpec {
-    #[serde(default)]
-    variable: Option<String>,
-    #[serde(default)]
-    find: Find,
-    #[serde(default = "default_metric")]
-    metric: String,
-    #[serde(default)]
-    meets: Meets,
-    #[serde(default)]
-    target: f64,
-    #[serde(default = "default_presample")]
-    presample: usize,
-    #[serde(default = "default_tolerance")]
-    tolerance: f64,
-    #[serde(default = "default_max_iterations")]
-    max_iterations: u64,
+/// What tells kind `min_vsa` from kind `threshold`: its name, its files and its rules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Flavour {
+    /// `min_vsa` or `threshold` (the kind, the `report.json` section).
+    pub name: &'static str,
+    /// The answers, one row per grid point.
+    pub table: &'static str,
+    /// Every simulation of the search.
+    pub samples: &'static str,
+    /// Both files.
+    pub outputs: &'static [&'static str],
+    /// `min_vsa` searches the least VSA stiffness: `find` is always `least`, and `variable`
+    /// defaults to the variable at [`VSA_STIFFNESS`].
+    pub vsa: bool,
 }
 
-fn default_metric() -> String {
-    "wheel_lift_margin".into()
-}
-fn default_presample() -> usize {
-    9
-}
-fn default_tolerance() -> f64 {
-    1e-4
-}
-fn default_max_iterations() -> u64 {
-    100
-}
+/// Kind `min_vsa`.
+pub const MIN_VSA: Flavour = Flavour {
+    name: "min_vsa",
+    table: "min_vsa.csv",
+    samples: "min_vsa_samples.csv",
+    outputs: &["min_vsa.csv", "min_vsa_samples.csv"],
+    vsa: true,
+};
 
-/// Which end of the met region a threshold search reports.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Find {
-    /// The least value of the variable that meets the target.
-    #[default]
-    Least,
-    /// The greatest value of the variable that meets the target.
-    Greatest,
-}
+/// Kind `threshold`.
+pub const THRESHOLD: Flavour = Flavour {
+    name: "threshold",
+    table: "threshold.csv",
+    samples: "threshold_samples.csv",
+    outputs: &["threshold.csv", "threshold_samples.csv"],
+    vsa: false,
+};
 
-/// How a metric meets the target.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Meets {
-    /// metric ≥ target.
-    #[default]
-    AtLeast,
-    /// metric ≤ target.
-    AtMost,
-}
+/// The variable kind `min_vsa` searches unless its spec names one.
+pub const VSA_STIFFNESS: &str = "/vsa/spring_rate_n_per_m";
 
 /// Resolved settings of a threshold search.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone)]
 pub struct Settings {
+    /// `min_vsa` or `threshold`.
+    pub flavour: Flavour,
     /// Name of the searched variable.
     pub variable: String,
     /// Its index among the study's variables.
-    #[serde(skip)]
     pub index: usize,
     /// Least or greatest.
     pub find: Find,
@@ -162,22 +144,18 @@ pub struct Settings {
     pub tolerance: f64,
     /// Iteration cap of each Brent solve.
     pub max_iterations: u64,
+    /// The second metric reported at each answer.
+    pub report_at_answer: String,
     /// Names of the grid variables.
     pub grid_variables: Vec<String>,
     /// (variable index, values) of the grid axes.
-    #[serde(skip)]
     axes: Vec<(usize, Vec<f64>)>,
 }
 
-/// True for kind `min_vsa`, false for kind `threshold`.
-fn is_min_vsa(study: &Study) -> bool {
-    study.spec().kind == KindSpec::MinVsa
-}
-
 impl Settings {
-    /// Read and check the `search` object of a threshold study (after `check_with`).
-    pub fn of(study: &Study) -> Result<Settings> {
-        let spec: SearchSpec = search_settings(study, &[])?;
+    /// Check the `search` settings of a threshold study against its variables and stored
+    /// metrics (after `check_with`).
+    pub fn of(study: &Study, spec: &ThresholdSearchSpec, flavour: Flavour) -> Result<Settings> {
         let vars = study.variables();
         let index = match &spec.variable {
             Some(name) => vars.iter().position(|v| &v.name == name).ok_or_else(|| {
@@ -187,9 +165,9 @@ impl Settings {
                     format!("expected the name of a variable, found '{name}'"),
                 )
             })?,
-            None if is_min_vsa(study) => vars
+            None if flavour.vsa => vars
                 .iter()
-                .position(|v| v.path == "/vsa/spring_rate_n_per_m")
+                .position(|v| v.path == VSA_STIFFNESS)
                 .ok_or_else(|| {
                     spec_error(
                         study,
@@ -217,7 +195,7 @@ impl Settings {
             }
         };
         let mut problems = Vec::new();
-        if is_min_vsa(study) && spec.find == Find::Greatest {
+        if flavour.vsa && spec.find == Find::Greatest {
             problems.push(spec_error(
                 study,
                 "/search/find",
@@ -233,6 +211,19 @@ impl Settings {
                     "expected a stored metric ({}), found '{}'",
                     study.metrics().join(", "),
                     spec.metric
+                ),
+            ));
+        }
+        if spec.report_at_answer != DEFAULT_REPORT_AT_ANSWER
+            && !study.metrics().contains(&spec.report_at_answer)
+        {
+            problems.push(spec_error(
+                study,
+                "/search/report_at_answer",
+                format!(
+                    "expected a stored metric ({}), found '{}'",
+                    study.metrics().join(", "),
+                    spec.report_at_answer
                 ),
             ));
         }
@@ -292,21 +283,19 @@ impl Settings {
             ));
         }
         Ok(Settings {
+            flavour,
             variable: vars[index].name.clone(),
             index,
-            find: if is_min_vsa(study) {
-                Find::Least
-            } else {
-                spec.find
-            },
+            find: if flavour.vsa { Find::Least } else { spec.find },
             min,
             max,
-            metric: spec.metric,
+            metric: spec.metric.clone(),
             meets: spec.meets,
             target: spec.target,
             presample: spec.presample,
             tolerance: spec.tolerance,
             max_iterations: spec.max_iterations,
+            report_at_answer: spec.report_at_answer.clone(),
             grid_variables: axes.iter().map(|(i, _)| vars[*i].name.clone()).collect(),
             axes,
         })
@@ -338,69 +327,69 @@ impl Settings {
         }
         values
     }
-}
 
-/// `validate`'s description of a threshold study.
-pub fn describe(study: &Study, _objective: &dyn Objective) -> Result<String> {
-    let s = Settings::of(study)?;
-    let find = match s.find {
-        Find::Least => "least",
-        Find::Greatest => "greatest",
-    };
-    Ok(format!(
-        "{find} '{}' in [{}, {}] with {} {} {} at {} grid points ({} presample simulations \
-         each, then Brent)",
-        s.variable,
-        s.min,
-        s.max,
-        s.metric,
-        s.meets.symbol(),
-        s.target,
-        s.grid_points(),
-        s.presample
-    ))
-}
-
-impl Meets {
-    /// `≥` or `≤`.
-    pub fn symbol(self) -> &'static str {
-        match self {
-            Meets::AtLeast => "≥",
-            Meets::AtMost => "≤",
+    /// The `report.json` section of a search with these settings that found `rows`.
+    pub fn section(&self, rows: Vec<ThresholdRow>) -> ThresholdSection {
+        ThresholdSection {
+            variable: self.variable.clone(),
+            find: self.find,
+            min: self.min,
+            max: self.max,
+            metric: self.metric.clone(),
+            meets: self.meets,
+            target: self.target,
+            presample: self.presample,
+            tolerance: self.tolerance,
+            max_iterations: self.max_iterations,
+            grid_variables: self.grid_variables.clone(),
+            report_at_answer: self.report_at_answer.clone(),
+            rows,
         }
     }
 }
 
-/// The answer at one grid point.
-#[derive(Debug, Clone, Serialize)]
-pub struct Row {
-    /// Grid point index.
-    pub grid_point: u64,
-    /// Grid variable values by name.
-    pub grid: BTreeMap<String, f64>,
-    /// The least (greatest) value meeting the target (None when there is none).
-    pub answer: Option<f64>,
-    /// `found`, `none_in_range`, `met_at_min`, `met_at_max` or `not_monotone`.
-    pub status: &'static str,
-    /// Every refined crossing in increasing x.
-    pub crossings: Vec<f64>,
-    /// The metric at the answer.
-    pub metric_at_answer: Option<f64>,
-    /// The ride frequency at the answer (Hz).
-    pub ride_frequency_hz: Option<f64>,
-    /// Simulations used at this grid point.
-    pub simulations: u64,
-    /// Simulations of a uniform grid of the same precision.
-    pub grid_equivalent: Option<u64>,
-    /// What the nearest evaluated design beyond the answer (below it for `least`, above it
-    /// for `greatest`) ran into: `lift front_left` (a wheel lifted: the answer is a lift
-    /// threshold), `below target` / `above target` (the metric missed the target without a
-    /// lift), or a status (`travel_limit`: the linkage toggled; `stroke_limit`, `rollover`).
-    /// Empty without an answer inside the range.
-    pub limited_by: String,
+impl StudyKind for Settings {
+    fn describe(&self, _study: &Study) -> String {
+        format!(
+            ": {} '{}' in [{}, {}] with {} {} {} at {} grid points ({} presample simulations \
+             each, then Brent)",
+            self.find.word(),
+            self.variable,
+            self.min,
+            self.max,
+            self.metric,
+            self.meets.symbol(),
+            self.target,
+            self.grid_points(),
+            self.presample
+        )
+    }
+
+    /// The presample plus a typical refinement: about 12 Brent evaluations per grid point
+    /// for a single crossing at the default tolerance.
+    fn planned(&self, _study: &Study) -> Planned {
+        Planned::Simulations {
+            count: self.grid_points() * (self.presample as u64 + 12),
+            exact: false,
+        }
+    }
+
+    fn run(
+        &self,
+        session: &Session<'_>,
+        objective: &dyn Objective,
+        options: &RunOptions,
+        _cases: &CaseWriter<'_>,
+    ) -> Result<Finished> {
+        run(self, session, objective, options)
+    }
+
+    fn outputs(&self) -> &'static [&'static str] {
+        self.flavour.outputs
+    }
 }
 
-/// What limited a design that missed the target (see [`Row::limited_by`]).
+/// What limited a design that missed the target (see [`ThresholdRow::limited_by`]).
 fn limit_of(record: &Record, meets: Meets) -> String {
     if !record.status.is_ok() {
         return record.status.to_string();
@@ -557,7 +546,7 @@ impl Point<'_> {
         (b, m)
     }
 
-    fn search(&mut self) -> Result<Row> {
+    fn search(&mut self) -> Result<ThresholdRow> {
         let s = self.settings;
         let n = s.presample;
         let mut xs: Vec<f64> = (0..n)
@@ -593,15 +582,15 @@ impl Point<'_> {
         }
         crossings.sort_by(f64::total_cmp);
         let met_at_start = match s.find {
-            Find::Least => "met_at_min",
-            Find::Greatest => "met_at_max",
+            Find::Least => ThresholdStatus::MetAtMin,
+            Find::Greatest => ThresholdStatus::MetAtMax,
         };
         let (status, answer) = match (crossings.len(), met[0]) {
             (0, true) => (met_at_start, Some(xs[0])),
-            (0, false) => ("none_in_range", None),
-            (1, false) => ("found", Some(onward[0])),
-            (_, true) => ("not_monotone", Some(xs[0])),
-            (_, false) => ("not_monotone", onward.first().copied()),
+            (0, false) => (ThresholdStatus::NoneInRange, None),
+            (1, false) => (ThresholdStatus::Found, Some(onward[0])),
+            (_, true) => (ThresholdStatus::NotMonotone, Some(xs[0])),
+            (_, false) => (ThresholdStatus::NotMonotone, onward.first().copied()),
         };
         if let Some(e) = self.error.take() {
             return Err(e);
@@ -626,7 +615,7 @@ impl Point<'_> {
                 .unwrap_or_default(),
             _ => String::new(),
         };
-        Ok(Row {
+        Ok(ThresholdRow {
             grid_point: self.g,
             grid: s
                 .grid_variables
@@ -638,8 +627,10 @@ impl Point<'_> {
             status,
             crossings,
             metric_at_answer: at.and_then(|r| metric_of(r, &s.metric)),
-            ride_frequency_hz: at
-                .and_then(|r| r.metrics.get("ride_frequency_hz").copied().flatten()),
+            at_answer: BTreeMap::from([(
+                s.report_at_answer.clone(),
+                at.and_then(|r| r.metrics.get(&s.report_at_answer).copied().flatten()),
+            )]),
             simulations: self.log.len() as u64,
             grid_equivalent: answer
                 .filter(|&a| a != 0.0)
@@ -665,11 +656,11 @@ pub fn search_all(
     options: &RunOptions,
     stored: &BTreeMap<u64, Record>,
     sink: &(dyn Fn(&Record) -> Result<()> + Sync),
-) -> Result<(Vec<Row>, Vec<Record>)> {
+) -> Result<(Vec<ThresholdRow>, Vec<Record>)> {
     let grid: Vec<u64> = (0..settings.grid_points()).collect();
     let progress = &options.progress;
     progress.start(grid.len() as u64, "grid points");
-    let results: Vec<(Row, Vec<Record>)> = pool(options.threads)?.install(|| {
+    let results: Vec<(ThresholdRow, Vec<Record>)> = pool(options.threads)?.install(|| {
         grid.par_iter()
             .map(|&g| {
                 let mut point = Point {
@@ -705,14 +696,14 @@ fn number(x: Option<f64>) -> String {
 }
 
 /// `min_vsa.csv` text.
-pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
+pub fn rows_csv(settings: &Settings, rows: &[ThresholdRow]) -> String {
     let mut header = settings.grid_variables.clone();
     for h in [
         "answer",
         "status",
         "crossings",
         "metric_at_answer",
-        "ride_frequency_hz",
+        &settings.report_at_answer,
         "simulations",
         "grid_equivalent",
         "limited_by",
@@ -727,7 +718,7 @@ pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
             .map(|n| crate::format::number(r.grid[n]))
             .collect();
         line.push(number(r.answer));
-        line.push(r.status.into());
+        line.push(r.status.name().into());
         line.push(
             r.crossings
                 .iter()
@@ -736,7 +727,12 @@ pub fn rows_csv(settings: &Settings, rows: &[Row]) -> String {
                 .join(";"),
         );
         line.push(number(r.metric_at_answer));
-        line.push(number(r.ride_frequency_hz));
+        line.push(number(
+            r.at_answer
+                .get(&settings.report_at_answer)
+                .copied()
+                .flatten(),
+        ));
         line.push(r.simulations.to_string());
         line.push(r.grid_equivalent.map_or(String::new(), |n| n.to_string()));
         line.push(r.limited_by.clone());
@@ -759,27 +755,18 @@ pub fn samples_csv(settings: &Settings, records: &[Record]) -> String {
     out
 }
 
-/// The output file names and report section of a threshold study's kind (`min_vsa.csv`,
-/// `min_vsa_samples.csv`, `"min_vsa"`, or the same with `threshold`).
-pub fn outputs(kind: KindSpec) -> (&'static str, &'static str) {
-    match kind {
-        KindSpec::MinVsa => (Layout::MIN_VSA_CSV, Layout::MIN_VSA_SAMPLES_CSV),
-        _ => (Layout::THRESHOLD_CSV, Layout::THRESHOLD_SAMPLES_CSV),
-    }
-}
-
 /// Run a threshold study in `session` (see the module docs); writes its two tables and
 /// returns the records with its report section.
-pub fn run(
+fn run(
+    settings: &Settings,
     session: &Session<'_>,
     objective: &dyn Objective,
     options: &RunOptions,
 ) -> Result<Finished> {
     let study = session.study();
-    let settings = Settings::of(study)?;
     let stored = session.stored_records()?;
     let appender = Appender::open(&session.records_path())?;
-    let (rows, mut records) = search_all(study, objective, &settings, options, &stored, &|r| {
+    let (rows, mut records) = search_all(study, objective, settings, options, &stored, &|r| {
         appender.append(r)
     })?;
     drop(appender);
@@ -789,19 +776,21 @@ pub fn run(
         .filter(|r| stored.contains_key(&r.case))
         .count() as u64;
     let layout = session.layout();
-    let (table, samples) = outputs(study.spec().kind);
-    fsio::write_text(&layout.file(table), &rows_csv(&settings, &rows))?;
-    fsio::write_text(&layout.file(samples), &samples_csv(&settings, &records))?;
-    let mut section = json!(settings);
-    section["rows"] = json!(rows);
-    let sections = if is_min_vsa(study) {
+    let flavour = settings.flavour;
+    fsio::write_text(&layout.file(flavour.table), &rows_csv(settings, &rows))?;
+    fsio::write_text(
+        &layout.file(flavour.samples),
+        &samples_csv(settings, &records),
+    )?;
+    let section = Some(settings.section(rows));
+    let sections = if flavour.vsa {
         KindSections {
-            min_vsa: Some(section),
+            min_vsa: section,
             ..KindSections::default()
         }
     } else {
         KindSections {
-            threshold: Some(section),
+            threshold: section,
             ..KindSections::default()
         }
     };
