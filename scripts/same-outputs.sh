@@ -22,6 +22,19 @@ mode=$1
 dir=$2
 pushrod_binary
 
+normalise() {
+    local f
+    for f in "$1"/run/*/evaluations.jsonl "$1"/run/*/*/evaluations.jsonl; do
+        [[ -f $f ]] || continue
+        sed -E -i 's/"time_s":[^,}]*,?//; s/,?"check":"[0-9a-f]+"//' "$f"
+        sort -o "$f" "$f"
+    done
+    for f in "$1"/run/*/run.json "$1"/run/*/*/run.json; do
+        [[ -f $f ]] && sed -E -i '/"(started_unix_s|wall_s|case_time_total_s|cases_per_s)"/d' "$f"
+    done
+    return 0
+}
+
 produce() {
     local out=$1 spec name
     mkdir -p "$out/run" "$out/simulate" "$out/mechanism"
@@ -31,6 +44,7 @@ produce() {
         "$PUSHROD" run "$spec" --out "$out/run/$name" --threads "${THREADS:-2}" --quiet \
             > "$out/run/$name.stdout" 2> "$out/run/$name.stderr" || echo "exit $?" >> "$out/run/$name.stdout"
     done
+    normalise "$out"
     for spec in studies/base/*.json; do
         name=$(basename "$spec" .json)
         log "simulate $spec"

@@ -2,7 +2,6 @@
 
 pub mod case;
 pub mod compare;
-pub mod compare_html;
 pub mod csv;
 pub mod files;
 pub mod html;

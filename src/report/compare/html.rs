@@ -6,11 +6,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::compare::{CaseSummary, TABLE_METRICS};
-use super::html::{Document, Table, caption, command, escape, from_markdown, paragraph};
-use super::labels;
-use super::run::RUN_CHARTS;
+use super::cases::{CaseSummary, TABLE_METRICS};
 use crate::error::Result;
+use crate::report::html::{Document, Table, caption, command, escape, from_markdown, paragraph};
+use crate::report::labels;
+use crate::report::run::RUN_CHARTS;
 use crate::study::CaseResult;
 
 /// What the comparison already rendered, for the page.
