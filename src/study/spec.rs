@@ -128,7 +128,7 @@ pub struct ThresholdSearchSpec {
 }
 
 /// The metric a threshold search checks when the spec names none.
-pub const DEFAULT_THRESHOLD_METRIC: &str = "wheel_lift_margin";
+const DEFAULT_THRESHOLD_METRIC: &str = "wheel_lift_margin";
 /// The metric reported at each answer of a threshold search when the spec names none: the
 /// ride frequency of the design at the answer, the comfort side of a lift threshold.
 pub const DEFAULT_REPORT_AT_ANSWER: &str = "ride_frequency_hz";

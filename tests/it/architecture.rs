@@ -171,3 +171,102 @@ fn the_rule_checker_sees_every_form() {
     );
     assert!(used_modules("use crate::{study, vehicle};").is_err());
 }
+
+/// The modules inside `src/<top>/` that a file of module `own` uses (`depth`: 0 for a file
+/// directly in `src/<top>/` or the `mod.rs` of a folder there, 1 for a file in such a
+/// folder): each `crate::<top>::name` path, and each `super::name` (depth 0) or
+/// `super::super::name` (depth 1).
+fn sibling_uses(top: &str, own: &str, depth: usize, text: &str) -> Vec<String> {
+    let prefixes = [format!("crate::{top}::"), "super::".repeat(depth + 1)];
+    let mut used = Vec::new();
+    for line in text.lines() {
+        let code = line.split("//").next().unwrap_or("");
+        for prefix in &prefixes {
+            for (i, _) in code.match_indices(prefix.as_str()) {
+                // `super::super::x` holds `super::x`, which is not a sibling at depth 1.
+                if depth == 0 && code[..i].ends_with("super::") {
+                    continue;
+                }
+                let name: String = code[i + prefix.len()..]
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                if name != own && !name.starts_with(char::is_uppercase) && !name.is_empty() {
+                    used.push(name);
+                }
+            }
+        }
+    }
+    used
+}
+
+/// The use graph of the modules directly inside `src/<top>/` (a folder is one module).
+fn sibling_graph(top: &str) -> BTreeMap<String, std::collections::BTreeSet<String>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src").join(top);
+    let mut files = Vec::new();
+    sources(&dir, &mut files);
+    let mut graph: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
+    for file in files {
+        let rel = file.strip_prefix(&dir).unwrap();
+        let parts: Vec<String> = rel
+            .components()
+            .map(|c| c.as_os_str().to_string_lossy().to_string())
+            .collect();
+        let own = parts[0].trim_end_matches(".rs").to_string();
+        if own == "mod" {
+            continue;
+        }
+        let depth = usize::from(parts.len() > 1 && parts[parts.len() - 1] != "mod.rs");
+        let text = std::fs::read_to_string(&file).unwrap();
+        let exists =
+            |name: &str| dir.join(format!("{name}.rs")).is_file() || dir.join(name).is_dir();
+        let uses = sibling_uses(top, &own, depth, &text);
+        let entry = graph.entry(own).or_default();
+        entry.extend(uses.into_iter().filter(|u| exists(u)));
+    }
+    graph
+}
+
+/// Each module's siblings that use it back, through any path.
+fn cycles(graph: &BTreeMap<String, std::collections::BTreeSet<String>>) -> Vec<(String, String)> {
+    let reach = |from: &str| {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut stack = vec![from.to_string()];
+        while let Some(m) = stack.pop() {
+            for next in graph.get(&m).into_iter().flatten() {
+                if seen.insert(next.clone()) {
+                    stack.push(next.clone());
+                }
+            }
+        }
+        seen
+    };
+    let mut found = Vec::new();
+    for (m, uses) in graph {
+        for u in uses {
+            if reach(u).contains(m) {
+                found.push((m.clone(), u.clone()));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn the_modules_inside_study_and_report_use_each_other_in_one_direction() {
+    assert_eq!(
+        cycles(&sibling_graph("report")),
+        Vec::<(String, String)>::new()
+    );
+    // The one loop left is the objective's: `objective_for` reads the `Study`, and
+    // `validate` checks the spec's metric names against the objective (`dlc` is one).
+    let objective = ["dlc", "objective", "validate"];
+    let study: Vec<(String, String)> = cycles(&sibling_graph("study"))
+        .into_iter()
+        .filter(|(a, b)| !(objective.contains(&a.as_str()) && objective.contains(&b.as_str())))
+        .collect();
+    assert_eq!(study, Vec::<(String, String)>::new());
+    let graph = sibling_graph("study");
+    assert!(graph["kinds"].contains("session") && graph["session"].contains("output"));
+    assert!(!graph["session"].contains("kinds"), "{graph:?}");
+}

@@ -83,22 +83,20 @@ const ROUNDS: usize = 12;
 /// What tells kind `min_vsa` from kind `threshold`: its name, its files and its rules.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Flavour {
-    /// `min_vsa` or `threshold` (the kind, the `report.json` section).
-    pub name: &'static str,
     /// The answers, one row per grid point.
     pub table: &'static str,
     /// Every simulation of the search.
     pub samples: &'static str,
     /// Both files.
     pub outputs: &'static [&'static str],
-    /// `min_vsa` searches the least VSA stiffness: `find` is always `least`, and `variable`
-    /// defaults to the variable at [`VSA_STIFFNESS`].
+    /// `min_vsa` searches the least VSA stiffness: `find` is always `least`, `variable`
+    /// defaults to the variable at [`VSA_STIFFNESS`], and its section of `report.json` is
+    /// `min_vsa` (`threshold` for kind `threshold`).
     pub vsa: bool,
 }
 
 /// Kind `min_vsa`.
 pub const MIN_VSA: Flavour = Flavour {
-    name: "min_vsa",
     table: "min_vsa.csv",
     samples: "min_vsa_samples.csv",
     outputs: &["min_vsa.csv", "min_vsa_samples.csv"],
@@ -107,7 +105,6 @@ pub const MIN_VSA: Flavour = Flavour {
 
 /// Kind `threshold`.
 pub const THRESHOLD: Flavour = Flavour {
-    name: "threshold",
     table: "threshold.csv",
     samples: "threshold_samples.csv",
     outputs: &["threshold.csv", "threshold_samples.csv"],
