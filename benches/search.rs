@@ -10,6 +10,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pushrod::study::kinds::threshold::{MIN_VSA, Settings, search_all};
+use pushrod::study::spec::SearchSpec;
 use pushrod::study::validate::Kind;
 use pushrod::study::{RunOptions, Study, objective_for};
 use serde_json::json;
@@ -32,7 +33,7 @@ fn bench(c: &mut Criterion) {
         let mut study = Study::from_value(spec, "bench.json", &studies).unwrap();
         let objective = objective_for(&study).unwrap();
         study.check_with(objective.as_ref()).unwrap();
-        let Kind::MinVsa(search) = study.kind() else {
+        let Kind::Search(SearchSpec::MinVsa(search)) = study.kind() else {
             unreachable!("a min_vsa study")
         };
         let settings = Settings::of(&study, search, MIN_VSA).unwrap();

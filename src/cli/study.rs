@@ -90,7 +90,7 @@ fn duration(seconds: f64) -> String {
 pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
     let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
     check_memory(&study, available_memory())?;
-    let kind = kinds::of(&study)?;
+    let kind = kinds::of(&study, args.allow_large)?;
     let workers = threads(None)?;
     println!(
         "{}: valid: study '{}'{}",
@@ -139,7 +139,7 @@ pub fn validate(args: ValidateArgs) -> Result<ExitCode> {
 /// reports.
 pub fn run(args: RunArgs) -> Result<ExitCode> {
     let (study, objective) = super::prepare(&args.spec, args.allow_large)?;
-    let kind = kinds::of(&study)?;
+    let kind = kinds::of(&study, args.allow_large)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let threads = threads(args.threads)?;
     let session = match Session::open(

@@ -2,12 +2,16 @@
 //!
 //! Every struct denies unknown fields (a typo must fail loudly). Nothing here is checked
 //! beyond what serde checks; `validate` turns a [`StudySpec`] into a resolved `Study`.
+//! A search kind's settings are here too ([`SearchSpec`]): the schema of a spec names them.
 
 use std::collections::BTreeMap;
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+
+use crate::error::InputError;
+use crate::json::from_value;
 
 /// A study spec (`schema_version: 1`).
 #[derive(Debug, Clone, Deserialize, JsonSchema, Serialize)]
@@ -52,7 +56,7 @@ pub struct StudySpec {
     /// as read here and `validate` reads it into the kind's type (every problem at its
     /// `/search/…` pointer); the schema lists both.
     #[serde(default)]
-    #[schemars(with = "Option<SearchSchema>")]
+    #[schemars(with = "Option<SearchSpec>")]
     pub search: Option<serde_json::Map<String, Value>>,
 }
 
@@ -90,6 +94,34 @@ pub enum KindSpec {
     Threshold,
     /// Multi-objective search with NSGA-II (`study::kinds::pareto`).
     Pareto,
+}
+
+impl KindSpec {
+    /// Every kind, in the order of the spec's documentation.
+    pub const ALL: [KindSpec; 5] = [
+        KindSpec::Simulate,
+        KindSpec::Sweep,
+        KindSpec::MinVsa,
+        KindSpec::Threshold,
+        KindSpec::Pareto,
+    ];
+
+    /// The kind's name in a spec (`min_vsa`).
+    pub fn name(self) -> String {
+        serde_json::to_value(self)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .expect("a unit variant serialises as its name")
+    }
+
+    /// Whether the kind is a search, whose cases are made as it runs from its `search`
+    /// settings ([`SearchSpec`]).
+    pub fn is_search(self) -> bool {
+        match self {
+            KindSpec::Simulate | KindSpec::Sweep => false,
+            KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto => true,
+        }
+    }
 }
 
 /// The search settings of kinds `min_vsa` and `threshold` (see `study::kinds::threshold`).
@@ -231,15 +263,35 @@ pub enum SearchMethod {
     Nsga2,
 }
 
-/// The `search` object as the schema describes it: the settings of one of the search kinds.
-#[derive(JsonSchema)]
+/// The search settings of a search kind, tagged by the spec's `kind` (the `search` object
+/// itself names no kind, so [`SearchSpec::read`] reads it as the kind's type; the schema
+/// lists the types).
+#[derive(Debug, Clone, JsonSchema, PartialEq)]
 #[serde(untagged)]
-#[allow(dead_code)]
-enum SearchSchema {
-    /// Kinds `min_vsa` and `threshold`.
+pub enum SearchSpec {
+    /// Kind `min_vsa`.
+    MinVsa(ThresholdSearchSpec),
+    /// Kind `threshold`.
     Threshold(ThresholdSearchSpec),
     /// Kind `pareto`.
-    Nsga2(Nsga2SearchSpec),
+    Pareto(Nsga2SearchSpec),
+}
+
+impl SearchSpec {
+    /// The `search` object read as the settings of `kind`; `None` for a kind that plans its
+    /// cases and takes no search settings. A problem's location is inside the object.
+    pub fn read(
+        kind: KindSpec,
+        search: &Value,
+        file: &str,
+    ) -> Option<Result<SearchSpec, InputError>> {
+        Some(match kind {
+            KindSpec::Simulate | KindSpec::Sweep => return None,
+            KindSpec::MinVsa => from_value(search, file).map(SearchSpec::MinVsa),
+            KindSpec::Threshold => from_value(search, file).map(SearchSpec::Threshold),
+            KindSpec::Pareto => from_value(search, file).map(SearchSpec::Pareto),
+        })
+    }
 }
 
 /// One design variable: a number of the base document addressed by a JSON pointer, either a

@@ -9,6 +9,7 @@ use pushrod::pareto::Candidate;
 use pushrod::study::front::{candidate, reference_point};
 use pushrod::study::kinds::threshold::{MIN_VSA, STRIDE, Settings, THRESHOLD, search_all};
 use pushrod::study::sections::ThresholdRow as Row;
+use pushrod::study::spec::SearchSpec;
 use pushrod::study::validate::Kind;
 use pushrod::study::{CaseStatus, Objective, Record, RunOptions, Study, objective_for};
 use serde_json::{Value, json};
@@ -24,8 +25,8 @@ fn study(spec: Value) -> (Study, Box<dyn Objective>) {
 /// The threshold settings of a `min_vsa` or `threshold` study.
 fn settings_of(study: &Study) -> pushrod::Result<Settings> {
     match study.kind() {
-        Kind::MinVsa(search) => Settings::of(study, search, MIN_VSA),
-        Kind::Threshold(search) => Settings::of(study, search, THRESHOLD),
+        Kind::Search(SearchSpec::MinVsa(search)) => Settings::of(study, search, MIN_VSA),
+        Kind::Search(SearchSpec::Threshold(search)) => Settings::of(study, search, THRESHOLD),
         other => panic!("not a threshold study: {other:?}"),
     }
 }

@@ -4,12 +4,15 @@
 //! to its implementation.
 //!
 //! `validate` reads a kind's sections of the spec into types once (`validate::Kind`: the
-//! cases of a sweep or a `simulate` study, the typed `search` settings of a search); [`of`]
-//! resolves them against the study's variables and metrics (every problem at its JSON
-//! pointer) before anything runs, so a kind's `run` never meets a setting it has not checked.
+//! cases of a sweep or a `simulate` study, the `search` settings of a search as its
+//! `spec::SearchSpec`); [`of`] resolves them against the study's variables and metrics (every
+//! problem at its JSON pointer) before anything runs, so a kind's `run` never meets a setting
+//! it has not checked.
 //!
-//! A new kind is one module here (its `StudyKind`), one line of [`of`], one `validate::Kind`
-//! variant with its `KindSpec` name, and one section of the study report (`report::study`).
+//! A new search kind is one module here (its `StudyKind`), one line of [`of`] (with its
+//! `KindSpec` name and its raw settings, a `SearchSpec` variant, in `spec`), its typed
+//! section of `report.json` (`sections`) and one section of the study report
+//! (`report::study`).
 
 pub mod pareto;
 pub mod simulate;
@@ -19,6 +22,7 @@ pub mod threshold;
 use super::objective::Objective;
 use super::runner::{CaseWriter, RunOptions};
 use super::session::{Finished, Session};
+use super::spec::SearchSpec;
 use super::validate::{Kind, Study};
 use crate::error::{Error, Result};
 
@@ -63,20 +67,23 @@ pub enum Planned {
 }
 
 /// The table of kinds: the implementation of the study's kind, its settings resolved against
-/// the study (after [`Study::check_with`], which fills in the stored metrics).
-pub fn of(study: &Study) -> Result<Box<dyn StudyKind>> {
+/// the study (after [`Study::check_with`], which fills in the stored metrics); a search of
+/// more than `validate::LARGE_STUDY` simulations needs `allow_large`.
+pub fn of(study: &Study, allow_large: bool) -> Result<Box<dyn StudyKind>> {
     Ok(match study.kind() {
         Kind::Simulate(_) => Box::new(simulate::Simulate),
         Kind::Sweep(_) => Box::new(sweep::Sweep),
-        Kind::MinVsa(search) => {
+        Kind::Search(SearchSpec::MinVsa(search)) => {
             Box::new(threshold::Settings::of(study, search, threshold::MIN_VSA)?)
         }
-        Kind::Threshold(search) => Box::new(threshold::Settings::of(
+        Kind::Search(SearchSpec::Threshold(search)) => Box::new(threshold::Settings::of(
             study,
             search,
             threshold::THRESHOLD,
         )?),
-        Kind::Pareto(settings) => Box::new(pareto::Pareto::of(study, settings)?),
+        Kind::Search(SearchSpec::Pareto(search)) => {
+            Box::new(pareto::Pareto::of(study, search, allow_large)?)
+        }
     })
 }
 

@@ -39,9 +39,10 @@ use crate::study::runner::{CaseWriter, RunOptions, run_points};
 use crate::study::sampling::Domain;
 use crate::study::sections::{GenerationRow, KindSections};
 use crate::study::session::{Finished, Session};
+use crate::study::spec::{Nsga2SearchSpec, SearchMethod};
 use crate::study::store::{Appender, Record, read_records};
 use crate::study::table::csv_line;
-use crate::study::validate::{Case, Study};
+use crate::study::validate::{Case, LARGE_STUDY, Study};
 
 /// NSGA-II convergence, one row per generation.
 pub const GENERATIONS_CSV: &str = "generations.csv";
@@ -126,8 +127,32 @@ pub struct Pareto {
 }
 
 impl Pareto {
-    /// Check the NSGA-II settings against the study's objectives and variables.
-    pub fn of(study: &Study, settings: &Nsga2Settings) -> Result<Pareto> {
+    /// Check the NSGA-II settings of the spec against the study's objectives and variables;
+    /// `method` must be `"nsga2"`, a setting left out takes its `Nsga2Settings` default, and
+    /// more than `validate::LARGE_STUDY` planned simulations (population × generations, in
+    /// checked arithmetic) need `allow_large`.
+    pub fn of(study: &Study, spec: &Nsga2SearchSpec, allow_large: bool) -> Result<Pareto> {
+        if let (Some(population), Some(generations)) = (spec.population, spec.generations) {
+            let planned = (population as u64).checked_mul(generations as u64);
+            if planned.is_none_or(|p| p > LARGE_STUDY && !allow_large) {
+                let found = planned.map_or("more than 2⁶⁴".to_string(), |p| p.to_string());
+                return Err(spec_error(
+                    study,
+                    "/search",
+                    format!(
+                        "expected population × generations of at most {LARGE_STUDY} \
+                         simulations without --allow-large, found {found}"
+                    ),
+                ));
+            }
+        }
+        let Some(SearchMethod::Nsga2) = spec.method else {
+            return Err(spec_error(
+                study,
+                "/search/method",
+                "expected \"nsga2\", found nothing",
+            ));
+        };
         if study.objective_terms().len() < 2 {
             return Err(spec_error(
                 study,
@@ -138,13 +163,22 @@ impl Pareto {
                 ),
             ));
         }
+        let d = Nsga2Settings::default();
+        let settings = Nsga2Settings {
+            population: spec.population.unwrap_or(d.population),
+            generations: spec.generations.unwrap_or(d.generations),
+            seed: spec.seed.unwrap_or(d.seed),
+            crossover_probability: spec
+                .crossover_probability
+                .unwrap_or(d.crossover_probability),
+            crossover_eta: spec.crossover_eta.unwrap_or(d.crossover_eta),
+            mutation_probability: spec.mutation_probability.or(d.mutation_probability),
+            mutation_eta: spec.mutation_eta.unwrap_or(d.mutation_eta),
+        };
         let genes = Genes::of(study)?;
         Nsga2::new(genes.bounds.clone(), settings.clone())
             .map_err(|m| spec_error(study, "/search", m))?;
-        Ok(Pareto {
-            genes,
-            settings: settings.clone(),
-        })
+        Ok(Pareto { genes, settings })
     }
 }
 

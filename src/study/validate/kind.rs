@@ -7,11 +7,11 @@ use serde_json::Value;
 
 use super::sections::{Problems, name_problem};
 use super::{Kind, NamedCase, Variable};
-use crate::json::{escape_pointer, from_value};
-use crate::nsga2::Nsga2Settings;
+use crate::json::escape_pointer;
 use crate::study::sampling::{Domain, Levels, Plan, SOBOL_MAX_DIMENSIONS, grid_count};
-use crate::study::spec::{KindSpec, Nsga2SearchSpec, SamplingSpec, SearchMethod, StudySpec};
+use crate::study::spec::{KindSpec, SamplingSpec, SearchSpec, StudySpec};
 
+/// The study's kind: the cases of a `simulate` study or a sweep, the `search` section of a
 /// The study's kind: the cases of a `simulate` study or a sweep, the `search` section of a
 /// search read into its kind's type (every problem at its `/search/…` pointer).
 pub(super) fn resolve_kind(
@@ -20,27 +20,25 @@ pub(super) fn resolve_kind(
     variables: &[Variable],
     p: &mut Problems<'_>,
 ) -> Option<Kind> {
-    if spec.search.is_some()
-        && !matches!(
-            spec.kind,
-            KindSpec::MinVsa | KindSpec::Threshold | KindSpec::Pareto
-        )
-    {
+    if spec.search.is_some() && !spec.kind.is_search() {
+        let searches: Vec<String> = KindSpec::ALL
+            .into_iter()
+            .filter(|k| k.is_search())
+            .map(|k| format!("\"{}\"", k.name()))
+            .collect();
+        let (last, rest) = searches.split_last().expect("there are search kinds");
         p.at((
             "/search".into(),
-            "\"search\" applies to kinds \"min_vsa\", \"threshold\" and \"pareto\"; \
-             expected none, found one"
-                .into(),
+            format!(
+                "\"search\" applies to kinds {} and {last}; expected none, found one",
+                rest.join(", ")
+            ),
         ));
     }
     match spec.kind {
         KindSpec::Simulate => named_cases(spec, base, p).map(Kind::Simulate),
         KindSpec::Sweep => sweep_plan(spec, variables, p).map(Kind::Sweep),
-        KindSpec::MinVsa => search_section(spec, p).map(Kind::MinVsa),
-        KindSpec::Threshold => search_section(spec, p).map(Kind::Threshold),
-        KindSpec::Pareto => search_section(spec, p)
-            .and_then(|s| nsga2_settings(s, p))
-            .map(Kind::Pareto),
+        search => search_settings(search, spec, p).map(Kind::Search),
     }
 }
 
@@ -256,11 +254,9 @@ fn domains(variables: &[Variable]) -> Vec<Domain> {
     variables.iter().map(|v| v.domain.clone()).collect()
 }
 
-/// The `search` object read as `T`; its problems are reported at `/search/…`.
-fn search_section<T: serde::de::DeserializeOwned>(
-    spec: &StudySpec,
-    p: &mut Problems<'_>,
-) -> Option<T> {
+/// The `search` object read as the settings of search kind `kind`; its problems are
+/// reported at `/search/…`.
+fn search_settings(kind: KindSpec, spec: &StudySpec, p: &mut Problems<'_>) -> Option<SearchSpec> {
     let Some(search) = &spec.search else {
         p.at((
             "/search".into(),
@@ -268,7 +264,7 @@ fn search_section<T: serde::de::DeserializeOwned>(
         ));
         return None;
     };
-    match from_value(&Value::Object(search.clone()), p.file) {
+    match SearchSpec::read(kind, &Value::Object(search.clone()), p.file)? {
         Ok(settings) => Some(settings),
         Err(e) => {
             let inner = if e.location == "/" { "" } else { &e.location };
@@ -276,28 +272,4 @@ fn search_section<T: serde::de::DeserializeOwned>(
             None
         }
     }
-}
-
-/// The NSGA-II settings of a `pareto` search: `method` must be `"nsga2"`, every setting left
-/// out takes its default (checked with the genes by `kinds::pareto`).
-fn nsga2_settings(spec: Nsga2SearchSpec, p: &mut Problems<'_>) -> Option<Nsga2Settings> {
-    let Some(SearchMethod::Nsga2) = spec.method else {
-        p.at((
-            "/search/method".into(),
-            "expected \"nsga2\", found nothing".into(),
-        ));
-        return None;
-    };
-    let d = Nsga2Settings::default();
-    Some(Nsga2Settings {
-        population: spec.population.unwrap_or(d.population),
-        generations: spec.generations.unwrap_or(d.generations),
-        seed: spec.seed.unwrap_or(d.seed),
-        crossover_probability: spec
-            .crossover_probability
-            .unwrap_or(d.crossover_probability),
-        crossover_eta: spec.crossover_eta.unwrap_or(d.crossover_eta),
-        mutation_probability: spec.mutation_probability.or(d.mutation_probability),
-        mutation_eta: spec.mutation_eta.unwrap_or(d.mutation_eta),
-    })
 }

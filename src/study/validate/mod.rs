@@ -18,12 +18,9 @@ use serde_json::Value;
 
 use super::objective::{Objective, objective_for};
 use super::sampling::{Domain, Plan};
-use super::spec::{
-    ConstraintSpec, ObjectiveSpec, ObjectiveTermSpec, StudySpec, ThresholdSearchSpec,
-};
+use super::spec::{ConstraintSpec, ObjectiveSpec, ObjectiveTermSpec, SearchSpec, StudySpec};
 use crate::error::{Error, InputError, Result};
 use crate::json::{from_value, read_value, set_number, set_pointer};
-use crate::nsga2::Nsga2Settings;
 use kind::resolve_kind;
 use metrics::{metric_problems, objective_metric_names};
 use sections::{
@@ -59,33 +56,29 @@ pub struct NamedCase {
 }
 
 /// The study's kind with what validation resolved of it: the cases of a `simulate` study or
-/// a sweep, the typed search settings of a search (whose cases are made as it runs). What each
-/// kind does with it is `study::kinds`'.
+/// a sweep, the typed settings of a search (whose cases are made as it runs). What each kind
+/// does with it is `study::kinds`'.
 #[derive(Debug, Clone)]
 pub enum Kind {
     /// Named cases.
     Simulate(Vec<NamedCase>),
     /// Sampled variable values.
     Sweep(Plan),
-    /// The least VSA stiffness search.
-    MinVsa(ThresholdSearchSpec),
-    /// A threshold search.
-    Threshold(ThresholdSearchSpec),
-    /// An NSGA-II search, with every setting the spec leaves out at its default.
-    Pareto(Nsga2Settings),
+    /// A search, with its settings.
+    Search(SearchSpec),
 }
 
 impl Kind {
     /// Whether the cases are made as the study runs (a search), not planned.
     pub fn is_search(&self) -> bool {
-        matches!(self, Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_))
+        matches!(self, Kind::Search(_))
     }
 
     /// The named cases of a `simulate` study (none for other kinds).
     pub fn named_cases(&self) -> &[NamedCase] {
         match self {
             Kind::Simulate(cases) => cases,
-            _ => &[],
+            Kind::Sweep(_) | Kind::Search(_) => &[],
         }
     }
 
@@ -94,9 +87,7 @@ impl Kind {
         match self {
             Kind::Simulate(_) => Some("kind \"simulate\" runs its named cases in one process"),
             Kind::Sweep(_) => None,
-            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => {
-                Some("a search (min_vsa, pareto) runs in one process")
-            }
+            Kind::Search(_) => Some("a search (min_vsa, pareto) runs in one process"),
         }
     }
 }
@@ -269,7 +260,7 @@ impl Study {
         match &self.kind {
             Kind::Sweep(plan) => plan.len(),
             Kind::Simulate(cases) => cases.len() as u64,
-            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => 0,
+            Kind::Search(_) => 0,
         }
     }
 
@@ -286,7 +277,7 @@ impl Study {
                 name: Some(cases[index as usize].name.clone()),
                 values: Vec::new(),
             },
-            Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => Case {
+            Kind::Search(_) => Case {
                 index,
                 name: None,
                 values: Vec::new(),
@@ -334,8 +325,8 @@ impl Study {
         format!("{:016x}", self.key_seed)
     }
 
-    /// Refuse more than [`LARGE_STUDY`] cases (or, for an NSGA-II search, planned
-    /// simulations: population × generations, in checked arithmetic) unless allowed.
+    /// Refuse more than [`LARGE_STUDY`] planned cases unless allowed (a search checks its
+    /// planned simulations itself, `study::kinds`).
     pub fn check_size(&self, allow_large: bool) -> Result<()> {
         let n = self.case_count();
         if n > LARGE_STUDY && !allow_large {
@@ -344,21 +335,6 @@ impl Study {
                 "/sampling",
                 format!("expected at most {LARGE_STUDY} cases without --allow-large, found {n}"),
             ));
-        }
-        if let Kind::Pareto(settings) = &self.kind {
-            let planned = (settings.population as u64).checked_mul(settings.generations as u64);
-            let too_many = planned.is_none_or(|p| p > LARGE_STUDY && !allow_large);
-            if too_many {
-                let found = planned.map_or("more than 2⁶⁴".to_string(), |p| p.to_string());
-                return Err(Error::input(
-                    &self.file,
-                    "/search",
-                    format!(
-                        "expected population × generations of at most {LARGE_STUDY} \
-                         simulations without --allow-large, found {found}"
-                    ),
-                ));
-            }
         }
         Ok(())
     }
@@ -411,7 +387,7 @@ impl Study {
                     docs.push(wrap(self.document(&self.case(i))));
                 }
             }
-            Kind::Sweep(_) | Kind::MinVsa(_) | Kind::Threshold(_) | Kind::Pareto(_) => {
+            Kind::Sweep(_) | Kind::Search(_) => {
                 for pick in [0usize, 1] {
                     let values = self
                         .variables
