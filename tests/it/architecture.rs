@@ -1,49 +1,40 @@
-//! The module rule of ARCHITECTURE.md: each top-level module of `src/` may use only the
-//! modules listed for it. Reads every `crate::name` path in the sources (grouped imports
+//! The module rule of ARCHITECTURE.md: each top-level module of `src/` uses exactly the
+//! modules its edges table lists (no more, and none listed in vain), and the modules inside
+//! `vehicle`, `study` and `report` use each other in one direction. Reads every `crate::name` path in the sources (grouped imports
 //! `use crate::{…}` are refused so that every path is seen).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// (module, modules it may use).
-const ALLOWED: &[(&str, &[&str])] = &[
-    ("error", &[]),
-    ("units", &[]),
-    ("format", &[]),
-    ("rng", &[]),
-    ("numerics", &["error"]),
-    ("json", &["error"]),
-    ("fsio", &["error"]),
-    ("screw", &[]),
-    ("qp", &["error"]),
-    ("pareto", &[]),
-    ("nsga2", &["pareto", "rng", "error"]),
-    (
-        "davies",
-        &["screw", "qp", "numerics", "error", "rng", "json"],
-    ),
-    ("mechanism", &["davies", "screw", "qp", "json", "error"]),
-    ("tire", &["numerics", "error", "json", "rng"]),
-    (
-        "vehicle",
-        &[
-            "davies", "screw", "qp", "tire", "numerics", "json", "units", "error",
-        ],
-    ),
-    (
-        "study",
-        &[
-            "vehicle", "tire", "pareto", "nsga2", "rng", "numerics", "json", "fsio", "units",
-            "format", "error",
-        ],
-    ),
-    (
-        "report",
-        &[
-            "study", "vehicle", "tire", "json", "fsio", "units", "format", "error",
-        ],
-    ),
-];
+/// The edges table of ARCHITECTURE.md (section "The edges"): module → the modules it uses,
+/// in rows `| \`module\` | \`a\`, \`b\` |` (`—` for none).
+fn documented_edges() -> BTreeMap<String, BTreeSet<String>> {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("ARCHITECTURE.md"))
+            .unwrap();
+    let section = doc
+        .split("\n## The edges\n")
+        .nth(1)
+        .expect("ARCHITECTURE.md has a section \"The edges\"");
+    let names = |cell: &str| -> BTreeSet<String> {
+        cell.split(',')
+            .map(|n| n.trim().trim_matches('`').to_string())
+            .filter(|n| !n.is_empty() && n != "—")
+            .collect()
+    };
+    let mut edges = BTreeMap::new();
+    for line in section.lines().take_while(|l| !l.starts_with("## ")) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        if cells.len() == 4 && cells[1].starts_with('`') {
+            edges.insert(cells[1].trim_matches('`').to_string(), names(cells[2]));
+        }
+    }
+    assert!(
+        !edges.is_empty(),
+        "no rows in ARCHITECTURE.md's edges table"
+    );
+    edges
+}
 
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -92,12 +83,13 @@ fn used_modules(text: &str) -> Result<Vec<String>, String> {
 }
 
 #[test]
-fn modules_use_only_the_layers_below_them() {
+fn modules_use_exactly_the_modules_architecture_md_lists() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let allowed: BTreeMap<&str, &[&str]> = ALLOWED.iter().copied().collect();
+    let documented = documented_edges();
     let mut files = Vec::new();
     sources(&src, &mut files);
     let mut problems = Vec::new();
+    let mut used_by: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for file in &files {
         let Some(module) = module_of(&src, file) else {
             continue;
@@ -113,17 +105,27 @@ fn modules_use_only_the_layers_below_them() {
         if module == "cli" {
             continue;
         }
-        let Some(may_use) = allowed.get(module.as_str()) else {
+        let Some(may_use) = documented.get(&module) else {
             problems.push(format!(
-                "{}: module '{module}' is not in the rule",
+                "{}: module '{module}' is not in ARCHITECTURE.md's edges",
                 file.display()
             ));
             continue;
         };
-        for u in used {
-            if u != module && !may_use.contains(&u.as_str()) {
+        for u in used.into_iter().filter(|u| *u != module) {
+            if !may_use.contains(&u) {
                 problems.push(format!("{}: '{module}' uses '{u}'", file.display()));
             }
+            used_by.entry(module.clone()).or_default().insert(u);
+        }
+    }
+    // An edge the table grants that no file uses would let a new dependency pass silently.
+    for (module, listed) in &documented {
+        let used = used_by.get(module).cloned().unwrap_or_default();
+        for unused in listed.difference(&used) {
+            problems.push(format!(
+                "ARCHITECTURE.md lists '{module}' → '{unused}', which no file of '{module}' uses"
+            ));
         }
     }
     assert!(
@@ -227,6 +229,81 @@ fn sibling_graph(top: &str) -> BTreeMap<String, std::collections::BTreeSet<Strin
     graph
 }
 
+/// The use graph of the files inside `src/<top>/`, each file its own module named by its
+/// path (`dynamic::eval`; a folder's `mod.rs`, which only declares and re-exports, is left
+/// out): each `crate::<top>::…` and `super::…` path resolved to the longest module it names.
+fn file_graph(top: &str) -> BTreeMap<String, BTreeSet<String>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src").join(top);
+    let mut files = Vec::new();
+    sources(&dir, &mut files);
+    let module_of = |file: &Path| -> Vec<String> {
+        let rel = file.strip_prefix(&dir).unwrap().with_extension("");
+        rel.components()
+            .map(|c| c.as_os_str().to_string_lossy().to_string())
+            .collect()
+    };
+    let modules: BTreeSet<Vec<String>> = files.iter().map(|f| module_of(f)).collect();
+    let resolve = |path: Vec<String>| -> Option<String> {
+        (1..=path.len()).rev().find_map(|k| {
+            let head = path[..k].to_vec();
+            let mut as_folder = head.clone();
+            as_folder.push("mod".into());
+            (modules.contains(&head) || modules.contains(&as_folder)).then(|| head.join("::"))
+        })
+    };
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for file in &files {
+        let own = module_of(file);
+        if own.last().is_some_and(|n| n == "mod") {
+            continue;
+        }
+        let name = own.join("::");
+        let text = std::fs::read_to_string(file).unwrap();
+        let code: String = text
+            .split("#[cfg(test)]")
+            .next()
+            .unwrap_or("")
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let word = |rest: &str| -> Vec<String> {
+            let path: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_' || *c == ':')
+                .collect();
+            path.split("::")
+                .filter(|p| !p.is_empty())
+                .map(String::from)
+                .collect()
+        };
+        let mut uses = BTreeSet::new();
+        let crate_prefix = format!("crate::{top}::");
+        for (i, _) in code.match_indices(&crate_prefix) {
+            uses.extend(resolve(word(&code[i + crate_prefix.len()..])));
+        }
+        for (i, _) in code.match_indices("super::") {
+            if code[..i].ends_with("super::") {
+                continue;
+            }
+            let rest = &code[i..];
+            let ups = rest.matches("super::").count().min(
+                rest.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == ':'))
+                    .next()
+                    .unwrap_or("")
+                    .matches("super")
+                    .count(),
+            );
+            let base = &own[..own.len().saturating_sub(ups)];
+            let tail = word(&rest["super::".len() * ups..]);
+            uses.extend(resolve([base.to_vec(), tail].concat()));
+        }
+        uses.retain(|u| *u != name && !name.starts_with(&format!("{u}::")));
+        graph.entry(name).or_default().extend(uses);
+    }
+    graph
+}
+
 /// Each module's siblings that use it back, through any path.
 fn cycles(graph: &BTreeMap<String, std::collections::BTreeSet<String>>) -> Vec<(String, String)> {
     let reach = |from: &str| {
@@ -253,7 +330,13 @@ fn cycles(graph: &BTreeMap<String, std::collections::BTreeSet<String>>) -> Vec<(
 }
 
 #[test]
-fn the_modules_inside_study_and_report_use_each_other_in_one_direction() {
+fn the_modules_inside_vehicle_study_and_report_use_each_other_in_one_direction() {
+    // `vehicle`'s two models are folders of several concepts each (the quasi-static model's
+    // step and run, the dynamic model's parameters, evaluation and run), which the run
+    // skeleton and the validated vehicle use one by one: its rule is between files.
+    let vehicle = file_graph("vehicle");
+    assert!(vehicle["dynamic::run"].contains("run"), "{vehicle:?}");
+    assert_eq!(cycles(&vehicle), Vec::<(String, String)>::new());
     assert_eq!(
         cycles(&sibling_graph("report")),
         Vec::<(String, String)>::new()
