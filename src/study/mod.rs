@@ -48,8 +48,8 @@ pub mod table;
 pub mod validate;
 
 pub use dlc::DoubleLaneChange;
-pub use objective::{AnalyticTest, CaseResult, CaseStatus, Objective, Recorded, objective_for};
+pub use objective::{AnalyticTest, CaseResult, CaseStatus, Objective, Recorded};
 pub use runner::{Mode, RunOptions, run_cases};
 pub use spec::StudySpec;
 pub use store::{Appender, Record, Shard};
-pub use validate::{Case, Study, prepare};
+pub use validate::{Case, Study, objective_for, prepare};

@@ -21,9 +21,6 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::dlc::DoubleLaneChange;
-use super::spec::ObjectiveSpec;
-use super::validate::Study;
 use crate::error::{InputError, Result};
 use crate::tire::MagicFormula;
 use crate::vehicle::run::Row;
@@ -234,25 +231,6 @@ impl TireCache {
             entries.insert(path.to_path_buf(), (stamp, tire));
         }
         Ok(tire)
-    }
-}
-
-/// The objective a study asks for.
-///
-/// `vehicle_dlc` (the default) is the double-lane-change simulation; its relative paths (the
-/// tire file) start at the vehicle file's folder, or at the spec's for an inline vehicle.
-/// `analytic_test` is the built-in closed-form test function.
-pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
-    match study.objective() {
-        ObjectiveSpec::VehicleDlc => Ok(Box::new(DoubleLaneChange::new(study.vehicle_dir()))),
-        ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
-            study
-                .variables()
-                .iter()
-                .map(|v| (v.path.clone(), v.domain.bounds()))
-                .collect(),
-            settings.delay_ms,
-        ))),
     }
 }
 

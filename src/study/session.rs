@@ -11,7 +11,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
 
-use super::objective::{Objective, objective_for};
+use super::objective::Objective;
 use super::output::{Records, StudyReport, Tally, commit_report, write_results};
 use super::runner::{Mode, RunOptions, run_cases};
 use super::sections::KindSections;
@@ -19,6 +19,7 @@ use super::store::{
     Appender, CaseIndex, CaseRange, Layout, Record, RunFiles, Shard, Snapshot, read_records,
     read_snapshot, scan_records,
 };
+use super::validate::objective_for;
 use super::validate::{Case, Study};
 use crate::error::{Error, Result};
 use crate::fsio;

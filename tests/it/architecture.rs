@@ -341,14 +341,10 @@ fn the_modules_inside_vehicle_study_and_report_use_each_other_in_one_direction()
         cycles(&sibling_graph("report")),
         Vec::<(String, String)>::new()
     );
-    // The one loop left is the objective's: `objective_for` reads the `Study`, and
-    // `validate` checks the spec's metric names against the objective (`dlc` is one).
-    let objective = ["dlc", "objective", "validate"];
-    let study: Vec<(String, String)> = cycles(&sibling_graph("study"))
-        .into_iter()
-        .filter(|(a, b)| !(objective.contains(&a.as_str()) && objective.contains(&b.as_str())))
-        .collect();
-    assert_eq!(study, Vec::<(String, String)>::new());
+    assert_eq!(
+        cycles(&sibling_graph("study")),
+        Vec::<(String, String)>::new()
+    );
     let graph = sibling_graph("study");
     assert!(graph["kinds"].contains("session") && graph["session"].contains("output"));
     assert!(!graph["session"].contains("kinds"), "{graph:?}");

@@ -16,7 +16,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use super::objective::{Objective, objective_for};
+use super::dlc::DoubleLaneChange;
+use super::objective::{AnalyticTest, Objective};
 use super::sampling::{Domain, Plan};
 use super::spec::{ConstraintSpec, ObjectiveSpec, ObjectiveTermSpec, SearchSpec, StudySpec};
 use crate::error::{Error, InputError, Result};
@@ -466,6 +467,25 @@ impl Fnv1a {
     }
     pub(crate) fn finish(self) -> u64 {
         self.0
+    }
+}
+
+/// The objective a study asks for.
+///
+/// `vehicle_dlc` (the default) is the double-lane-change simulation; its relative paths (the
+/// tire file) start at the vehicle file's folder, or at the spec's for an inline vehicle.
+/// `analytic_test` is the built-in closed-form test function.
+pub fn objective_for(study: &Study) -> Result<Box<dyn Objective>> {
+    match study.objective() {
+        ObjectiveSpec::VehicleDlc => Ok(Box::new(DoubleLaneChange::new(study.vehicle_dir()))),
+        ObjectiveSpec::AnalyticTest(settings) => Ok(Box::new(AnalyticTest::new(
+            study
+                .variables()
+                .iter()
+                .map(|v| (v.path.clone(), v.domain.bounds()))
+                .collect(),
+            settings.delay_ms,
+        ))),
     }
 }
 
