@@ -15,7 +15,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pushrod::vehicle::columns::{self, ColumnKind};
+use pushrod::vehicle::columns::ColumnKind;
 use pushrod::vehicle::run::Recorder;
 use pushrod::vehicle::{VehicleModel, simulate};
 
@@ -26,13 +26,12 @@ fn paper_cells() -> Vec<f64> {
     let model = VehicleModel::from_document(&doc, "paper", path.parent().unwrap()).expect("valid");
     let mut recorder = Recorder::default();
     simulate(&model, &mut recorder);
-    let cols: Vec<_> = columns::columns_for(&recorder.rows)
-        .filter(|c| matches!(c.kind, ColumnKind::Real))
-        .collect();
     recorder
         .rows
         .iter()
-        .flat_map(|row| cols.iter().map(move |c| (c.get)(row)))
+        .flat_map(|row| (0..row.len()).map(move |i| row.cell(i)))
+        .filter(|(kind, _)| matches!(kind, ColumnKind::Real))
+        .map(|(_, v)| v)
         .collect()
 }
 

@@ -11,27 +11,27 @@ use super::svg::{COLORS, Chart, Marker, Series};
 use crate::error::{Error, Result};
 use crate::fsio::AtomicFile;
 use crate::study::store::RunFiles;
-use crate::vehicle::columns::{self, Column, ColumnKind};
+use crate::vehicle::columns::ColumnKind;
 use crate::vehicle::dynamic::DynOutputs;
 use crate::vehicle::manoeuvre::TrackManoeuvre;
-use crate::vehicle::run::{Observer, Row};
+use crate::vehicle::run::{Observer, Row, common_column, common_column_names};
 use crate::vehicle::track::Pose;
 use crate::vehicle::{RunOutcome, VehicleModel};
 
-/// Append one row of the time series to `out` as a CSV line: the `columns` of the run's
-/// model ([`columns::columns_for`]).
-fn timeseries_line(out: &mut Vec<u8>, columns: &[&Column], row: &Row) {
+/// Append one row of the time series to `out` as a CSV line: the cells of the row's model's
+/// column table.
+fn timeseries_line(out: &mut Vec<u8>, row: &Row) {
+    let cells = row.len();
     // Room for the longest cells (24 bytes and a comma), so no cell grows the buffer.
-    out.reserve(25 * columns.len() + 1);
-    for c in columns {
-        let v = (c.get)(row);
-        match c.kind {
-            ColumnKind::Flag => out.push(if v as u8 == 0 { b'0' } else { b'1' }),
-            ColumnKind::Real => crate::format::push_number_bytes(out, v),
+    out.reserve(25 * cells + 1);
+    for i in 0..cells {
+        match row.cell(i) {
+            (ColumnKind::Flag, v) => out.push(if v as u8 == 0 { b'0' } else { b'1' }),
+            (ColumnKind::Real, v) => crate::format::push_number_bytes(out, v),
         }
         out.push(b',');
     }
-    end_line(out, !columns.is_empty());
+    end_line(out, cells > 0);
 }
 
 /// End a CSV line whose cells were each followed by a comma (`cells`: it has some): the
@@ -128,29 +128,28 @@ struct DynamicChartRow {
     normal_force_n: [f64; 4],
 }
 
-/// The getters of the [`CHARTED`] columns.
-type ChartGetters = [fn(&Row) -> f64; CHARTED.len()];
+/// The indices of the [`CHARTED`] columns, which every model's table has at the same place.
+type ChartColumns = [usize; CHARTED.len()];
 
-fn chart_getters() -> ChartGetters {
-    CHARTED.map(|name| {
-        columns::column(name)
-            .expect("chart columns are in the column tables")
-            .get
-    })
+fn chart_columns() -> ChartColumns {
+    CHARTED.map(|name| common_column(name).expect("chart columns are every model's"))
 }
 
 impl ChartRow {
-    fn of(row: &Row, getters: &ChartGetters) -> Self {
+    fn of(row: &Row, columns: &ChartColumns) -> Self {
         Self {
-            t_s: row.outputs.t_s,
-            values: getters.map(|get| get(row)),
-            dynamic: row.dynamic.as_ref().map(|d| DynamicChartRow {
-                path_x_m: d.path_x_m,
-                path_y_m: d.path_y_m,
-                heading_rad: d.heading_rad,
-                steer_rad: d.steer_rad,
-                ay_mps2: d.ay_mps2,
-                normal_force_n: d.normal_force_n,
+            t_s: row.t_s(),
+            values: columns.map(|i| row.cell(i).1),
+            dynamic: row.dynamic().map(|r| {
+                let d = &r.outputs;
+                DynamicChartRow {
+                    path_x_m: d.path_x_m,
+                    path_y_m: d.path_y_m,
+                    heading_rad: d.heading_rad,
+                    steer_rad: d.steer_rad,
+                    ay_mps2: d.ay_mps2,
+                    normal_force_n: d.normal_force_n,
+                }
             }),
         }
     }
@@ -454,8 +453,8 @@ pub struct RunWriter<'a> {
     model: &'a VehicleModel,
     timeseries: Lines,
     track: Option<(&'a TrackManoeuvre, Lines)>,
-    /// The time series' columns, known from the first row.
-    columns: Option<Vec<&'static Column>>,
+    /// Whether the time series' header (the first row's columns) is written.
+    header: bool,
     /// Rows written: every `output_every`-th step (and the last).
     output_every: u64,
     /// The last step, when it was not written (yet).
@@ -467,7 +466,7 @@ pub struct RunWriter<'a> {
     written: u64,
     kept: Vec<ChartRow>,
     last: Option<ChartRow>,
-    chart_getters: ChartGetters,
+    chart_columns: ChartColumns,
     /// The first write error; later rows are not written.
     error: Option<Error>,
 }
@@ -508,7 +507,7 @@ impl<'a> RunWriter<'a> {
             model,
             timeseries: Lines::create(&dir.join(RunFiles::TIMESERIES))?,
             track,
-            columns: None,
+            header: false,
             output_every,
             unwritten: None,
             chart_every,
@@ -516,17 +515,17 @@ impl<'a> RunWriter<'a> {
             written: 0,
             kept: Vec::with_capacity(planned_rows.div_ceil(chart_every) as usize + 1),
             last: None,
-            chart_getters: chart_getters(),
+            chart_columns: chart_columns(),
             error: None,
         })
     }
 
-    /// Write the time series' header, with the columns that `rows` (the first row, or none)
-    /// call for.
-    fn write_header(&mut self, rows: &[Row]) -> Result<()> {
-        let columns: Vec<&Column> = columns::columns_for(rows).collect();
-        push_header(&mut self.timeseries.pending, &columns);
-        self.columns = Some(columns);
+    /// Write the time series' header: the columns of `first` (the first row), or without a
+    /// row the columns every model has.
+    fn write_header(&mut self, first: Option<&Row>) -> Result<()> {
+        let names = first.map_or_else(common_column_names, Row::column_names);
+        push_header(&mut self.timeseries.pending, &names);
+        self.header = true;
         self.timeseries.after_line()
     }
 
@@ -537,7 +536,7 @@ impl<'a> RunWriter<'a> {
         {
             self.error = Some(e);
         }
-        let kept = ChartRow::of(row, &self.chart_getters);
+        let kept = ChartRow::of(row, &self.chart_columns);
         if self.written.is_multiple_of(self.chart_every) {
             self.kept.push(kept);
             self.last = None;
@@ -548,14 +547,13 @@ impl<'a> RunWriter<'a> {
     }
 
     fn write_row(&mut self, row: &Row) -> Result<()> {
-        if self.columns.is_none() {
-            self.write_header(std::slice::from_ref(row))?;
+        if !self.header {
+            self.write_header(Some(row))?;
         }
-        let columns = self.columns.as_deref().unwrap_or(&[]);
-        timeseries_line(&mut self.timeseries.pending, columns, row);
+        timeseries_line(&mut self.timeseries.pending, row);
         self.timeseries.after_line()?;
-        if let (Some((tm, file)), Some(d)) = (&mut self.track, &row.dynamic) {
-            track_line(&mut file.pending, tm, d);
+        if let (Some((tm, file)), Some(d)) = (&mut self.track, row.dynamic()) {
+            track_line(&mut file.pending, tm, &d.outputs);
             file.after_line()?;
         }
         Ok(())
@@ -570,8 +568,8 @@ impl<'a> RunWriter<'a> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        if self.columns.is_none() {
-            self.write_header(&[])?;
+        if !self.header {
+            self.write_header(None)?;
         }
         if let Some(last) = self.last.take() {
             self.kept.push(last);
@@ -633,12 +631,12 @@ impl Observer for RunWriter<'_> {
 }
 
 /// The header line of the time series.
-fn push_header(out: &mut Vec<u8>, columns: &[&Column]) {
-    for c in columns {
-        out.extend_from_slice(c.name.as_bytes());
+fn push_header(out: &mut Vec<u8>, names: &[&str]) {
+    for name in names {
+        out.extend_from_slice(name.as_bytes());
         out.push(b',');
     }
-    end_line(out, !columns.is_empty());
+    end_line(out, !names.is_empty());
 }
 
 /// A streamed CSV file: lines are built in `pending` and written in chunks of at least

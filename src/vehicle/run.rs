@@ -8,10 +8,9 @@
 
 use serde::Serialize;
 
-use super::dynamic::DynOutputs;
+use super::columns::{Column, ColumnKind};
 use super::metrics::Metrics;
 use super::model::VehicleModel;
-use super::quasi_static::StepOutputs;
 use super::spec::RideFrequencyMass;
 
 /// How a run ended.
@@ -119,18 +118,103 @@ impl Failure {
     }
 }
 
-/// One recorded row: the outputs plus the per-step flags.
+/// One recorded row of a run: the row of the model that ran it. Its cells are its model's
+/// column table's (`quasi_static::COLUMNS`, `dynamic::COLUMNS`), whose first
+/// [`COMMON_COLUMNS`] columns are the same quantities in the same order (the front axle's,
+/// in the quasi-static model's terms), so a chart of those reads every run alike.
+// Rows go to observers by reference, one per step: boxing the larger variant would cost an
+// allocation a step to save the recorders some bytes.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
-pub struct Row {
-    /// Outputs of the evaluation at the start of the step.
-    pub outputs: StepOutputs,
-    /// Tire past the peak of its curve (left, right).
-    pub saturated: [bool; 2],
-    /// Normal force below zero (left, right).
-    pub lifted: [bool; 2],
-    /// The dynamic model's full row (all four wheels and the chassis states); `None` for the
-    /// quasi-static model.
-    pub dynamic: Option<DynOutputs>,
+pub enum Row {
+    /// A row of the quasi-static model.
+    QuasiStatic(super::quasi_static::Row),
+    /// A row of the dynamic model.
+    Dynamic(super::dynamic::Row),
+}
+
+/// How many leading columns every model's table shares, name for name.
+pub const COMMON_COLUMNS: usize = 36;
+
+impl Row {
+    /// Time \[s\].
+    #[inline]
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Row::QuasiStatic(r) => r.outputs.t_s,
+            Row::Dynamic(r) => r.outputs.t_s,
+        }
+    }
+
+    /// The names of this row's columns, in file order.
+    pub fn column_names(&self) -> Vec<&'static str> {
+        match self {
+            Row::QuasiStatic(_) => names(super::quasi_static::COLUMNS),
+            Row::Dynamic(_) => names(super::dynamic::COLUMNS),
+        }
+    }
+
+    /// How many columns this row has.
+    #[inline]
+    pub fn len(&self) -> usize {
+        match self {
+            Row::QuasiStatic(_) => super::quasi_static::COLUMNS.len(),
+            Row::Dynamic(_) => super::dynamic::COLUMNS.len(),
+        }
+    }
+
+    /// Whether the row has no columns (never: every model has its table).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Column `i`'s kind and value (`i` < [`Row::len`]).
+    #[inline]
+    pub fn cell(&self, i: usize) -> (ColumnKind, f64) {
+        fn of<R>(table: &[Column<R>], i: usize, row: &R) -> (ColumnKind, f64) {
+            let c = &table[i];
+            (c.kind, (c.get)(row))
+        }
+        match self {
+            Row::QuasiStatic(r) => of(super::quasi_static::COLUMNS, i, r),
+            Row::Dynamic(r) => of(super::dynamic::COLUMNS, i, r),
+        }
+    }
+
+    /// The dynamic model's row, if this is one (its four wheels, path and heading).
+    #[inline]
+    pub fn dynamic(&self) -> Option<&super::dynamic::Row> {
+        match self {
+            Row::Dynamic(r) => Some(r),
+            Row::QuasiStatic(_) => None,
+        }
+    }
+
+    /// The quasi-static model's row, if this is one.
+    #[inline]
+    pub fn quasi_static(&self) -> Option<&super::quasi_static::Row> {
+        match self {
+            Row::QuasiStatic(r) => Some(r),
+            Row::Dynamic(_) => None,
+        }
+    }
+}
+
+fn names<R>(table: &[Column<R>]) -> Vec<&'static str> {
+    table.iter().map(|c| c.name).collect()
+}
+
+/// The names of the columns every model's table begins with.
+pub fn common_column_names() -> Vec<&'static str> {
+    names(&super::quasi_static::COLUMNS[..COMMON_COLUMNS])
+}
+
+/// The index of the shared column `name` in every model's table.
+pub fn common_column(name: &str) -> Option<usize> {
+    super::quasi_static::COLUMNS[..COMMON_COLUMNS]
+        .iter()
+        .position(|c| c.name == name)
 }
 
 /// Receives every recorded row of a run.
@@ -138,8 +222,7 @@ pub trait Observer {
     /// Called once per time step, in time order.
     fn on_row(&mut self, _row: &Row) {}
 
-    /// Whether this observer looks at rows at all (false: the run skips building them, e.g.
-    /// the dynamic model's front-axle view).
+    /// Whether this observer looks at rows at all (false: the run skips building them).
     fn wants_rows(&self) -> bool {
         true
     }
@@ -244,6 +327,24 @@ mod tests {
         assert_eq!(lift_crossing(1.0, -5.0, 2.0, -1.0), 2.0);
         // A chord whose zero lies before the interval: its start.
         assert_eq!(lift_crossing(1.0, -1.0, 2.0, -5.0), 1.0);
+    }
+
+    /// Every model's table begins with the same columns, name for name and kind for kind.
+    #[test]
+    fn the_models_share_their_leading_columns() {
+        let (qs, dynamic) = (
+            super::super::quasi_static::COLUMNS,
+            super::super::dynamic::COLUMNS,
+        );
+        assert_eq!(qs.len(), COMMON_COLUMNS);
+        for (a, b) in qs.iter().zip(&dynamic[..COMMON_COLUMNS]) {
+            assert_eq!((a.name, a.kind), (b.name, b.kind));
+        }
+        let mut all: Vec<_> = names(dynamic);
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), dynamic.len(), "dynamic column names are unique");
+        assert_eq!(common_column("fn_left_n"), Some(7));
     }
 
     #[test]

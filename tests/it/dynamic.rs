@@ -226,7 +226,13 @@ fn step_steer(deg: f64, hold_s: f64) -> Vec<(&'static str, Value)> {
 fn last_row(model: &VehicleModel) -> (RunStatus, pushrod::vehicle::dynamic::DynOutputs) {
     let mut rec = Recorder::default();
     let out = simulate(model, &mut rec);
-    let row = rec.rows.last().expect("rows").dynamic.expect("dynamic row");
+    let row = rec
+        .rows
+        .last()
+        .expect("rows")
+        .dynamic()
+        .expect("dynamic row")
+        .outputs;
     (out.status, row)
 }
 
@@ -332,7 +338,7 @@ fn free_roll_decay_follows_the_linear_prediction() {
     let mut worst: f64 = 0.0;
     let mut crossed = false;
     for row in &rec.rows {
-        let dyn_row = row.dynamic.expect("dynamic row");
+        let dyn_row = row.dynamic().expect("dynamic row").outputs;
         worst = worst.max((dyn_row.roll_rad - x[2]).abs());
         crossed |= dyn_row.roll_rad < -0.05 * phi0;
         let k1 = f(x);
@@ -373,7 +379,7 @@ fn mirror_symmetry() {
         );
     };
     for (ra, rb) in a.iter().zip(&b) {
-        let (p, q) = (ra.dynamic.unwrap(), rb.dynamic.unwrap());
+        let (p, q) = (ra.dynamic().unwrap().outputs, rb.dynamic().unwrap().outputs);
         let t = p.t_s;
         close(
             p.lateral_velocity_m_per_s,
@@ -401,7 +407,7 @@ fn straight_run_stays_straight() {
     let d = dm(&model);
     let statics = eval::statics(&model, d).unwrap();
     for row in &rows {
-        let r = row.dynamic.unwrap();
+        let r = row.dynamic().unwrap().outputs;
         assert!(
             r.lateral_velocity_m_per_s.abs() < 1e-12,
             "{}",
@@ -429,7 +435,7 @@ fn a_wheel_lifts_and_lands_again() {
     let mut landed = false;
     let mut was_airborne = [false; 4];
     for row in &rec.rows {
-        let r = row.dynamic.unwrap();
+        let r = row.dynamic().unwrap().outputs;
         for i in 0..4 {
             assert!(r.normal_force_n[i] >= 0.0);
             assert!(r.lift_height_m[i] >= 0.0);
@@ -520,7 +526,10 @@ fn stiff_coupled_arb_is_stable_with_the_default_integrator() {
     // Smooth: the bar's twist (ℓ_L − ℓ_R) changes no faster than the roll mode allows.
     let twist: Vec<f64> = rows
         .iter()
-        .map(|r| r.outputs.strut_length_m[0] - r.outputs.strut_length_m[1])
+        .map(|r| {
+            let d = &r.dynamic().expect("dynamic row").outputs;
+            d.strut_length_m[0] - d.strut_length_m[1]
+        })
         .collect();
     let mut sign_changes = 0;
     for w in twist.windows(3) {
@@ -554,17 +563,20 @@ fn energy_balance_of_a_heave_drop() {
         ]);
         let (status, rows) = rows_of(&model);
         assert_eq!(status, RunStatus::Ok);
-        let first = rows[0].dynamic.unwrap();
+        let first = rows[0].dynamic().unwrap().outputs;
         let e0 = first.kinetic_energy_j + first.potential_energy_j;
         let mut work = 0.0;
         let mut dissipated = 0.0;
         for pair in rows.windows(2) {
-            let (p, q) = (pair[0].dynamic.unwrap(), pair[1].dynamic.unwrap());
+            let (p, q) = (
+                pair[0].dynamic().unwrap().outputs,
+                pair[1].dynamic().unwrap().outputs,
+            );
             let h = q.t_s - p.t_s;
             work += 0.5 * h * (p.tire_power_w + q.tire_power_w);
             dissipated += 0.5 * h * (p.dissipation_w + q.dissipation_w);
         }
-        let last = rows.last().unwrap().dynamic.unwrap();
+        let last = rows.last().unwrap().dynamic().unwrap().outputs;
         let e1 = last.kinetic_energy_j + last.potential_energy_j;
         assert!(dissipated > 0.5 * (e0 - e1).abs().max(1.0), "{dissipated}");
         ((e1 - e0) - (work - dissipated)).abs() / dissipated
@@ -613,7 +625,7 @@ fn quasi_static_is_the_default() {
     let mut rec = Recorder::default();
     let outcome = simulate(&model, &mut rec);
     assert!(outcome.metrics.dynamic.is_none());
-    assert!(rec.rows.iter().all(|r| r.dynamic.is_none()));
+    assert!(rec.rows.iter().all(|r| r.dynamic().is_none()));
     let spec: pushrod::vehicle::VehicleSpec =
         serde_json::from_value(pushrod::json::read_value(&path).unwrap()).unwrap();
     let text = serde_json::to_string(&spec).unwrap();
@@ -664,7 +676,7 @@ mod extreme {
             let mut rec = Recorder::default();
             let outcome = simulate(&model, &mut rec);
             for row in &rec.rows {
-                let r = row.dynamic.unwrap();
+                let r = row.dynamic().unwrap().outputs;
                 prop_assert!(r.normal_force_n.iter().all(|f| f.is_finite() && *f >= 0.0));
                 prop_assert!(r.roll_rad.is_finite() && r.yaw_rate_rad_s.is_finite());
             }
@@ -737,14 +749,15 @@ fn limit_vehicle(eps: f64) -> VehicleModel {
 /// a_y [m/s²] and the front slip angles \[rad\].
 fn limit_errors(dynamic: &[Row], quasi_static: &[Row]) -> [f64; 5] {
     let mut err = [0.0_f64; 5];
-    let f0 = quasi_static[0].outputs.normal_force_n[0];
+    let front = |r: &Row| r.quasi_static().expect("quasi-static row").outputs;
+    let f0 = front(&quasi_static[0]).normal_force_n[0];
     for (d, q) in dynamic.iter().zip(quasi_static) {
-        let (d, q) = (&d.outputs, &q.outputs);
+        let (d, q) = (&d.dynamic().expect("dynamic row").outputs, &front(q));
         assert!((d.t_s - q.t_s).abs() < 1e-12);
         for s in 0..2 {
             err[0] = err[0].max((d.normal_force_n[s] - q.normal_force_n[s]).abs() / f0);
             err[1] = err[1].max((d.strut_length_m[s] - q.strut_length_m[s]).abs());
-            err[4] = err[4].max((d.alpha_rad[s] - q.alpha_rad[s]).abs());
+            err[4] = err[4].max((d.alpha_used_rad[s] - q.alpha_rad[s]).abs());
         }
         err[3] = err[3].max((d.ay_mps2 - q.ay_mps2).abs());
         err[2] = err[2].max((d.roll_rad - q.roll_rad).abs());

@@ -194,10 +194,10 @@ fn track_straight_lane_keeps_zero_steer_and_zero_deviation() {
     assert!(t.max_path_deviation_m < 1e-12, "{}", t.max_path_deviation_m);
     assert!(t.passed);
     for row in &rec.rows {
-        let d = row.dynamic.as_ref().unwrap();
+        let d = &row.dynamic().unwrap().outputs;
         assert!(d.steer_rad[0].abs() < 1e-12 && d.path_y_m.abs() < 1e-12);
     }
-    let last = rec.rows.last().unwrap().dynamic.unwrap();
+    let last = rec.rows.last().unwrap().dynamic().unwrap().outputs;
     // The run ends on the step nearest to the path's end.
     let step = model.speed_m_per_s * model.simulation.dt_s;
     assert!(close(last.path_x_m, 60.0, step), "{}", last.path_x_m);
@@ -241,7 +241,7 @@ fn track_constant_radius_curve_steady_steer_is_kinematic_plus_understeer() {
     let steady: Vec<_> = rec
         .rows
         .iter()
-        .filter_map(|r| r.dynamic)
+        .filter_map(|r| r.dynamic().map(|d| d.outputs))
         .filter(|d| d.path_x_m > 40.0 && d.path_x_m < 60.0)
         .collect();
     assert!(steady.len() > 1000);
@@ -310,7 +310,7 @@ fn track_default_manoeuvre_is_the_steering_profile() {
     assert_eq!(oa.status, ob.status);
     assert_eq!(a.rows.len(), b.rows.len());
     for (ra, rb) in a.rows.iter().zip(&b.rows) {
-        let (da, db) = (ra.dynamic.unwrap(), rb.dynamic.unwrap());
+        let (da, db) = (ra.dynamic().unwrap().outputs, rb.dynamic().unwrap().outputs);
         assert_eq!(da.normal_force_n, db.normal_force_n);
         assert_eq!(da.steer_rad, db.steer_rad);
     }
@@ -398,7 +398,7 @@ fn track_iso3888_1_runs_through_the_whole_track() {
     let mut rec = Recorder::default();
     let out = simulate(&m, &mut rec);
     assert_eq!(out.status, RunStatus::Ok);
-    let last = rec.rows.last().unwrap().dynamic.unwrap();
+    let last = rec.rows.last().unwrap().dynamic().unwrap().outputs;
     assert!(last.path_x_m > 110.0);
     let t = out.metrics.track.unwrap();
     assert!(t.max_path_deviation_m > 0.0 && t.peak_steer_deg > 0.0);

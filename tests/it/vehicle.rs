@@ -2,14 +2,20 @@
 
 use crate::common::*;
 use approx::assert_relative_eq;
-use pushrod::vehicle::run::{Recorder, Row};
+use pushrod::vehicle::quasi_static::Row;
+use pushrod::vehicle::run::Recorder;
 use pushrod::vehicle::{GRAVITY, RunStatus, VehicleModel, simulate};
 use serde_json::json;
 
 fn run(model: &VehicleModel) -> (pushrod::vehicle::RunOutcome, Vec<Row>) {
     let mut recorder = Recorder::default();
     let outcome = simulate(model, &mut recorder);
-    (outcome, recorder.rows)
+    let rows = recorder.rows.iter();
+    (
+        outcome,
+        rows.map(|r| *r.quasi_static().expect("a quasi-static row"))
+            .collect(),
+    )
 }
 
 /// The "always-true check" of docs/model.md (*One time step*): at every step the lateral

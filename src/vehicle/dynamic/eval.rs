@@ -116,6 +116,8 @@ pub struct DynOutputs {
     pub sideslip_rad: f64,
     /// Lateral acceleration of the whole vehicle's CG, ΣF_y/m (its momentum balance) [m/s²].
     pub ay_mps2: f64,
+    /// Path curvature a_y/V² of the front-axle view [1/m].
+    pub curvature_per_m: f64,
     /// Heading \[rad\].
     pub heading_rad: f64,
     /// Lateral position of P on the road \[m\].
@@ -1135,6 +1137,7 @@ fn outputs(
         yaw_rate_rad_s: ch.yaw_rate,
         sideslip_rad: atan2(x[V], c.model.speed_m_per_s),
         ay_mps2: ch.ay,
+        curvature_per_m: ch.ay / (c.model.speed_m_per_s * c.model.speed_m_per_s),
         heading_rad: x[PSI],
         path_y_m: x[Y],
         heave_m: x[Z],

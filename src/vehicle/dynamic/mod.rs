@@ -8,14 +8,16 @@
 //! shares the vehicle file, the corner linkage, the tire and the steering with the
 //! quasi-static model.
 
+pub mod columns;
 pub mod eval;
 pub mod linear;
 pub mod model;
 pub mod run;
 pub mod spec;
 
+pub use columns::COLUMNS;
 pub use eval::{DynOutputs, DynState, DynStatics, WHEELS};
 pub use linear::{LinearYawRoll, yaw_roll};
 pub use model::DynamicModel;
-pub use run::{DynamicMetrics, WheelMetrics, simulate};
+pub use run::{DynamicMetrics, Row, WheelMetrics, simulate};
 pub use spec::{DynamicSpec, LateralTireModel, ModelKind, TurnModel, VsaAxles};

@@ -39,9 +39,8 @@ use crate::vehicle::integrate::{self, axpy};
 use crate::vehicle::manoeuvre::{TrackManoeuvre, TrackMetrics};
 use crate::vehicle::metrics::Metrics;
 use crate::vehicle::model::VehicleModel;
-use crate::vehicle::quasi_static::StepOutputs;
 use crate::vehicle::run::{
-    Failure, Observer, Row, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
+    self, Failure, Observer, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
 };
 use crate::vehicle::spec::Integrator;
 use crate::vehicle::track::{Pose, strike};
@@ -51,6 +50,15 @@ pub const NHTSA_LIFT_M: f64 = 0.0508;
 
 /// ROS2's γ = 1 + 1/√2.
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+
+/// One row of the dynamic model's time series (its columns: [`super::COLUMNS`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    /// Everything the evaluation at the start of the step computed.
+    pub outputs: DynOutputs,
+    /// Front tire past the peak of its curve (left, right).
+    pub saturated: [bool; 2],
+}
 
 /// Per-wheel metrics (FL, FR, RL, RR).
 #[derive(Debug, Clone, Copy, Default, Serialize)]
@@ -258,36 +266,6 @@ fn check_state(dm: &DynamicModel, statics: &DynStatics, x: &DynState) -> Result<
 /// the vehicle is tipping over).
 const ROLLOVER_RAD: f64 = std::f64::consts::FRAC_PI_6;
 
-/// The front-axle view of a dynamic row, in the quasi-static model's output structure.
-fn front_view(model: &VehicleModel, out: &DynOutputs) -> StepOutputs {
-    let speed = model.speed_m_per_s;
-    StepOutputs {
-        t_s: out.t_s,
-        steer_rad: out.steer_rad,
-        curvature_per_m: out.ay_mps2 / (speed * speed),
-        ay_mps2: out.ay_mps2,
-        alpha_rad: [out.alpha_used_rad[0], out.alpha_used_rad[1]],
-        normal_force_n: [out.normal_force_n[0], out.normal_force_n[1]],
-        lateral_force_n: [out.lateral_force_n[0], out.lateral_force_n[1]],
-        strut_length_m: out.strut_length_m,
-        strut_rate_mps: out.strut_rate_mps,
-        spring_force_n: out.spring_force_n,
-        damper_force_n: out.damper_force_n,
-        vsa_force_n: out.vsa_force_n,
-        stop_force_n: out.stop_force_n,
-        strut_force_n: out.strut_force_n,
-        roll_rad: out.roll_rad,
-        roll_rate_rad_s: out.roll_rate_rad_s,
-        inclination_rad: [out.inclination_rad[0], out.inclination_rad[1]],
-        track_m: out.track_m,
-        contact_y_m: [out.contact_y_m[0], out.contact_y_m[1]],
-        cg_m: out.cg_m,
-        vsa_stiffness_n_per_m: out.vsa_stiffness_n_per_m,
-        least_squares: false,
-        closure_error_m: out.closure_error_m,
-    }
-}
-
 /// Whether each front tire works past the peak of its curve (never for the linear law).
 fn saturation(design: &Design, out: &DynOutputs) -> [bool; 2] {
     let Design { model, dm, statics } = *design;
@@ -308,7 +286,7 @@ struct Tracker {
 
 impl Tracker {
     fn record(&mut self, design: &Design, out: &DynOutputs, dt: f64, observer: &mut impl Observer) {
-        let Design { model, statics, .. } = *design;
+        let statics = design.statics;
         let m = &mut self.metrics;
         let d = &mut self.dynamic;
         for (i, wheel) in WHEELS.iter().enumerate() {
@@ -369,12 +347,10 @@ impl Tracker {
         let saturated = saturation(design, out);
         m.saturated_steps += u64::from(saturated[0] || saturated[1]);
         if observer.wants_rows() {
-            observer.on_row(&Row {
-                outputs: front_view(model, out),
+            observer.on_row(&run::Row::Dynamic(Row {
+                outputs: *out,
                 saturated,
-                lifted: [out.normal_force_n[0] <= 0.0, out.normal_force_n[1] <= 0.0],
-                dynamic: Some(*out),
-            });
+            }));
         }
         self.previous = Some((out.t_s, out.virtual_normal_force_n));
     }

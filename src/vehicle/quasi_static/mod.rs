@@ -6,8 +6,10 @@
 //! [`step`] is one evaluation, [`run`] the time stepping and the model's own metrics; the run
 //! loop's shared parts (statuses, observers, common metrics) are `vehicle::run`'s.
 
+pub mod columns;
 pub mod run;
 pub mod step;
 
-pub use run::simulate;
+pub use columns::COLUMNS;
+pub use run::{Row, simulate};
 pub use step::{State, StepOutputs};

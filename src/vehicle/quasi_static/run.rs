@@ -18,9 +18,20 @@ use crate::vehicle::integrate;
 use crate::vehicle::metrics::Metrics;
 use crate::vehicle::model::VehicleModel;
 use crate::vehicle::run::{
-    Failure, Observer, Row, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
+    self, Failure, Observer, RunOutcome, RunStatus, lift_crossing, ride_frequency_hz,
 };
 use crate::vehicle::spec::Integrator;
+
+/// One row of the quasi-static model's time series (its columns: [`super::COLUMNS`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    /// Outputs of the evaluation at the start of the step.
+    pub outputs: StepOutputs,
+    /// Tire past the peak of its curve (left, right).
+    pub saturated: [bool; 2],
+    /// Normal force below zero (left, right).
+    pub lifted: [bool; 2],
+}
 
 /// Static motion ratios and the ride frequency of a design.
 fn ride(model: &VehicleModel) -> Result<(f64, f64, f64, f64, f64), Failure> {
@@ -391,12 +402,11 @@ fn record(
     if !observer.wants_rows() {
         return;
     }
-    observer.on_row(&Row {
+    observer.on_row(&run::Row::QuasiStatic(Row {
         outputs: *out,
         saturated,
         lifted,
-        dynamic: None,
-    });
+    }));
 }
 
 /// φ₁(z) = (eᶻ − 1)/z, regular at 0.
