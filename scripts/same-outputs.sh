@@ -29,6 +29,10 @@ normalise() {
         sed -E -i 's/"time_s":[^,}]*,?//; s/,?"check":"[0-9a-f]+"//' "$f"
         sort -o "$f" "$f"
     done
+    # study.json names the checkout's studies folder: the same in every checkout.
+    for f in "$1"/run/*/study.json; do
+        [[ -f $f ]] && sed -E -i "s#\"spec_dir\": \"$PWD/#\"spec_dir\": \"CHECKOUT/#" "$f"
+    done
     for f in "$1"/run/*/run.json "$1"/run/*/*/run.json; do
         [[ -f $f ]] && sed -E -i '/"(started_unix_s|wall_s|case_time_total_s|cases_per_s)"/d' "$f"
     done

@@ -24,13 +24,13 @@ fn timeseries_line(out: &mut Vec<u8>, row: &Row) {
     let cells = row.len();
     // Room for the longest cells (24 bytes and a comma), so no cell grows the buffer.
     out.reserve(25 * cells + 1);
-    for i in 0..cells {
-        match row.cell(i) {
-            (ColumnKind::Flag, v) => out.push(if v as u8 == 0 { b'0' } else { b'1' }),
-            (ColumnKind::Real, v) => crate::format::push_number_bytes(out, v),
+    row.for_each_cell(|kind, v| {
+        match kind {
+            ColumnKind::Flag => out.push(if v as u8 == 0 { b'0' } else { b'1' }),
+            ColumnKind::Real => crate::format::push_number_bytes(out, v),
         }
         out.push(b',');
-    }
+    });
     end_line(out, cells > 0);
 }
 

@@ -182,6 +182,20 @@ impl Row {
         }
     }
 
+    /// Every cell's kind and value, in file order (one dispatch for the row).
+    #[inline]
+    pub fn for_each_cell(&self, mut f: impl FnMut(ColumnKind, f64)) {
+        fn each<R>(table: &[Column<R>], row: &R, f: &mut impl FnMut(ColumnKind, f64)) {
+            for c in table {
+                f(c.kind, (c.get)(row));
+            }
+        }
+        match self {
+            Row::QuasiStatic(r) => each(super::quasi_static::COLUMNS, r, &mut f),
+            Row::Dynamic(r) => each(super::dynamic::COLUMNS, r, &mut f),
+        }
+    }
+
     /// The dynamic model's row, if this is one (its four wheels, path and heading).
     #[inline]
     pub fn dynamic(&self) -> Option<&super::dynamic::Row> {
