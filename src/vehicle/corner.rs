@@ -368,7 +368,7 @@ impl Corner {
     }
 
     /// [`Corner::pose`] with the upright's angle taken from its rotation (cos, sin) by `angle`
-    /// (a caller that keeps the last angle reuses it: `vehicle::step`).
+    /// (a caller that keeps the last angle reuses it: `vehicle::quasi_static::step`).
     #[inline(always)]
     pub fn pose_by(
         &self,
