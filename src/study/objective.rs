@@ -1,5 +1,5 @@
 //! What a study evaluates: the [`Objective`] trait, the built-in analytic test objective and
-//! the factory [`objective_for`].
+//! the factory `validate::objective_for`.
 //!
 //! ## The analytic test objective (`{"analytic_test": {"delay_ms": 0}}`)
 //! A smooth closed-form function of the study's variables, for testing the runner, measuring

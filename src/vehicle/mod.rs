@@ -1,6 +1,6 @@
 //! The vehicle: file format, validated model, corner linkage, steering, manoeuvres, test
 //! tracks and the path-following driver; its two models as siblings, the paper's
-//! [`quasi_static`] roll-plane model and the [`dynamic`] vehicle, around one [`run`]
+//! [`quasi_static`] roll-plane model and the [`dynamic`] vehicle, around one [`run`](mod@run)
 //! skeleton (statuses, observers, common metrics) and the explicit [`integrate`] methods.
 
 pub mod columns;

@@ -1,10 +1,12 @@
 //! What both vehicle models share around their time stepping: how a run ends
-//! ([`RunStatus`], from one [`Failure`] type), who sees its rows ([`Observer`]), its result
-//! ([`RunOutcome`]), the common metrics' start and close, the lift-time interpolation and the
-//! paper's ride frequency; and [`simulate`], the one place that picks the model.
+//! ([`RunStatus`], from one [`Failure`] type), its rows ([`Row`], each model's own) and who
+//! sees them ([`Observer`]), its result ([`RunOutcome`]), the common metrics' start and close,
+//! the lift-time interpolation and the paper's ride frequency; and [`simulate`], the one
+//! place that picks the model.
 //!
-//! A model (`quasi_static`, `dynamic`) owns its state, its evaluation and its integrator,
-//! and calls these pieces; a third model adds one arm to [`simulate`] and nothing here.
+//! A model (`quasi_static`, `dynamic`) owns its state, its evaluation, its integrator, its
+//! row and its column table, and calls these pieces; a third model adds one arm to
+//! [`simulate`] and one [`Row`] variant (with its arm in each of `Row`'s methods).
 
 use serde::Serialize;
 
