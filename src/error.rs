@@ -80,9 +80,24 @@ pub enum Error {
         /// The operating system's error.
         source: std::io::Error,
     },
-    /// A command-line usage problem that clap cannot catch (e.g. conflicting values).
+    /// A command-line mistake that clap cannot catch (conflicting or out-of-range values).
     #[error("{0}")]
     Usage(String),
+    /// The command would replace, remove or write through something it must not: a file or
+    /// folder it did not write, a finished run without `--force`, a link, a folder another
+    /// process holds (docs/formats.md, the run folder).
+    #[error("{0}")]
+    Refused(String),
+    /// A run folder's stored results are missing, incomplete or of another study.
+    #[error("{0}")]
+    Store(String),
+    /// A physics question the model cannot answer for this input (a pose out of the
+    /// linkage's travel).
+    #[error("{0}")]
+    Physics(String),
+    /// A broken invariant of the program itself (a bug to report).
+    #[error("{0}")]
+    Internal(String),
 }
 
 fn join_lines(errors: &[InputError]) -> String {
@@ -126,7 +141,7 @@ impl Error {
         }
     }
 
-    /// The input errors carried by this error (empty for I/O and usage errors).
+    /// The input errors carried by this error (empty for the other kinds).
     pub fn input_errors(&self) -> Vec<InputError> {
         match self {
             Error::Input(e) => vec![e.clone()],

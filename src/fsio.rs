@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 /// planted in an output folder would redirect the write outside it).
 pub fn refuse_symlink(path: &Path) -> Result<()> {
     match std::fs::symlink_metadata(path) {
-        Ok(meta) if meta.file_type().is_symlink() => Err(Error::Usage(format!(
+        Ok(meta) if meta.file_type().is_symlink() => Err(Error::Refused(format!(
             "{}: is a symbolic link; pushrod does not write through links in its output \
              folders",
             path.display()

@@ -45,7 +45,7 @@ pub fn run(args: CaseArgs) -> Result<ExitCode> {
         && file.exists()
         && !args.force
     {
-        return Err(Error::Usage(format!(
+        return Err(Error::Refused(format!(
             "{}: exists; use --force to replace it",
             file.display()
         )));

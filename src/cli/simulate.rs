@@ -69,13 +69,13 @@ pub fn simulate_document(
     if dir.exists() {
         let empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none());
         if !empty && !RunFiles::is_run_folder(dir) {
-            return Err(Error::Usage(format!(
+            return Err(Error::Refused(format!(
                 "{}: exists and was not written by pushrod; choose another --out",
                 dir.display()
             )));
         }
         if !empty && !force {
-            return Err(Error::Usage(format!(
+            return Err(Error::Refused(format!(
                 "{}: holds an earlier run; use --force to replace it or another --out",
                 dir.display()
             )));

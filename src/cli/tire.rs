@@ -223,7 +223,7 @@ pub fn run(args: TireArgs) -> Result<ExitCode> {
             };
             let text = if json {
                 let mut s = serde_json::to_string(&report)
-                    .map_err(|e| Error::Usage(format!("cannot write JSON: {e}")))?;
+                    .map_err(|e| Error::Internal(format!("cannot write JSON: {e}")))?;
                 s.push('\n');
                 s
             } else {

@@ -146,6 +146,14 @@ fn usage(message: String) -> Error {
     Error::Usage(message)
 }
 
+fn refused(message: String) -> Error {
+    Error::Refused(message)
+}
+
+fn store(message: String) -> Error {
+    Error::Store(message)
+}
+
 impl<'a> Session<'a> {
     /// Open the output folder for `study`: refuse a finished run (without `force`), an
     /// unfinished one (without `resume` or `force`) and a folder of another spec; with
@@ -198,13 +206,13 @@ impl<'a> Session<'a> {
             return Ok(Opened::AlreadyFinished(session.layout));
         }
         if finished_path.exists() && !options.force {
-            return Err(usage(format!(
+            return Err(refused(format!(
                 "{}: a finished run is there; use --force to replace it",
                 finished_path.display()
             )));
         }
         if records_path.exists() && !options.resume && !options.force {
-            return Err(usage(format!(
+            return Err(refused(format!(
                 "{}: an unfinished run is there; use --resume to finish it or --force to start \
                  again",
                 records_path.display()
@@ -215,7 +223,7 @@ impl<'a> Session<'a> {
         if snapshot_path.exists() && !options.force {
             let old = read_snapshot(&snapshot_path)?;
             if old.study_key != study.study_key() {
-                return Err(usage(format!(
+                return Err(refused(format!(
                     "{}: holds a run of another spec or vehicle (study key {} here, {} now); use \
                      --force or another --out",
                     layout.dir.display(),
@@ -232,7 +240,7 @@ impl<'a> Session<'a> {
                 .all(|e| e.file_name() == std::ffi::OsStr::new(Layout::LOCK))
         });
         if options.force && !holds_a_run && !empty {
-            return Err(usage(format!(
+            return Err(refused(format!(
                 "{}: holds no pushrod run (no {}); --force only replaces a run, so nothing was \
                  removed",
                 layout.dir.display(),
@@ -242,7 +250,7 @@ impl<'a> Session<'a> {
         for case in study.kind().named_cases() {
             let dir = layout.file(&case.name);
             if dir.exists() && !RunFiles::is_run_folder(&dir) {
-                return Err(usage(format!(
+                return Err(refused(format!(
                     "{}: exists and was not written by pushrod; move it or use another --out",
                     dir.display()
                 )));
@@ -356,7 +364,7 @@ impl<'a> Session<'a> {
         drop(before);
         let (index, tally) = checked_index(study, &records_path, range)?;
         if !index.is_exact() {
-            return Err(usage(format!(
+            return Err(store(format!(
                 "{}: expected {} records after the run, found {}",
                 records_path.display(),
                 range.len,
@@ -465,7 +473,7 @@ fn lock_file(layout: &Layout, path: &Path) -> Result<std::fs::File> {
         .map_err(|e| Error::io(&path, e))?;
     match file.try_lock() {
         Ok(()) => Ok(file),
-        Err(std::fs::TryLockError::WouldBlock) => Err(usage(format!(
+        Err(std::fs::TryLockError::WouldBlock) => Err(refused(format!(
             "{}: another pushrod process is writing this folder (it holds {}); wait for it to \
              end or use another --out",
             layout.dir.display(),
@@ -491,7 +499,7 @@ fn check_planned(study: &Study, path: &Path, r: &Record) -> Result<()> {
     if matches {
         Ok(())
     } else {
-        Err(usage(format!(
+        Err(refused(format!(
             "{}: case {} (key {}) was not written by this spec and vehicle; use --force or \
              another --out",
             path.display(),
@@ -564,13 +572,13 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
     let count = match counts.len() {
         1 => *counts.first().expect("one count"),
         0 => {
-            return Err(usage(format!(
+            return Err(store(format!(
                 "{}: expected shard files shard-I-of-N.jsonl, found none",
                 shards_dir.display()
             )));
         }
         _ => {
-            return Err(usage(format!(
+            return Err(store(format!(
                 "{}: expected shards of one split, found splits into {:?} shards",
                 shards_dir.display(),
                 counts
@@ -610,7 +618,7 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
         infos.push(crate::json::read_value(&done)?);
     }
     if !problems.is_empty() {
-        return Err(usage(format!(
+        return Err(store(format!(
             "{}: cannot merge: {}",
             layout.dir.display(),
             problems.join("; ")
@@ -639,7 +647,7 @@ pub fn merge_shards(dir: &Path, force: bool) -> Result<Merged> {
                 ..summary
             });
         }
-        return Err(usage(format!(
+        return Err(refused(format!(
             "{}: holds a merged run of other shard results; use --force to replace it",
             layout.dir.display()
         )));
@@ -741,7 +749,7 @@ fn study_of_snapshot(layout: &Layout, snapshot: &Snapshot) -> Result<(Study, Box
         &snapshot.spec_dir,
     )?;
     if study.study_key() != snapshot.study_key {
-        return Err(usage(format!(
+        return Err(store(format!(
             "{}: the spec or the vehicle changed since the run (study key {} then, {} now)",
             layout.study().display(),
             snapshot.study_key,
@@ -759,7 +767,7 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
     let layout = Layout::at(dir);
     let path = layout.evaluations();
     if !path.exists() {
-        return Err(usage(format!(
+        return Err(store(format!(
             "{}: no stored cases (a sharded run is merged first: pushrod merge {})",
             path.display(),
             dir.display()
@@ -781,7 +789,7 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
         found
     };
     let record = found.ok_or_else(|| {
-        usage(format!(
+        store(format!(
             "{}: no case {index} (the case column of evaluations.csv)",
             path.display()
         ))
@@ -793,7 +801,7 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
             .iter()
             .map(|v| {
                 record.values.get(&v.name).copied().ok_or_else(|| {
-                    usage(format!(
+                    store(format!(
                         "{}: case {index} has no value of variable '{}'",
                         path.display(),
                         v.name
@@ -810,7 +818,7 @@ pub fn case_of_run(study: &Study, dir: &Path, index: u64) -> Result<(Record, ser
         values,
     };
     if study.case_key(&case) != record.key {
-        return Err(usage(format!(
+        return Err(store(format!(
             "{}: case {index} (key {}) was not written by this spec and vehicle",
             path.display(),
             record.key

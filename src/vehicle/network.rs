@@ -55,7 +55,7 @@ impl RollPlaneNetwork {
         let corner = &model.corner;
         let poses = [corner.pose(state.strut_m[0]), corner.pose(state.strut_m[1])];
         let [Ok(left), Ok(right)] = poses else {
-            return Err(crate::Error::Usage("the pose is out of travel".into()));
+            return Err(crate::Error::Physics("the pose is out of travel".into()));
         };
         let roll = outputs.roll_rad;
         let offset = P2::new(outputs.contact_y_m[0], 0.0) - rotate(left.contact, roll);

@@ -242,7 +242,7 @@ fn run(
             let value = crate::json::read_value(&state_path)?;
             let state: State = crate::json::from_value(&value, &state_path.display().to_string())?;
             if state.study_key != study.study_key() || state.nsga2.settings() != nsga2_settings {
-                return Err(Error::Usage(format!(
+                return Err(Error::Refused(format!(
                     "{}: holds the state of another spec; use --force",
                     state_path.display()
                 )));
@@ -279,7 +279,7 @@ fn run(
         for case in &cases {
             if let Some(r) = stored.remove(&case.index) {
                 if r.key != study.case_key(case) {
-                    return Err(Error::Usage(format!(
+                    return Err(Error::Refused(format!(
                         "{}: case {} (key {}) was not written by this spec and state; use \
                          --force",
                         records_path.display(),
@@ -325,7 +325,7 @@ fn run(
     records.dedup_by_key(|r| r.case);
     let expected = population * generations;
     if records.len() as u64 != expected {
-        return Err(Error::Usage(format!(
+        return Err(Error::Store(format!(
             "{}: expected {expected} records after the run, found {}",
             records_path.display(),
             records.len()

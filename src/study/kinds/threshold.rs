@@ -461,7 +461,7 @@ impl Point<'_> {
                 .case_values(&self.grid, x, self.study.variables().len()),
         };
         if n as u64 >= STRIDE {
-            return Err(Error::Usage(format!(
+            return Err(Error::Internal(format!(
                 "min_vsa: more than {STRIDE} evaluations at grid point {}",
                 self.g
             )));
@@ -469,7 +469,7 @@ impl Point<'_> {
         let record = match self.stored.get(&case.index) {
             Some(r) if r.key == self.study.case_key(&case) => r.clone(),
             Some(r) => {
-                return Err(Error::Usage(format!(
+                return Err(Error::Refused(format!(
                     "evaluations.jsonl: case {} (key {}) was not written by this spec; use \
                      --force",
                     r.case, r.key
