@@ -66,3 +66,102 @@ pub fn bit(b: bool) -> f64 {
 pub fn find<R>(table: &'static [Column<R>], name: &str) -> Option<&'static Column<R>> {
     table.iter().find(|c| c.name == name)
 }
+
+/// A model's table of columns: the front axle's in the quasi-static model's terms, the same
+/// names in the same order for every model (`vehicle::run::COMMON_COLUMNS` of them), then
+/// the model's own. The row type's `outputs` name the front-axle quantities alike; the model
+/// gives the field of the slip angles its tire law used (`alpha`), whether a tire is off the
+/// ground (`lifted`, a `fn(&Row, side) -> bool`) and whether the slip solve fell back to
+/// least squares (`least_squares`, a `fn(&Row) -> bool`).
+macro_rules! time_series_table {
+    (
+        alpha: $alpha:ident,
+        lifted: $lifted:path,
+        least_squares: $least_squares:path,
+        own: [$($own:expr),* $(,)?] $(,)?
+    ) => {
+        &[
+            $crate::vehicle::columns::real("t_s", |r| r.outputs.t_s),
+            $crate::vehicle::columns::real("steer_inside_deg", |r| {
+                r.outputs.steer_rad[0].to_degrees()
+            }),
+            $crate::vehicle::columns::real("steer_outside_deg", |r| {
+                r.outputs.steer_rad[1].to_degrees()
+            }),
+            $crate::vehicle::columns::real("curvature_per_m", |r| r.outputs.curvature_per_m),
+            $crate::vehicle::columns::real("ay_mps2", |r| r.outputs.ay_mps2),
+            $crate::vehicle::columns::real("alpha_left_deg", |r| {
+                r.outputs.$alpha[0].to_degrees()
+            }),
+            $crate::vehicle::columns::real("alpha_right_deg", |r| {
+                r.outputs.$alpha[1].to_degrees()
+            }),
+            $crate::vehicle::columns::real("fn_left_n", |r| r.outputs.normal_force_n[0]),
+            $crate::vehicle::columns::real("fn_right_n", |r| r.outputs.normal_force_n[1]),
+            $crate::vehicle::columns::real("fl_left_n", |r| r.outputs.lateral_force_n[0]),
+            $crate::vehicle::columns::real("fl_right_n", |r| r.outputs.lateral_force_n[1]),
+            $crate::vehicle::columns::real("strut_length_left_m", |r| {
+                r.outputs.strut_length_m[0]
+            }),
+            $crate::vehicle::columns::real("strut_length_right_m", |r| {
+                r.outputs.strut_length_m[1]
+            }),
+            $crate::vehicle::columns::real("strut_rate_left_mps", |r| {
+                r.outputs.strut_rate_mps[0]
+            }),
+            $crate::vehicle::columns::real("strut_rate_right_mps", |r| {
+                r.outputs.strut_rate_mps[1]
+            }),
+            $crate::vehicle::columns::real("spring_force_left_n", |r| {
+                r.outputs.spring_force_n[0]
+            }),
+            $crate::vehicle::columns::real("spring_force_right_n", |r| {
+                r.outputs.spring_force_n[1]
+            }),
+            $crate::vehicle::columns::real("damper_force_left_n", |r| {
+                r.outputs.damper_force_n[0]
+            }),
+            $crate::vehicle::columns::real("damper_force_right_n", |r| {
+                r.outputs.damper_force_n[1]
+            }),
+            $crate::vehicle::columns::real("vsa_force_left_n", |r| r.outputs.vsa_force_n[0]),
+            $crate::vehicle::columns::real("vsa_force_right_n", |r| r.outputs.vsa_force_n[1]),
+            $crate::vehicle::columns::real("stop_force_left_n", |r| r.outputs.stop_force_n[0]),
+            $crate::vehicle::columns::real("stop_force_right_n", |r| r.outputs.stop_force_n[1]),
+            $crate::vehicle::columns::real("roll_deg", |r| r.outputs.roll_rad.to_degrees()),
+            $crate::vehicle::columns::real("roll_rate_deg_s", |r| {
+                r.outputs.roll_rate_rad_s.to_degrees()
+            }),
+            $crate::vehicle::columns::real("camber_left_deg", |r| {
+                -r.outputs.inclination_rad[0].to_degrees()
+            }),
+            $crate::vehicle::columns::real("camber_right_deg", |r| {
+                r.outputs.inclination_rad[1].to_degrees()
+            }),
+            $crate::vehicle::columns::real("track_m", |r| r.outputs.track_m),
+            $crate::vehicle::columns::real("cg_y_m", |r| r.outputs.cg_m[0]),
+            $crate::vehicle::columns::real("cg_z_m", |r| r.outputs.cg_m[1]),
+            $crate::vehicle::columns::real("vsa_stiffness_n_per_m", |r| {
+                r.outputs.vsa_stiffness_n_per_m
+            }),
+            $crate::vehicle::columns::flag("lifted_left", |r| {
+                $crate::vehicle::columns::bit($lifted(r, 0))
+            }),
+            $crate::vehicle::columns::flag("lifted_right", |r| {
+                $crate::vehicle::columns::bit($lifted(r, 1))
+            }),
+            $crate::vehicle::columns::flag("least_squares", |r| {
+                $crate::vehicle::columns::bit($least_squares(r))
+            }),
+            $crate::vehicle::columns::flag("saturated_left", |r| {
+                $crate::vehicle::columns::bit(r.saturated[0])
+            }),
+            $crate::vehicle::columns::flag("saturated_right", |r| {
+                $crate::vehicle::columns::bit(r.saturated[1])
+            }),
+            $($own),*
+        ]
+    };
+}
+
+pub(crate) use time_series_table;

@@ -29,12 +29,16 @@ use crate::error::{Error, Result};
 /// What one study kind does: how `validate` describes it, what it plans, how it runs and
 /// which files it writes.
 pub trait StudyKind: std::fmt::Debug + Sync {
-    /// What `validate` says of the study after its name: ` with N cases`, or a search's
-    /// `: ` and its size.
-    fn describe(&self, study: &Study) -> String;
+    /// What `validate` says of the study after its name: ` with N cases` (the default, for
+    /// the kinds whose cases are planned), or a search's `: ` and its size.
+    fn describe(&self, study: &Study) -> String {
+        format!(" with {} cases", study.case_count())
+    }
 
-    /// The simulations a run plans.
-    fn planned(&self, study: &Study) -> Planned;
+    /// The simulations a run plans: by default its planned cases.
+    fn planned(&self, study: &Study) -> Planned {
+        Planned::Cases(study.case_count())
+    }
 
     /// Evaluate the study into an opened `session`; `cases` writes the full outputs of a
     /// named case (kind `simulate`). Returns the records and the kind's `report.json`

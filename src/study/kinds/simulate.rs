@@ -2,12 +2,11 @@
 //! metrics, charts) in a folder of its own named after the case, written through the
 //! caller's case writer (the study never writes reports itself).
 
-use super::{Planned, StudyKind};
+use super::StudyKind;
 use crate::error::Result;
 use crate::study::objective::Objective;
 use crate::study::runner::{CaseWriter, Mode, RunOptions};
 use crate::study::session::{Finished, Session};
-use crate::study::validate::Study;
 
 /// Kind `simulate` (its named cases are the study's, `validate::Kind::Simulate`).
 #[derive(Debug)]
@@ -18,14 +17,6 @@ pub struct Simulate;
 pub const OUTPUTS: &[&str] = &[];
 
 impl StudyKind for Simulate {
-    fn describe(&self, study: &Study) -> String {
-        format!(" with {} cases", study.case_count())
-    }
-
-    fn planned(&self, study: &Study) -> Planned {
-        Planned::Cases(study.case_count())
-    }
-
     fn run(
         &self,
         session: &Session<'_>,

@@ -2,12 +2,11 @@
 //! resumable and shardable; its outputs are those of every run (`evaluations.csv`, and with
 //! two or more objectives `pareto.csv`).
 
-use super::{Planned, StudyKind};
+use super::StudyKind;
 use crate::error::Result;
 use crate::study::objective::Objective;
 use crate::study::runner::{CaseWriter, Mode, RunOptions};
 use crate::study::session::{Finished, Session};
-use crate::study::validate::Study;
 
 /// Kind `sweep` (its plan is the study's, `validate::Kind::Sweep`).
 #[derive(Debug)]
@@ -17,14 +16,6 @@ pub struct Sweep;
 pub const OUTPUTS: &[&str] = &[];
 
 impl StudyKind for Sweep {
-    fn describe(&self, study: &Study) -> String {
-        format!(" with {} cases", study.case_count())
-    }
-
-    fn planned(&self, study: &Study) -> Planned {
-        Planned::Cases(study.case_count())
-    }
-
     fn run(
         &self,
         session: &Session<'_>,

@@ -3,60 +3,26 @@
 //! Camber uses the automotive sign, as in the quasi-static model's table.
 
 use super::run::Row;
-use crate::vehicle::columns::{Column, bit, flag, real};
+use crate::vehicle::columns::{Column, real, time_series_table};
 
-/// Every column, in file order: the front axle's (the quasi-static model's columns), then the
+/// A wheel off the ground: its normal force is zero.
+fn airborne(r: &Row, side: usize) -> bool {
+    r.outputs.normal_force_n[side] <= 0.0
+}
+
+/// The dynamic model has no slip solve to fall back.
+fn no_least_squares(_: &Row) -> bool {
+    false
+}
+
+/// Every column, in file order: the front axle's (the columns every model shares), then the
 /// chassis states, every wheel's forces, slip and lift, the rear suspension, the ARB and the
 /// energy terms (docs/model-dynamic.md). Wheels FL, FR, RL, RR.
-pub const COLUMNS: &[Column<Row>] = &[
-    // The front axle, as the quasi-static model's columns (the tire law's slip; a wheel is
-    // lifted when its normal force is zero).
-    real("t_s", |r| r.outputs.t_s),
-    real("steer_inside_deg", |r| r.outputs.steer_rad[0].to_degrees()),
-    real("steer_outside_deg", |r| r.outputs.steer_rad[1].to_degrees()),
-    real("curvature_per_m", |r| r.outputs.curvature_per_m),
-    real("ay_mps2", |r| r.outputs.ay_mps2),
-    real("alpha_left_deg", |r| {
-        r.outputs.alpha_used_rad[0].to_degrees()
-    }),
-    real("alpha_right_deg", |r| {
-        r.outputs.alpha_used_rad[1].to_degrees()
-    }),
-    real("fn_left_n", |r| r.outputs.normal_force_n[0]),
-    real("fn_right_n", |r| r.outputs.normal_force_n[1]),
-    real("fl_left_n", |r| r.outputs.lateral_force_n[0]),
-    real("fl_right_n", |r| r.outputs.lateral_force_n[1]),
-    real("strut_length_left_m", |r| r.outputs.strut_length_m[0]),
-    real("strut_length_right_m", |r| r.outputs.strut_length_m[1]),
-    real("strut_rate_left_mps", |r| r.outputs.strut_rate_mps[0]),
-    real("strut_rate_right_mps", |r| r.outputs.strut_rate_mps[1]),
-    real("spring_force_left_n", |r| r.outputs.spring_force_n[0]),
-    real("spring_force_right_n", |r| r.outputs.spring_force_n[1]),
-    real("damper_force_left_n", |r| r.outputs.damper_force_n[0]),
-    real("damper_force_right_n", |r| r.outputs.damper_force_n[1]),
-    real("vsa_force_left_n", |r| r.outputs.vsa_force_n[0]),
-    real("vsa_force_right_n", |r| r.outputs.vsa_force_n[1]),
-    real("stop_force_left_n", |r| r.outputs.stop_force_n[0]),
-    real("stop_force_right_n", |r| r.outputs.stop_force_n[1]),
-    real("roll_deg", |r| r.outputs.roll_rad.to_degrees()),
-    real("roll_rate_deg_s", |r| {
-        r.outputs.roll_rate_rad_s.to_degrees()
-    }),
-    real("camber_left_deg", |r| {
-        -r.outputs.inclination_rad[0].to_degrees()
-    }),
-    real("camber_right_deg", |r| {
-        r.outputs.inclination_rad[1].to_degrees()
-    }),
-    real("track_m", |r| r.outputs.track_m),
-    real("cg_y_m", |r| r.outputs.cg_m[0]),
-    real("cg_z_m", |r| r.outputs.cg_m[1]),
-    real("vsa_stiffness_n_per_m", |r| r.outputs.vsa_stiffness_n_per_m),
-    flag("lifted_left", |r| bit(r.outputs.normal_force_n[0] <= 0.0)),
-    flag("lifted_right", |r| bit(r.outputs.normal_force_n[1] <= 0.0)),
-    flag("least_squares", |_| 0.0),
-    flag("saturated_left", |r| bit(r.saturated[0])),
-    flag("saturated_right", |r| bit(r.saturated[1])),
+pub const COLUMNS: &[Column<Row>] = time_series_table!(
+    alpha: alpha_used_rad,
+    lifted: airborne,
+    least_squares: no_least_squares,
+    own: [
     // The whole vehicle.
     real("lateral_velocity_m_per_s", |r| {
         r.outputs.lateral_velocity_m_per_s
@@ -140,4 +106,5 @@ pub const COLUMNS: &[Column<Row>] = &[
     real("potential_energy_j", |r| r.outputs.potential_energy_j),
     real("dissipation_w", |r| r.outputs.dissipation_w),
     real("tire_power_w", |r| r.outputs.tire_power_w),
-];
+    ],
+);

@@ -29,8 +29,6 @@ pub struct Row {
     pub outputs: StepOutputs,
     /// Tire past the peak of its curve (left, right).
     pub saturated: [bool; 2],
-    /// Normal force below zero (left, right).
-    pub lifted: [bool; 2],
 }
 
 /// Static motion ratios and the ride frequency of a design.
@@ -345,7 +343,6 @@ fn record(
     metrics: &mut Metrics,
     observer: &mut impl Observer,
 ) {
-    let lifted = [out.normal_force_n[0] < 0.0, out.normal_force_n[1] < 0.0];
     for side in 0..2 {
         let fz = out.normal_force_n[side];
         let static_fz = statics.normal_force_n[side];
@@ -405,7 +402,6 @@ fn record(
     observer.on_row(&run::Row::QuasiStatic(Row {
         outputs: *out,
         saturated,
-        lifted,
     }));
 }
 
